@@ -31,10 +31,6 @@ set(SURF_CATKIN OFF)
 if(CATKIN_TOPLEVEL OR DEFINED CATKIN_DEVEL_PREFIX)
   set(SURF_CATKIN ON)
   find_package(catkin REQUIRED)
-  catkin_package(
-    INCLUDE_DIRS include
-    LIBRARIES surf_core
-    DEPENDS EIGEN3)
 endif()
 
 set(SURF_WARNINGS -Wall -Wextra)
@@ -45,21 +41,49 @@ endif()
 # Where the core finds its MuJoCo model files when SURF_MODEL_DIR is not set in the environment.
 set(SURF_MODEL_DIR_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}/models")
 
-# The library: every .cpp under a module folder (one folder per concept group).
-set(SURF_MODULES common nn rl tasks render reward teacher loop)
-set(SURF_SOURCES "")
+# One shared library per module folder: surf_<module> from <module>/*.cpp, linked to the modules it builds on.
+# A module without sources yet is skipped. Public headers live in include/surf/<module>/ and must not include
+# MuJoCo or oneDNN headers (keeps downstream builds light); Eigen is allowed.
+set(SURF_MODULES common tasks render nn rl teacher reward loop)
+set(SURF_DEPS_common "")
+set(SURF_DEPS_tasks common)
+set(SURF_DEPS_render tasks)
+set(SURF_DEPS_nn common)
+set(SURF_DEPS_rl nn)
+set(SURF_DEPS_teacher common)
+set(SURF_DEPS_reward nn teacher)
+set(SURF_DEPS_loop rl reward teacher tasks render)
+set(SURF_EXT_common Eigen3::Eigen Threads::Threads yaml-cpp)
+set(SURF_EXT_tasks mujoco::mujoco)
+set(SURF_EXT_render mujoco::mujoco PNG::PNG PkgConfig::OSMESA)
+set(SURF_EXT_nn surf_dnnl)
+set(SURF_LIBRARIES "")
 foreach(module ${SURF_MODULES})
   file(GLOB module_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp")
-  list(APPEND SURF_SOURCES ${module_sources})
+  if(NOT module_sources)
+    continue()
+  endif()
+  add_library(surf_${module} SHARED ${module_sources})
+  target_include_directories(surf_${module} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  target_include_directories(surf_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(surf_${module} PRIVATE ${SURF_WARNINGS} ${SURF_ARCH_FLAGS})
+  target_compile_definitions(surf_${module} PRIVATE SURF_MODEL_DIR_DEFAULT="${SURF_MODEL_DIR_DEFAULT}")
+  target_link_libraries(surf_${module} PUBLIC Eigen3::Eigen Threads::Threads ${SURF_EXT_${module}})
+  foreach(dep ${SURF_DEPS_${module}})
+    if(TARGET surf_${dep})
+      target_link_libraries(surf_${module} PUBLIC surf_${dep})
+    endif()
+  endforeach()
+  list(INSERT SURF_LIBRARIES 0 surf_${module})  # dependents first, for static-style link order
 endforeach()
-add_library(surf_core SHARED ${SURF_SOURCES})
-target_include_directories(surf_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_compile_options(surf_core PRIVATE ${SURF_WARNINGS} ${SURF_ARCH_FLAGS})
-target_compile_definitions(surf_core PRIVATE SURF_MODEL_DIR_DEFAULT="${SURF_MODEL_DIR_DEFAULT}")
-target_link_libraries(surf_core
-  PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE mujoco::mujoco surf_dnnl PNG::PNG yaml-cpp PkgConfig::OSMESA)
+
+if(SURF_CATKIN)
+  catkin_package(
+    INCLUDE_DIRS include
+    LIBRARIES ${SURF_LIBRARIES}
+    DEPENDS EIGEN3)
+endif()
 
 # Command-line tools (tools/<name>.cpp -> surf_<name>) and benchmarks (bench/bench_<name>.cpp -> surf_bench_<name>).
 file(GLOB SURF_TOOL_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp")
@@ -67,26 +91,28 @@ file(GLOB SURF_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/benc
 set(SURF_EXECUTABLES "")
 foreach(source ${SURF_TOOL_SOURCES} ${SURF_BENCH_SOURCES})
   get_filename_component(stem ${source} NAME_WE)
-  if(stem MATCHES "^bench_")
-    set(target surf_${stem})
-  else()
-    set(target surf_${stem})
-  endif()
+  set(target surf_${stem})
   add_executable(${target} ${source})
   target_compile_options(${target} PRIVATE ${SURF_WARNINGS} ${SURF_ARCH_FLAGS})
-  target_link_libraries(${target} surf_core mujoco::mujoco surf_dnnl yaml-cpp PNG::PNG PkgConfig::OSMESA)
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${target} ${SURF_LIBRARIES})
   list(APPEND SURF_EXECUTABLES ${target})
 endforeach()
 
-# Tests: every test/<name>_test.cpp is one gtest binary, surf_core_<name>_test.
-# Internal headers of the library (module folders) are visible to tests.
+# Tests: every test/<module>_<name>_test.cpp is one gtest binary, surf_core_<module>_<name>_test, linked to
+# surf_<module> (and so to what that module builds on). Internal headers (module folders) are visible to tests.
 file(GLOB SURF_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cpp")
 function(surf_configure_test target)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${target} PRIVATE ${SURF_WARNINGS} ${SURF_ARCH_FLAGS})
   target_compile_definitions(${target} PRIVATE SURF_MODEL_DIR_DEFAULT="${SURF_MODEL_DIR_DEFAULT}"
     SURF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
-  target_link_libraries(${target} surf_core mujoco::mujoco surf_dnnl yaml-cpp PNG::PNG PkgConfig::OSMESA)
+  get_filename_component(stem ${target} NAME)
+  string(REGEX REPLACE "^surf_core_([a-z]+)_.*$" "\\1" module "${stem}")
+  if(NOT TARGET surf_${module})
+    message(FATAL_ERROR "test ${stem}: its name must start with a module that has sources (${SURF_MODULES})")
+  endif()
+  target_link_libraries(${target} surf_${module} ${SURF_EXT_${module}})
 endfunction()
 
 if(SURF_CATKIN)
@@ -98,7 +124,7 @@ if(SURF_CATKIN)
       target_link_libraries(surf_core_${stem} ${GTEST_MAIN_LIBRARIES})
     endforeach()
   endif()
-  install(TARGETS surf_core ${SURF_EXECUTABLES}
+  install(TARGETS ${SURF_LIBRARIES} ${SURF_EXECUTABLES}
     ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
     LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
     RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -117,7 +143,7 @@ else()
       set_tests_properties(surf_core_${stem} PROPERTIES)
     endforeach()
   endif()
-  install(TARGETS surf_core ${SURF_EXECUTABLES} LIBRARY DESTINATION lib RUNTIME DESTINATION bin)
+  install(TARGETS ${SURF_LIBRARIES} ${SURF_EXECUTABLES} LIBRARY DESTINATION lib RUNTIME DESTINATION bin)
   install(DIRECTORY include/surf/ DESTINATION include/surf)
   install(DIRECTORY models/ DESTINATION share/surf_core/models OPTIONAL)
 endif()
