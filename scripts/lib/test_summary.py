@@ -1,0 +1,66 @@
+#!/usr/bin/python3
+"""Summarise the JUnit XML files that catkin's run_tests leaves under a results folder.
+
+Prints every failing test case by name, then one closing line `N passed, N failed` (`, N skipped` when any).
+Exit status: 0 when at least one test ran and none failed, 1 otherwise.
+
+Counting: each gtest / rosunit <testcase> is one test. A rostest wrapper file (rostest-*.xml) adds a test only when the
+wrapper itself failed (e.g. the test node crashed or timed out before writing its own results), so a passing rostest is
+counted once, by its gtest cases.
+"""
+import argparse
+import os
+import sys
+import xml.etree.ElementTree as ET
+
+
+def cases(path):
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as err:
+        yield ("%s (unreadable results: %s)" % (path, err), "failed")
+        return
+    for case in root.iter("testcase"):
+        name = "%s.%s" % (case.get("classname", "?"), case.get("name", "?"))
+        if case.find("failure") is not None or case.find("error") is not None:
+            yield (name, "failed")
+        elif case.find("skipped") is not None or case.get("status") == "notrun":
+            yield (name, "skipped")
+        else:
+            yield (name, "passed")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("results_dir", help="folder holding <package>/*.xml (catkin's CATKIN_TEST_RESULTS_DIR)")
+    args = parser.parse_args()
+
+    counts = {"passed": 0, "failed": 0, "skipped": 0}
+    failures = []
+    for dirpath, _, files in sorted(os.walk(args.results_dir)):
+        for name in sorted(files):
+            if not name.endswith(".xml"):
+                continue
+            path = os.path.join(dirpath, name)
+            package = os.path.relpath(dirpath, args.results_dir)
+            wrapper = name.startswith("rostest-")
+            for case, status in cases(path):
+                if wrapper and status != "failed":
+                    continue
+                counts[status] += 1
+                if status == "failed":
+                    failures.append("%s: %s (%s)" % (package, case, name))
+    for line in failures:
+        print("FAILED  " + line)
+    total = counts["passed"] + counts["failed"]
+    summary = "%d passed, %d failed" % (counts["passed"], counts["failed"])
+    if counts["skipped"]:
+        summary += ", %d skipped" % counts["skipped"]
+    if total == 0:
+        print("no test results found under %s" % args.results_dir)
+    print(summary)
+    return 0 if total > 0 and counts["failed"] == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
