@@ -1,0 +1,93 @@
+# The single source of defaults of an experiment (in-process runner `scripts/run` and `roslaunch launch/experiment.launch`).
+# Values are the paper's / reference code's (spec: SURF + PEBBLE on B-Pref), unless a comment says otherwise.
+# Resolution order: this `defaults` block -> `tasks.<task>` -> `presets.<preset>` -> command-line / launch arguments.
+# Units: steps are environment (control) steps; learning rates per Adam step.
+
+defaults:
+  task: walker-walk          # walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run
+  method: surf               # sac (true reward) | pebble | surf
+  seed: 12345                # the B-Pref / SURF README seed
+  steps: 500000              # total environment steps (num_train_steps)
+  precision: auto            # auto (bf16 where the CPU has it, else fp32) | fp32 | bf16, for every network
+  results_dir: results       # run folders go to <results_dir>/<task>-<method>-s<seed>-<time>
+
+  schedule:
+    seed_steps: 1000         # uniform random actions before learning (num_seed_steps)
+    unsup_steps: 9000        # PEBBLE state-entropy pre-training steps after the seed steps (num_unsup_steps)
+    eval_every: 10000        # evaluate every N steps (eval_frequency)
+    eval_episodes: 10        # deterministic episodes (action = tanh(mean)) per evaluation
+    checkpoint_every: 100000 # save agent + reward model + labels every N steps (0: only at the end)
+
+  feedback:
+    budget: 100              # max_feedback: total queries asked over the run
+    per_round: 10            # reward_batch: queries per feedback round (M); the last round is truncated to the budget
+    interval: 20000          # num_interact: steps between feedback rounds (first round at seed_steps + unsup_steps)
+    sampler: disagreement    # uniform|disagreement|entropy|kcenter|kcenter_disagreement|kcenter_entropy (first round: uniform)
+    oversampling: 10         # large_batch: candidates per query for the non-uniform samplers
+    segment: 50              # steps the teacher judges (size_segment)
+    teacher: oracle          # oracle|noisy|myopic|mistake|skip|equal (B-Pref presets)
+    teacher_threshold_quirk: true  # reference: skip/equal thresholds use margin*eps^2 after the first round
+
+  sac:
+    hidden: [1024, 1024]     # actor and critic hidden layers (DMControl)
+    batch: 1024
+    lr: 5.0e-4               # actor_lr = critic_lr (walker, cheetah)
+    alpha_lr: 1.0e-4
+    init_temperature: 0.1
+    discount: 0.99
+    tau: 0.005               # Polyak rate of the target critic
+    target_update_every: 2   # steps
+    log_std_bounds: [-5, 2]
+
+  reward:
+    ensemble: 3
+    hidden: [256, 256, 256]  # LeakyReLU(0.01), tanh output
+    lr: 3.0e-4
+    batch: 128               # labelled pairs per Adam step
+    pebble_epochs: 50        # PEBBLE reward_update: epochs per round, early stop at 97 % train accuracy
+    surf_update: 1000        # SURF reward_update: ceil(surf_update * labelled / 128) Adam steps per round
+    entropy_k: 5             # PEBBLE state-entropy k-NN (topK)
+    entropy_std_quirk: true  # reference's running-mean bug in the intrinsic-reward normalisation
+
+  surf:
+    ssl: true                # semi-supervised pseudo-labels
+    tda: true                # temporal cropping
+    threshold: 0.99          # tau, pseudo-label confidence (paper; code default 0.95)
+    mu: 4                    # unlabelled batch = mu * 128 (paper; code default 1)
+    lambda: 1.0              # weight of the unlabelled loss
+    unlabelled_ratio: 100    # inv_label_ratio: unlabelled pairs per query (paper: 100 for budgets < 1000, else 10)
+    window: 5                # dataaug_window: segment = segment + 2*window = 60
+    crop: 5                  # crop_range: cropped length in [segment - crop, segment + crop]
+    augmentation: none       # none | ras (amplitude U[0.8,1.2]) | gaussian (state noise), the paper's ablations
+
+# Per-task settings (paper Table 1, SURF/B-Pref READMEs).
+tasks:
+  walker-walk: {}
+  walker-stand: {}
+  walker-run: {}
+  cheetah-run:
+    steps: 1000000
+    surf: {threshold: 0.999}
+  quadruped-walk:
+    steps: 1000000
+    sac: {lr: 1.0e-4}
+    feedback: {budget: 1000, per_round: 100, interval: 30000}
+    surf: {unlabelled_ratio: 10}
+  quadruped-run:
+    steps: 1000000
+    sac: {lr: 1.0e-4}
+    feedback: {budget: 1000, per_round: 100, interval: 30000}
+    surf: {unlabelled_ratio: 10}
+
+# Presets change scale, not protocol.
+presets:
+  paper: {}                  # exactly the values above: hours to days per seed on 2 CPU cores
+  fast:                      # same protocol, smaller SAC: a 500k-step walker run in well under a few hours here
+    sac: {hidden: [256, 256], batch: 512}
+  smoke:                     # a few thousand steps, for tests: every phase runs at least once
+    steps: 3000
+    sac: {hidden: [64, 64], batch: 64}
+    reward: {hidden: [64, 64, 64], pebble_epochs: 5, surf_update: 20}
+    schedule: {seed_steps: 200, unsup_steps: 800, eval_every: 1000, eval_episodes: 1, checkpoint_every: 0}
+    feedback: {budget: 20, per_round: 10, interval: 1000}
+    surf: {unlabelled_ratio: 10}

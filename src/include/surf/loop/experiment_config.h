@@ -1,0 +1,81 @@
+// The resolved configuration of one experiment: defaults -> task section -> preset -> overrides, from the
+// commented yaml that is the single source of defaults (launch/config/experiment.yaml).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace surf {
+
+struct ScheduleConfig {
+  int64_t seed_steps = 0;
+  int64_t unsup_steps = 0;
+  int64_t eval_every = 0;
+  int eval_episodes = 0;
+  int64_t checkpoint_every = 0;
+};
+
+struct FeedbackConfig {
+  int budget = 0;
+  int per_round = 0;
+  int64_t interval = 0;
+  std::string sampler;
+  int oversampling = 0;
+  int segment = 0;
+  std::string teacher;
+  bool teacher_threshold_quirk = true;
+};
+
+struct SacSettings {
+  std::vector<int> hidden;
+  int batch = 0;
+  double lr = 0, alpha_lr = 0, init_temperature = 0, discount = 0, tau = 0;
+  int target_update_every = 0;
+  double log_std_min = 0, log_std_max = 0;
+};
+
+struct RewardSettings {
+  int ensemble = 0;
+  std::vector<int> hidden;
+  double lr = 0;
+  int batch = 0;
+  int pebble_epochs = 0;
+  int surf_update = 0;
+  int entropy_k = 0;
+  bool entropy_std_quirk = true;
+};
+
+struct SurfSettings {
+  bool ssl = true, tda = true;
+  double threshold = 0, mu = 0, lambda = 0;
+  int unlabelled_ratio = 0, window = 0, crop = 0;
+  std::string augmentation;
+};
+
+struct ExperimentConfig {
+  std::string task, method, precision, results_dir, preset;
+  uint64_t seed = 0;
+  int64_t steps = 0;
+  ScheduleConfig schedule;
+  FeedbackConfig feedback;
+  SacSettings sac;
+  RewardSettings reward;
+  SurfSettings surf;
+
+  // The resolved configuration as yaml (written to each results folder and published by the nodes).
+  std::string to_yaml() const;
+  // Throws std::invalid_argument naming the first inconsistent value.
+  void validate() const;
+};
+
+// Loads `path`, applies the `tasks.<task>` section of the task chosen (after overrides), then `presets.<preset>`,
+// then each override "dotted.key=value" (e.g. "feedback.budget=50", "sac.hidden=[256,256]"), and validates.
+// An unknown key anywhere (file sections or overrides) is an error that names it, so typos never pass silently.
+ExperimentConfig load_experiment_config(const std::string& path, const std::string& preset,
+                                        const std::vector<std::string>& overrides);
+
+// Where the shipped experiment.yaml is: $SURF_CONFIG if set, else the source tree's launch/config/experiment.yaml.
+std::string default_experiment_config_path();
+
+}  // namespace surf

@@ -1,0 +1,299 @@
+#include "surf/loop/experiment_config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+#include "surf/common/check.h"
+
+#ifndef SURF_CONFIG_DEFAULT
+#define SURF_CONFIG_DEFAULT "launch/config/experiment.yaml"
+#endif
+
+namespace surf {
+namespace {
+
+// Deep merge of `overlay` onto a copy of `base`. Every key of the overlay must exist in `schema` (the defaults
+// block), so a typo in a task section, a preset or an override is an error.
+YAML::Node merged(const YAML::Node& base, const YAML::Node& overlay, const YAML::Node& schema,
+                  const std::string& where, const std::string& prefix) {
+  YAML::Node out = YAML::Clone(base);
+  if (!overlay || overlay.IsNull()) return out;
+  require(overlay.IsMap(), str(where, ": '", prefix.empty() ? "<root>" : prefix, "' must be a mapping"));
+  for (const auto& item : overlay) {
+    const std::string key = item.first.as<std::string>();
+    const std::string path = prefix.empty() ? key : prefix + "." + key;
+    require(schema[key].IsDefined(), str(where, ": unknown key '", path, "'"));
+    if (schema[key].IsMap()) {
+      out[key] = merged(base[key], item.second, schema[key], where, path);
+    } else {
+      require(!item.second.IsMap(), str(where, ": '", path, "' takes a value, not a mapping"));
+      out[key] = YAML::Clone(item.second);
+    }
+  }
+  return out;
+}
+
+// "a.b.c=value" -> {a: {b: {c: value}}}, the value parsed as yaml ("[256, 256]", "true", "1e-4", "text").
+YAML::Node override_node(const std::string& text) {
+  const auto eq = text.find('=');
+  require(eq != std::string::npos && eq > 0, str("override '", text, "' is not of the form key=value"));
+  const std::string path = text.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(text.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(str("override '", text, "': bad value: ", e.what()));
+  }
+  std::vector<std::string> keys;
+  std::stringstream ss(path);
+  for (std::string k; std::getline(ss, k, '.');) keys.push_back(k);
+  YAML::Node node = value;
+  for (auto it = keys.rbegin(); it != keys.rend(); ++it) {
+    YAML::Node parent(YAML::NodeType::Map);
+    parent[*it] = node;
+    node = parent;
+  }
+  return node;
+}
+
+// Typed reads that remember which keys were consumed, so a key the code does not know is reported too.
+class Reader {
+ public:
+  Reader(const YAML::Node& root) : root_(root) {}
+  template <typename T>
+  T get(const std::string& path) {
+    consumed_.insert(path);
+    YAML::Node node = lookup(path);
+    try {
+      return node.as<T>();
+    } catch (const YAML::Exception&) {
+      throw std::invalid_argument(str("config: '", path, "' has the wrong type"));
+    }
+  }
+  void require_all_consumed() const {
+    std::function<void(const YAML::Node&, const std::string&)> walk = [&](const YAML::Node& n,
+                                                                         const std::string& prefix) {
+      for (const auto& item : n) {
+        const std::string path = (prefix.empty() ? "" : prefix + ".") + item.first.as<std::string>();
+        if (item.second.IsMap()) {
+          walk(item.second, path);
+        } else {
+          require(consumed_.count(path) > 0, str("config: key '", path, "' is not used by this version"));
+        }
+      }
+    };
+    walk(root_, "");
+  }
+
+ private:
+  YAML::Node lookup(const std::string& path) const {
+    YAML::Node node = YAML::Clone(root_);
+    std::stringstream ss(path);
+    for (std::string k; std::getline(ss, k, '.');) {
+      require(node.IsMap() && node[k].IsDefined(), str("config: missing key '", path, "'"));
+      node = node[k];
+    }
+    return node;
+  }
+  YAML::Node root_;
+  std::set<std::string> consumed_;
+};
+
+ExperimentConfig read_config(const YAML::Node& root) {
+  Reader r(root);
+  ExperimentConfig c;
+  c.task = r.get<std::string>("task");
+  c.method = r.get<std::string>("method");
+  c.seed = r.get<uint64_t>("seed");
+  c.steps = r.get<int64_t>("steps");
+  c.precision = r.get<std::string>("precision");
+  c.results_dir = r.get<std::string>("results_dir");
+
+  c.schedule.seed_steps = r.get<int64_t>("schedule.seed_steps");
+  c.schedule.unsup_steps = r.get<int64_t>("schedule.unsup_steps");
+  c.schedule.eval_every = r.get<int64_t>("schedule.eval_every");
+  c.schedule.eval_episodes = r.get<int>("schedule.eval_episodes");
+  c.schedule.checkpoint_every = r.get<int64_t>("schedule.checkpoint_every");
+
+  c.feedback.budget = r.get<int>("feedback.budget");
+  c.feedback.per_round = r.get<int>("feedback.per_round");
+  c.feedback.interval = r.get<int64_t>("feedback.interval");
+  c.feedback.sampler = r.get<std::string>("feedback.sampler");
+  c.feedback.oversampling = r.get<int>("feedback.oversampling");
+  c.feedback.segment = r.get<int>("feedback.segment");
+  c.feedback.teacher = r.get<std::string>("feedback.teacher");
+  c.feedback.teacher_threshold_quirk = r.get<bool>("feedback.teacher_threshold_quirk");
+
+  c.sac.hidden = r.get<std::vector<int>>("sac.hidden");
+  c.sac.batch = r.get<int>("sac.batch");
+  c.sac.lr = r.get<double>("sac.lr");
+  c.sac.alpha_lr = r.get<double>("sac.alpha_lr");
+  c.sac.init_temperature = r.get<double>("sac.init_temperature");
+  c.sac.discount = r.get<double>("sac.discount");
+  c.sac.tau = r.get<double>("sac.tau");
+  c.sac.target_update_every = r.get<int>("sac.target_update_every");
+  const auto bounds = r.get<std::vector<double>>("sac.log_std_bounds");
+  require(bounds.size() == 2 && bounds[0] < bounds[1], "config: sac.log_std_bounds must be [min, max]");
+  c.sac.log_std_min = bounds[0];
+  c.sac.log_std_max = bounds[1];
+
+  c.reward.ensemble = r.get<int>("reward.ensemble");
+  c.reward.hidden = r.get<std::vector<int>>("reward.hidden");
+  c.reward.lr = r.get<double>("reward.lr");
+  c.reward.batch = r.get<int>("reward.batch");
+  c.reward.pebble_epochs = r.get<int>("reward.pebble_epochs");
+  c.reward.surf_update = r.get<int>("reward.surf_update");
+  c.reward.entropy_k = r.get<int>("reward.entropy_k");
+  c.reward.entropy_std_quirk = r.get<bool>("reward.entropy_std_quirk");
+
+  c.surf.ssl = r.get<bool>("surf.ssl");
+  c.surf.tda = r.get<bool>("surf.tda");
+  c.surf.threshold = r.get<double>("surf.threshold");
+  c.surf.mu = r.get<double>("surf.mu");
+  c.surf.lambda = r.get<double>("surf.lambda");
+  c.surf.unlabelled_ratio = r.get<int>("surf.unlabelled_ratio");
+  c.surf.window = r.get<int>("surf.window");
+  c.surf.crop = r.get<int>("surf.crop");
+  c.surf.augmentation = r.get<std::string>("surf.augmentation");
+  r.require_all_consumed();
+  return c;
+}
+
+void require_one_of(const std::string& key, const std::string& value, const std::vector<std::string>& allowed) {
+  for (const auto& a : allowed)
+    if (value == a) return;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  throw std::invalid_argument(str("config: ", key, " = '", value, "' is not one of: ", list));
+}
+
+}  // namespace
+
+void ExperimentConfig::validate() const {
+  require_one_of("method", method, {"sac", "pebble", "surf"});
+  require_one_of("precision", precision, {"auto", "fp32", "bf16"});
+  require_one_of("feedback.sampler", feedback.sampler,
+                 {"uniform", "disagreement", "entropy", "kcenter", "kcenter_disagreement", "kcenter_entropy"});
+  require_one_of("feedback.teacher", feedback.teacher, {"oracle", "noisy", "myopic", "mistake", "skip", "equal"});
+  require_one_of("surf.augmentation", surf.augmentation, {"none", "ras", "gaussian"});
+  require(steps > 0, "config: steps must be > 0");
+  require(schedule.seed_steps >= 0 && schedule.unsup_steps >= 0, "config: schedule steps must be >= 0");
+  require(schedule.eval_every > 0 && schedule.eval_episodes > 0, "config: evaluation needs eval_every, eval_episodes > 0");
+  require(schedule.checkpoint_every >= 0, "config: schedule.checkpoint_every must be >= 0");
+  require(feedback.budget >= 0 && feedback.per_round > 0 && feedback.interval > 0,
+          "config: feedback needs budget >= 0, per_round > 0, interval > 0");
+  require(feedback.oversampling >= 1 && feedback.segment > 0, "config: feedback.oversampling >= 1, segment > 0");
+  require(!sac.hidden.empty() && sac.batch > 0 && sac.lr > 0 && sac.alpha_lr > 0, "config: bad sac settings");
+  for (int h : sac.hidden) require(h > 0, "config: sac.hidden widths must be > 0");
+  require(sac.discount > 0 && sac.discount <= 1 && sac.tau > 0 && sac.tau <= 1 && sac.target_update_every > 0,
+          "config: sac.discount and sac.tau must lie in (0, 1], target_update_every > 0");
+  require(reward.ensemble > 0 && !reward.hidden.empty() && reward.lr > 0 && reward.batch > 0,
+          "config: bad reward settings");
+  require(reward.pebble_epochs > 0 && reward.surf_update > 0 && reward.entropy_k > 0, "config: bad reward counts");
+  require(surf.threshold > 0.5 && surf.threshold < 1, "config: surf.threshold must lie in (0.5, 1)");
+  require(surf.mu > 0 && surf.lambda >= 0 && surf.unlabelled_ratio >= 0, "config: bad surf weights");
+  require(surf.window >= 0 && surf.crop >= 0 && surf.crop <= feedback.segment,
+          "config: surf.window >= 0 and 0 <= surf.crop <= feedback.segment");
+}
+
+std::string ExperimentConfig::to_yaml() const {
+  YAML::Emitter out;
+  auto seq = [&](const std::vector<int>& v) {
+    out << YAML::Flow << YAML::BeginSeq;
+    for (int x : v) out << x;
+    out << YAML::EndSeq;
+  };
+  out << YAML::BeginMap;
+  out << YAML::Key << "preset" << YAML::Value << preset;
+  out << YAML::Key << "task" << YAML::Value << task << YAML::Key << "method" << YAML::Value << method;
+  out << YAML::Key << "seed" << YAML::Value << seed << YAML::Key << "steps" << YAML::Value << steps;
+  out << YAML::Key << "precision" << YAML::Value << precision;
+  out << YAML::Key << "results_dir" << YAML::Value << results_dir;
+  out << YAML::Key << "schedule" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "seed_steps" << YAML::Value << schedule.seed_steps;
+  out << YAML::Key << "unsup_steps" << YAML::Value << schedule.unsup_steps;
+  out << YAML::Key << "eval_every" << YAML::Value << schedule.eval_every;
+  out << YAML::Key << "eval_episodes" << YAML::Value << schedule.eval_episodes;
+  out << YAML::Key << "checkpoint_every" << YAML::Value << schedule.checkpoint_every << YAML::EndMap;
+  out << YAML::Key << "feedback" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "budget" << YAML::Value << feedback.budget;
+  out << YAML::Key << "per_round" << YAML::Value << feedback.per_round;
+  out << YAML::Key << "interval" << YAML::Value << feedback.interval;
+  out << YAML::Key << "sampler" << YAML::Value << feedback.sampler;
+  out << YAML::Key << "oversampling" << YAML::Value << feedback.oversampling;
+  out << YAML::Key << "segment" << YAML::Value << feedback.segment;
+  out << YAML::Key << "teacher" << YAML::Value << feedback.teacher;
+  out << YAML::Key << "teacher_threshold_quirk" << YAML::Value << feedback.teacher_threshold_quirk << YAML::EndMap;
+  out << YAML::Key << "sac" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "hidden" << YAML::Value;
+  seq(sac.hidden);
+  out << YAML::Key << "batch" << YAML::Value << sac.batch << YAML::Key << "lr" << YAML::Value << sac.lr;
+  out << YAML::Key << "alpha_lr" << YAML::Value << sac.alpha_lr;
+  out << YAML::Key << "init_temperature" << YAML::Value << sac.init_temperature;
+  out << YAML::Key << "discount" << YAML::Value << sac.discount << YAML::Key << "tau" << YAML::Value << sac.tau;
+  out << YAML::Key << "target_update_every" << YAML::Value << sac.target_update_every;
+  out << YAML::Key << "log_std_bounds" << YAML::Value << YAML::Flow << YAML::BeginSeq << sac.log_std_min
+      << sac.log_std_max << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "reward" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "ensemble" << YAML::Value << reward.ensemble << YAML::Key << "hidden" << YAML::Value;
+  seq(reward.hidden);
+  out << YAML::Key << "lr" << YAML::Value << reward.lr << YAML::Key << "batch" << YAML::Value << reward.batch;
+  out << YAML::Key << "pebble_epochs" << YAML::Value << reward.pebble_epochs;
+  out << YAML::Key << "surf_update" << YAML::Value << reward.surf_update;
+  out << YAML::Key << "entropy_k" << YAML::Value << reward.entropy_k;
+  out << YAML::Key << "entropy_std_quirk" << YAML::Value << reward.entropy_std_quirk << YAML::EndMap;
+  out << YAML::Key << "surf" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "ssl" << YAML::Value << surf.ssl << YAML::Key << "tda" << YAML::Value << surf.tda;
+  out << YAML::Key << "threshold" << YAML::Value << surf.threshold << YAML::Key << "mu" << YAML::Value << surf.mu;
+  out << YAML::Key << "lambda" << YAML::Value << surf.lambda;
+  out << YAML::Key << "unlabelled_ratio" << YAML::Value << surf.unlabelled_ratio;
+  out << YAML::Key << "window" << YAML::Value << surf.window << YAML::Key << "crop" << YAML::Value << surf.crop;
+  out << YAML::Key << "augmentation" << YAML::Value << surf.augmentation << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+ExperimentConfig load_experiment_config(const std::string& path, const std::string& preset,
+                                        const std::vector<std::string>& overrides) {
+  YAML::Node file;
+  try {
+    file = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw std::invalid_argument(str("config: cannot read '", path, "'"));
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(str("config: '", path, "' is not valid yaml: ", e.what()));
+  }
+  const YAML::Node defaults = file["defaults"];
+  require(defaults && defaults.IsMap(), str("config: '", path, "' has no 'defaults' mapping"));
+
+  YAML::Node from_overrides(YAML::NodeType::Map);
+  for (const auto& text : overrides)
+    from_overrides = merged(from_overrides, override_node(text), defaults, "override", "");
+
+  const std::string task =
+      from_overrides["task"] ? from_overrides["task"].as<std::string>() : defaults["task"].as<std::string>();
+  YAML::Node tasks = file["tasks"];
+  require(tasks && tasks[task].IsDefined(), str("config: unknown task '", task, "' (no tasks.", task, " in ", path, ")"));
+  YAML::Node presets = file["presets"];
+  require(presets && presets[preset].IsDefined(), str("config: unknown preset '", preset, "'"));
+
+  YAML::Node resolved = merged(defaults, tasks[task], defaults, "tasks." + task, "");
+  resolved = merged(resolved, presets[preset], defaults, "presets." + preset, "");
+  resolved = merged(resolved, from_overrides, defaults, "override", "");
+  ExperimentConfig config = read_config(resolved);
+  config.preset = preset;
+  config.validate();
+  return config;
+}
+
+std::string default_experiment_config_path() {
+  if (const char* env = std::getenv("SURF_CONFIG"); env && *env) return env;
+  return SURF_CONFIG_DEFAULT;
+}
+
+}  // namespace surf

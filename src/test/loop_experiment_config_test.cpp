@@ -1,0 +1,96 @@
+// The shipped experiment.yaml resolves for every task and preset; overrides, typos and bad values are handled.
+#include "surf/loop/experiment_config.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+namespace surf {
+namespace {
+
+const std::string kShipped = SURF_CONFIG_DEFAULT;
+
+TEST(ExperimentConfig, EveryShippedTaskAndPresetResolves) {
+  for (const char* task : {"walker-stand", "walker-walk", "walker-run", "cheetah-run", "quadruped-walk", "quadruped-run"})
+    for (const char* preset : {"paper", "fast", "smoke"}) {
+      ExperimentConfig c;
+      ASSERT_NO_THROW(c = load_experiment_config(kShipped, preset, {std::string("task=") + task})) << task << preset;
+      EXPECT_EQ(c.task, task);
+      EXPECT_EQ(c.preset, preset);
+    }
+}
+
+TEST(ExperimentConfig, PaperValuesAndLayering) {
+  const auto walker = load_experiment_config(kShipped, "paper", {});
+  EXPECT_EQ(walker.task, "walker-walk");
+  EXPECT_EQ(walker.sac.hidden, (std::vector<int>{1024, 1024}));
+  EXPECT_EQ(walker.sac.batch, 1024);
+  EXPECT_DOUBLE_EQ(walker.sac.lr, 5e-4);
+  EXPECT_EQ(walker.feedback.budget, 100);
+  EXPECT_EQ(walker.feedback.per_round, 10);
+  EXPECT_EQ(walker.feedback.interval, 20000);
+  EXPECT_DOUBLE_EQ(walker.surf.threshold, 0.99);
+  EXPECT_DOUBLE_EQ(walker.surf.mu, 4);
+  EXPECT_EQ(walker.surf.unlabelled_ratio, 100);
+
+  // task section, then preset, then overrides
+  const auto quad = load_experiment_config(kShipped, "fast", {"task=quadruped-walk", "sac.lr=3e-4"});
+  EXPECT_EQ(quad.feedback.budget, 1000);
+  EXPECT_EQ(quad.feedback.interval, 30000);
+  EXPECT_EQ(quad.sac.hidden, (std::vector<int>{256, 256}));  // preset fast
+  EXPECT_DOUBLE_EQ(quad.sac.lr, 3e-4);                       // override beats the task's 1e-4
+  EXPECT_EQ(quad.steps, 1000000);
+}
+
+TEST(ExperimentConfig, OverridesParseYamlValues) {
+  const auto c = load_experiment_config(
+      kShipped, "paper", {"sac.hidden=[32, 16]", "surf.ssl=false", "method=pebble", "feedback.sampler=kcenter"});
+  EXPECT_EQ(c.sac.hidden, (std::vector<int>{32, 16}));
+  EXPECT_FALSE(c.surf.ssl);
+  EXPECT_EQ(c.method, "pebble");
+  EXPECT_EQ(c.feedback.sampler, "kcenter");
+}
+
+TEST(ExperimentConfig, ErrorsNameTheProblem) {
+  auto message = [](const std::vector<std::string>& overrides, const std::string& preset = "paper") {
+    try {
+      load_experiment_config(kShipped, preset, overrides);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message({"feedback.budjet=5"}).find("feedback.budjet"), std::string::npos);
+  EXPECT_NE(message({"method=ppo"}).find("method"), std::string::npos);
+  EXPECT_NE(message({"task=humanoid-walk"}).find("humanoid-walk"), std::string::npos);
+  EXPECT_NE(message({}, "huge").find("huge"), std::string::npos);
+  EXPECT_NE(message({"sac.batch=many"}).find("sac.batch"), std::string::npos);
+  EXPECT_NE(message({"surf.threshold=1.5"}).find("surf.threshold"), std::string::npos);
+  EXPECT_NE(message({"nonsense"}).find("key=value"), std::string::npos);
+  EXPECT_THROW(load_experiment_config("/nonexistent/experiment.yaml", "paper", {}), std::invalid_argument);
+}
+
+TEST(ExperimentConfig, ResolvedYamlRoundTrips) {
+  const auto c = load_experiment_config(kShipped, "smoke", {"method=sac"});
+  const std::string text = c.to_yaml();
+  EXPECT_NE(text.find("method: sac"), std::string::npos);
+  EXPECT_NE(text.find("preset: smoke"), std::string::npos);
+  // The resolved yaml, used as a defaults block, reproduces the same configuration.
+  const std::string path = testing::TempDir() + "/resolved.yaml";
+  {
+    std::ofstream out(path);
+    out << "defaults:\n";
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("preset:", 0) != 0) out << "  " << line << "\n";
+    out << "tasks:\n  " << c.task << ": {}\npresets:\n  smoke: {}\n";
+  }
+  const auto again = load_experiment_config(path, "smoke", {});
+  EXPECT_EQ(again.to_yaml(), text);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace surf
