@@ -50,6 +50,9 @@ class MujocoTask : public Task {
   const mjData* data() const { return data_.get(); }
   bool started() const { return started_; }
 
+  // The reward of the current state as the last step would have reported it; for tests of known states.
+  double current_reward() const { return compute_reward(); }
+
   // The control written to d->ctrl for an action in [-1, 1]^nu (clipped), as dmc2gym maps it; exposed for tests.
   void map_action(const Eigen::Ref<const Eigen::VectorXd>& action, double* ctrl) const;
 
