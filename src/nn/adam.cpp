@@ -1,0 +1,103 @@
+#include "surf/nn/adam.h"
+
+#include <cmath>
+
+#include "surf/common/check.h"
+#include "surf/nn/serialize.h"
+
+namespace surf::nn {
+
+void AdamConfig::validate() const {
+  require(std::isfinite(lr) && lr > 0.0f, str("Adam lr must be > 0, got ", lr));
+  require(beta1 >= 0.0f && beta1 < 1.0f, str("Adam beta1 must be in [0, 1), got ", beta1));
+  require(beta2 >= 0.0f && beta2 < 1.0f, str("Adam beta2 must be in [0, 1), got ", beta2));
+  require(eps > 0.0f, str("Adam eps must be > 0, got ", eps));
+}
+
+Adam::Adam(std::vector<Parameter*> parameters, const AdamConfig& config)
+    : parameters_(std::move(parameters)), config_(config) {
+  config_.validate();
+  require(!parameters_.empty(), "Adam: empty parameter list");
+  for (Parameter* p : parameters_) {
+    require(p != nullptr, "Adam: null parameter");
+    first_moment_.push_back(Matrix::Zero(p->value().rows(), p->value().cols()));
+    second_moment_.push_back(Matrix::Zero(p->value().rows(), p->value().cols()));
+  }
+}
+
+void Adam::set_lr(float lr) {
+  require(std::isfinite(lr) && lr > 0.0f, str("Adam lr must be > 0, got ", lr));
+  config_.lr = lr;
+}
+
+void Adam::zero_grad() {
+  for (Parameter* p : parameters_) p->zero_grad();
+}
+
+void Adam::step() {
+  for (Parameter* p : parameters_) {
+    require(p->grad().allFinite(), str("Adam: gradient of '", p->name(), "' is not finite"));
+  }
+  ++steps_;
+  // PyTorch: p -= lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps).
+  const double t = static_cast<double>(steps_);
+  const float step_size = static_cast<float>(config_.lr / (1.0 - std::pow(double(config_.beta1), t)));
+  const float inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(1.0 - std::pow(double(config_.beta2), t)));
+  const float b1 = config_.beta1, b2 = config_.beta2, eps = config_.eps;
+  for (size_t i = 0; i < parameters_.size(); ++i) {
+    const float* g = parameters_[i]->grad().data();
+    float* value = parameters_[i]->mutable_value().data();
+    float* m = first_moment_[i].data();
+    float* v = second_moment_[i].data();
+    const int64_t n = parameters_[i]->size();
+    for (int64_t j = 0; j < n; ++j) {
+      m[j] = b1 * m[j] + (1.0f - b1) * g[j];
+      v[j] = b2 * v[j] + (1.0f - b2) * g[j] * g[j];
+      value[j] -= step_size * m[j] / (std::sqrt(v[j]) * inv_sqrt_bc2 + eps);
+    }
+  }
+}
+
+void Adam::write(BinaryWriter& out) const {
+  out.text("optimizer", "adam");
+  out.f32("lr", config_.lr);
+  out.f32("beta1", config_.beta1);
+  out.f32("beta2", config_.beta2);
+  out.f32("eps", config_.eps);
+  out.i64("steps", steps_);
+  out.u64("num_parameters", parameters_.size());
+  for (size_t i = 0; i < parameters_.size(); ++i) {
+    out.matrix("m", first_moment_[i]);
+    out.matrix("v", second_moment_[i]);
+  }
+}
+
+void Adam::read(BinaryReader& in) {
+  if (in.text("optimizer") != "adam") throw std::runtime_error("checkpoint: optimiser is not Adam");
+  AdamConfig config;
+  config.lr = in.f32("lr");
+  config.beta1 = in.f32("beta1");
+  config.beta2 = in.f32("beta2");
+  config.eps = in.f32("eps");
+  config.validate();
+  const int64_t steps = in.i64("steps");
+  if (steps < 0) throw std::runtime_error("checkpoint: negative Adam step count");
+  const uint64_t count = in.u64("num_parameters");
+  if (count != parameters_.size()) {
+    throw std::runtime_error(str("checkpoint: Adam state has ", count, " parameters, this optimiser has ",
+                                 parameters_.size()));
+  }
+  std::vector<Matrix> m(count), v(count);
+  for (size_t i = 0; i < count; ++i) {
+    const Matrix& shape = parameters_[i]->value();
+    in.matrix("m", m[i], shape.rows(), shape.cols());
+    in.matrix("v", v[i], shape.rows(), shape.cols());
+  }
+  // Commit only after everything was read, so a bad file leaves the optimiser unchanged.
+  first_moment_ = std::move(m);
+  second_moment_ = std::move(v);
+  steps_ = steps;
+  config_ = config;
+}
+
+}  // namespace surf::nn

@@ -1,0 +1,52 @@
+// Internal: one oneDNN matmul primitive, created once for a fixed shape and reused (no allocation per call).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+
+#include <oneapi/dnnl/dnnl.hpp>
+
+#include "surf/nn/mlp.h"
+
+namespace surf::nn::detail {
+
+enum class DType { kF32, kBf16 };
+
+// C[m, n] (+)= op(A)[m, k] * op(B)[k, n] (+ bias[n]), then an optional fused activation. A and B are dense
+// row-major; trans_a means A is stored as [k, m], trans_b means B is stored as [n, k]. C and bias are fp32.
+struct GemmDesc {
+  int64_t m = 0, n = 0, k = 0;
+  bool trans_a = false;
+  bool trans_b = false;
+  DType type = DType::kF32;  // element type of A and B (accumulation is always fp32)
+  bool bias = false;
+  Activation activation = Activation::kIdentity;
+  bool accumulate = false;  // C += product (gradient accumulation)
+};
+
+dnnl::engine& cpu_engine();
+dnnl::stream& cpu_stream();
+
+class Gemm {
+ public:
+  Gemm() = default;
+  explicit Gemm(const GemmDesc& desc);
+  bool valid() const { return valid_; }
+  void run(const void* a, const void* b, const float* bias, float* c);
+  const GemmDesc& desc() const { return desc_; }
+  std::string kernel() const;  // oneDNN implementation name, e.g. "brg:avx512_core_bf16"
+
+ private:
+  GemmDesc desc_;
+  bool valid_ = false;
+  dnnl::matmul primitive_;
+  dnnl::memory a_, b_, bias_, c_;
+  std::unordered_map<int, dnnl::memory> args_;
+  std::string kernel_;
+};
+
+// float -> bf16 with round-to-nearest-even (vectorised where the CPU has AVX512-BF16).
+void to_bf16(const float* src, uint16_t* dst, int64_t count);
+
+}  // namespace surf::nn::detail

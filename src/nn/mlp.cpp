@@ -1,0 +1,396 @@
+#include "surf/nn/mlp.h"
+
+#include <cmath>
+#include <map>
+
+#include "gemm.h"
+#include "init.h"
+#include "surf/common/check.h"
+#include "surf/nn/serialize.h"
+
+namespace surf::nn {
+
+using detail::DType;
+using detail::Gemm;
+using detail::GemmDesc;
+
+namespace {
+
+constexpr uint32_t kMlpFileVersion = 1;
+constexpr size_t kMaxCachedBatchSizes = 8;  // beyond this the shape caches are rebuilt (bounded memory)
+
+using Bf16Buffer = std::vector<uint16_t>;
+
+// dz = g * activation'(y), from the activation's output y.
+void activation_backward(Activation activation, const Matrix& y, const Matrix& g, Matrix& dz) {
+  switch (activation) {
+    case Activation::kIdentity: dz = g; break;
+    case Activation::kRelu: dz.array() = (y.array() > 0.0f).select(g.array(), 0.0f); break;
+    case Activation::kLeakyRelu: dz.array() = (y.array() > 0.0f).select(g.array(), 0.01f * g.array()); break;
+    case Activation::kTanh: dz.array() = g.array() * (1.0f - y.array().square()); break;
+  }
+}
+
+}  // namespace
+
+struct Mlp::Impl {
+  struct Layer {
+    int in = 0, out = 0;
+    Activation activation = Activation::kIdentity;
+    Parameter weight, bias;
+    Bf16Buffer weight_bf16;
+    uint64_t weight_bf16_version = 0;
+  };
+  // Per batch size: the primitives and buffers of one pass (training or inference).
+  struct LayerWork {
+    Gemm forward, grad_weight_gemm, grad_input_gemm;
+    Matrix output;      // post-activation [batch, out]
+    Bf16Buffer input_bf16;  // bf16 copy of this layer's input (bf16 mode)
+    Matrix dz;          // dL/d(pre-activation) [batch, out]
+    Bf16Buffer dz_bf16;
+    Matrix grad_input;  // dL/d(input of this layer) [batch, in]
+  };
+  struct Workspace {
+    int64_t batch = 0;
+    Matrix input;  // fp32 copy of the training input (what the first layer's weight gradient needs)
+    std::vector<LayerWork> layers;
+  };
+
+  MlpSpec spec;
+  Precision precision = Precision::kFp32;
+  std::vector<Layer> layers;
+  std::map<int64_t, std::unique_ptr<Workspace>> train_cache, predict_cache;
+  Workspace* last_forward = nullptr;
+  Matrix empty;
+
+  DType dtype() const { return precision == Precision::kBf16 ? DType::kBf16 : DType::kF32; }
+  bool bf16() const { return precision == Precision::kBf16; }
+
+  void build(const MlpSpec& s, Precision p) {
+    s.validate();
+    spec = s;
+    precision = resolve(p);
+    layers.clear();
+    int in = spec.input_dim;
+    for (int i = 0; i < spec.num_layers(); ++i) {
+      Layer layer;
+      layer.in = in;
+      layer.out = i < static_cast<int>(spec.hidden.size()) ? spec.hidden[i] : spec.output_dim;
+      layer.activation = i + 1 < spec.num_layers() ? spec.hidden_activation : spec.output_activation;
+      layer.weight = Parameter(str("layer", i, ".weight"), layer.out, layer.in);
+      layer.bias = Parameter(str("layer", i, ".bias"), 1, layer.out);
+      layers.push_back(std::move(layer));
+      in = layers.back().out;
+    }
+    clear_caches();
+  }
+
+  void clear_caches() {
+    train_cache.clear();
+    predict_cache.clear();
+    last_forward = nullptr;
+  }
+
+  void initialise(Rng& rng) {
+    for (Layer& layer : layers) {
+      if (spec.init == Init::kOrthogonal) {
+        detail::init_orthogonal(layer.weight.mutable_value(), rng);
+        layer.bias.mutable_value().setZero();
+      } else {
+        const double bound = 1.0 / std::sqrt(static_cast<double>(layer.in));
+        detail::init_uniform(layer.weight.mutable_value(), bound, rng);
+        detail::init_uniform(layer.bias.mutable_value(), bound, rng);
+      }
+    }
+  }
+
+  const void* weight_data(Layer& layer) {
+    if (!bf16()) return layer.weight.value().data();
+    if (layer.weight_bf16_version != layer.weight.version()) {
+      layer.weight_bf16.resize(layer.weight.size());
+      detail::to_bf16(layer.weight.value().data(), layer.weight_bf16.data(), layer.weight.size());
+      layer.weight_bf16_version = layer.weight.version();
+    }
+    return layer.weight_bf16.data();
+  }
+
+  Workspace& workspace(std::map<int64_t, std::unique_ptr<Workspace>>& cache, int64_t batch) {
+    auto found = cache.find(batch);
+    if (found != cache.end()) return *found->second;
+    if (cache.size() >= kMaxCachedBatchSizes) {
+      cache.clear();
+      if (&cache == &train_cache) last_forward = nullptr;
+    }
+    auto work = std::make_unique<Workspace>();
+    work->batch = batch;
+    work->layers.resize(layers.size());
+    for (size_t i = 0; i < layers.size(); ++i) {
+      const Layer& layer = layers[i];
+      LayerWork& lw = work->layers[i];
+      GemmDesc d;
+      d.m = batch;
+      d.n = layer.out;
+      d.k = layer.in;
+      d.trans_b = true;  // W is stored [out, in]
+      d.type = dtype();
+      d.bias = true;
+      d.activation = layer.activation;
+      lw.forward = Gemm(d);
+      lw.output.resize(batch, layer.out);
+      if (bf16()) lw.input_bf16.resize(batch * layer.in);
+    }
+    return *cache.emplace(batch, std::move(work)).first->second;
+  }
+
+  // Runs the layers on `input`; the last layer writes to `final_output` when given (inference).
+  void run_forward(Workspace& work, const float* input, float* final_output) {
+    const float* x = input;
+    for (size_t i = 0; i < layers.size(); ++i) {
+      Layer& layer = layers[i];
+      LayerWork& lw = work.layers[i];
+      const void* a = x;
+      if (bf16()) {
+        detail::to_bf16(x, lw.input_bf16.data(), work.batch * layer.in);
+        a = lw.input_bf16.data();
+      }
+      float* out = (final_output && i + 1 == layers.size()) ? final_output : lw.output.data();
+      lw.forward.run(a, weight_data(layer), layer.bias.value().data(), out);
+      x = out;
+    }
+  }
+
+  void check_input(const Matrix& input, const char* what) const {
+    require(input.rows() > 0, str("Mlp ", what, ": empty batch"));
+    require(input.cols() == spec.input_dim, str("Mlp ", what, ": input has ", input.cols(),
+                                                " columns, the net (", spec.describe(), ") expects ",
+                                                spec.input_dim));
+    require(input.allFinite(), str("Mlp ", what, ": input contains NaN or infinite values"));
+  }
+};
+
+Mlp::Mlp(const MlpSpec& spec, Rng& rng, Precision precision) : impl_(std::make_unique<Impl>()) {
+  impl_->build(spec, precision);
+  impl_->initialise(rng);
+}
+
+Mlp::~Mlp() = default;
+Mlp::Mlp(Mlp&&) noexcept = default;
+Mlp& Mlp::operator=(Mlp&&) noexcept = default;
+
+Mlp::Mlp(const Mlp& other) : impl_(std::make_unique<Impl>()) {
+  impl_->build(other.spec(), other.precision());
+  copy_from(other);
+}
+
+Mlp& Mlp::operator=(const Mlp& other) {
+  if (this != &other) {
+    if (!impl_) impl_ = std::make_unique<Impl>();
+    impl_->build(other.spec(), other.precision());
+    copy_from(other);
+  }
+  return *this;
+}
+
+const MlpSpec& Mlp::spec() const { return impl_->spec; }
+Precision Mlp::precision() const { return impl_->precision; }
+
+const Matrix& Mlp::forward(const Matrix& input) {
+  impl_->check_input(input, "forward");
+  Impl::Workspace& work = impl_->workspace(impl_->train_cache, input.rows());
+  work.input = input;  // kept for the first layer's weight gradient
+  impl_->run_forward(work, work.input.data(), nullptr);
+  impl_->last_forward = &work;
+  return work.layers.back().output;
+}
+
+void Mlp::predict(const Matrix& input, Matrix& output) {
+  impl_->check_input(input, "predict");
+  Impl::Workspace& work = impl_->workspace(impl_->predict_cache, input.rows());
+  output.resize(input.rows(), impl_->spec.output_dim);
+  impl_->run_forward(work, input.data(), output.data());
+}
+
+Matrix Mlp::predict(const Matrix& input) {
+  Matrix output;
+  predict(input, output);
+  return output;
+}
+
+const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode) {
+  Impl& im = *impl_;
+  require(im.last_forward != nullptr, "Mlp backward: no forward pass to differentiate (call forward first)");
+  Impl::Workspace& work = *im.last_forward;
+  require(grad_output.rows() == work.batch && grad_output.cols() == im.spec.output_dim,
+          str("Mlp backward: grad_output is ", grad_output.rows(), "x", grad_output.cols(), ", expected ",
+              work.batch, "x", im.spec.output_dim));
+  require(grad_output.allFinite(), "Mlp backward: grad_output contains NaN or infinite values");
+  const bool want_params = mode != GradMode::kInputOnly;
+  const Matrix* g = &grad_output;
+  for (int i = static_cast<int>(im.layers.size()) - 1; i >= 0; --i) {
+    Impl::Layer& layer = im.layers[i];
+    Impl::LayerWork& lw = work.layers[i];
+    activation_backward(layer.activation, lw.output, *g, lw.dz);
+    const void* dz = lw.dz.data();
+    if (im.bf16()) {
+      lw.dz_bf16.resize(lw.dz.size());
+      detail::to_bf16(lw.dz.data(), lw.dz_bf16.data(), lw.dz.size());
+      dz = lw.dz_bf16.data();
+    }
+    if (want_params) {
+      if (!lw.grad_weight_gemm.valid()) {
+        GemmDesc d;  // dW[out, in] += dz^T[out, batch] * x[batch, in]
+        d.m = layer.out;
+        d.n = layer.in;
+        d.k = work.batch;
+        d.trans_a = true;
+        d.type = im.dtype();
+        d.accumulate = true;
+        lw.grad_weight_gemm = Gemm(d);
+      }
+      const void* x = im.bf16() ? static_cast<const void*>(lw.input_bf16.data())
+                                : (i == 0 ? work.input.data() : work.layers[i - 1].output.data());
+      lw.grad_weight_gemm.run(dz, x, nullptr, layer.weight.mutable_grad().data());
+      layer.bias.mutable_grad() += lw.dz.colwise().sum();
+    }
+    const bool want_input = i > 0 || mode != GradMode::kParamsOnly;
+    if (!want_input) break;
+    if (!lw.grad_input_gemm.valid()) {
+      GemmDesc d;  // dx[batch, in] = dz[batch, out] * W[out, in]
+      d.m = work.batch;
+      d.n = layer.in;
+      d.k = layer.out;
+      d.type = im.dtype();
+      lw.grad_input_gemm = Gemm(d);
+    }
+    lw.grad_input.resize(work.batch, layer.in);
+    lw.grad_input_gemm.run(dz, im.weight_data(layer), nullptr, lw.grad_input.data());
+    g = &lw.grad_input;
+  }
+  if (mode == GradMode::kParamsOnly) return im.empty;
+  return work.layers[0].grad_input;
+}
+
+void Mlp::zero_grad() {
+  for (auto& layer : impl_->layers) {
+    layer.weight.zero_grad();
+    layer.bias.zero_grad();
+  }
+}
+
+std::vector<Parameter*> Mlp::parameters() {
+  std::vector<Parameter*> out;
+  for (auto& layer : impl_->layers) {
+    out.push_back(&layer.weight);
+    out.push_back(&layer.bias);
+  }
+  return out;
+}
+
+std::vector<const Parameter*> Mlp::parameters() const {
+  std::vector<const Parameter*> out;
+  for (const auto& layer : impl_->layers) {
+    out.push_back(&layer.weight);
+    out.push_back(&layer.bias);
+  }
+  return out;
+}
+
+void Mlp::copy_from(const Mlp& other) {
+  require(other.spec() == spec(), str("Mlp copy_from: spec mismatch (", other.spec().describe(), " vs ",
+                                      spec().describe(), ")"));
+  auto mine = parameters();
+  auto theirs = other.parameters();
+  for (size_t i = 0; i < mine.size(); ++i) mine[i]->mutable_value() = theirs[i]->value();
+}
+
+void Mlp::polyak_from(const Mlp& other, float tau) {
+  require(other.spec() == spec(), str("Mlp polyak_from: spec mismatch (", other.spec().describe(), " vs ",
+                                      spec().describe(), ")"));
+  require(tau >= 0.0f && tau <= 1.0f, str("Mlp polyak_from: tau must be in [0, 1], got ", tau));
+  auto mine = parameters();
+  auto theirs = other.parameters();
+  for (size_t i = 0; i < mine.size(); ++i) {
+    Matrix& target = mine[i]->mutable_value();
+    target = tau * theirs[i]->value() + (1.0f - tau) * target;
+  }
+}
+
+namespace {
+
+void write_spec(BinaryWriter& out, const MlpSpec& spec) {
+  out.u32("input_dim", static_cast<uint32_t>(spec.input_dim));
+  out.u32("num_hidden", static_cast<uint32_t>(spec.hidden.size()));
+  for (int width : spec.hidden) out.u32("hidden", static_cast<uint32_t>(width));
+  out.u32("output_dim", static_cast<uint32_t>(spec.output_dim));
+  out.text("hidden_activation", to_string(spec.hidden_activation));
+  out.text("output_activation", to_string(spec.output_activation));
+  out.text("init", to_string(spec.init));
+}
+
+MlpSpec read_spec(BinaryReader& in) {
+  MlpSpec spec;
+  spec.input_dim = static_cast<int>(in.u32("input_dim"));
+  const uint32_t num_hidden = in.u32("num_hidden");
+  if (num_hidden > 1000) throw std::runtime_error("checkpoint: corrupt MLP spec (hidden layer count)");
+  for (uint32_t i = 0; i < num_hidden; ++i) spec.hidden.push_back(static_cast<int>(in.u32("hidden")));
+  spec.output_dim = static_cast<int>(in.u32("output_dim"));
+  try {
+    spec.hidden_activation = parse_activation(in.text("hidden_activation"));
+    spec.output_activation = parse_activation(in.text("output_activation"));
+    spec.init = parse_init(in.text("init"));
+    spec.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(str("checkpoint: corrupt MLP spec: ", e.what()));
+  }
+  return spec;
+}
+
+}  // namespace
+
+void Mlp::write(BinaryWriter& out) const {
+  out.text("net", "mlp");
+  write_spec(out, spec());
+  for (const Parameter* p : parameters()) out.matrix(p->name(), p->value());
+}
+
+void Mlp::read(BinaryReader& in) {
+  if (in.text("net") != "mlp") throw std::runtime_error("checkpoint: expected an MLP");
+  const MlpSpec stored = read_spec(in);
+  if (stored != spec()) {
+    throw std::runtime_error(str("checkpoint: MLP architecture mismatch: file has ", stored.describe(),
+                                 ", this net is ", spec().describe()));
+  }
+  std::vector<Matrix> values;
+  for (const Parameter* p : parameters()) {
+    Matrix value;
+    in.matrix(p->name(), value, p->value().rows(), p->value().cols());
+    if (!value.allFinite()) throw std::runtime_error(str("checkpoint: '", p->name(), "' holds NaN/inf"));
+    values.push_back(std::move(value));
+  }
+  auto mine = parameters();
+  for (size_t i = 0; i < mine.size(); ++i) mine[i]->mutable_value() = std::move(values[i]);
+}
+
+void Mlp::save(const std::string& path) const {
+  BinaryWriter out;
+  write(out);
+  out.save(path, "mlp", kMlpFileVersion);
+}
+
+void Mlp::load(const std::string& path) {
+  BinaryReader in(path, "mlp", kMlpFileVersion);
+  read(in);
+  in.expect_end();
+}
+
+Mlp Mlp::from_file(const std::string& path, Precision precision) {
+  BinaryReader probe(path, "mlp", kMlpFileVersion);
+  if (probe.text("net") != "mlp") throw std::runtime_error(str("checkpoint '", path, "': expected an MLP"));
+  const MlpSpec spec = read_spec(probe);
+  Rng rng(0);
+  Mlp net(spec, rng, precision);
+  net.load(path);
+  return net;
+}
+
+}  // namespace surf::nn

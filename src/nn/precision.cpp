@@ -1,0 +1,48 @@
+#include "surf/nn/precision.h"
+
+#include <oneapi/dnnl/dnnl.hpp>
+
+#include "surf/common/check.h"
+
+namespace surf::nn {
+
+Precision parse_precision(const std::string& text) {
+  if (text == "auto") return Precision::kAuto;
+  if (text == "fp32") return Precision::kFp32;
+  if (text == "bf16") return Precision::kBf16;
+  throw std::invalid_argument(str("unknown precision '", text, "' (expected auto, fp32 or bf16)"));
+}
+
+std::string to_string(Precision precision) {
+  switch (precision) {
+    case Precision::kAuto: return "auto";
+    case Precision::kFp32: return "fp32";
+    case Precision::kBf16: return "bf16";
+  }
+  return "?";
+}
+
+bool cpu_supports_bf16() {
+  // oneDNN's own ISA detection: avx512_core_bf16 covers AVX512-BF16; AMX implies it on the CPUs that have it.
+  static const bool supported = [] {
+    const dnnl::cpu_isa isa = dnnl::get_effective_cpu_isa();
+    switch (isa) {
+      case dnnl::cpu_isa::avx512_core_bf16:
+      case dnnl::cpu_isa::avx512_core_amx:
+        return true;
+      default:
+        return false;
+    }
+  }();
+  return supported;
+}
+
+Precision resolve(Precision precision) {
+  if (precision == Precision::kAuto) return cpu_supports_bf16() ? Precision::kBf16 : Precision::kFp32;
+  if (precision == Precision::kBf16) {
+    require(cpu_supports_bf16(), "precision bf16 requested but this CPU has neither avx512_bf16 nor amx_bf16");
+  }
+  return precision;
+}
+
+}  // namespace surf::nn
