@@ -1,0 +1,41 @@
+// The translation between the simulator node's ROS services and a surf_core Task: no physics here.
+#pragma once
+
+#include <ros/ros.h>
+#include <surf_msgs/EnvInfo.h>
+#include <surf_msgs/EnvReset.h>
+#include <surf_msgs/EnvStep.h>
+#include <surf_msgs/SimState.h>
+
+#include <memory>
+#include <string>
+
+#include "surf/tasks/task.h"
+
+namespace surf_sim {
+
+// surf::SimState <-> surf_msgs/SimState.
+surf_msgs::SimState to_msg(const surf::SimState& state);
+surf::SimState from_msg(const surf_msgs::SimState& msg);
+
+class SimServer {
+ public:
+  // Reads ~task and ~publish_clock, creates the task, advertises ~info, ~reset, ~step (and /clock).
+  SimServer(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
+
+  bool info(surf_msgs::EnvInfo::Request& req, surf_msgs::EnvInfo::Response& res);
+  bool reset(surf_msgs::EnvReset::Request& req, surf_msgs::EnvReset::Response& res);
+  bool step(surf_msgs::EnvStep::Request& req, surf_msgs::EnvStep::Response& res);
+
+ private:
+  void publish_clock();
+
+  std::unique_ptr<surf::Task> task_;
+  bool publish_clock_ = true;
+  double sim_time_ = 0.0;  // monotone simulated time over the whole run [s], published on /clock
+  uint64_t steps_ = 0, refused_ = 0;
+  ros::Publisher clock_pub_;
+  ros::ServiceServer info_srv_, reset_srv_, step_srv_;
+};
+
+}  // namespace surf_sim
