@@ -1,0 +1,198 @@
+// Episode store (query candidates) and the labelled / unlabelled pair stores.
+#include <cstdio>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "surf/reward/episode_store.h"
+#include "surf/reward/pair_store.h"
+
+namespace surf::reward {
+namespace {
+
+// Step t of episode e has obs = (e, t), action = (-t), reward = 1000 e + t: every value identifies its origin.
+void fill(EpisodeStore& store, int episodes, int steps, int first_id = 0) {
+  for (int e = first_id; e < first_id + episodes; ++e)
+    for (int t = 0; t < steps; ++t)
+      store.add(Eigen::Vector2f(float(e), float(t)), Eigen::VectorXf::Constant(1, -float(t)), 1000.0f * e + t,
+                t == steps - 1);
+}
+
+TEST(EpisodeStore, KeepsLastCompleteEpisodesFifo) {
+  EpisodeStore store(2, 1, 3);
+  fill(store, 5, 20);
+  EXPECT_EQ(store.num_episodes(), 3);
+  store.add(Eigen::Vector2f(99, 0), Eigen::VectorXf::Zero(1), 0.0f, false);  // in progress: not sampled
+  EXPECT_EQ(store.in_progress_steps(), 1);
+  Rng rng(4);
+  SegmentPairs pairs = store.sample_pairs(200, 10, rng);
+  ASSERT_EQ(pairs.size(), 200);
+  std::set<int> episodes;
+  for (int i = 0; i < 200; ++i) {
+    for (const Matrix* m : {&pairs.first, &pairs.second}) episodes.insert(int((*m)(i * 10, 0)));
+  }
+  EXPECT_EQ(episodes, (std::set<int>{2, 3, 4}));
+}
+
+TEST(EpisodeStore, SegmentsAreContiguousWindowsWithReferenceOffsets) {
+  EpisodeStore store(2, 1);
+  fill(store, 2, 20);
+  Rng rng(8);
+  const int length = 5;
+  SegmentPairs pairs = store.sample_pairs(4000, length, rng);
+  pairs.validate();
+  std::set<int> starts;
+  bool same_episode_pair = false;
+  for (int i = 0; i < pairs.size(); ++i) {
+    for (int which = 0; which < 2; ++which) {
+      const Matrix& f = which ? pairs.second : pairs.first;
+      const Matrix& r = which ? pairs.reward_second : pairs.reward_first;
+      const int e = int(f(i * length, 0)), start = int(f(i * length, 1));
+      for (int t = 0; t < length; ++t) {
+        ASSERT_EQ(f(i * length + t, 0), e);
+        ASSERT_EQ(f(i * length + t, 1), start + t);
+        ASSERT_EQ(f(i * length + t, 2), -(start + t));
+        ASSERT_EQ(r(i, t), 1000.0f * e + start + t);
+      }
+      starts.insert(start);
+    }
+    same_episode_pair |= pairs.first(i * length, 0) == pairs.second(i * length, 0);
+  }
+  // Offsets cover {0 .. T - L - 1} = {0 .. 14}; T - L = 15 is never drawn.
+  EXPECT_EQ(*starts.begin(), 0);
+  EXPECT_EQ(*starts.rbegin(), 14);
+  EXPECT_EQ(starts.size(), 15u);
+  EXPECT_TRUE(same_episode_pair);  // with replacement, independent segments
+}
+
+TEST(EpisodeStore, ErrorsAndDeterminism) {
+  EpisodeStore store(2, 1);
+  Rng rng(1);
+  EXPECT_THROW(store.sample_pairs(3, 5, rng), std::invalid_argument);  // nothing complete yet
+  EXPECT_THROW(store.add(Eigen::Vector3f(0, 0, 0), Eigen::VectorXf::Zero(1), 0.0f, false), std::invalid_argument);
+  EXPECT_THROW(store.add(Eigen::Vector2f(0, NAN), Eigen::VectorXf::Zero(1), 0.0f, false), std::invalid_argument);
+  fill(store, 2, 10);
+  EXPECT_THROW(store.sample_pairs(3, 10, rng), std::invalid_argument);  // needs >= L + 1 steps
+  Rng a(5), b(5);
+  SegmentPairs x = store.sample_pairs(7, 4, a), y = store.sample_pairs(7, 4, b);
+  EXPECT_EQ(x.first, y.first);
+  EXPECT_EQ(x.second, y.second);
+}
+
+TEST(EpisodeStore, SaveLoadRoundTrip) {
+  EpisodeStore store(2, 1, 4);
+  fill(store, 3, 12);
+  store.add(Eigen::Vector2f(7, 7), Eigen::VectorXf::Zero(1), 0.5f, false);
+  const std::string path = ::testing::TempDir() + "/episodes.ckpt";
+  store.save(path);
+  EpisodeStore loaded(2, 1, 4);
+  loaded.load(path);
+  EXPECT_EQ(loaded.num_episodes(), 3);
+  EXPECT_EQ(loaded.in_progress_steps(), 1);
+  Rng a(3), b(3);
+  EXPECT_EQ(store.sample_pairs(5, 4, a).first, loaded.sample_pairs(5, 4, b).first);
+  EpisodeStore other(3, 1);
+  EXPECT_THROW(other.load(path), std::invalid_argument);
+  EXPECT_THROW(loaded.load(path + ".missing"), std::runtime_error);
+  std::remove(path.c_str());
+}
+
+SegmentPairs numbered_pairs(int n, int length, int dim, float base) {
+  SegmentPairs p(n, length, dim);
+  for (int i = 0; i < n; ++i) {
+    p.first.middleRows(i * length, length).setConstant(base + i);
+    p.second.middleRows(i * length, length).setConstant(-(base + i));
+    p.reward_first.row(i).setConstant(base + i);
+    p.reward_second.row(i).setConstant(0.5f);
+  }
+  return p;
+}
+
+TEST(PairStore, LabelledRingOverwritesOldest) {
+  PairStore store(3, 2, 4, true);
+  store.add(numbered_pairs(3, 3, 2, 0), {0, 1, -1});
+  EXPECT_EQ(store.size(), 3);
+  store.add(numbered_pairs(3, 3, 2, 10), {1, 1, 0});
+  EXPECT_EQ(store.size(), 4);
+  EXPECT_EQ(store.total_added(), 6);
+  // Slots: 0 <- pair 12, 1 <- pair 11... ring order: [10->slot3, 11->slot0, 12->slot1], slot 2 keeps pair 2.
+  EXPECT_EQ(store.segment(3, 0)[0], 10.0f);
+  EXPECT_EQ(store.segment(0, 0)[0], 11.0f);
+  EXPECT_EQ(store.segment(1, 1)[0], -12.0f);
+  EXPECT_EQ(store.segment(2, 0)[0], 2.0f);
+  EXPECT_EQ(store.label(2), -1);
+  EXPECT_EQ(store.label(1), 0);
+  EXPECT_EQ(store.true_rewards(3, 0)[2], 10.0f);
+  SegmentPairs got = store.get({2, 3});
+  EXPECT_EQ(got.first(0, 0), 2.0f);
+  EXPECT_EQ(got.second(3, 1), -10.0f);
+  EXPECT_EQ(store.labels({2, 3}), (std::vector<int>{-1, 1}));
+}
+
+TEST(PairStore, AddLabelledDropsSkipsAndChecksInput) {
+  using teacher::Preference;
+  PairStore store(3, 2, 100, true);
+  const int stored = store.add_labelled(numbered_pairs(4, 3, 2, 0),
+                                        {Preference::kSkip, Preference::kSecond, Preference::kEqual, Preference::kSkip});
+  EXPECT_EQ(stored, 2);
+  EXPECT_EQ(store.label(0), 1);
+  EXPECT_EQ(store.label(1), -1);
+  EXPECT_EQ(store.segment(0, 0)[0], 1.0f);
+  EXPECT_THROW(store.add(numbered_pairs(2, 3, 2, 0), {0}), std::invalid_argument);
+  EXPECT_THROW(store.add(numbered_pairs(1, 3, 2, 0), {2}), std::invalid_argument);
+  EXPECT_THROW(store.add(numbered_pairs(1, 4, 2, 0), {0}), std::invalid_argument);
+  SegmentPairs bad = numbered_pairs(1, 3, 2, 0);
+  bad.first(1, 1) = NAN;
+  EXPECT_THROW(store.add(bad, {0}), std::invalid_argument);
+  EXPECT_THROW(store.segment(5, 0), std::invalid_argument);
+  PairStore unlabelled(3, 2, 100, false);
+  EXPECT_THROW(unlabelled.add(numbered_pairs(1, 3, 2, 0), {0}), std::invalid_argument);
+  unlabelled.add(numbered_pairs(2, 3, 2, 0));
+  EXPECT_EQ(unlabelled.size(), 2);
+  EXPECT_THROW(unlabelled.label(0), std::invalid_argument);
+}
+
+TEST(PairStore, StateFeaturesFlattenStatesOnly) {
+  SegmentPairs p(2, 2, 3);
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 3; ++c) {
+      p.first(r, c) = 10 * r + c;
+      p.second(r, c) = 100 + 10 * r + c;
+    }
+  Matrix f = state_features(p, 2);
+  ASSERT_EQ(f.rows(), 2);
+  ASSERT_EQ(f.cols(), 8);
+  // pair 1: first segment rows 2,3 -> (20,21,30,31), second (120,121,130,131); column 2 (action) dropped.
+  Eigen::RowVectorXf expected(8);
+  expected << 20, 21, 30, 31, 120, 121, 130, 131;
+  EXPECT_EQ(Eigen::RowVectorXf(f.row(1)), expected);
+  PairStore store(2, 3, 10, true);
+  store.add(p, {0, 1});
+  EXPECT_EQ(store.state_features(2), f);
+}
+
+TEST(PairStore, SaveLoadRoundTripAndMismatch) {
+  PairStore store(3, 2, 5, true);
+  store.add(numbered_pairs(7, 3, 2, 0), {0, 1, -1, 0, 1, 1, 0});
+  const std::string path = ::testing::TempDir() + "/pairs.ckpt";
+  store.save(path);
+  PairStore loaded(3, 2, 5, true);
+  loaded.load(path);
+  EXPECT_EQ(loaded.size(), 5);
+  EXPECT_EQ(loaded.total_added(), 7);
+  for (int64_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(loaded.label(i), store.label(i));
+    EXPECT_EQ(loaded.segment(i, 1)[4], store.segment(i, 1)[4]);
+  }
+  // A further add continues the ring where it was.
+  store.add(numbered_pairs(1, 3, 2, 50), {1});
+  loaded.add(numbered_pairs(1, 3, 2, 50), {1});
+  EXPECT_EQ(loaded.segment(2, 0)[0], 50.0f);
+  EXPECT_EQ(store.segment(2, 0)[0], 50.0f);
+  PairStore unlabelled(3, 2, 5, false);
+  EXPECT_THROW(unlabelled.load(path), std::invalid_argument);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace surf::reward
