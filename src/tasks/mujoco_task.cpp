@@ -271,11 +271,17 @@ void MujocoTask::restore_state(const SimState& s) {
   std::copy(s.mocap_quat.begin(), s.mocap_quat.end(), d->mocap_quat);
   std::copy(s.userdata.begin(), s.userdata.end(), d->userdata);
   std::copy(s.qacc_warmstart.begin(), s.qacc_warmstart.end(), d->qacc_warmstart);
-  // Recompute every derived quantity, then put back what the forward pass overwrote but the next step (warm
-  // start) or the observation (acceleration-stage sensors, computed before the last integration) reads.
+  // Recompute every derived quantity, then put back the warm start the forward pass overwrote: the next step's
+  // constraint solve starts from it.
   mj_forward(m, d);
   std::copy(s.qacc_warmstart.begin(), s.qacc_warmstart.end(), d->qacc_warmstart);
-  std::copy(s.sensordata.begin(), s.sensordata.end(), d->sensordata);
+  // Position- and velocity-stage sensors come out of mj_forward as in the original run (and follow an edited
+  // qpos/qvel); acceleration-stage ones were computed before the last integration, so they are put back.
+  for (int i = 0; i < m->nsensor; ++i) {
+    if (m->sensor_needstage[i] != mjSTAGE_ACC) continue;
+    const int adr = m->sensor_adr[i];
+    std::copy(s.sensordata.begin() + adr, s.sensordata.begin() + adr + m->sensor_dim[i], d->sensordata + adr);
+  }
   started_ = true;
   episode_step_ = s.episode_step;
   episode_over_ = s.episode_over;
