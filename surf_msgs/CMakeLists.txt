@@ -3,8 +3,8 @@ project(surf_msgs)
 
 find_package(catkin REQUIRED COMPONENTS message_generation std_msgs roscpp rostest)
 
-add_message_files(FILES SimState.msg Segment.msg SegmentPairQuery.msg PreferenceLabel.msg)
-add_service_files(FILES EnvInfo.srv EnvReset.srv EnvStep.srv)
+add_message_files(FILES SimState.msg Segment.msg SegmentPairQuery.msg PreferenceLabel.msg QueryRound.msg)
+add_service_files(FILES EnvInfo.srv EnvReset.srv EnvStep.srv SubmitLabels.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs)

@@ -1,0 +1,116 @@
+#include "scripted_teacher_bridge.h"
+
+#include <surf_msgs/SubmitLabels.h>
+
+#include <stdexcept>
+#include <vector>
+
+namespace surf_teacher {
+namespace {
+
+template <typename T>
+T required_param(ros::NodeHandle& nh, const std::string& name) {
+  T value;
+  if (!nh.getParam(name, value))
+    throw std::invalid_argument("parameter ~" + name + " is required (load config/scripted_teacher.yaml)");
+  return value;
+}
+
+surf::teacher::TeacherConfig config_from_params(ros::NodeHandle& p) {
+  auto config = surf::teacher::teacher_preset(required_param<std::string>(p, "preset"));
+  config.threshold_double_multiplication = required_param<bool>(p, "threshold_double_multiplication");
+  config.skip_recomputes_whole_segment = required_param<bool>(p, "skip_recomputes_whole_segment");
+  return config;
+}
+
+uint8_t to_choice(surf::teacher::Preference p) {
+  switch (p) {
+    case surf::teacher::Preference::kFirst: return surf_msgs::PreferenceLabel::FIRST;
+    case surf::teacher::Preference::kSecond: return surf_msgs::PreferenceLabel::SECOND;
+    case surf::teacher::Preference::kEqual: return surf_msgs::PreferenceLabel::EQUAL;
+    case surf::teacher::Preference::kSkip: break;
+  }
+  return surf_msgs::PreferenceLabel::SKIP;
+}
+
+}  // namespace
+
+ScriptedTeacherBridge::ScriptedTeacherBridge(ros::NodeHandle& nh, ros::NodeHandle& p)
+    : teacher_(config_from_params(p)),
+      teacher_id_(required_param<std::string>(p, "teacher_id")),
+      rng_(static_cast<uint64_t>(required_param<int>(p, "seed"))) {
+  const auto topic = required_param<std::string>(p, "queries_topic");
+  const auto service = required_param<std::string>(p, "submit_service");
+  const double resend = required_param<double>(p, "resend_period");
+  if (!(resend > 0)) throw std::invalid_argument("~resend_period must be > 0");
+  ROS_INFO("scripted_teacher: preset %s, id %s, queries %s, labels -> %s, resend every %.2f s",
+           required_param<std::string>(p, "preset").c_str(), teacher_id_.c_str(), topic.c_str(), service.c_str(),
+           resend);
+  submit_ = nh.serviceClient<surf_msgs::SubmitLabels>(service);
+  queries_sub_ = nh.subscribe(topic, 10, &ScriptedTeacherBridge::on_round, this);
+  resend_timer_ = nh.createTimer(ros::Duration(resend), [this](const ros::TimerEvent&) { deliver(); });
+}
+
+void ScriptedTeacherBridge::on_round(const surf_msgs::QueryRound::ConstPtr& round) {
+  if (!rounds_seen_.insert(round->feedback_round).second) return;  // a latched round seen again
+  const size_t n = round->queries.size();
+  if (n == 0) return;
+  const auto& q0 = round->queries.front();
+  const int steps = static_cast<int>(q0.first.steps);
+  surf::teacher::RewardMatrix r0(n, steps), r1(n, steps);
+  for (size_t i = 0; i < n; ++i) {
+    const auto& q = round->queries[i];
+    if (q.first.true_reward.size() != static_cast<size_t>(steps) ||
+        q.second.true_reward.size() != static_cast<size_t>(steps)) {
+      ROS_WARN("scripted_teacher: round %u query %lu has no true rewards of %d steps; round ignored",
+               round->feedback_round, static_cast<unsigned long>(q.query_id), steps);
+      return;
+    }
+    for (int t = 0; t < steps; ++t) {
+      r0(i, t) = q.first.true_reward[t];
+      r1(i, t) = q.second.true_reward[t];
+    }
+  }
+  auto config = teacher_.config();
+  config.window_start = static_cast<int>(q0.label_window_start);
+  config.window_length = static_cast<int>(q0.label_window_steps);
+  config.episode_length = static_cast<int>(round->episode_length);
+  surf::teacher::ScriptedTeacher teacher(config);
+  teacher.update_thresholds(round->recent_true_returns, round->first_round);
+  const ros::Time shown = ros::Time::now();
+  const auto preferences = teacher.label(r0, r1, rng_);
+  for (size_t i = 0; i < n; ++i) {
+    surf_msgs::PreferenceLabel label;
+    label.header.stamp = ros::Time::now();
+    label.query_id = round->queries[i].query_id;
+    label.feedback_round = round->feedback_round;
+    label.choice = to_choice(preferences[i]);
+    label.teacher_kind = surf_msgs::PreferenceLabel::TEACHER_SCRIPTED;
+    label.teacher_id = teacher_id_;
+    label.shown_stamp = shown;
+    label.answered_stamp = label.header.stamp;
+    unacknowledged_[label.query_id] = label;
+  }
+  ROS_INFO("scripted_teacher: round %u: %zu labels", round->feedback_round, n);
+  deliver();
+}
+
+void ScriptedTeacherBridge::deliver() {
+  if (unacknowledged_.empty()) return;
+  surf_msgs::SubmitLabels srv;
+  for (const auto& [id, label] : unacknowledged_) srv.request.labels.push_back(label);
+  if (!submit_.call(srv)) {
+    ROS_WARN_THROTTLE(5.0, "scripted_teacher: %zu labels not delivered yet (learner not reachable); will resend",
+                      unacknowledged_.size());
+    return;
+  }
+  for (uint64_t id : srv.response.accepted_query_ids) unacknowledged_.erase(id);
+  for (size_t i = 0; i < srv.response.refused_query_ids.size(); ++i) {
+    const uint64_t id = srv.response.refused_query_ids[i];
+    ROS_WARN("scripted_teacher: label for query %lu refused: %s", static_cast<unsigned long>(id),
+             i < srv.response.refused_reasons.size() ? srv.response.refused_reasons[i].c_str() : "?");
+    unacknowledged_.erase(id);  // a refusal is final (closed round, unknown id): resending would not help
+  }
+}
+
+}  // namespace surf_teacher
