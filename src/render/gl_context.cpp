@@ -24,8 +24,12 @@ GlContext::GlContext(int width, int height) : width_(width), height_(height) {
 }
 
 GlContext::~GlContext() {
-  if (OSMesaGetCurrentContext() == context_) OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+  release();
   OSMesaDestroyContext(context_);
+}
+
+void GlContext::release() {
+  if (OSMesaGetCurrentContext() == context_) OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
 }
 
 void GlContext::make_current() {

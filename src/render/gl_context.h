@@ -19,6 +19,9 @@ class GlContext {
 
   // Makes this context current on the calling thread; throws std::runtime_error on failure.
   void make_current();
+  // Leaves the calling thread without a current context if this one is current (so that another thread may
+  // take it: a GL context must not be current on two threads at once).
+  void release();
   // The largest buffer side OSMesa supports (after make_current).
   static int max_size();
 
@@ -27,6 +30,18 @@ class GlContext {
   std::vector<unsigned char> buffer_;
   int width_ = 0;
   int height_ = 0;
+};
+
+// Makes a context current for a scope and releases it at the end (also on exceptions).
+class CurrentContext {
+ public:
+  explicit CurrentContext(GlContext& context) : context_(context) { context_.make_current(); }
+  ~CurrentContext() { context_.release(); }
+  CurrentContext(const CurrentContext&) = delete;
+  CurrentContext& operator=(const CurrentContext&) = delete;
+
+ private:
+  GlContext& context_;
 };
 
 }  // namespace surf

@@ -91,10 +91,11 @@ struct Renderer::Impl {
           "Renderer: MuJoCo's offscreen framebuffer is not available in this GL context");
     }
     pixels.resize(static_cast<size_t>(width) * height * 3);
+    gl.release();  // every later call binds the context on its own thread
   }
 
   ~Impl() {
-    gl.make_current();
+    const CurrentContext current(gl);
     release_mujoco_gl();
   }
 
@@ -130,7 +131,7 @@ struct Renderer::Impl {
   }
 
   Image draw() {
-    gl.make_current();
+    const CurrentContext current(gl);
     mjr_setBuffer(mjFB_OFFSCREEN, &context);
     const mjrRect viewport = {0, 0, width, height};
     mjv_updateScene(model.get(), data.get(), &option, nullptr, &camera, mjCAT_ALL, &scene);

@@ -12,6 +12,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "surf/common/rng.h"
 #include "surf/render/image.h"
@@ -234,6 +235,28 @@ TEST_F(RenderQuadruped, TwoRenderersTakeTurnsOnOneThread) {
   const Image a_again = big.render(s);
   EXPECT_EQ(b.width, 64);
   EXPECT_EQ(a.rgb, a_again.rgb);
+}
+
+TEST_F(RenderQuadruped, RenderersOnTwoThreadsAtOnce) {
+  const SimState s = task_->save_state();
+  const Image expected = Renderer(*task_).render(s);
+  // Made one after the other on this thread, then each used (and destroyed) on its own thread.
+  auto left = std::make_unique<Renderer>(*task_);
+  auto right = std::make_unique<Renderer>(*task_);
+  std::vector<Image> left_frames, right_frames;
+  auto work = [&s](std::unique_ptr<Renderer> renderer, std::vector<Image>* out) {
+    for (int i = 0; i < 20; ++i) out->push_back(renderer->render(s));
+  };
+  std::thread a(work, std::move(left), &left_frames);
+  std::thread b(work, std::move(right), &right_frames);
+  a.join();
+  b.join();
+  ASSERT_EQ(left_frames.size(), 20u);
+  ASSERT_EQ(right_frames.size(), 20u);
+  for (int i = 0; i < 20; ++i) {
+    EXPECT_EQ(left_frames[i].rgb, expected.rgb) << i;
+    EXPECT_EQ(right_frames[i].rgb, expected.rgb) << i;
+  }
 }
 
 // Frames per second for a 20 s episode's worth of states (every 4th control step), fast and full look.

@@ -26,9 +26,10 @@ struct RenderOptions {
 // state is restored into that copy only, so rendering never disturbs the task (which may keep stepping,
 // and may even be destroyed after the renderer is made).
 //
-// Threads: each Renderer owns one OSMesa GL context. Construct, use and destroy a Renderer on one thread at a
-// time; every call makes its context current on the calling thread, so several Renderers may be used in turn
-// on one thread, or concurrently on different threads (one Renderer per thread). A Renderer is not copyable.
+// Threads: each Renderer owns one OSMesa GL context, current on the calling thread only for the duration of
+// each of its calls. So a Renderer may be used from any thread, but by one thread at a time (it is not
+// internally locked); different Renderers may render at the same time on different threads; several Renderers
+// may take turns on one thread. A moved-from Renderer may only be destroyed or assigned to.
 class Renderer {
  public:
   // For a MuJoCo task made by make_task(). Throws std::invalid_argument when `task` is not a MuJoCo task, the
