@@ -171,6 +171,23 @@ TEST_F(RenderQuadruped, PngRoundTripAndStrip) {
   std::remove(strip_path.c_str());
 }
 
+// Every registered task has a `side` camera that shows it.
+TEST(RenderAllTasks, EveryTaskRendersFromItsSideCamera) {
+  for (const std::string& name : task_names()) {
+    std::unique_ptr<Task> task = make_task(name);
+    task->reset(1);
+    RenderOptions options;
+    options.width = options.height = 128;
+    Renderer renderer(*task, options);
+    const Image first = renderer.render(task->save_state());
+    for (int t = 0; t < 25; ++t) task->step(Eigen::VectorXd::Constant(task->spec().action_dim, 0.5));
+    const Image later = renderer.render(task->save_state());
+    EXPECT_GT(variance(first), 100.0) << name;
+    EXPECT_GT(distinct_colours(first), 30u) << name;
+    EXPECT_GT(mean_abs_difference(first, later), 0.05) << name << ": half a second of motion did not show";
+  }
+}
+
 // A task that is not a MuJoCo task (the renderer needs a model).
 class NotMujoco : public Task {
  public:
