@@ -1,4 +1,6 @@
 // Adam against the PyTorch update formula computed independently in double, and its state save/load.
+// GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels used below.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,6 @@
 // Checkpoint files: round trip, and a clear error for every kind of bad file.
+// GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels used below.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
 #include <cstdio>

@@ -1,0 +1,250 @@
+// GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's AVX-512 min/max/tanh kernels.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+#include "surf/rl/sac.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "surf/common/check.h"
+#include "surf/nn/serialize.h"
+#include "surf/rl/sac_losses.h"
+#include "surf/rl/tanh_gaussian.h"
+
+namespace surf::rl {
+
+using nn::Adam;
+using nn::AdamConfig;
+using nn::MlpSpec;
+
+namespace {
+
+constexpr uint32_t kSacFileVersion = 1;
+
+MlpSpec net_spec(const SacConfig& c, int input_dim, int output_dim) {
+  MlpSpec spec;
+  spec.input_dim = input_dim;
+  spec.hidden = c.hidden;
+  spec.output_dim = output_dim;
+  spec.hidden_activation = nn::Activation::kRelu;
+  spec.output_activation = nn::Activation::kIdentity;
+  spec.init = nn::Init::kOrthogonal;
+  return spec;
+}
+
+AdamConfig adam_config(const SacConfig& c, float lr) {
+  AdamConfig a;
+  a.lr = lr;
+  a.beta1 = c.beta1;
+  a.beta2 = c.beta2;
+  return a;
+}
+
+void fill_normal(Matrix& m, int64_t rows, int64_t cols, Rng& rng) {
+  m.resize(rows, cols);
+  for (int64_t i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(rng.normal());
+}
+
+std::vector<nn::Parameter*> both(Mlp& a, Mlp& b) {
+  std::vector<nn::Parameter*> all = a.parameters();
+  for (nn::Parameter* p : b.parameters()) all.push_back(p);
+  return all;
+}
+
+}  // namespace
+
+struct Sac::Impl {
+  SacConfig config;
+  Rng rng;
+  std::unique_ptr<Mlp> actor, q1, q2, target1, target2;
+  nn::Parameter log_alpha{"log_alpha", 1, 1};
+  std::unique_ptr<Adam> actor_optimizer, critic_optimizer, alpha_optimizer;
+  int64_t updates = 0;
+  Batch batch;  // sampling workspace
+  Matrix noise;
+
+  Impl(const SacConfig& c, uint64_t seed) : config(c), rng(seed) {
+    config.validate();
+    actor = std::make_unique<Mlp>(net_spec(config, config.obs_dim, 2 * config.action_dim), rng, config.precision);
+    log_alpha.mutable_value()(0, 0) = std::log(config.init_temperature);
+    actor_optimizer = std::make_unique<Adam>(actor->parameters(), adam_config(config, config.actor_lr));
+    alpha_optimizer =
+        std::make_unique<Adam>(std::vector<nn::Parameter*>{&log_alpha}, adam_config(config, config.alpha_lr));
+    new_critic();
+  }
+
+  void new_critic() {
+    const MlpSpec spec = net_spec(config, config.obs_dim + config.action_dim, 1);
+    q1 = std::make_unique<Mlp>(spec, rng, config.precision);
+    q2 = std::make_unique<Mlp>(spec, rng, config.precision);
+    target1 = std::make_unique<Mlp>(*q1);
+    target2 = std::make_unique<Mlp>(*q2);
+    critic_optimizer = std::make_unique<Adam>(both(*q1, *q2), adam_config(config, config.critic_lr));
+  }
+
+  float alpha() const { return std::exp(log_alpha.value()(0, 0)); }
+};
+
+Sac::Sac(const SacConfig& config, uint64_t seed) : impl_(std::make_unique<Impl>(config, seed)) {}
+Sac::~Sac() = default;
+Sac::Sac(Sac&&) noexcept = default;
+Sac& Sac::operator=(Sac&&) noexcept = default;
+
+const SacConfig& Sac::config() const { return impl_->config; }
+float Sac::alpha() const { return impl_->alpha(); }
+float Sac::log_alpha() const { return impl_->log_alpha.value()(0, 0); }
+int64_t Sac::updates() const { return impl_->updates; }
+Mlp& Sac::actor() { return *impl_->actor; }
+Mlp& Sac::critic1() { return *impl_->q1; }
+Mlp& Sac::critic2() { return *impl_->q2; }
+Mlp& Sac::target_critic1() { return *impl_->target1; }
+Mlp& Sac::target_critic2() { return *impl_->target2; }
+
+void Sac::reset_critic() { impl_->new_critic(); }
+
+Matrix Sac::act_batch(const Matrix& obs, bool sample) {
+  Impl& im = *impl_;
+  require(obs.cols() == im.config.obs_dim,
+          str("Sac act: observation has ", obs.cols(), " values, expected ", im.config.obs_dim));
+  const Matrix output = im.actor->predict(obs);
+  const int dim = im.config.action_dim;
+  if (!sample) return output.leftCols(dim).array().tanh().matrix();
+  fill_normal(im.noise, obs.rows(), dim, im.rng);
+  TanhGaussianSample<float> s;
+  tanh_gaussian_sample<float>(output, im.noise, im.config.log_std_min, im.config.log_std_max, s);
+  return s.action.cwiseMax(-1.0f).cwiseMin(1.0f);
+}
+
+Eigen::VectorXf Sac::act(const Eigen::VectorXf& obs, bool sample) {
+  Matrix row = obs.transpose();
+  return act_batch(row, sample).row(0).transpose();
+}
+
+SacUpdateStats Sac::update(const ReplayBuffer& buffer, int64_t step, const IntrinsicReward* intrinsic) {
+  Impl& im = *impl_;
+  require(buffer.obs_dim() == im.config.obs_dim && buffer.action_dim() == im.config.action_dim,
+          "Sac update: replay buffer dims do not match the agent");
+  buffer.sample(im.config.batch_size, im.rng, im.batch);
+  return update_on_batch(im.batch, step, intrinsic);
+}
+
+SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const IntrinsicReward* intrinsic) {
+  Impl& im = *impl_;
+  const SacConfig& c = im.config;
+  const int64_t n = batch.size();
+  require(n > 0 && batch.obs.cols() == c.obs_dim && batch.next_obs.cols() == c.obs_dim &&
+              batch.next_obs.rows() == n && batch.action.cols() == c.action_dim && batch.action.rows() == n &&
+              batch.reward.rows() == n && batch.not_done_no_max.rows() == n,
+          "Sac update: batch shapes do not match the agent's dims");
+  SacUpdateStats stats;
+
+  // Critic (§7.3 step 2), with the temperature from before this step's alpha update.
+  Matrix reward;
+  if (intrinsic) {
+    (*intrinsic)(batch.obs, reward);
+    require(reward.rows() == n && reward.cols() == 1,
+            str("Sac update: intrinsic reward is ", reward.rows(), "x", reward.cols(), ", expected ", n, "x1"));
+    require(reward.allFinite(), "Sac update: intrinsic reward contains NaN or infinite values");
+  } else {
+    reward = batch.reward;
+  }
+  const float alpha = im.alpha();
+  TanhGaussianSample<float> next;
+  fill_normal(im.noise, n, c.action_dim, im.rng);
+  tanh_gaussian_sample<float>(im.actor->predict(batch.next_obs), im.noise, c.log_std_min, c.log_std_max, next);
+  const Matrix next_obs_action = concat_columns(batch.next_obs, next.action);
+  const Matrix target_q =
+      im.target1->predict(next_obs_action).cwiseMin(im.target2->predict(next_obs_action)) - alpha * next.log_prob;
+  const Matrix y = reward + c.discount * batch.not_done_no_max.cwiseProduct(target_q);
+  im.critic_optimizer->zero_grad();
+  stats.critic_loss = critic_loss(*im.q1, *im.q2, concat_columns(batch.obs, batch.action), y, true);
+  im.critic_optimizer->step();
+  stats.mean_q = y.cast<double>().mean();
+
+  // Actor and temperature (§7.3 step 3).
+  if (step % c.actor_update_frequency == 0) {
+    fill_normal(im.noise, n, c.action_dim, im.rng);
+    im.actor_optimizer->zero_grad();
+    const ActorLossResult actor =
+        actor_loss(*im.actor, *im.q1, *im.q2, batch.obs, im.noise, alpha, c.log_std_min, c.log_std_max, true);
+    im.actor_optimizer->step();
+    stats.actor_loss = actor.loss;
+    stats.entropy = -actor.mean_log_prob;
+    stats.actor_updated = true;
+    if (c.learnable_temperature) {
+      float grad = 0;
+      stats.alpha_loss = alpha_loss(log_alpha(), actor.mean_log_prob, c.target_entropy(), &grad);
+      im.alpha_optimizer->zero_grad();
+      im.log_alpha.mutable_grad()(0, 0) = grad;
+      im.alpha_optimizer->step();
+    }
+  }
+
+  // Target critic (§7.3 step 4).
+  if (step % c.critic_target_update_frequency == 0) {
+    im.target1->polyak_from(*im.q1, c.tau);
+    im.target2->polyak_from(*im.q2, c.tau);
+    stats.target_updated = true;
+  }
+  ++im.updates;
+  stats.alpha = im.alpha();
+  return stats;
+}
+
+void Sac::save(const std::string& path) const {
+  const Impl& im = *impl_;
+  nn::BinaryWriter out;
+  out.u32("obs_dim", im.config.obs_dim);
+  out.u32("action_dim", im.config.action_dim);
+  out.u32("num_hidden", static_cast<uint32_t>(im.config.hidden.size()));
+  for (int width : im.config.hidden) out.u32("hidden", width);
+  im.actor->write(out);
+  im.q1->write(out);
+  im.q2->write(out);
+  im.target1->write(out);
+  im.target2->write(out);
+  out.f32("log_alpha", im.log_alpha.value()(0, 0));
+  im.actor_optimizer->write(out);
+  im.critic_optimizer->write(out);
+  im.alpha_optimizer->write(out);
+  out.i64("updates", im.updates);
+  std::ostringstream rng_state;
+  rng_state << impl_->rng.engine();
+  out.text("rng", rng_state.str());
+  out.save(path, "sac", kSacFileVersion);
+}
+
+void Sac::load(const std::string& path) {
+  nn::BinaryReader in(path, "sac", kSacFileVersion);
+  const SacConfig& c = impl_->config;
+  const int obs_dim = static_cast<int>(in.u32("obs_dim")), action_dim = static_cast<int>(in.u32("action_dim"));
+  const uint32_t num_hidden = in.u32("num_hidden");
+  std::vector<int> hidden;
+  for (uint32_t i = 0; i < num_hidden && i < 1000; ++i) hidden.push_back(static_cast<int>(in.u32("hidden")));
+  if (obs_dim != c.obs_dim || action_dim != c.action_dim || hidden != c.hidden) {
+    throw std::runtime_error(str("SAC checkpoint '", path, "': obs ", obs_dim, " action ", action_dim,
+                                 " does not match this agent (obs ", c.obs_dim, " action ", c.action_dim,
+                                 ") or its hidden sizes differ"));
+  }
+  // Read into a fresh agent and swap at the end, so a bad file leaves this one unchanged.
+  auto fresh = std::make_unique<Impl>(c, 0);
+  fresh->actor->read(in);
+  fresh->q1->read(in);
+  fresh->q2->read(in);
+  fresh->target1->read(in);
+  fresh->target2->read(in);
+  const float log_alpha = in.f32("log_alpha");
+  if (!std::isfinite(log_alpha)) throw std::runtime_error(str("SAC checkpoint '", path, "': log_alpha is not finite"));
+  fresh->log_alpha.mutable_value()(0, 0) = log_alpha;
+  fresh->actor_optimizer->read(in);
+  fresh->critic_optimizer->read(in);
+  fresh->alpha_optimizer->read(in);
+  fresh->updates = in.i64("updates");
+  std::istringstream rng_state(in.text("rng"));
+  rng_state >> fresh->rng.engine();
+  if (rng_state.fail()) throw std::runtime_error(str("SAC checkpoint '", path, "': corrupt RNG state"));
+  in.expect_end();
+  impl_ = std::move(fresh);
+}
+
+}  // namespace surf::rl
