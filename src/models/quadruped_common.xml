@@ -7,8 +7,6 @@
   <visual>
     <headlight ambient="0.4 0.4 0.4" diffuse="0.8 0.8 0.8" specular="0.1 0.1 0.1"/>
     <map znear="0.01"/>
-    <!-- The fast settings of the offscreen renderer: no multisampling; the renderer also turns shadows off. -->
-    <quality offsamples="0"/>
   </visual>
 
   <asset>

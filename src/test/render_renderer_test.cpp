@@ -286,19 +286,29 @@ TEST_F(RenderQuadruped, MeasureFrameRate) {
     task_->step(action);
     if (t % 4 == 0) states.push_back(task_->save_state());
   }
-  for (bool fast : {true, false}) {
+  struct Setting {
+    int width, height;
+    bool fast;
+    size_t frames;  // the slow settings time fewer frames
+  };
+  const Setting settings[] = {{256, 256, true, states.size()},
+                              {84, 84, true, states.size()},
+                              {640, 480, true, states.size() / 4},
+                              {256, 256, false, states.size() / 4}};
+  for (const Setting& setting : settings) {
     RenderOptions options;
-    options.fast = fast;
+    options.width = setting.width;
+    options.height = setting.height;
+    options.fast = setting.fast;
     Renderer renderer(*task_, options);
     renderer.render(states.front());  // warm up (shader compilation, texture upload)
+    const std::vector<SimState> timed(states.begin(), states.begin() + setting.frames);
     const auto start = std::chrono::steady_clock::now();
-    // The full look is slow under software GL: time a quarter of the frames.
-    const std::vector<SimState> timed(states.begin(),
-                                      fast ? states.end() : states.begin() + states.size() / 4);
     const std::vector<Image> frames = renderer.render(timed);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("[ fps      ] quadruped-walk 256x256 %s look: %zu frames in %.3f s = %.1f frames/s\n",
-                fast ? "fast" : "full", frames.size(), seconds, frames.size() / seconds);
+    std::printf("[ fps      ] quadruped-walk %dx%d %s look: %zu frames in %.3f s = %.1f frames/s\n",
+                setting.width, setting.height, setting.fast ? "fast" : "full", frames.size(), seconds,
+                frames.size() / seconds);
     EXPECT_EQ(frames.size(), timed.size());
   }
 }
