@@ -1,3 +1,5 @@
+// GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's AVX-512 GEMM kernel used by the k-center distances.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "surf/reward/query_selection.h"
 
 #include <algorithm>

@@ -1,0 +1,58 @@
+// Reward-model training rounds: PEBBLE's epochs with early stop (spec §2.1) and SURF's semi-supervised update
+// with temporal cropping (spec §2.2, §5.3). Both: per-member shuffles, member losses summed, one Adam step.
+#pragma once
+
+#include <cstdint>
+
+#include "surf/common/rng.h"
+#include "surf/reward/pair_store.h"
+#include "surf/reward/reward_ensemble.h"
+#include "surf/reward/surf_augment.h"
+
+namespace surf::reward {
+
+struct RewardUpdateStats {
+  int epochs = 0;                   // PEBBLE: epochs run
+  int64_t steps = 0;                // Adam steps
+  double accuracy = 0.0;            // mean over members: PEBBLE last epoch's on-the-fly accuracy; SURF the round's
+  double labelled_loss = 0.0;       // mean over steps of the summed-over-members labelled loss / members
+  double unlabelled_loss = 0.0;     // SURF: same for the masked pseudo-label loss (before lambda)
+  double confident_fraction = 0.0;  // SURF: fraction of unlabelled pairs with max p >= tau
+};
+
+struct PebbleUpdateConfig {
+  int max_epochs = 200;          // config default; README: 50 (DMC), 10 (Meta-world)
+  int batch_size = 128;
+  double stop_accuracy = 0.97;   // stop when the mean on-the-fly training accuracy is > this
+  double label_margin = 0.0;
+  void validate() const;
+};
+
+// Up to max_epochs passes over all labelled pairs (whole segments summed), minibatches of batch_size (last one
+// smaller), a fresh permutation per member per epoch. Requires a non-empty labelled store.
+RewardUpdateStats pebble_update(RewardEnsemble& ensemble, const PairStore& labelled, const PebbleUpdateConfig& config,
+                                Rng& rng);
+
+struct SurfUpdateConfig {
+  int reward_update = 200;  // iterations = ceil(reward_update * N_labelled / batch_size); README Walker 1000
+  int64_t iterations = -1;  // > 0 overrides the formula
+  int batch_size = 128;     // labelled batch; the unlabelled batch is batch_size * mu
+  int mu = 4;               // paper / README (the reference yaml default is 1)
+  double lambda = 1.0;
+  double tau = 0.99;        // paper / README (the reference yaml default is 0.95)
+  bool ssl = true;          // pseudo-labelled unlabelled loss
+  bool tda = true;          // temporal crop; off -> both views use the centre window
+  CropConfig crop;          // S 60, H 50, c 5
+  StateAugmentationConfig augmentation;  // ablations; applied to the strong views (labelled + unlabelled)
+  double label_margin = 0.0;
+  void validate() const;
+};
+
+int64_t surf_iterations(int reward_update, int64_t num_labelled, int batch_size);
+
+// SURF's update. The stores hold segments of crop.segment_length steps; the unlabelled store may be empty or
+// null only when ssl is off. No early stop.
+RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelled, const PairStore* unlabelled,
+                              const SurfUpdateConfig& config, Rng& rng);
+
+}  // namespace surf::reward
