@@ -48,10 +48,12 @@ std::vector<double> copy_of(const mjtNum* values, int n) { return std::vector<do
 
 // Checks one saved field against the model's size and for finiteness, before anything is written.
 void check_field(const std::vector<double>& field, int expected, const char* name, const std::string& task) {
-  require(static_cast<int>(field.size()) == expected,
-          str("restore_state(", task, "): ", name, " has ", field.size(), " entries, the model needs ", expected));
+  if (static_cast<int>(field.size()) != expected)
+    throw std::invalid_argument(
+        str("restore_state(", task, "): ", name, " has ", field.size(), " entries, the model needs ", expected));
   for (size_t i = 0; i < field.size(); ++i)
-    require(std::isfinite(field[i]), str("restore_state(", task, "): ", name, "[", i, "] is not finite"));
+    if (!std::isfinite(field[i]))
+      throw std::invalid_argument(str("restore_state(", task, "): ", name, "[", i, "] is not finite"));
 }
 
 // Disables actuation in the model for its lifetime (exception-safe).
@@ -170,10 +172,13 @@ std::string MujocoTask::new_warning(const int before[mjNWARNING]) const {
 StepResult MujocoTask::step(const Eigen::Ref<const Eigen::VectorXd>& action) {
   require_started("step()");
   if (episode_over_) throw std::logic_error(str(spec_.name, ": step() after the episode ended; call reset()"));
-  require(action.size() == spec_.action_dim,
-          str(spec_.name, ": action has ", action.size(), " entries, expected ", spec_.action_dim));
+  // The messages are built only on failure: this is the per-step hot path.
+  if (action.size() != spec_.action_dim)
+    throw std::invalid_argument(
+        str(spec_.name, ": action has ", action.size(), " entries, expected ", spec_.action_dim));
   for (Eigen::Index i = 0; i < action.size(); ++i)
-    require(std::isfinite(action[i]), str(spec_.name, ": action[", i, "] is ", action[i], " (must be finite)"));
+    if (!std::isfinite(action[i]))
+      throw std::invalid_argument(str(spec_.name, ": action[", i, "] is ", action[i], " (must be finite)"));
 
   const mjModel* m = model_.get();
   mjData* d = data_.get();
@@ -212,8 +217,8 @@ StepResult MujocoTask::step(const Eigen::Ref<const Eigen::VectorXd>& action) {
 Eigen::VectorXd MujocoTask::observation() const {
   require_started("observation()");
   Eigen::VectorXd obs = compute_observation();
-  require(obs.size() == spec_.obs_dim, str(spec_.name, ": observation has ", obs.size(), " entries, spec says ",
-                                           spec_.obs_dim));
+  if (obs.size() != spec_.obs_dim)
+    throw std::logic_error(str(spec_.name, ": observation has ", obs.size(), " entries, spec says ", spec_.obs_dim));
   return obs;
 }
 
@@ -244,10 +249,12 @@ void MujocoTask::restore_state(const SimState& s) {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
   const std::string& n = spec_.name;
-  require(s.task == n, str("restore_state: the state belongs to task '", s.task, "', this task is '", n, "'"));
-  require(std::isfinite(s.time), str("restore_state(", n, "): time is not finite"));
-  require(s.episode_step >= 0 && s.episode_step <= spec_.episode_length,
-          str("restore_state(", n, "): episode_step ", s.episode_step, " outside [0, ", spec_.episode_length, "]"));
+  if (s.task != n)
+    throw std::invalid_argument(str("restore_state: the state belongs to task '", s.task, "', this task is '", n, "'"));
+  if (!std::isfinite(s.time)) throw std::invalid_argument(str("restore_state(", n, "): time is not finite"));
+  if (s.episode_step < 0 || s.episode_step > spec_.episode_length)
+    throw std::invalid_argument(
+        str("restore_state(", n, "): episode_step ", s.episode_step, " outside [0, ", spec_.episode_length, "]"));
   check_field(s.qpos, m->nq, "qpos", n);
   check_field(s.qvel, m->nv, "qvel", n);
   check_field(s.act, m->na, "act", n);
