@@ -67,7 +67,10 @@ struct Renderer::Impl {
     // copy.
     m->vis.global.offwidth = width;
     m->vis.global.offheight = height;
-    if (options.fast) m->vis.quality.offsamples = 0;
+    if (options.fast) {
+      m->vis.quality.offsamples = 0;
+      m->vis.quality.shadowsize = 0;  // no shadow map to allocate (shadows are off)
+    }
     data.reset(mj_makeData(m));
     require(data != nullptr, "Renderer: MuJoCo could not allocate its data");
 

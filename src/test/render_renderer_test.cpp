@@ -294,21 +294,25 @@ TEST_F(RenderQuadruped, MeasureFrameRate) {
   const Setting settings[] = {{256, 256, true, states.size()},
                               {84, 84, true, states.size()},
                               {640, 480, true, states.size() / 4},
-                              {256, 256, false, states.size() / 4}};
+                              {256, 256, false, states.size() / 10}};
   for (const Setting& setting : settings) {
     RenderOptions options;
     options.width = setting.width;
     options.height = setting.height;
     options.fast = setting.fast;
+    const auto made = std::chrono::steady_clock::now();
     Renderer renderer(*task_, options);
     renderer.render(states.front());  // warm up (shader compilation, texture upload)
+    const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - made).count();
     const std::vector<SimState> timed(states.begin(), states.begin() + setting.frames);
     const auto start = std::chrono::steady_clock::now();
     const std::vector<Image> frames = renderer.render(timed);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("[ fps      ] quadruped-walk %dx%d %s look: %zu frames in %.3f s = %.1f frames/s\n",
-                setting.width, setting.height, setting.fast ? "fast" : "full", frames.size(), seconds,
-                frames.size() / seconds);
+    std::printf(
+        "[ fps      ] quadruped-walk %dx%d %s look: %zu frames in %.3f s = %.1f frames/s (set-up and "
+        "first frame %.0f ms)\n",
+        setting.width, setting.height, setting.fast ? "fast" : "full", frames.size(), seconds,
+        frames.size() / seconds, 1000 * setup);
     EXPECT_EQ(frames.size(), timed.size());
   }
 }
