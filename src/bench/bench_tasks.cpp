@@ -43,17 +43,23 @@ struct Options {
 };
 
 void usage() {
-  std::cout << "usage: surf_bench_tasks [--json FILE] [--seconds S] [--tasks a,b,...] [--no-render] [--size N]\n"
-               "\n"
-               "For each task (default: all of surf::task_names()) measures, in one run on this machine:\n"
-               "  env_steps_per_s/<task>    control steps/s through Task::step (random actions, resets at episode end)\n"
-               "  mj_step_per_s/<task>      control steps/s done as <substeps> raw mj_step calls on the same model\n"
-               "                            (same physics work, no interface): the limit for the first figure\n"
-               "  render_fps/<task>/<N>     offscreen frames/s at NxN (camera 'side', fast look) from saved states\n"
-               "Env and raw loops alternate in 0.25 s slices for 2S seconds in all (load changes hit both alike), render\n"
-               "runs S seconds; each figure is the median slice rate. S defaults to 3. The env figure includes its\n"
-               "resets (cheetah: 200 settle steps per 1000-step episode).\n"
-               "--json writes [{\"name\",\"value\",\"unit\"}, ...].\n";
+  std::cout
+      << "usage: surf_bench_tasks [--json FILE] [--seconds S] [--tasks a,b,...] [--no-render] [--size N]\n"
+         "\n"
+         "For each task (default: all of surf::task_names()) measures, in one run on this machine:\n"
+         "  env_steps_per_s/<task>    control steps/s through Task::step (random actions, resets at episode "
+         "end)\n"
+         "  mj_step_per_s/<task>      control steps/s done as <substeps> raw mj_step calls on the same "
+         "model\n"
+         "                            (same physics work, no interface): the limit for the first figure\n"
+         "  render_fps/<task>/<N>     offscreen frames/s at NxN (camera 'side', fast look) from saved "
+         "states\n"
+         "Env and raw loops alternate in 0.25 s slices for 2S seconds in all (load changes hit both alike), "
+         "render\n"
+         "runs S seconds; each figure is the median slice rate. S defaults to 3. The env figure includes "
+         "its\n"
+         "resets (cheetah: 200 settle steps per 1000-step episode).\n"
+         "--json writes [{\"name\",\"value\",\"unit\"}, ...].\n";
 }
 
 Options parse(int argc, char** argv) {
@@ -108,7 +114,8 @@ double median(std::vector<double> v) {
 
 // The machine is shared: alternate short slices of each workload so that load changes hit all of them alike,
 // and report each one's median slice rate. Returns one rate per workload.
-std::vector<double> interleaved(double seconds, int per_batch, const std::vector<std::function<void()>>& batches) {
+std::vector<double> interleaved(double seconds, int per_batch,
+                                const std::vector<std::function<void()>>& batches) {
   const double slice = 0.25;
   const int rounds = std::max(3, static_cast<int>(seconds / slice + 0.5));
   std::vector<std::vector<double>> rates(batches.size());
@@ -153,7 +160,10 @@ class EnvLoop {
 class RawLoop {
  public:
   RawLoop(surf::MujocoTask& task, const std::vector<Eigen::VectorXd>& actions)
-      : m_(task.model()), d_(mj_makeData(m_)), actions_(actions), substeps_(task.spec().substeps),
+      : m_(task.model()),
+        d_(mj_makeData(m_)),
+        actions_(actions),
+        substeps_(task.spec().substeps),
         length_(task.spec().episode_length) {
     task.reset(0);
     start_ = task.save_state();
@@ -211,8 +221,8 @@ void write_json(const std::string& path, const std::vector<Record>& records) {
   for (size_t i = 0; i < records.size(); ++i) {
     char value[64];
     std::snprintf(value, sizeof(value), "%.6g", records[i].value);
-    out << "  {\"name\": \"" << records[i].name << "\", \"value\": " << value << ", \"unit\": \"" << records[i].unit
-        << "\"}" << (i + 1 < records.size() ? "," : "") << "\n";
+    out << "  {\"name\": \"" << records[i].name << "\", \"value\": " << value << ", \"unit\": \""
+        << records[i].unit << "\"}" << (i + 1 < records.size() ? "," : "") << "\n";
   }
   out << "]\n";
 }
@@ -227,15 +237,16 @@ int main(int argc, char** argv) {
     o.render = false;
 #endif
     std::vector<Record> records;
-    std::printf("%-16s %9s %14s %14s %8s %12s\n", "task", "substeps", "env steps/s", "mj_step ctl/s", "env/raw",
-                o.render ? ("render fps " + std::to_string(o.size)).c_str() : "render fps");
+    std::printf("%-16s %9s %14s %14s %8s %12s\n", "task", "substeps", "env steps/s", "mj_step ctl/s",
+                "env/raw", o.render ? ("render fps " + std::to_string(o.size)).c_str() : "render fps");
     for (const auto& name : o.tasks) {
       auto task = surf::make_task(name);
       auto& mj = dynamic_cast<surf::MujocoTask&>(*task);
       const auto actions = random_actions(4096, task->spec().action_dim, 7);
       EnvLoop env_loop(*task, actions);
       RawLoop raw_loop(mj, actions);
-      const auto rates = interleaved(2 * o.seconds, kBatch, {[&] { env_loop.batch(); }, [&] { raw_loop.batch(); }});
+      const auto rates =
+          interleaved(2 * o.seconds, kBatch, {[&] { env_loop.batch(); }, [&] { raw_loop.batch(); }});
       const double env = rates[0], raw = rates[1];
       records.push_back({"env_steps_per_s/" + name, env, "steps/s"});
       records.push_back({"mj_step_per_s/" + name, raw, "steps/s"});
@@ -246,12 +257,13 @@ int main(int argc, char** argv) {
         records.push_back({"render_fps/" + name + "/" + std::to_string(o.size), fps, "frames/s"});
       }
 #endif
-      std::printf("%-16s %9d %14.0f %14.0f %8.3f %12s\n", name.c_str(), task->spec().substeps, env, raw, env / raw,
-                  o.render ? std::to_string(static_cast<int>(fps + 0.5)).c_str() : "-");
+      std::printf("%-16s %9d %14.0f %14.0f %8.3f %12s\n", name.c_str(), task->spec().substeps, env, raw,
+                  env / raw, o.render ? std::to_string(static_cast<int>(fps + 0.5)).c_str() : "-");
       std::fflush(stdout);
     }
-    std::printf("(steps/s = control steps per second, one thread; mj_step ctl/s = the same physics as substeps raw "
-                "mj_step calls)\n");
+    std::printf(
+        "(steps/s = control steps per second, one thread; mj_step ctl/s = the same physics as substeps raw "
+        "mj_step calls)\n");
     if (!o.json.empty()) write_json(o.json, records);
     return 0;
   } catch (const std::exception& e) {

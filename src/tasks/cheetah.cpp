@@ -38,7 +38,8 @@ class CheetahTask : public MujocoTask {
     const mjModel* m = model();
     mjData* d = data();
     for (int j = 0; j < m->njnt; ++j)
-      if (m->jnt_limited[j]) d->qpos[m->jnt_qposadr[j]] = rng.uniform(m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
+      if (m->jnt_limited[j])
+        d->qpos[m->jnt_qposadr[j]] = rng.uniform(m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
     mj_forward(m, d);
     for (int k = 0; k < kSettleSteps; ++k) physics_step();
     d->time = 0.0;
@@ -55,8 +56,8 @@ class CheetahTask : public MujocoTask {
 
   double compute_reward() const override {
     const double vx = data()->sensordata[velocity_adr_];
-    return tolerance(vx, kRunSpeed, std::numeric_limits<double>::infinity(), kRunSpeed, ToleranceSigmoid::kLinear,
-                     0.0);
+    return tolerance(vx, kRunSpeed, std::numeric_limits<double>::infinity(), kRunSpeed,
+                     ToleranceSigmoid::kLinear, 0.0);
   }
 
  private:

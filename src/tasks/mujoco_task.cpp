@@ -26,15 +26,24 @@ void install_warning_handler() {
 
 const char* warning_name(int index) {
   switch (index) {
-    case mjWARN_INERTIA: return "mjWARN_INERTIA (singular inertia)";
-    case mjWARN_CONTACTFULL: return "mjWARN_CONTACTFULL (too many contacts)";
-    case mjWARN_CNSTRFULL: return "mjWARN_CNSTRFULL (too many constraints)";
-    case mjWARN_VGEOMFULL: return "mjWARN_VGEOMFULL (too many visual geoms)";
-    case mjWARN_BADQPOS: return "mjWARN_BADQPOS (bad number in qpos)";
-    case mjWARN_BADQVEL: return "mjWARN_BADQVEL (bad number in qvel)";
-    case mjWARN_BADQACC: return "mjWARN_BADQACC (bad number in qacc)";
-    case mjWARN_BADCTRL: return "mjWARN_BADCTRL (bad number in ctrl)";
-    default: return "unknown MuJoCo warning";
+    case mjWARN_INERTIA:
+      return "mjWARN_INERTIA (singular inertia)";
+    case mjWARN_CONTACTFULL:
+      return "mjWARN_CONTACTFULL (too many contacts)";
+    case mjWARN_CNSTRFULL:
+      return "mjWARN_CNSTRFULL (too many constraints)";
+    case mjWARN_VGEOMFULL:
+      return "mjWARN_VGEOMFULL (too many visual geoms)";
+    case mjWARN_BADQPOS:
+      return "mjWARN_BADQPOS (bad number in qpos)";
+    case mjWARN_BADQVEL:
+      return "mjWARN_BADQVEL (bad number in qvel)";
+    case mjWARN_BADQACC:
+      return "mjWARN_BADQACC (bad number in qacc)";
+    case mjWARN_BADCTRL:
+      return "mjWARN_BADCTRL (bad number in ctrl)";
+    default:
+      return "unknown MuJoCo warning";
   }
 }
 
@@ -49,8 +58,8 @@ std::vector<double> copy_of(const mjtNum* values, int n) { return std::vector<do
 // Checks one saved field against the model's size and for finiteness, before anything is written.
 void check_field(const std::vector<double>& field, int expected, const char* name, const std::string& task) {
   if (static_cast<int>(field.size()) != expected)
-    throw std::invalid_argument(
-        str("restore_state(", task, "): ", name, " has ", field.size(), " entries, the model needs ", expected));
+    throw std::invalid_argument(str("restore_state(", task, "): ", name, " has ", field.size(),
+                                    " entries, the model needs ", expected));
   for (size_t i = 0; i < field.size(); ++i)
     if (!std::isfinite(field[i]))
       throw std::invalid_argument(str("restore_state(", task, "): ", name, "[", i, "] is not finite"));
@@ -59,7 +68,9 @@ void check_field(const std::vector<double>& field, int expected, const char* nam
 // Disables actuation in the model for its lifetime (exception-safe).
 class ActuationOff {
  public:
-  explicit ActuationOff(mjModel* m) : m_(m), flags_(m->opt.disableflags) { m_->opt.disableflags |= mjDSBL_ACTUATION; }
+  explicit ActuationOff(mjModel* m) : m_(m), flags_(m->opt.disableflags) {
+    m_->opt.disableflags |= mjDSBL_ACTUATION;
+  }
   ~ActuationOff() { m_->opt.disableflags = flags_; }
   ActuationOff(const ActuationOff&) = delete;
   ActuationOff& operator=(const ActuationOff&) = delete;
@@ -88,7 +99,8 @@ MjModelPtr load_model(const std::string& path) {
 }
 
 MujocoTask::MujocoTask(TaskSpec spec, const std::string& model_file) : spec_(std::move(spec)) {
-  const std::string path = (!model_file.empty() && model_file[0] == '/') ? model_file : model_dir() + "/" + model_file;
+  const std::string path =
+      (!model_file.empty() && model_file[0] == '/') ? model_file : model_dir() + "/" + model_file;
   model_ = load_model(path);
   data_.reset(mj_makeData(model_.get()));
   require(data_ != nullptr, str("MuJoCo could not allocate data for '", path, "'"));
@@ -110,7 +122,8 @@ MujocoTask::MujocoTask(TaskSpec spec, const std::string& model_file) : spec_(std
             str(spec_.name, ": observation block '", block.name, "' does not follow the previous block"));
     offset += block.size;
   }
-  require(offset == spec_.obs_dim, str(spec_.name, ": observation blocks cover ", offset, " of ", spec_.obs_dim));
+  require(offset == spec_.obs_dim,
+          str(spec_.name, ": observation blocks cover ", offset, " of ", spec_.obs_dim));
 }
 
 void MujocoTask::require_started(const char* what) const {
@@ -121,7 +134,8 @@ Eigen::VectorXd MujocoTask::reset(uint64_t seed) {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
   // As dm_control's reset_context: reset, forward, let the task initialise (it may step the physics, which
-  // then starts from up-to-date kinematics), forward again; all without actuation (no meaningful control yet).
+  // then starts from up-to-date kinematics), forward again; all without actuation (no meaningful control
+  // yet).
   {
     const ActuationOff actuation_off(model_.get());
     mj_resetData(m, d);
@@ -171,7 +185,8 @@ std::string MujocoTask::new_warning(const int before[mjNWARNING]) const {
 
 StepResult MujocoTask::step(const Eigen::Ref<const Eigen::VectorXd>& action) {
   require_started("step()");
-  if (episode_over_) throw std::logic_error(str(spec_.name, ": step() after the episode ended; call reset()"));
+  if (episode_over_)
+    throw std::logic_error(str(spec_.name, ": step() after the episode ended; call reset()"));
   // The messages are built only on failure: this is the per-step hot path.
   if (action.size() != spec_.action_dim)
     throw std::invalid_argument(
@@ -218,7 +233,8 @@ Eigen::VectorXd MujocoTask::observation() const {
   require_started("observation()");
   Eigen::VectorXd obs = compute_observation();
   if (obs.size() != spec_.obs_dim)
-    throw std::logic_error(str(spec_.name, ": observation has ", obs.size(), " entries, spec says ", spec_.obs_dim));
+    throw std::logic_error(
+        str(spec_.name, ": observation has ", obs.size(), " entries, spec says ", spec_.obs_dim));
   return obs;
 }
 
@@ -250,11 +266,12 @@ void MujocoTask::restore_state(const SimState& s) {
   mjData* d = data_.get();
   const std::string& n = spec_.name;
   if (s.task != n)
-    throw std::invalid_argument(str("restore_state: the state belongs to task '", s.task, "', this task is '", n, "'"));
+    throw std::invalid_argument(
+        str("restore_state: the state belongs to task '", s.task, "', this task is '", n, "'"));
   if (!std::isfinite(s.time)) throw std::invalid_argument(str("restore_state(", n, "): time is not finite"));
   if (s.episode_step < 0 || s.episode_step > spec_.episode_length)
-    throw std::invalid_argument(
-        str("restore_state(", n, "): episode_step ", s.episode_step, " outside [0, ", spec_.episode_length, "]"));
+    throw std::invalid_argument(str("restore_state(", n, "): episode_step ", s.episode_step, " outside [0, ",
+                                    spec_.episode_length, "]"));
   check_field(s.qpos, m->nq, "qpos", n);
   check_field(s.qvel, m->nv, "qvel", n);
   check_field(s.act, m->na, "act", n);
@@ -278,8 +295,8 @@ void MujocoTask::restore_state(const SimState& s) {
   std::copy(s.mocap_quat.begin(), s.mocap_quat.end(), d->mocap_quat);
   std::copy(s.userdata.begin(), s.userdata.end(), d->userdata);
   std::copy(s.qacc_warmstart.begin(), s.qacc_warmstart.end(), d->qacc_warmstart);
-  // Recompute every derived quantity, then put back the warm start the forward pass overwrote: the next step's
-  // constraint solve starts from it.
+  // Recompute every derived quantity, then put back the warm start the forward pass overwrote: the next
+  // step's constraint solve starts from it.
   mj_forward(m, d);
   std::copy(s.qacc_warmstart.begin(), s.qacc_warmstart.end(), d->qacc_warmstart);
   // Position- and velocity-stage sensors come out of mj_forward as in the original run (and follow an edited

@@ -1,6 +1,6 @@
-// Internal: the MuJoCo half of every task. Owns the model and data, steps the physics the way dm_control does,
-// checks actions, detects divergence and saves/restores the exact state. Concrete tasks (walker, cheetah,
-// quadruped) only say how to randomise the initial state and how to read observation and reward.
+// Internal: the MuJoCo half of every task. Owns the model and data, steps the physics the way dm_control
+// does, checks actions, detects divergence and saves/restores the exact state. Concrete tasks (walker,
+// cheetah, quadruped) only say how to randomise the initial state and how to read observation and reward.
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -29,9 +29,10 @@ MjModelPtr load_model(const std::string& path);
 
 class MujocoTask : public Task {
  public:
-  // `spec` supplies name, domain, obs layout, episode length and substeps; physics timestep, control timestep,
-  // action dim and actuator names are filled in from the model. `model_file` is relative to model_dir()
-  // unless absolute. Throws if the model does not load or the obs blocks do not tile [0, obs_dim).
+  // `spec` supplies name, domain, obs layout, episode length and substeps; physics timestep, control
+  // timestep, action dim and actuator names are filled in from the model. `model_file` is relative to
+  // model_dir() unless absolute. Throws if the model does not load or the obs blocks do not tile [0,
+  // obs_dim).
   MujocoTask(TaskSpec spec, const std::string& model_file);
 
   const TaskSpec& spec() const override { return spec_; }
@@ -53,7 +54,8 @@ class MujocoTask : public Task {
   // The reward of the current state as the last step would have reported it; for tests of known states.
   double current_reward() const { return compute_reward(); }
 
-  // The control written to d->ctrl for an action in [-1, 1]^nu (clipped), as dmc2gym maps it; exposed for tests.
+  // The control written to d->ctrl for an action in [-1, 1]^nu (clipped), as dmc2gym maps it; exposed for
+  // tests.
   void map_action(const Eigen::Ref<const Eigen::VectorXd>& action, double* ctrl) const;
 
  protected:

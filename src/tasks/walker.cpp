@@ -14,7 +14,7 @@ namespace {
 constexpr double kStandHeight = 1.2;
 constexpr int kEpisodeLength = 1000;  // 25 s at a 0.025 s control step
 constexpr int kSubsteps = 10;         // 0.025 s / 0.0025 s
-const char* const kBodies[] = {"torso",     "right_thigh", "right_leg", "right_foot",
+const char* const kBodies[] = {"torso",      "right_thigh", "right_leg", "right_foot",
                                "left_thigh", "left_leg",    "left_foot"};
 
 TaskSpec walker_spec(const std::string& name) {
@@ -87,7 +87,8 @@ class WalkerTask : public MujocoTask {
   int velocity_adr_ = 0;
 };
 
-const TaskRegistration kStand("walker-stand", [] { return std::make_unique<WalkerTask>("walker-stand", 0.0); });
+const TaskRegistration kStand("walker-stand",
+                              [] { return std::make_unique<WalkerTask>("walker-stand", 0.0); });
 const TaskRegistration kWalk("walker-walk", [] { return std::make_unique<WalkerTask>("walker-walk", 1.0); });
 const TaskRegistration kRun("walker-run", [] { return std::make_unique<WalkerTask>("walker-run", 8.0); });
 

@@ -44,14 +44,18 @@ TEST_F(CheetahModel, BodiesMassesInertias) {
 
 TEST_F(CheetahModel, Joints) {
   auto leg = [](const char* name, double lo, double hi, double stiffness, double damping) {
-    return JointFigure{name, mjJNT_HINGE, true, {lo, hi}, damping, 0.1, stiffness, {0, 1, 0}, {0, 0, 0},
-                       {0.9, 0.95, 0.001}};
+    return JointFigure{name, mjJNT_HINGE, true,      {lo, hi},  damping,
+                       0.1,  stiffness,   {0, 1, 0}, {0, 0, 0}, {0.9, 0.95, 0.001}};
   };
   expect_joints(m_, {{"rootx", mjJNT_SLIDE, false, {0, 0}, 0, 0, 0, {1, 0, 0}, {0, 0, 0}, {0.9, 0.95, 0.001}},
                      {"rootz", mjJNT_SLIDE, false, {0, 0}, 0, 0, 0, {0, 0, 1}, {0, 0, 0}, {0.9, 0.95, 0.001}},
                      {"rooty", mjJNT_HINGE, false, {0, 0}, 0, 0, 0, {0, 1, 0}, {0, 0, 0}, {0.9, 0.95, 0.001}},
-                     leg("bthigh", -30, 60, 240, 6), leg("bshin", -50, 50, 180, 4.5), leg("bfoot", -230, 50, 120, 3),
-                     leg("fthigh", -57, 0.4, 180, 4.5), leg("fshin", -70, 50, 120, 3), leg("ffoot", -28, 28, 60, 1.5)});
+                     leg("bthigh", -30, 60, 240, 6),
+                     leg("bshin", -50, 50, 180, 4.5),
+                     leg("bfoot", -230, 50, 120, 3),
+                     leg("fthigh", -57, 0.4, 180, 4.5),
+                     leg("fshin", -70, 50, 120, 3),
+                     leg("ffoot", -28, 28, 60, 1.5)});
 }
 
 TEST_F(CheetahModel, Actuators) {
@@ -60,18 +64,20 @@ TEST_F(CheetahModel, Actuators) {
 
 TEST_F(CheetahModel, GeomsAndContacts) {
   auto g = [](const char* name, const char* body, double hl, double x, double z, double qw, double qy) {
-    return GeomFigure{name, body, mjGEOM_CAPSULE, {0.046, hl, 0}, {0.4, 0.1, 0.1}, 1, 1, {x, 0, z}, {qw, 0, qy, 0}};
+    return GeomFigure{name, body, mjGEOM_CAPSULE, {0.046, hl, 0}, {0.4, 0.1, 0.1},
+                      1,    1,    {x, 0, z},      {qw, 0, qy, 0}};
   };
-  expect_geoms(m_, {{"ground", "world", mjGEOM_PLANE, {100, 0.8, 0.5}, {1, 0.005, 0.0001}, 1, 1, {98, 0, 0},
-                     {1, 0, 0, 0}},
-                    g("torso", "torso", 0.5, 0, 0, 0.707107, -0.707107),
-                    g("head", "torso", 0.15, 0.6, 0.1, 0.906308, 0.422618),
-                    g("bthigh", "bthigh", 0.145, 0.1, -0.13, -0.325568, -0.945519),
-                    g("bshin", "bshin", 0.15, -0.14, -0.07, 0.529919, -0.848048),
-                    g("bfoot", "bfoot", 0.094, 0.03, -0.097, 0.991445, -0.130526),
-                    g("fthigh", "fthigh", 0.133, -0.07, -0.12, 0.965926, 0.258819),
-                    g("fshin", "fshin", 0.106, 0.065, -0.09, 0.956305, -0.292372),
-                    g("ffoot", "ffoot", 0.07, 0.045, -0.07, 0.956305, -0.292372)});
+  expect_geoms(
+      m_,
+      {{"ground", "world", mjGEOM_PLANE, {100, 0.8, 0.5}, {1, 0.005, 0.0001}, 1, 1, {98, 0, 0}, {1, 0, 0, 0}},
+       g("torso", "torso", 0.5, 0, 0, 0.707107, -0.707107),
+       g("head", "torso", 0.15, 0.6, 0.1, 0.906308, 0.422618),
+       g("bthigh", "bthigh", 0.145, 0.1, -0.13, -0.325568, -0.945519),
+       g("bshin", "bshin", 0.15, -0.14, -0.07, 0.529919, -0.848048),
+       g("bfoot", "bfoot", 0.094, 0.03, -0.097, 0.991445, -0.130526),
+       g("fthigh", "fthigh", 0.133, -0.07, -0.12, 0.965926, 0.258819),
+       g("fshin", "fshin", 0.106, 0.065, -0.09, 0.956305, -0.292372),
+       g("ffoot", "ffoot", 0.07, 0.045, -0.07, 0.956305, -0.292372)});
 }
 
 TEST_F(CheetahModel, SensorAndCamera) {

@@ -78,7 +78,8 @@ TEST(TaskSpecs, DmcLayouts) {
     expect_throw_with<std::invalid_argument>([&] { s.block("nonsense"); }, "velocity");
   }
   EXPECT_EQ(make_task("walker-walk")->spec().actuator_names,
-            (std::vector<std::string>{"right_hip", "right_knee", "right_ankle", "left_hip", "left_knee", "left_ankle"}));
+            (std::vector<std::string>{"right_hip", "right_knee", "right_ankle", "left_hip", "left_knee",
+                                      "left_ankle"}));
   EXPECT_EQ(make_task("cheetah-run")->spec().actuator_names,
             (std::vector<std::string>{"bthigh", "bshin", "bfoot", "fthigh", "fshin", "ffoot"}));
 }
@@ -189,7 +190,8 @@ TEST(TaskState, RestoreRejectsForeignOrBrokenStatesAndKeepsTheCurrentOne) {
   walker->reset(1);
   cheetah->reset(1);
   const SimState current = walker->save_state();
-  expect_throw_with<std::invalid_argument>([&] { walker->restore_state(cheetah->save_state()); }, "cheetah-run");
+  expect_throw_with<std::invalid_argument>([&] { walker->restore_state(cheetah->save_state()); },
+                                           "cheetah-run");
   SimState s = current;
   s.qpos.pop_back();
   expect_throw_with<std::invalid_argument>([&] { walker->restore_state(s); }, "qpos");
@@ -213,7 +215,8 @@ TEST(TaskModelFiles, MissingAndBrokenFilesNameThePathAndTheReason) {
   std::ofstream(dir + "/cheetah.xml") << "<mujoco><worldbody><geom type='sphere'/></worldbody></mujoco>";
   // The sphere has no size: MuJoCo's own complaint must come through.
   expect_throw_with<std::runtime_error>([] { make_task("cheetah-run"); }, "MuJoCo could not load");
-  std::ofstream(dir + "/walker.xml") << "<mujoco><worldbody><body><geom size='.1'/></body></worldbody></mujoco>";
+  std::ofstream(dir + "/walker.xml")
+      << "<mujoco><worldbody><body><geom size='.1'/></body></worldbody></mujoco>";
   expect_throw_with<std::invalid_argument>([] { make_task("walker-walk"); }, "torso");  // loads, wrong model
   ASSERT_EQ(unsetenv("SURF_MODEL_DIR"), 0);
   EXPECT_EQ(model_dir(), SURF_MODEL_DIR_DEFAULT);

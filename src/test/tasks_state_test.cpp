@@ -61,7 +61,8 @@ TEST_P(TaskStateReplay, MidEpisodeAcrossContactsIsBitExact) {
   for (int t = 0; t < 150; ++t) actions.push_back(random_action(rng, nu));
   const Trajectory original = replay(*task, actions);
   int contact_changes = 0;
-  for (size_t t = 1; t < original.contacts.size(); ++t) contact_changes += original.contacts[t] != original.contacts[t - 1];
+  for (size_t t = 1; t < original.contacts.size(); ++t)
+    contact_changes += original.contacts[t] != original.contacts[t - 1];
   EXPECT_GT(contact_changes, 0) << name << ": the replayed stretch should make and break contacts";
 
   // Same object, after the original ran on.

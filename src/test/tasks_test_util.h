@@ -81,7 +81,8 @@ inline void expect_bodies(const mjModel* m, const std::vector<BodyFigure>& bodie
     EXPECT_EQ(m->body_parentid[b], object_id(m, mjOBJ_BODY, f.parent)) << f.name;
     expect_figure(m->body_mass[b], f.mass, std::string(f.name) + " mass");
     for (int k = 0; k < 3; ++k) {
-      expect_figure(m->body_inertia[3 * b + k], f.inertia[k], std::string(f.name) + " inertia " + std::to_string(k));
+      expect_figure(m->body_inertia[3 * b + k], f.inertia[k],
+                    std::string(f.name) + " inertia " + std::to_string(k));
       EXPECT_NEAR(m->body_pos[3 * b + k], f.pos[k], 1e-12) << f.name << " pos " << k;
     }
     EXPECT_EQ(m->body_quat[4 * b], 1.0) << f.name << " body frames are unrotated";
@@ -117,7 +118,8 @@ inline void expect_joints(const mjModel* m, const std::vector<JointFigure>& join
 }
 
 // Motors on the joints named in `names` (actuator order), with these gears and ctrlrange [-1, 1].
-inline void expect_motors(const mjModel* m, const std::vector<std::string>& names, const std::vector<double>& gears) {
+inline void expect_motors(const mjModel* m, const std::vector<std::string>& names,
+                          const std::vector<double>& gears) {
   ASSERT_EQ(m->nu, static_cast<int>(names.size()));
   EXPECT_EQ(m->na, 0);
   for (int i = 0; i < m->nu; ++i) {
@@ -152,7 +154,8 @@ inline void expect_geoms(const mjModel* m, const std::vector<GeomFigure>& geoms)
       EXPECT_DOUBLE_EQ(m->geom_friction[3 * g + k], f.friction[k]) << f.name << " friction " << k;
       EXPECT_NEAR(m->geom_pos[3 * g + k], f.pos[k], 1e-12) << f.name << " pos " << k;
     }
-    for (int k = 0; k < 4; ++k) EXPECT_NEAR(m->geom_quat[4 * g + k], f.quat[k], 1e-6) << f.name << " quat " << k;
+    for (int k = 0; k < 4; ++k)
+      EXPECT_NEAR(m->geom_quat[4 * g + k], f.quat[k], 1e-6) << f.name << " quat " << k;
     EXPECT_DOUBLE_EQ(m->geom_solref[mjNREF * g], 0.02) << f.name;
     EXPECT_DOUBLE_EQ(m->geom_solref[mjNREF * g + 1], 1.0) << f.name;
     const double solimp[5] = {0.9, 0.95, 0.001, 0.5, 2};

@@ -45,14 +45,18 @@ TEST_F(WalkerModel, BodiesMassesInertias) {
 TEST_F(WalkerModel, Joints) {
   const double lim[3] = {0, 0.99, 0.01};  // the walker's joint-limit solimp
   auto leg = [&](const char* name, double lo, double hi, double z, double x) {
-    return JointFigure{name, mjJNT_HINGE, true, {lo, hi}, 0.1, 0.01, 0, {0, -1, 0}, {x, 0, z}, {lim[0], lim[1], lim[2]}};
+    return JointFigure{name, mjJNT_HINGE, true,       {lo, hi},  0.1,
+                       0.01, 0,           {0, -1, 0}, {x, 0, z}, {lim[0], lim[1], lim[2]}};
   };
   expect_joints(m_, {{"rootz", mjJNT_SLIDE, false, {0, 0}, 0, 0, 0, {0, 0, 1}, {0, 0, 0}, {0, 0.99, 0.01}},
                      {"rootx", mjJNT_SLIDE, false, {0, 0}, 0, 0, 0, {1, 0, 0}, {0, 0, 0}, {0, 0.99, 0.01}},
                      {"rooty", mjJNT_HINGE, false, {0, 0}, 0, 0, 0, {0, 1, 0}, {0, 0, 0}, {0, 0.99, 0.01}},
-                     leg("right_hip", -20, 100, 0, 0), leg("right_knee", -150, 0, 0.25, 0),
-                     leg("right_ankle", -45, 45, 0, -0.06), leg("left_hip", -20, 100, 0, 0),
-                     leg("left_knee", -150, 0, 0.25, 0), leg("left_ankle", -45, 45, 0, -0.06)});
+                     leg("right_hip", -20, 100, 0, 0),
+                     leg("right_knee", -150, 0, 0.25, 0),
+                     leg("right_ankle", -45, 45, 0, -0.06),
+                     leg("left_hip", -20, 100, 0, 0),
+                     leg("left_knee", -150, 0, 0.25, 0),
+                     leg("left_ankle", -45, 45, 0, -0.06)});
 }
 
 TEST_F(WalkerModel, Actuators) {
@@ -69,11 +73,16 @@ TEST_F(WalkerModel, GeomsAndContacts) {
       for (int k = 0; k < 4; ++k) g.quat[k] = q_foot[k];
     return g;
   };
-  expect_geoms(m_, {{"floor", "world", mjGEOM_PLANE, {250, 0.8, 0.2}, {0.7, 0.1, 0.1}, 1, 1, {248, 0, 0}, {1, 0, 0, 0}},
-                    body_geom("torso", 0.07, 0.3, 0, false), body_geom("right_thigh", 0.05, 0.225, -0.225, false),
-                    body_geom("right_leg", 0.04, 0.25, 0, false), body_geom("right_foot", 0.05, 0.1, 0, true),
-                    body_geom("left_thigh", 0.05, 0.225, -0.225, false), body_geom("left_leg", 0.04, 0.25, 0, false),
-                    body_geom("left_foot", 0.05, 0.1, 0, true)});
+  expect_geoms(
+      m_,
+      {{"floor", "world", mjGEOM_PLANE, {250, 0.8, 0.2}, {0.7, 0.1, 0.1}, 1, 1, {248, 0, 0}, {1, 0, 0, 0}},
+       body_geom("torso", 0.07, 0.3, 0, false),
+       body_geom("right_thigh", 0.05, 0.225, -0.225, false),
+       body_geom("right_leg", 0.04, 0.25, 0, false),
+       body_geom("right_foot", 0.05, 0.1, 0, true),
+       body_geom("left_thigh", 0.05, 0.225, -0.225, false),
+       body_geom("left_leg", 0.04, 0.25, 0, false),
+       body_geom("left_foot", 0.05, 0.1, 0, true)});
 }
 
 TEST_F(WalkerModel, SensorAndCamera) {

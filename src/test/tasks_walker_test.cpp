@@ -33,7 +33,8 @@ TEST(WalkerObservation, BlocksMatchTheirPhysicalMeaning) {
   const Eigen::VectorXd obs = task->observation();
   const mjModel* m = mj.model();
   const mjData* d = mj.data();
-  const char* bodies[] = {"torso", "right_thigh", "right_leg", "right_foot", "left_thigh", "left_leg", "left_foot"};
+  const char* bodies[] = {"torso",      "right_thigh", "right_leg", "right_foot",
+                          "left_thigh", "left_leg",    "left_foot"};
   for (int i = 0; i < 7; ++i) {
     const int b = object_id(m, mjOBJ_BODY, bodies[i]);
     EXPECT_EQ(obs[2 * i], d->xmat[9 * b + 0]) << bodies[i];
@@ -70,9 +71,9 @@ TEST(WalkerReward, FollowsTheDmControlFormulas) {
   const double inf = std::numeric_limits<double>::infinity();
   for (int trial = 0; trial < 20; ++trial) {
     std::vector<double> qpos(9, 0.0), qvel(9, 0.0);
-    qpos[0] = rng.uniform(-1.2, 0.2);       // rootz: torso from 0.1 m to 1.5 m high
-    qpos[2] = rng.uniform(-M_PI, M_PI);     // rooty: any pitch
-    qvel[1] = rng.uniform(-2.0, 10.0);      // rootx velocity: the whole body moves along x
+    qpos[0] = rng.uniform(-1.2, 0.2);    // rootz: torso from 0.1 m to 1.5 m high
+    qpos[2] = rng.uniform(-M_PI, M_PI);  // rooty: any pitch
+    qvel[1] = rng.uniform(-2.0, 10.0);   // rootx velocity: the whole body moves along x
     double expected_stand = 0, pitch = qpos[2];
     for (auto* task : {walk.get(), run.get(), stand.get()}) {
       MujocoTask& mj = as_mujoco(*task);

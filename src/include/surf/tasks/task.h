@@ -39,12 +39,12 @@ struct TaskSpec {
 // The outcome of one control step.
 struct StepResult {
   Eigen::VectorXd observation;  // after the step (zeros if the simulation diverged to non-finite values)
-  double reward = 0.0;          // the task's reward for this step, in [0, 1] for the DMC tasks (0 if diverged)
-  bool success = false;         // task-defined success; the DMC tasks have none and always report false
-  bool time_limit = false;      // this was the episode's last step (step episode_length)
-  bool diverged = false;        // the physics blew up during this step; the episode is over
-  std::string divergence;       // why (MuJoCo warning name or the non-finite field), empty unless diverged
-  int episode_step = 0;         // control steps taken in this episode, including this one
+  double reward = 0.0;      // the task's reward for this step, in [0, 1] for the DMC tasks (0 if diverged)
+  bool success = false;     // task-defined success; the DMC tasks have none and always report false
+  bool time_limit = false;  // this was the episode's last step (step episode_length)
+  bool diverged = false;    // the physics blew up during this step; the episode is over
+  std::string divergence;   // why (MuJoCo warning name or the non-finite field), empty unless diverged
+  int episode_step = 0;     // control steps taken in this episode, including this one
 
   // The episode is over: either the time limit or a divergence. Call reset() before stepping again.
   bool done() const { return time_limit || diverged; }
@@ -57,8 +57,9 @@ struct SimState {
   std::string task;  // the task name the state belongs to (checked on restore)
   double time = 0.0;
   std::vector<double> qpos, qvel, act, ctrl;
-  std::vector<double> qacc_warmstart;              // the constraint solver's warm start (affects the next step)
-  std::vector<double> qfrc_applied, xfrc_applied;  // user-applied forces (zero in the tasks, kept for exactness)
+  std::vector<double> qacc_warmstart;  // the constraint solver's warm start (affects the next step)
+  // User-applied forces: zero in the tasks, kept so that a state with applied forces also replays exactly.
+  std::vector<double> qfrc_applied, xfrc_applied;
   std::vector<double> mocap_pos, mocap_quat, userdata;
   std::vector<double> sensordata;  // so that acceleration-stage sensors read as before the save
   int episode_step = 0;            // control steps taken in the episode when saved
@@ -72,7 +73,8 @@ class Task {
 
   virtual const TaskSpec& spec() const = 0;
 
-  // Starts an episode whose random initial state is fully determined by `seed`; returns the first observation.
+  // Starts an episode whose random initial state is fully determined by `seed`; returns the first
+  // observation.
   virtual Eigen::VectorXd reset(uint64_t seed) = 0;
 
   // Advances one control step. Action entries are in [-1, 1] and mapped linearly onto each actuator's
@@ -82,7 +84,8 @@ class Task {
   // done()) and the task is usable again after reset().
   virtual StepResult step(const Eigen::Ref<const Eigen::VectorXd>& action) = 0;
 
-  // The observation of the current state (after reset/step/restore_state); throws std::logic_error before reset.
+  // The observation of the current state (after reset/step/restore_state); throws std::logic_error before
+  // reset.
   virtual Eigen::VectorXd observation() const = 0;
 
   // Exact snapshot of the simulation; throws std::logic_error before reset.
