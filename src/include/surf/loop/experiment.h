@@ -1,0 +1,105 @@
+// One experiment of spec §1 (SAC with the true reward, PEBBLE or SURF) in one process: the schedule as a core
+// step() that observers wrap for evaluation logging, progress, checkpoints, CSV files or ROS topics.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "surf/common/rng.h"
+#include "surf/loop/experiment_config.h"
+#include "surf/loop/preference_learner.h"
+#include "surf/rl/replay_buffer.h"
+#include "surf/rl/sac.h"
+#include "surf/tasks/task.h"
+
+namespace surf {
+
+struct EpisodeSummary {
+  int64_t step = 0;          // environment steps when the episode ended
+  int episode = 0;           // 0-based
+  double true_return = 0.0;  // sum of the task's reward
+  double model_return = 0.0; // sum of the reward the agent learnt from (r_hat; = true return for sac)
+  bool success = false;      // any step reported success
+  bool diverged = false;
+};
+
+struct EvaluationSummary {
+  int64_t step = 0;
+  std::vector<double> returns;  // one per deterministic episode
+  double mean_return = 0.0, std_return = 0.0;  // population std over the episodes
+  double success_rate = 0.0;                    // percent of episodes with success at any step
+  int total_feedback = 0, labelled_feedback = 0;
+  double wall_seconds = 0.0;                    // since the experiment started
+};
+
+enum class Phase { kSeed, kPretrain, kTrain };
+const char* to_string(Phase phase);
+
+// Hooks around the core step. Defaults do nothing.
+class ExperimentObserver {
+ public:
+  virtual ~ExperimentObserver() = default;
+  virtual void on_episode(const EpisodeSummary&) {}
+  virtual void on_evaluation(const EvaluationSummary&) {}
+  virtual void on_feedback_round(int64_t /*step*/, const FeedbackRoundStats&) {}
+  virtual void on_step(int64_t /*step*/, const rl::SacUpdateStats* /*update, null when none*/) {}
+};
+
+class Experiment {
+ public:
+  explicit Experiment(const ExperimentConfig& config);
+  ~Experiment();
+
+  const ExperimentConfig& config() const { return config_; }
+  const TaskSpec& task_spec() const { return task_->spec(); }
+  int64_t step_count() const { return step_; }
+  bool finished() const { return step_ >= config_.steps; }
+  Phase phase() const;
+  int total_feedback() const { return learner_ ? learner_->total_feedback() : 0; }
+  int labelled_feedback() const { return learner_ ? learner_->labelled_feedback() : 0; }
+  double wall_seconds() const;
+  // Step of the next feedback round, or -1 when no more will happen.
+  int64_t next_feedback_step() const;
+
+  // One iteration of spec §1: episode bookkeeping (and evaluation when due), action, learning, env step.
+  void step(ExperimentObserver* observer = nullptr);
+  // Steps until finished(), then a final evaluation if the last step is not an evaluation step.
+  void run(ExperimentObserver* observer = nullptr);
+  // `episodes` deterministic episodes (action = tanh(mean)) on a separate task object.
+  EvaluationSummary evaluate();
+
+  // Agent, reward model, labels and episode store under `folder` (file names fixed, see README).
+  void save_checkpoint(const std::string& folder) const;
+
+  rl::Sac& agent() { return *agent_; }
+  PreferenceLearner* learner() { return learner_.get(); }
+  const rl::ReplayBuffer& replay() const { return *replay_; }
+
+ private:
+  void begin_episode(ExperimentObserver* observer);
+  void learning_block(ExperimentObserver* observer);
+  bool uses_preferences() const { return learner_ != nullptr; }
+
+  ExperimentConfig config_;
+  Rng rng_;
+  std::unique_ptr<Task> task_, eval_task_;
+  std::unique_ptr<rl::Sac> agent_;
+  std::unique_ptr<rl::ReplayBuffer> replay_;
+  std::unique_ptr<PreferenceLearner> learner_;
+  rl::IntrinsicReward intrinsic_;
+  struct EntropyState;
+  std::unique_ptr<EntropyState> entropy_;
+
+  int64_t step_ = 0, interact_count_ = 0;
+  int episode_ = 0, eval_round_ = 0;
+  bool done_ = true;
+  Eigen::VectorXf obs_;
+  EpisodeSummary current_;
+  std::deque<double> recent_true_returns_;  // maxlen 10; a 0 is pushed at the very first reset (reference)
+  double start_time_ = 0.0;
+};
+
+}  // namespace surf

@@ -1,0 +1,243 @@
+#include "surf/loop/experiment.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "surf/common/check.h"
+#include "surf/rl/state_entropy.h"
+
+namespace surf {
+namespace {
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+rl::SacConfig sac_config(const ExperimentConfig& c, int obs_dim, int action_dim) {
+  rl::SacConfig s;
+  s.obs_dim = obs_dim;
+  s.action_dim = action_dim;
+  s.hidden = c.sac.hidden;
+  s.batch_size = c.sac.batch;
+  s.actor_lr = s.critic_lr = static_cast<float>(c.sac.lr);
+  s.alpha_lr = static_cast<float>(c.sac.alpha_lr);
+  s.discount = static_cast<float>(c.sac.discount);
+  s.tau = static_cast<float>(c.sac.tau);
+  s.critic_target_update_frequency = c.sac.target_update_every;
+  s.init_temperature = static_cast<float>(c.sac.init_temperature);
+  s.log_std_min = static_cast<float>(c.sac.log_std_min);
+  s.log_std_max = static_cast<float>(c.sac.log_std_max);
+  s.precision = nn::parse_precision(c.precision);
+  s.validate();
+  return s;
+}
+
+// Episode seeds: a deterministic function of the run seed, the stream (0 train, 1 eval) and a counter.
+uint64_t episode_seed(uint64_t seed, uint64_t stream, uint64_t index) {
+  uint64_t x = seed * 0x9E3779B97F4A7C15ull + stream * 0xBF58476D1CE4E5B9ull + index;
+  x ^= x >> 31;
+  x *= 0x94D049BB133111EBull;
+  return x ^ (x >> 29);
+}
+
+constexpr int kUpdatesAfterReset = 100;  // PEBBLE's reset_update
+
+}  // namespace
+
+const char* to_string(Phase phase) {
+  switch (phase) {
+    case Phase::kSeed: return "seed";
+    case Phase::kPretrain: return "pretrain";
+    case Phase::kTrain: return "train";
+  }
+  return "?";
+}
+
+struct Experiment::EntropyState {
+  std::unique_ptr<rl::StateEntropyReward> reward;
+};
+
+Experiment::Experiment(const ExperimentConfig& config)
+    : config_(config), rng_(config.seed), entropy_(std::make_unique<EntropyState>()) {
+  config_.validate();
+  task_ = make_task(config_.task);
+  eval_task_ = make_task(config_.task);
+  const auto& spec = task_->spec();
+  agent_ = std::make_unique<rl::Sac>(sac_config(config_, spec.obs_dim, spec.action_dim), rng_.split());
+  replay_ = std::make_unique<rl::ReplayBuffer>(spec.obs_dim, spec.action_dim, config_.steps);
+  if (config_.method != "sac") {
+    learner_ = std::make_unique<PreferenceLearner>(config_, spec.obs_dim, spec.action_dim, spec.episode_length, rng_);
+    if (config_.schedule.unsup_steps > 0) {
+      rl::StateEntropyConfig entropy;
+      entropy.k = config_.reward.entropy_k;
+      entropy.mean_update =
+          config_.reward.entropy_std_quirk ? rl::RunningMeanUpdate::kReference : rl::RunningMeanUpdate::kCorrected;
+      entropy_->reward = std::make_unique<rl::StateEntropyReward>(entropy);
+      intrinsic_ = [this](const nn::Matrix& obs, nn::Matrix& reward) {
+        entropy_->reward->compute(obs, replay_->observations(), reward);
+      };
+    }
+  }
+  start_time_ = now_seconds();
+}
+
+Experiment::~Experiment() = default;
+
+double Experiment::wall_seconds() const { return now_seconds() - start_time_; }
+
+Phase Experiment::phase() const {
+  if (step_ < config_.schedule.seed_steps) return Phase::kSeed;
+  if (uses_preferences() && step_ < config_.schedule.seed_steps + config_.schedule.unsup_steps) return Phase::kPretrain;
+  return Phase::kTrain;
+}
+
+int64_t Experiment::next_feedback_step() const {
+  if (!uses_preferences() || learner_->total_feedback() >= config_.feedback.budget) return -1;
+  const int64_t first = config_.schedule.seed_steps + config_.schedule.unsup_steps;
+  if (step_ <= first && learner_->rounds() == 0) return first;
+  const int64_t next = step_ + (config_.feedback.interval - interact_count_);
+  return next < config_.steps ? next : -1;
+}
+
+void Experiment::begin_episode(ExperimentObserver* observer) {
+  if (step_ > 0) {
+    current_.step = step_;
+    if (observer) observer->on_episode(current_);
+    if (step_ % config_.schedule.eval_every == 0) {
+      const EvaluationSummary summary = evaluate();
+      if (observer) observer->on_evaluation(summary);
+    }
+  }
+  obs_ = task_->reset(episode_seed(config_.seed, 0, static_cast<uint64_t>(episode_))).cast<float>();
+  // The reference pushes the finished episode's true return at every reset, a 0 at the very first one.
+  recent_true_returns_.push_back(step_ > 0 ? current_.true_return : 0.0);
+  if (recent_true_returns_.size() > 10) recent_true_returns_.pop_front();
+  current_ = EpisodeSummary();
+  current_.episode = episode_++;
+  done_ = false;
+}
+
+void Experiment::learning_block(ExperimentObserver* observer) {
+  const rl::SacUpdateStats* reported = nullptr;
+  rl::SacUpdateStats stats;
+  const int64_t seed_steps = config_.schedule.seed_steps;
+  if (!uses_preferences()) {
+    if (step_ >= seed_steps) {  // plain SAC (train_SAC.py): update from the end of the seed steps
+      stats = agent_->update(*replay_, step_);
+      reported = &stats;
+    }
+    if (observer) observer->on_step(step_, reported);
+    return;
+  }
+  const int64_t first_round_step = seed_steps + config_.schedule.unsup_steps;
+  const int budget_left = config_.feedback.budget - learner_->total_feedback();
+  if (step_ == first_round_step) {
+    if (budget_left > 0) {
+      const auto round = learner_->feedback_round(std::min(config_.feedback.per_round, budget_left),
+                                                  recent_true_returns_);
+      if (observer) observer->on_feedback_round(step_, round);
+    }
+    learner_->relabel(*replay_);
+    agent_->reset_critic();
+    for (int i = 0; i < kUpdatesAfterReset; ++i) stats = agent_->update(*replay_, i);
+    interact_count_ = 0;
+    reported = &stats;
+  } else if (step_ > first_round_step) {
+    if (budget_left > 0 && interact_count_ == config_.feedback.interval) {
+      const auto round = learner_->feedback_round(std::min(config_.feedback.per_round, budget_left),
+                                                  recent_true_returns_);
+      if (observer) observer->on_feedback_round(step_, round);
+      learner_->relabel(*replay_);
+      interact_count_ = 0;
+    }
+    stats = agent_->update(*replay_, step_);
+    reported = &stats;
+  } else if (step_ > seed_steps) {
+    stats = agent_->update(*replay_, step_, intrinsic_ ? &intrinsic_ : nullptr);
+    reported = &stats;
+  }
+  if (observer) observer->on_step(step_, reported);
+}
+
+void Experiment::step(ExperimentObserver* observer) {
+  require(!finished(), "experiment: already finished");
+  if (done_) begin_episode(observer);
+  const auto& spec = task_->spec();
+
+  Eigen::VectorXf action(spec.action_dim);
+  if (step_ < config_.schedule.seed_steps) {
+    for (int i = 0; i < spec.action_dim; ++i) action[i] = static_cast<float>(rng_.uniform(-1.0, 1.0));
+  } else {
+    action = agent_->act(obs_, /*sample=*/true);
+  }
+
+  learning_block(observer);
+
+  const StepResult result = task_->step(action.cast<double>());
+  const Eigen::VectorXf next_obs = result.observation.cast<float>();
+  const float true_reward = static_cast<float>(result.reward);
+  const float reward = learner_ ? learner_->predict(obs_, action) : true_reward;
+  done_ = result.done();
+  // DMC tasks end only at the time limit (or a divergence, which is no true terminal): always bootstrap.
+  replay_->add(obs_, action, reward, next_obs, done_, /*done_no_max=*/false);
+  if (learner_) learner_->add_step(obs_, action, true_reward, done_);
+
+  current_.true_return += result.reward;
+  current_.model_return += reward;
+  current_.success |= result.success;
+  current_.diverged |= result.diverged;
+  obs_ = next_obs;
+  ++step_;
+  ++interact_count_;
+}
+
+void Experiment::run(ExperimentObserver* observer) {
+  while (!finished()) step(observer);
+  // The reference stops without evaluating at the last step; report the final policy too when it is due.
+  current_.step = step_;
+  if (observer && !done_) observer->on_episode(current_);
+  if (step_ % config_.schedule.eval_every == 0) {
+    const EvaluationSummary summary = evaluate();
+    if (observer) observer->on_evaluation(summary);
+  }
+}
+
+EvaluationSummary Experiment::evaluate() {
+  EvaluationSummary s;
+  s.step = step_;
+  int successes = 0;
+  for (int e = 0; e < config_.schedule.eval_episodes; ++e) {
+    const uint64_t index = static_cast<uint64_t>(eval_round_) * config_.schedule.eval_episodes + e;
+    Eigen::VectorXf obs = eval_task_->reset(episode_seed(config_.seed, 1, index)).cast<float>();
+    double total = 0.0;
+    bool success = false;
+    while (true) {
+      const StepResult r = eval_task_->step(agent_->act(obs, /*sample=*/false).cast<double>());
+      total += r.reward;
+      success |= r.success;
+      obs = r.observation.cast<float>();
+      if (r.done()) break;
+    }
+    s.returns.push_back(total);
+    successes += success ? 1 : 0;
+  }
+  ++eval_round_;
+  const double n = static_cast<double>(s.returns.size());
+  for (double r : s.returns) s.mean_return += r / n;
+  for (double r : s.returns) s.std_return += (r - s.mean_return) * (r - s.mean_return) / n;
+  s.std_return = std::sqrt(s.std_return);
+  s.success_rate = 100.0 * successes / n;
+  s.total_feedback = total_feedback();
+  s.labelled_feedback = labelled_feedback();
+  s.wall_seconds = wall_seconds();
+  return s;
+}
+
+void Experiment::save_checkpoint(const std::string& folder) const {
+  std::filesystem::create_directories(folder);
+  agent_->save(folder + "/agent.ckpt");
+  if (learner_) learner_->save(folder + "/");
+}
+
+}  // namespace surf

@@ -1,0 +1,176 @@
+#include "surf/loop/preference_learner.h"
+
+#include <chrono>
+#include <numeric>
+
+#include "surf/common/check.h"
+
+namespace surf {
+namespace {
+
+reward::RewardEnsembleConfig ensemble_config(const ExperimentConfig& c, int obs_dim, int action_dim) {
+  reward::RewardEnsembleConfig e;
+  e.obs_dim = obs_dim;
+  e.action_dim = action_dim;
+  e.members = c.reward.ensemble;
+  e.hidden = c.reward.hidden;
+  e.lr = static_cast<float>(c.reward.lr);
+  e.precision = nn::parse_precision(c.precision);
+  return e;
+}
+
+teacher::TeacherConfig teacher_config(const ExperimentConfig& c, bool surf, int episode_length) {
+  teacher::TeacherConfig t = teacher::teacher_preset(c.feedback.teacher);
+  t.threshold_double_multiplication = c.feedback.teacher_threshold_quirk;
+  t.window_start = surf ? c.surf.window : 0;
+  t.window_length = c.feedback.segment;
+  t.segment_for_margin = c.feedback.segment;
+  t.episode_length = episode_length;
+  return t;
+}
+
+constexpr int64_t kPairCapacity = 500000;  // the reference's ring size (never reached)
+
+}  // namespace
+
+PreferenceLearner::PreferenceLearner(const ExperimentConfig& config, int obs_dim, int action_dim,
+                                     int episode_length, Rng& rng)
+    : config_(config),
+      surf_(config.method == "surf"),
+      obs_dim_(obs_dim),
+      action_dim_(action_dim),
+      episode_length_(episode_length),
+      segment_length_(config.feedback.segment + (config.method == "surf" ? 2 * config.surf.window : 0)),
+      rng_(rng.split()),
+      episodes_(obs_dim, action_dim, 100),
+      labelled_(segment_length_, obs_dim + action_dim, kPairCapacity, true),
+      unlabelled_(segment_length_, obs_dim + action_dim, kPairCapacity, false),
+      teacher_(teacher_config(config, config.method == "surf", episode_length)),
+      scheme_(reward::parse_query_scheme(config.feedback.sampler)) {
+  require(config.method == "pebble" || config.method == "surf",
+          str("PreferenceLearner: method must be pebble or surf, got ", config.method));
+  require(segment_length_ < episode_length,
+          str("segments of ", segment_length_, " steps do not fit episodes of ", episode_length));
+  Rng init(rng_.split());
+  ensemble_ = std::make_unique<reward::RewardEnsemble>(ensemble_config(config, obs_dim, action_dim), init);
+}
+
+void PreferenceLearner::add_step(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float true_reward,
+                                 bool done) {
+  episodes_.add(obs, action, true_reward, done);
+}
+
+float PreferenceLearner::predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) {
+  // One row straight through each member: the ensemble's chunked path pads to thousands of rows.
+  step_features_.resize(1, obs_dim_ + action_dim_);
+  step_features_.leftCols(obs_dim_) = obs.transpose();
+  step_features_.rightCols(action_dim_) = action.transpose();
+  float sum = 0.0f;
+  for (int m = 0; m < ensemble_->size(); ++m) sum += ensemble_->member(m).predict(step_features_)(0, 0);
+  return sum / static_cast<float>(ensemble_->size());
+}
+
+void PreferenceLearner::relabel(rl::ReplayBuffer& buffer) {
+  buffer.relabel(
+      [this](const nn::Matrix& obs, const nn::Matrix& action, nn::Matrix& reward) {
+        reward.resize(obs.rows(), 1);
+        ensemble_->predict(obs.data(), action.data(), obs.rows(), reward.data());
+      },
+      8192);
+}
+
+reward::SegmentPairs PreferenceLearner::choose_queries(int count, bool first_round) {
+  const reward::QueryScheme scheme = first_round ? reward::QueryScheme::kUniform : scheme_;
+  const int candidates = reward::candidate_count(scheme, count, config_.feedback.oversampling);
+  reward::SegmentPairs pool = episodes_.sample_pairs(candidates, segment_length_, rng_);
+  if (scheme == reward::QueryScheme::kUniform) return pool;
+  reward::SelectionInput input;
+  input.scheme = scheme;
+  input.num_queries = count;
+  reward::MemberReturns first, second;
+  nn::Matrix candidate_features, labelled_features;
+  if (scheme != reward::QueryScheme::kKCenter) {
+    ensemble_->segment_returns(pool, first, second);  // whole segments (SURF: all 60 steps, as the reference)
+    input.returns_first = &first;
+    input.returns_second = &second;
+  }
+  if (scheme == reward::QueryScheme::kKCenter || scheme == reward::QueryScheme::kKCenterDisagreement ||
+      scheme == reward::QueryScheme::kKCenterEntropy) {
+    candidate_features = reward::state_features(pool, obs_dim_);
+    labelled_features = labelled_.state_features(obs_dim_);
+    input.candidate_features = &candidate_features;
+    input.labelled_features = &labelled_features;
+  }
+  return pool.select(reward::select_queries(input, pool.size()));
+}
+
+FeedbackRoundStats PreferenceLearner::feedback_round(int max_queries, const std::deque<double>& recent_true_returns) {
+  require(max_queries > 0, "feedback round: max_queries must be > 0");
+  require(episodes_.num_episodes() > 0, "feedback round: no complete episode to cut queries from yet");
+  const auto start = std::chrono::steady_clock::now();
+  const bool first = rounds_ == 0;
+  FeedbackRoundStats stats;
+  stats.round = rounds_;
+
+  const reward::SegmentPairs queries = choose_queries(max_queries, first);
+  teacher_.update_thresholds(std::vector<double>(recent_true_returns.begin(), recent_true_returns.end()), first);
+  const auto preferences = teacher_.label(queries.reward_first, queries.reward_second, rng_);
+  stats.asked = queries.size();
+  stats.labelled = labelled_.add_labelled(queries, preferences);
+  total_feedback_ += stats.asked;
+  labelled_feedback_ += stats.labelled;
+
+  // How often the teacher agreed with the true order over the labelled window (1 for the oracle).
+  int judged = 0, agreed = 0;
+  const int w0 = surf_ ? config_.surf.window : 0, h = config_.feedback.segment;
+  for (int i = 0; i < queries.size(); ++i) {
+    if (preferences[i] != teacher::Preference::kFirst && preferences[i] != teacher::Preference::kSecond) continue;
+    const double r0 = queries.reward_first.row(i).segment(w0, h).sum();
+    const double r1 = queries.reward_second.row(i).segment(w0, h).sum();
+    ++judged;
+    agreed += ((r0 < r1) == (preferences[i] == teacher::Preference::kSecond)) ? 1 : 0;
+  }
+  stats.teacher_agreement = judged > 0 ? static_cast<double>(agreed) / judged : 0.0;
+
+  if (surf_ && config_.surf.ssl && config_.surf.unlabelled_ratio > 0)
+    unlabelled_.add(episodes_.sample_pairs(stats.asked * config_.surf.unlabelled_ratio, segment_length_, rng_));
+  stats.unlabelled_pairs = static_cast<int>(unlabelled_.size());
+
+  if (labelled_.size() > 0) {
+    if (surf_) {
+      reward::SurfUpdateConfig u;
+      u.reward_update = config_.reward.surf_update;
+      u.batch_size = config_.reward.batch;
+      u.mu = static_cast<int>(config_.surf.mu);
+      u.lambda = config_.surf.lambda;
+      u.tau = config_.surf.threshold;
+      u.ssl = config_.surf.ssl && unlabelled_.size() > 0;
+      u.tda = config_.surf.tda;
+      u.crop.segment_length = segment_length_;
+      u.crop.base_length = config_.feedback.segment;
+      u.crop.crop_range = config_.surf.crop;
+      if (config_.surf.augmentation == "ras") u.augmentation.kind = reward::StateAugmentation::kRandomAmplitudeScaling;
+      if (config_.surf.augmentation == "gaussian") u.augmentation.kind = reward::StateAugmentation::kGaussianNoise;
+      stats.update = reward::surf_update(*ensemble_, labelled_, u.ssl ? &unlabelled_ : nullptr, u, rng_);
+    } else {
+      reward::PebbleUpdateConfig u;
+      u.max_epochs = config_.reward.pebble_epochs;
+      u.batch_size = config_.reward.batch;
+      stats.update = reward::pebble_update(*ensemble_, labelled_, u, rng_);
+    }
+  }
+  ++rounds_;
+  stats.total_feedback = total_feedback_;
+  stats.labelled_feedback = labelled_feedback_;
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return stats;
+}
+
+void PreferenceLearner::save(const std::string& prefix) const {
+  ensemble_->save(prefix + "reward.ckpt");
+  labelled_.save(prefix + "labelled_pairs.ckpt");
+  if (surf_) unlabelled_.save(prefix + "unlabelled_pairs.ckpt");
+  episodes_.save(prefix + "episodes.ckpt");
+}
+
+}  // namespace surf

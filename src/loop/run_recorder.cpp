@@ -1,0 +1,132 @@
+#include "surf/loop/run_recorder.h"
+
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "surf/common/check.h"
+
+namespace surf {
+namespace fs = std::filesystem;
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = static_cast<long>(std::lround(seconds));
+  char buffer[32];
+  if (s >= 3600) {
+    std::snprintf(buffer, sizeof buffer, "%ldh%02ldm", s / 3600, (s % 3600) / 60);
+  } else if (s >= 60) {
+    std::snprintf(buffer, sizeof buffer, "%ldm%02lds", s / 60, s % 60);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%lds", s);
+  }
+  return buffer;
+}
+
+std::string default_run_folder(const ExperimentConfig& c) {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  std::ostringstream name;
+  name << c.results_dir << "/" << c.task << "-" << c.method << "-s" << c.seed << "-" << std::put_time(&tm, "%Y%m%d-%H%M%S");
+  return name.str();
+}
+
+RunRecorder::RunRecorder(Experiment& experiment, RunRecorderOptions options)
+    : experiment_(experiment), options_(std::move(options)) {
+  require(!options_.folder.empty(), "run recorder: empty results folder");
+  fs::create_directories(options_.folder);
+  if (fs::exists(options_.folder + "/eval.csv"))
+    throw std::runtime_error(str("results folder ", options_.folder, " already holds a run (eval.csv); choose another"));
+  {
+    std::ofstream config(options_.folder + "/config.yaml");
+    config << "# resolved configuration of this run\ncommit: " << options_.commit << "\n"
+           << experiment_.config().to_yaml();
+    require(config.good(), str("cannot write ", options_.folder, "/config.yaml"));
+  }
+  eval_.open(options_.folder + "/eval.csv");
+  train_.open(options_.folder + "/train.csv");
+  feedback_.open(options_.folder + "/feedback.csv");
+  require(eval_.good() && train_.good() && feedback_.good(), str("cannot write CSV files in ", options_.folder));
+  eval_ << "step,mean_return,std_return,success_rate,total_feedback,labelled_feedback,wall_s\n" << std::flush;
+  train_ << "episode,step,true_return,model_return,success,diverged,critic_loss,alpha,wall_s\n" << std::flush;
+  feedback_ << "round,step,asked,labelled,total_feedback,labelled_feedback,unlabelled_pairs,teacher_agreement,"
+               "reward_steps,reward_epochs,train_accuracy,labelled_loss,unlabelled_loss,confident_fraction,seconds\n"
+            << std::flush;
+}
+
+void RunRecorder::on_episode(const EpisodeSummary& e) {
+  train_ << e.episode << "," << e.step << "," << e.true_return << "," << e.model_return << "," << e.success << ","
+         << e.diverged << "," << critic_loss_ << "," << alpha_ << "," << experiment_.wall_seconds() << "\n"
+         << std::flush;
+}
+
+void RunRecorder::on_evaluation(const EvaluationSummary& e) {
+  last_eval_mean_ = e.mean_return;
+  eval_ << e.step << "," << e.mean_return << "," << e.std_return << "," << e.success_rate << "," << e.total_feedback
+        << "," << e.labelled_feedback << "," << e.wall_seconds << "\n"
+        << std::flush;
+  std::ostream& out = options_.progress ? *options_.progress : std::cout;
+  out << "eval @ " << e.step << ": return " << std::fixed << std::setprecision(1) << e.mean_return << " +- "
+      << e.std_return << " over " << e.returns.size() << " episodes" << std::defaultfloat << std::endl;
+}
+
+void RunRecorder::on_feedback_round(int64_t step, const FeedbackRoundStats& r) {
+  feedback_ << r.round << "," << step << "," << r.asked << "," << r.labelled << "," << r.total_feedback << ","
+            << r.labelled_feedback << "," << r.unlabelled_pairs << "," << r.teacher_agreement << "," << r.update.steps
+            << "," << r.update.epochs << "," << r.update.accuracy << "," << r.update.labelled_loss << ","
+            << r.update.unlabelled_loss << "," << r.update.confident_fraction << "," << r.seconds << "\n"
+            << std::flush;
+  std::ostream& out = options_.progress ? *options_.progress : std::cout;
+  out << "feedback round " << r.round << " @ " << step << ": " << r.labelled << "/" << r.asked << " labelled, total "
+      << r.total_feedback << "; reward model " << r.update.steps << " steps, train accuracy " << std::setprecision(3)
+      << r.update.accuracy << std::defaultfloat << " (" << format_duration(r.seconds) << ")" << std::endl;
+}
+
+void RunRecorder::on_step(int64_t step, const rl::SacUpdateStats* update) {
+  if (update) {
+    critic_loss_ = update->critic_loss;
+    alpha_ = update->alpha;
+  }
+  const int64_t every = experiment_.config().schedule.checkpoint_every;
+  if (every > 0 && step > 0 && step % every == 0 && step != last_checkpoint_step_) {
+    last_checkpoint_step_ = step;
+    checkpoint();
+  }
+  if (options_.progress_every_s > 0) {
+    const double now = experiment_.wall_seconds();
+    if (now - last_progress_ >= options_.progress_every_s) {
+      last_progress_ = now;
+      progress_line();
+    }
+  }
+}
+
+void RunRecorder::progress_line() {
+  const auto& c = experiment_.config();
+  const int64_t step = experiment_.step_count();
+  const double elapsed = experiment_.wall_seconds();
+  const double rate = elapsed > 0 ? step / elapsed : 0.0;
+  const double eta = rate > 0 ? (c.steps - step) / rate : NAN;
+  std::ostream& out = options_.progress ? *options_.progress : std::cout;
+  out << "[" << c.task << " " << c.method << " s" << c.seed << "] step " << step << "/" << c.steps << " ("
+      << std::fixed << std::setprecision(1) << 100.0 * step / c.steps << "%) " << to_string(experiment_.phase())
+      << " | " << std::setprecision(0) << rate << " steps/s | elapsed " << format_duration(elapsed) << " | ETA "
+      << format_duration(eta);
+  if (std::isfinite(last_eval_mean_)) out << " | last eval " << std::setprecision(1) << last_eval_mean_;
+  if (c.method != "sac") out << " | feedback " << experiment_.total_feedback() << "/" << c.feedback.budget;
+  out << std::defaultfloat << std::endl;
+}
+
+void RunRecorder::checkpoint() {
+  const std::string dir = options_.folder + "/checkpoint";
+  experiment_.save_checkpoint(dir);
+  std::ostream& out = options_.progress ? *options_.progress : std::cout;
+  out << "checkpoint @ " << experiment_.step_count() << " -> " << dir << std::endl;
+}
+
+}  // namespace surf

@@ -1,0 +1,108 @@
+// surf_run: the in-process experiment runner (simulator, agent, reward learner, scripted teacher in one process).
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "surf/loop/experiment.h"
+#include "surf/loop/experiment_config.h"
+#include "surf/loop/run_recorder.h"
+
+namespace {
+
+const char* kUsage = R"(usage: scripts/run [options]
+
+Runs one experiment of the SURF paper's protocol in one process and writes its results folder:
+config.yaml (resolved config + commit), eval.csv, train.csv, feedback.csv, checkpoint/, and (scripts/run)
+learning_curve.png. Defaults come from launch/config/experiment.yaml.
+
+  --task NAME         walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run
+  --method NAME       sac (true reward) | pebble | surf
+  --budget N          total queries (feedback.budget)
+  --per-round N       queries per feedback round (feedback.per_round)
+  --interval N        steps between feedback rounds (feedback.interval)
+  --steps N           environment steps
+  --seed N
+  --preset NAME       paper | fast | smoke
+  --precision P       auto | fp32 | bf16
+  --teacher NAME      oracle|noisy|myopic|mistake|skip|equal
+  --set KEY=VALUE     any other config key, e.g. --set surf.tda=false (repeatable)
+  --config FILE       another experiment yaml (default: $SURF_CONFIG or the shipped one)
+  --out DIR           results folder (default: <results_dir>/<task>-<method>-s<seed>-<time>)
+  --commit HASH       recorded in config.yaml (scripts/run passes git's)
+  --progress-every S  seconds between progress lines (default 10; 0 = none)
+  --print-config      print the resolved configuration and exit
+  -h, --help
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string preset = "paper", config_path = surf::default_experiment_config_path(), out, commit = "unknown";
+  std::vector<std::string> overrides;
+  double progress_every = 10.0;
+  bool print_config = false;
+  const std::vector<std::pair<const char*, const char*>> flag_keys = {
+      {"--task", "task"},           {"--method", "method"},       {"--budget", "feedback.budget"},
+      {"--per-round", "feedback.per_round"}, {"--interval", "feedback.interval"}, {"--steps", "steps"},
+      {"--seed", "seed"},           {"--precision", "precision"}, {"--teacher", "feedback.teacher"}};
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string arg = argv[i];
+      auto value = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::invalid_argument(arg + " needs a value");
+        return argv[++i];
+      };
+      bool mapped = false;
+      for (const auto& [flag, key] : flag_keys)
+        if (arg == flag) {
+          overrides.push_back(std::string(key) + "=" + value());
+          mapped = true;
+        }
+      if (mapped) continue;
+      if (arg == "-h" || arg == "--help") {
+        std::cout << kUsage;
+        return 0;
+      } else if (arg == "--preset") {
+        preset = value();
+      } else if (arg == "--set") {
+        overrides.push_back(value());
+      } else if (arg == "--config") {
+        config_path = value();
+      } else if (arg == "--out") {
+        out = value();
+      } else if (arg == "--commit") {
+        commit = value();
+      } else if (arg == "--progress-every") {
+        progress_every = std::stod(value());
+      } else if (arg == "--print-config") {
+        print_config = true;
+      } else {
+        throw std::invalid_argument("unknown argument '" + arg + "' (see --help)");
+      }
+    }
+    const surf::ExperimentConfig config = surf::load_experiment_config(config_path, preset, overrides);
+    if (print_config) {
+      std::cout << config.to_yaml();
+      return 0;
+    }
+    surf::Experiment experiment(config);
+    surf::RunRecorderOptions options;
+    options.folder = out.empty() ? surf::default_run_folder(config) : out;
+    options.commit = commit;
+    options.progress_every_s = progress_every;
+    surf::RunRecorder recorder(experiment, options);
+    std::cout << "surf_run: " << config.task << " " << config.method << " seed " << config.seed << " preset " << preset
+              << ", " << config.steps << " steps -> " << options.folder << std::endl;
+    experiment.run(&recorder);
+    recorder.checkpoint();
+    std::cout << "surf_run: done in " << surf::format_duration(experiment.wall_seconds()) << "; results in "
+              << options.folder << std::endl;
+    std::cout << "RESULTS_DIR " << options.folder << std::endl;
+  } catch (const std::exception& e) {
+    std::cerr << "surf_run: error: " << e.what() << std::endl;
+    return 1;
+  }
+  return 0;
+}
