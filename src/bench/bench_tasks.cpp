@@ -35,7 +35,7 @@ struct Record {
 };
 
 struct Options {
-  double seconds = 3.0;  // per measurement
+  double seconds = 2.0;  // per measurement
   std::string json;
   std::vector<std::string> tasks;  // empty: all
   bool render = true;
@@ -56,7 +56,7 @@ void usage() {
          "states\n"
          "Env and raw loops alternate in 0.25 s slices for 2S seconds in all (load changes hit both alike), "
          "render\n"
-         "runs S seconds; each figure is the median slice rate. S defaults to 3. The env figure includes "
+         "runs S seconds; each figure is the median slice rate. S defaults to 2. The env figure includes "
          "its\n"
          "resets (cheetah: 200 settle steps per 1000-step episode).\n"
          "--json writes [{\"name\",\"value\",\"unit\"}, ...].\n";
