@@ -58,10 +58,10 @@ void RewardEnsemble::for_each_member_chunk(const Matrix& features, Sink&& sink) 
   const int64_t chunk = config_.predict_chunk;
   for (int64_t start = 0; start < features.rows(); start += chunk) {
     const int64_t rows = std::min(chunk, features.rows() - start);
+    // A batch that fits one chunk runs as it is; longer inputs run in chunks with the last one zero-padded, so
+    // bulk relabelling compiles one shape however many rows the buffer holds.
     const Matrix* input = &features;
-    if (rows == chunk && start == 0 && features.rows() == chunk) {
-      input = &features;
-    } else {
+    if (features.rows() > chunk) {
       chunk_input_.resize(chunk, features.cols());
       chunk_input_.topRows(rows) = features.middleRows(start, rows);
       if (rows < chunk) chunk_input_.bottomRows(chunk - rows).setZero();

@@ -25,7 +25,8 @@ struct RewardEnsembleConfig {
   nn::Activation output_activation = nn::Activation::kTanh;
   float lr = 3e-4f;
   nn::Precision precision = nn::Precision::kAuto;
-  // Rows per inference call; the last chunk is zero-padded to this size so one shape is ever compiled.
+  // Rows per inference call. Inputs longer than this run in chunks, the last one zero-padded to a full chunk
+  // (one compiled shape for bulk relabelling); shorter inputs run as they are.
   int predict_chunk = 8192;
 
   int input_dim() const { return obs_dim + action_dim; }
