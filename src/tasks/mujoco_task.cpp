@@ -133,6 +133,7 @@ void MujocoTask::require_started(const char* what) const {
 Eigen::VectorXd MujocoTask::reset(uint64_t seed) {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
+  started_ = false;  // until the new initial state is known to be valid
   // As dm_control's reset_context: reset, forward, let the task initialise (it may step the physics, which
   // then starts from up-to-date kinematics), forward again; all without actuation (no meaningful control
   // yet).
@@ -211,6 +212,9 @@ StepResult MujocoTask::step(const Eigen::Ref<const Eigen::VectorXd>& action) {
     result.diverged = !result.divergence.empty();
   }
   result.observation = compute_observation();
+  if (result.observation.size() != spec_.obs_dim)
+    throw std::logic_error(str(spec_.name, ": observation has ", result.observation.size(),
+                               " entries, spec says ", spec_.obs_dim));
   result.reward = compute_reward();
   result.success = compute_success();
   if (!result.diverged && !(result.observation.allFinite() && std::isfinite(result.reward))) {
