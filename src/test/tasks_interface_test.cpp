@@ -136,6 +136,18 @@ TEST(TaskActions, OutOfRangeIsClippedAndTheRangeMapsOntoItself) {
   EXPECT_EQ(a.reward, b.reward);
 }
 
+TEST(TaskActions, FloatActionsPassAsACast) {
+  const auto task = make_task("walker-walk");
+  task->reset(9);
+  const SimState start = task->save_state();
+  Eigen::VectorXf action_f(6);
+  action_f << 0.1f, -0.7f, 0.3f, 0.9f, -0.2f, 0.05f;
+  const StepResult from_float = task->step(action_f.cast<double>());  // Ref<const VectorXd> binds the cast
+  task->restore_state(start);
+  const Eigen::VectorXd action_d = action_f.cast<double>();
+  EXPECT_EQ(from_float.observation, task->step(action_d).observation);
+}
+
 TEST(TaskEpisodes, TimeLimitAfterExactlyEpisodeLengthSteps) {
   const auto task = make_task("cheetah-run");
   task->reset(11);
