@@ -70,7 +70,10 @@ foreach(module ${SURF_MODULES})
   target_include_directories(surf_${module} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
   target_include_directories(surf_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_options(surf_${module} PRIVATE ${SURF_WARNINGS} ${SURF_ARCH_FLAGS})
+  target_compile_options(surf_${module} PRIVATE ${SURF_WARNINGS})
+  # PUBLIC: code that links the library must use the same -march, or Eigen's heap alignment (64 bytes with
+  # AVX-512) differs across the boundary and frees crash.
+  target_compile_options(surf_${module} PUBLIC ${SURF_ARCH_FLAGS})
   target_compile_definitions(surf_${module} PRIVATE SURF_MODEL_DIR_DEFAULT="${SURF_MODEL_DIR_DEFAULT}"
     SURF_CONFIG_DEFAULT="${SURF_CONFIG_DEFAULT}")
   target_link_libraries(surf_${module} PUBLIC Eigen3::Eigen Threads::Threads ${SURF_EXT_${module}})

@@ -1,0 +1,97 @@
+// The in-process experiment: the schedule of spec §1 (rounds, budget truncation, update counts, evaluations),
+// a smoke run of each method, and fixed-seed determinism in fp32.
+#include "surf/loop/experiment.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace surf {
+namespace {
+
+ExperimentConfig small_config(const std::string& method, std::vector<std::string> extra = {}) {
+  std::vector<std::string> overrides = {"method=" + method, "precision=fp32"};
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
+  return load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", overrides);
+}
+
+struct Recorder : ExperimentObserver {
+  std::vector<int64_t> round_steps, eval_steps;
+  std::vector<int> asked, labelled;
+  std::vector<double> eval_means;
+  int episodes = 0, updates = 0;
+  void on_episode(const EpisodeSummary&) override { ++episodes; }
+  void on_evaluation(const EvaluationSummary& e) override {
+    eval_steps.push_back(e.step);
+    eval_means.push_back(e.mean_return);
+  }
+  void on_feedback_round(int64_t step, const FeedbackRoundStats& r) override {
+    round_steps.push_back(step);
+    asked.push_back(r.asked);
+    labelled.push_back(r.labelled);
+  }
+  void on_step(int64_t, const rl::SacUpdateStats* u) override { updates += u ? 1 : 0; }
+};
+
+TEST(Experiment, ScheduleFollowsTheReference) {
+  // seed 200 + pre-training 800 -> first round at 1000; then every 500 steps until 25 queries are asked.
+  Experiment experiment(small_config("pebble", {"feedback.budget=25", "feedback.interval=500", "steps=3000"}));
+  Recorder r;
+  EXPECT_EQ(experiment.next_feedback_step(), 1000);
+  experiment.run(&r);
+  EXPECT_EQ(r.round_steps, (std::vector<int64_t>{1000, 1500, 2000}));
+  EXPECT_EQ(r.asked, (std::vector<int>{10, 10, 5}));  // the last round is truncated to the budget
+  EXPECT_EQ(r.labelled, (std::vector<int>{10, 10, 5}));  // the oracle labels everything
+  EXPECT_EQ(experiment.total_feedback(), 25);
+  EXPECT_EQ(experiment.next_feedback_step(), -1);
+  // SAC updates: pre-training at steps 201..999, 100 after the critic reset at 1000, one per step 1001..2999.
+  EXPECT_EQ(experiment.agent().updates(), 799 + 100 + 1999);
+  EXPECT_EQ(r.eval_steps, (std::vector<int64_t>{1000, 2000, 3000}));
+  EXPECT_EQ(r.episodes, 3);  // 1000-step episodes
+  EXPECT_EQ(experiment.replay().size(), 3000);
+}
+
+TEST(Experiment, PlainSacUsesTheTrueRewardAndNoFeedback) {
+  Experiment experiment(small_config("sac", {"steps=1500"}));
+  Recorder r;
+  experiment.run(&r);
+  EXPECT_TRUE(r.round_steps.empty());
+  EXPECT_EQ(experiment.learner(), nullptr);
+  EXPECT_EQ(experiment.agent().updates(), 1500 - 200);  // from the end of the seed steps, as train_SAC.py
+  // The buffer holds the task's reward (walker rewards lie in [0, 1]).
+  const auto rewards = experiment.replay().rewards();
+  EXPECT_GE(rewards.minCoeff(), 0.0f);
+  EXPECT_LE(rewards.maxCoeff(), 1.0f);
+}
+
+TEST(Experiment, SurfSmokeRunStoresLabelledAndUnlabelledPairs) {
+  Experiment experiment(small_config("surf"));
+  Recorder r;
+  experiment.run(&r);
+  ASSERT_NE(experiment.learner(), nullptr);
+  EXPECT_EQ(r.round_steps, (std::vector<int64_t>{1000, 2000}));
+  EXPECT_EQ(experiment.learner()->labelled().size(), 20);
+  EXPECT_EQ(experiment.learner()->labelled().length(), 60);  // segment 50 + 2 * window 5
+  for (double m : r.eval_means) EXPECT_TRUE(std::isfinite(m));
+  // After the last relabel the buffer's rewards are the ensemble's tanh outputs.
+  const auto rewards = experiment.replay().rewards();
+  EXPECT_GT(rewards.minCoeff(), -1.0f);
+  EXPECT_LT(rewards.maxCoeff(), 1.0f);
+}
+
+TEST(Experiment, SameSeedSameRunInFp32) {
+  auto run = [](uint64_t seed) {
+    Experiment e(small_config("pebble", {"steps=2000", "seed=" + std::to_string(seed)}));
+    Recorder r;
+    e.run(&r);
+    return r.eval_means;
+  };
+  const auto a = run(3), b = run(3), c = run(4);
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_EQ(a, b);  // bit-identical evaluation returns
+  EXPECT_NE(a, c);
+}
+
+}  // namespace
+}  // namespace surf
