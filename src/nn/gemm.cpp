@@ -6,7 +6,10 @@
 #include <immintrin.h>
 #endif
 
+#include <dlfcn.h>
+
 #include "surf/common/check.h"
+#include "surf/nn/threading.h"
 
 namespace surf::nn::detail {
 
@@ -31,11 +34,51 @@ memory::desc plain_desc(int64_t rows, int64_t cols, bool transposed, DType type)
   return memory::desc({rows, cols}, dt, strides);
 }
 
+// The OpenMP runtime's thread-count controls, looked up at run time: libgomp is loaded by libdnnl, and
+// linking it directly would tie the build to one OpenMP implementation.
+struct OpenMp {
+  void (*set_num_threads)(int) = nullptr;
+  int (*get_max_threads)() = nullptr;
+  OpenMp() {
+    set_num_threads = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "omp_set_num_threads"));
+    get_max_threads = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "omp_get_max_threads"));
+  }
+};
+
+const OpenMp& openmp() {
+  static const OpenMp api;
+  return api;
+}
+
+// Sets the calling thread's OpenMP team size for one scope (oneDNN plans and runs with omp_get_max_threads()).
+class ScopedThreads {
+ public:
+  explicit ScopedThreads(int threads) {
+    const OpenMp& omp = openmp();
+    if (omp.set_num_threads && omp.get_max_threads) {
+      previous_ = omp.get_max_threads();
+      if (previous_ != threads) omp.set_num_threads(threads);
+    }
+    wanted_ = threads;
+  }
+  ~ScopedThreads() {
+    if (previous_ > 0 && previous_ != wanted_) openmp().set_num_threads(previous_);
+  }
+  ScopedThreads(const ScopedThreads&) = delete;
+  ScopedThreads& operator=(const ScopedThreads&) = delete;
+
+ private:
+  int previous_ = 0, wanted_ = 0;
+};
+
 }  // namespace
 
 Gemm::Gemm(const GemmDesc& desc) : desc_(desc) {
   require(desc.m > 0 && desc.n > 0 && desc.k > 0,
           str("gemm: non-positive shape m=", desc.m, " n=", desc.n, " k=", desc.k));
+  const double flops = 2.0 * static_cast<double>(desc.m) * static_cast<double>(desc.n) * static_cast<double>(desc.k);
+  threads_ = flops >= parallel_min_flops() ? max_threads() : 1;
+  ScopedThreads scope(threads_);
   const memory::desc a_md = plain_desc(desc.m, desc.k, desc.trans_a, desc.type);
   const memory::desc b_md = plain_desc(desc.k, desc.n, desc.trans_b, desc.type);
   const memory::desc c_md = plain_desc(desc.m, desc.n, false, DType::kF32);
@@ -68,6 +111,7 @@ Gemm::Gemm(const GemmDesc& desc) : desc_(desc) {
 }
 
 void Gemm::run(const void* a, const void* b, const float* bias, float* c) {
+  ScopedThreads scope(threads_);
   a_.set_data_handle(const_cast<void*>(a));
   b_.set_data_handle(const_cast<void*>(b));
   c_.set_data_handle(c);

@@ -36,6 +36,7 @@ class Gemm {
   void run(const void* a, const void* b, const float* bias, float* c);
   const GemmDesc& desc() const { return desc_; }
   std::string kernel() const;  // oneDNN implementation name, e.g. "brg:avx512_core_bf16"
+  int threads() const { return threads_; }
 
  private:
   GemmDesc desc_;
@@ -44,6 +45,7 @@ class Gemm {
   dnnl::memory a_, b_, bias_, c_;
   std::unordered_map<int, dnnl::memory> args_;
   std::string kernel_;
+  int threads_ = 1;  // chosen at creation from the product's size (see threading.h)
 };
 
 // float -> bf16 with round-to-nearest-even (vectorised where the CPU has AVX512-BF16).

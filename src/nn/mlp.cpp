@@ -250,7 +250,8 @@ const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode) {
       const void* x = im.bf16() ? static_cast<const void*>(lw.input_bf16.data())
                                 : (i == 0 ? work.input.data() : work.layers[i - 1].output.data());
       lw.grad_weight_gemm.run(dz, x, nullptr, layer.weight.mutable_grad().data());
-      layer.bias.mutable_grad() += lw.dz.colwise().sum();
+      auto bias_grad = layer.bias.mutable_grad().row(0);
+      for (int64_t r = 0; r < work.batch; ++r) bias_grad += lw.dz.row(r);  // contiguous rows, vectorised
     }
     const bool want_input = i > 0 || mode != GradMode::kParamsOnly;
     if (!want_input) break;
@@ -276,6 +277,8 @@ void Mlp::zero_grad() {
     layer.bias.zero_grad();
   }
 }
+
+void Mlp::release_workspaces() { impl_->clear_caches(); }
 
 std::vector<Parameter*> Mlp::parameters() {
   std::vector<Parameter*> out;

@@ -67,9 +67,21 @@ void ReplayBuffer::gather(const std::vector<int64_t>& indices, Batch& out) const
 void ReplayBuffer::sample(int batch, Rng& rng, Batch& out) const {
   require(size() > 0, "ReplayBuffer sample: the buffer is empty");
   require(batch > 0, str("ReplayBuffer sample: batch must be > 0, got ", batch));
-  std::vector<int64_t> indices(batch);
-  for (int64_t& index : indices) index = rng.integer(0, size() - 1);
-  gather(indices, out);
+  out.obs.resize(batch, obs_dim_);
+  out.action.resize(batch, action_dim_);
+  out.reward.resize(batch, 1);
+  out.next_obs.resize(batch, obs_dim_);
+  out.not_done.resize(batch, 1);
+  out.not_done_no_max.resize(batch, 1);
+  for (int i = 0; i < batch; ++i) {
+    const int64_t j = rng.integer(0, size() - 1);
+    out.obs.row(i) = obs_.row(j);
+    out.action.row(i) = action_.row(j);
+    out.reward(i, 0) = reward_(j, 0);
+    out.next_obs.row(i) = next_obs_.row(j);
+    out.not_done(i, 0) = not_done_(j, 0);
+    out.not_done_no_max(i, 0) = not_done_no_max_(j, 0);
+  }
 }
 
 void ReplayBuffer::relabel(const RewardFunction& f, int chunk) {

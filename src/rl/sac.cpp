@@ -3,6 +3,7 @@
 
 #include "surf/rl/sac.h"
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -45,6 +46,13 @@ void fill_normal(Matrix& m, int64_t rows, int64_t cols, Rng& rng) {
   for (int64_t i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(rng.normal());
 }
 
+double elapsed_ms(std::chrono::steady_clock::time_point& since) {
+  const auto now = std::chrono::steady_clock::now();
+  const double ms = std::chrono::duration<double, std::milli>(now - since).count();
+  since = now;
+  return ms;
+}
+
 std::vector<nn::Parameter*> both(Mlp& a, Mlp& b) {
   std::vector<nn::Parameter*> all = a.parameters();
   for (nn::Parameter* p : b.parameters()) all.push_back(p);
@@ -60,8 +68,11 @@ struct Sac::Impl {
   nn::Parameter log_alpha{"log_alpha", 1, 1};
   std::unique_ptr<Adam> actor_optimizer, critic_optimizer, alpha_optimizer;
   int64_t updates = 0;
-  Batch batch;  // sampling workspace
-  Matrix noise;
+  // Workspaces reused by every update (no allocation once the batch size is fixed).
+  Batch batch;
+  Matrix noise, reward, next_output, next_obs_action, target1_q, target2_q, y, obs_action;
+  TanhGaussianSample<float> next;
+  SacLossWorkspace losses;
 
   Impl(const SacConfig& c, uint64_t seed) : config(c), rng(seed) {
     config.validate();
@@ -137,36 +148,41 @@ SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const Intr
               batch.reward.rows() == n && batch.not_done_no_max.rows() == n,
           "Sac update: batch shapes do not match the agent's dims");
   SacUpdateStats stats;
+  auto clock = std::chrono::steady_clock::now();
 
   // Critic (§7.3 step 2), with the temperature from before this step's alpha update.
-  Matrix reward;
+  const Matrix* reward = &batch.reward;
   if (intrinsic) {
-    (*intrinsic)(batch.obs, reward);
-    require(reward.rows() == n && reward.cols() == 1,
-            str("Sac update: intrinsic reward is ", reward.rows(), "x", reward.cols(), ", expected ", n, "x1"));
-    require(reward.allFinite(), "Sac update: intrinsic reward contains NaN or infinite values");
-  } else {
-    reward = batch.reward;
+    (*intrinsic)(batch.obs, im.reward);
+    require(im.reward.rows() == n && im.reward.cols() == 1, str("Sac update: intrinsic reward is ",
+                                                                im.reward.rows(), "x", im.reward.cols(),
+                                                                ", expected ", n, "x1"));
+    require(im.reward.allFinite(), "Sac update: intrinsic reward contains NaN or infinite values");
+    reward = &im.reward;
   }
   const float alpha = im.alpha();
-  TanhGaussianSample<float> next;
   fill_normal(im.noise, n, c.action_dim, im.rng);
-  tanh_gaussian_sample<float>(im.actor->predict(batch.next_obs), im.noise, c.log_std_min, c.log_std_max, next);
-  const Matrix next_obs_action = concat_columns(batch.next_obs, next.action);
-  const Matrix target_q =
-      im.target1->predict(next_obs_action).cwiseMin(im.target2->predict(next_obs_action)) - alpha * next.log_prob;
-  const Matrix y = reward + c.discount * batch.not_done_no_max.cwiseProduct(target_q);
+  im.actor->predict(batch.next_obs, im.next_output);
+  tanh_gaussian_sample<float>(im.next_output, im.noise, c.log_std_min, c.log_std_max, im.next);
+  concat_columns(batch.next_obs, im.next.action, im.next_obs_action);
+  im.target1->predict(im.next_obs_action, im.target1_q);
+  im.target2->predict(im.next_obs_action, im.target2_q);
+  im.y = *reward + c.discount * batch.not_done_no_max.cwiseProduct(
+                                    im.target1_q.cwiseMin(im.target2_q) - alpha * im.next.log_prob);
+  stats.ms_target = elapsed_ms(clock);
   im.critic_optimizer->zero_grad();
-  stats.critic_loss = critic_loss(*im.q1, *im.q2, concat_columns(batch.obs, batch.action), y, true);
+  concat_columns(batch.obs, batch.action, im.obs_action);
+  stats.critic_loss = critic_loss(*im.q1, *im.q2, im.obs_action, im.y, true, &im.losses);
   im.critic_optimizer->step();
-  stats.mean_q = y.cast<double>().mean();
+  stats.mean_q = im.y.cast<double>().mean();
+  stats.ms_critic = elapsed_ms(clock);
 
   // Actor and temperature (§7.3 step 3).
   if (step % c.actor_update_frequency == 0) {
     fill_normal(im.noise, n, c.action_dim, im.rng);
     im.actor_optimizer->zero_grad();
-    const ActorLossResult actor =
-        actor_loss(*im.actor, *im.q1, *im.q2, batch.obs, im.noise, alpha, c.log_std_min, c.log_std_max, true);
+    const ActorLossResult actor = actor_loss(*im.actor, *im.q1, *im.q2, batch.obs, im.noise, alpha,
+                                             c.log_std_min, c.log_std_max, true, &im.losses);
     im.actor_optimizer->step();
     stats.actor_loss = actor.loss;
     stats.entropy = -actor.mean_log_prob;
@@ -179,6 +195,7 @@ SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const Intr
       im.alpha_optimizer->step();
     }
   }
+  stats.ms_actor = elapsed_ms(clock);
 
   // Target critic (§7.3 step 4).
   if (step % c.critic_target_update_frequency == 0) {
@@ -186,6 +203,7 @@ SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const Intr
     im.target2->polyak_from(*im.q2, c.tau);
     stats.target_updated = true;
   }
+  stats.ms_polyak = elapsed_ms(clock);
   ++im.updates;
   stats.alpha = im.alpha();
   return stats;

@@ -10,17 +10,24 @@
 
 namespace surf::rl {
 
-Matrix concat_columns(const Matrix& left, const Matrix& right) {
+void concat_columns(const Matrix& left, const Matrix& right, Matrix& out) {
   require(left.rows() == right.rows(),
           str("concat_columns: ", left.rows(), " rows vs ", right.rows(), " rows"));
-  Matrix out(left.rows(), left.cols() + right.cols());
+  out.resize(left.rows(), left.cols() + right.cols());
   out.leftCols(left.cols()) = left;
   out.rightCols(right.cols()) = right;
+}
+
+Matrix concat_columns(const Matrix& left, const Matrix& right) {
+  Matrix out;
+  concat_columns(left, right, out);
   return out;
 }
 
-double critic_loss(Mlp& q1, Mlp& q2, const Matrix& obs_action, const Matrix& target, bool backward) {
-  Matrix grad;
+double critic_loss(Mlp& q1, Mlp& q2, const Matrix& obs_action, const Matrix& target, bool backward,
+                   SacLossWorkspace* workspace) {
+  SacLossWorkspace local;
+  Matrix& grad = (workspace ? *workspace : local).grad;
   double loss = nn::mse_loss(q1.forward(obs_action), target, backward ? &grad : nullptr);
   if (backward) q1.backward(grad, nn::GradMode::kParamsOnly);
   loss += nn::mse_loss(q2.forward(obs_action), target, backward ? &grad : nullptr);
@@ -29,32 +36,37 @@ double critic_loss(Mlp& q1, Mlp& q2, const Matrix& obs_action, const Matrix& tar
 }
 
 ActorLossResult actor_loss(Mlp& actor, Mlp& q1, Mlp& q2, const Matrix& obs, const Matrix& noise, float alpha,
-                           float log_std_min, float log_std_max, bool backward) {
+                           float log_std_min, float log_std_max, bool backward, SacLossWorkspace* workspace) {
+  SacLossWorkspace local;
+  SacLossWorkspace& w = workspace ? *workspace : local;
   const int64_t batch = obs.rows(), dim = actor.spec().output_dim / 2;
   require(noise.rows() == batch && noise.cols() == dim,
           str("actor_loss: noise is ", noise.rows(), "x", noise.cols(), ", expected ", batch, "x", dim));
-  TanhGaussianSample<float> sample;
-  tanh_gaussian_sample<float>(actor.forward(obs), noise, log_std_min, log_std_max, sample);
-  const Matrix obs_action = concat_columns(obs, sample.action);
-  const Matrix value1 = q1.forward(obs_action);
-  const Matrix value2 = q2.forward(obs_action);
-  const Matrix min_q = value1.cwiseMin(value2);
+  tanh_gaussian_sample<float>(actor.forward(obs), noise, log_std_min, log_std_max, w.sample);
+  concat_columns(obs, w.sample.action, w.obs_action);
+  w.value1 = q1.forward(w.obs_action);
+  w.value2 = q2.forward(w.obs_action);
   ActorLossResult result;
-  result.mean_log_prob = sample.log_prob.cast<double>().mean();
-  result.mean_min_q = min_q.cast<double>().mean();
+  result.mean_log_prob = w.sample.log_prob.cast<double>().mean();
+  result.mean_min_q = w.value1.cwiseMin(w.value2).cast<double>().mean();
   result.loss = alpha * result.mean_log_prob - result.mean_min_q;
   if (!backward) return result;
 
   // d loss / d min_q = -1/B, routed to whichever critic is the minimum (ties to Q1).
   const float scale = -1.0f / static_cast<float>(batch);
-  const Matrix grad1 = (value1.array() <= value2.array()).select(Matrix::Constant(batch, 1, scale), 0.0f);
-  const Matrix grad2 = (value1.array() <= value2.array()).select(Matrix::Zero(batch, 1), scale);
-  Matrix grad_action = q1.backward(grad1, nn::GradMode::kInputOnly).rightCols(dim);
-  grad_action += q2.backward(grad2, nn::GradMode::kInputOnly).rightCols(dim);
-  const Matrix grad_log_prob = Matrix::Constant(batch, 1, alpha / static_cast<float>(batch));
-  Matrix grad_output;
-  tanh_gaussian_backward<float>(sample, noise, grad_action, grad_log_prob, log_std_min, log_std_max, grad_output);
-  actor.backward(grad_output, nn::GradMode::kParamsOnly);
+  w.grad1.resize(batch, 1);
+  w.grad2.resize(batch, 1);
+  for (int64_t b = 0; b < batch; ++b) {
+    const bool first = w.value1(b, 0) <= w.value2(b, 0);
+    w.grad1(b, 0) = first ? scale : 0.0f;
+    w.grad2(b, 0) = first ? 0.0f : scale;
+  }
+  w.grad_action = q1.backward(w.grad1, nn::GradMode::kInputOnly).rightCols(dim);
+  w.grad_action += q2.backward(w.grad2, nn::GradMode::kInputOnly).rightCols(dim);
+  w.grad_log_prob.setConstant(batch, 1, alpha / static_cast<float>(batch));
+  tanh_gaussian_backward<float>(w.sample, noise, w.grad_action, w.grad_log_prob, log_std_min, log_std_max,
+                                w.grad_output);
+  actor.backward(w.grad_output, nn::GradMode::kParamsOnly);
   return result;
 }
 

@@ -237,6 +237,17 @@ TEST(MlpTest, CopyAndPolyak) {
   EXPECT_THROW(c.copy_from(a), std::invalid_argument);
 }
 
+TEST(MlpTest, ReleaseWorkspacesKeepsWeights) {
+  Rng rng(12);
+  Mlp net(make_spec(Activation::kRelu, Activation::kIdentity), rng, Precision::kFp32);
+  const Matrix x = random_matrix(8, 7, rng);
+  const Matrix before = net.predict(x);
+  net.forward(x);
+  net.release_workspaces();
+  EXPECT_THROW(net.backward(Matrix::Zero(8, 3)), std::invalid_argument);  // the cache is gone
+  EXPECT_EQ(net.predict(x), before);
+}
+
 TEST(MlpTest, BadInputIsAClearError) {
   Rng rng(2);
   Mlp net(make_spec(Activation::kRelu, Activation::kIdentity), rng, Precision::kFp32);

@@ -76,6 +76,9 @@ class Mlp {
   Matrix predict(const Matrix& input);
 
   void zero_grad();
+  // Frees the cached primitives and activation buffers of every batch size (they are rebuilt on demand). For
+  // callers that ran a huge batch once (e.g. a relabel pass) and want the memory back.
+  void release_workspaces();
   // W0, b0, W1, b1, ... (weights [out, in], biases [1, out]); stable pointers for the net's lifetime.
   std::vector<Parameter*> parameters();
   std::vector<const Parameter*> parameters() const;

@@ -29,6 +29,9 @@ struct SacUpdateStats {
   double mean_q = 0;          // mean target y of the critic batch
   bool actor_updated = false;
   bool target_updated = false;
+  // Wall time of the phases in milliseconds (for benchmarks): critic target, critic step, actor + alpha step,
+  // Polyak update.
+  double ms_target = 0, ms_critic = 0, ms_actor = 0, ms_polyak = 0;
 };
 
 class Sac {

@@ -1,0 +1,255 @@
+// surf_bench_nn: matmul peak, MLP training-step throughput and SAC update time, fp32 and bf16.
+// Usage: surf_bench_nn [--json FILE] [--quick]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "nn/gemm.h"
+#include "surf/nn/adam.h"
+#include "surf/nn/mlp.h"
+#include "surf/rl/sac.h"
+
+using namespace surf;
+using nn::Matrix;
+using nn::Precision;
+
+namespace {
+
+struct Record {
+  std::string name;
+  double value;
+  std::string unit;
+};
+
+double now_ms() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Best (minimum) and median of `reps` timed calls after `warmup` untimed ones, in ms.
+struct Timing {
+  double best, median;
+};
+Timing time_it(int warmup, int reps, const std::function<void()>& f) {
+  for (int i = 0; i < warmup; ++i) f();
+  std::vector<double> times;
+  for (int i = 0; i < reps; ++i) {
+    const double start = now_ms();
+    f();
+    times.push_back(now_ms() - start);
+  }
+  std::sort(times.begin(), times.end());
+  return {times.front(), times[times.size() / 2]};
+}
+
+std::string load_average() {
+  std::ifstream f("/proc/loadavg");
+  std::string one;
+  f >> one;
+  return one.empty() ? "?" : one;
+}
+
+double matmul_peak(Precision precision, int64_t n, int reps) {
+  nn::detail::GemmDesc d;
+  d.m = d.n = d.k = n;
+  d.type = precision == Precision::kBf16 ? nn::detail::DType::kBf16 : nn::detail::DType::kF32;
+  nn::detail::Gemm gemm(d);
+  const size_t elements = static_cast<size_t>(n * n);
+  std::vector<float> a(elements, 0.5f), b(elements, 0.25f), c(elements);
+  std::vector<uint16_t> a16(elements), b16(elements);
+  nn::detail::to_bf16(a.data(), a16.data(), elements);
+  nn::detail::to_bf16(b.data(), b16.data(), elements);
+  const void* pa = d.type == nn::detail::DType::kBf16 ? static_cast<const void*>(a16.data()) : a.data();
+  const void* pb = d.type == nn::detail::DType::kBf16 ? static_cast<const void*>(b16.data()) : b.data();
+  std::printf("  %s %ldx%ldx%ld kernel %s\n", nn::to_string(precision).c_str(), n, n, n, gemm.kernel().c_str());
+  const Timing t = time_it(1, reps, [&] { gemm.run(pa, pb, nullptr, c.data()); });
+  return 2.0 * n * n * n / (t.best * 1e-3) / 1e9;
+}
+
+// FLOP of one forward (2 i o per sample), backward with parameter and input gradients (4 i o), and the variants
+// the implementation actually runs (parameters only: no first-layer input product; input only: 2 i o).
+struct NetFlops {
+  double forward, backward_all, backward_params, backward_input;
+};
+NetFlops net_flops(const nn::MlpSpec& spec, int64_t batch) {
+  const double macs = static_cast<double>(spec.macs_per_sample()) * batch;
+  const double first = static_cast<double>(spec.input_dim) * (spec.hidden.empty() ? spec.output_dim : spec.hidden[0]) * batch;
+  return {2 * macs, 4 * macs, 4 * macs - 2 * first, 2 * macs};
+}
+
+nn::MlpSpec sac_net(const rl::SacConfig& c, int in, int out) {
+  nn::MlpSpec s;
+  s.input_dim = in;
+  s.hidden = c.hidden;
+  s.output_dim = out;
+  return s;
+}
+
+// Executed FLOP of one SAC update (§7.3) as this implementation runs it, and the PyTorch-equivalent count
+// (full backward through the critic in the actor loss).
+std::pair<double, double> sac_flops(const rl::SacConfig& c) {
+  const NetFlops a = net_flops(sac_net(c, c.obs_dim, 2 * c.action_dim), c.batch_size);
+  const NetFlops q = net_flops(sac_net(c, c.obs_dim + c.action_dim, 1), c.batch_size);
+  const double target = a.forward + 2 * q.forward;
+  const double critic = 2 * (q.forward + q.backward_params);
+  const double actor = a.forward + 2 * (q.forward + q.backward_input) + a.backward_params;
+  const double torch_actor = a.forward + 2 * (q.forward + q.backward_all) + a.backward_params;
+  return {target + critic + actor, target + critic + torch_actor};
+}
+
+rl::Batch random_batch(const rl::SacConfig& c, Rng& rng) {
+  rl::Batch b;
+  auto fill = [&](Matrix& m, int64_t rows, int64_t cols, double lo, double hi) {
+    m.resize(rows, cols);
+    for (int64_t i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(rng.uniform(lo, hi));
+  };
+  fill(b.obs, c.batch_size, c.obs_dim, -1, 1);
+  fill(b.action, c.batch_size, c.action_dim, -1, 1);
+  fill(b.reward, c.batch_size, 1, -1, 1);
+  fill(b.next_obs, c.batch_size, c.obs_dim, -1, 1);
+  b.not_done = Matrix::Ones(c.batch_size, 1);
+  b.not_done_no_max = Matrix::Ones(c.batch_size, 1);
+  return b;
+}
+
+void usage() {
+  std::printf(
+      "usage: surf_bench_nn [--json FILE] [--quick]\n"
+      "  Measures on this machine: the oneDNN matmul peak (4096^3, best of several) in fp32 and bf16, one MLP\n"
+      "  forward+backward+Adam step, and one SAC update for the DMControl / Meta-world / small configurations,\n"
+      "  each with its fraction of the measured peak. --json writes the figures as a list of\n"
+      "  {\"name\", \"value\", \"unit\"} records. --quick uses fewer repetitions (noisier).\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string json_path;
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
+      usage();
+      return 0;
+    } else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) {
+      json_path = argv[++i];
+    } else if (!std::strcmp(argv[i], "--quick")) {
+      quick = true;
+    } else {
+      std::fprintf(stderr, "surf_bench_nn: unknown argument '%s'\n", argv[i]);
+      usage();
+      return 2;
+    }
+  }
+  const bool bf16 = nn::cpu_supports_bf16();
+  std::vector<Record> records;
+  std::printf("surf_bench_nn: %u hardware threads, bf16 %s, load average (1 min) %s\n",
+              std::thread::hardware_concurrency(), bf16 ? "yes" : "no", load_average().c_str());
+  std::vector<Precision> precisions = {Precision::kFp32};
+  if (bf16) precisions.push_back(Precision::kBf16);
+
+  std::printf("\n== matmul peak (oneDNN, best of %d)\n", quick ? 2 : 4);
+  double peak[3] = {0, 0, 0};
+  for (Precision p : precisions) {
+    peak[static_cast<int>(p)] = matmul_peak(p, 4096, quick ? 2 : 4);
+    std::printf("  %-5s %8.1f GFLOP/s\n", nn::to_string(p).c_str(), peak[static_cast<int>(p)]);
+    records.push_back({"matmul_peak_gflops/" + nn::to_string(p), peak[static_cast<int>(p)], "GFLOP/s"});
+  }
+
+  std::printf("\n== MLP forward + backward + Adam step (median)\n");
+  struct Shape {
+    const char* name;
+    std::vector<int> hidden;
+    int batch;
+  };
+  const Shape shapes[] = {{"30-256-256-1_b256", {256, 256}, 256}, {"30-1024-1024-1_b1024", {1024, 1024}, 1024}};
+  for (const Shape& shape : shapes) {
+    for (Precision p : precisions) {
+      nn::MlpSpec spec;
+      spec.input_dim = 30;
+      spec.hidden = shape.hidden;
+      spec.output_dim = 1;
+      Rng rng(1);
+      nn::Mlp net(spec, rng, p);
+      nn::Adam adam(net.parameters(), nn::AdamConfig{});
+      Matrix x = Matrix::Random(shape.batch, 30), g = Matrix::Random(shape.batch, 1);
+      const Timing t = time_it(3, quick ? 10 : 30, [&] {
+        adam.zero_grad();
+        net.forward(x);
+        net.backward(g, nn::GradMode::kParamsOnly);
+        adam.step();
+      });
+      const NetFlops f = net_flops(spec, shape.batch);
+      const double gflops = (f.forward + f.backward_all) / (t.median * 1e-3) / 1e9;
+      std::printf("  %-22s %-5s %8.3f ms %8.1f GFLOP/s (%4.1f%% of peak)\n", shape.name, nn::to_string(p).c_str(),
+                  t.median, gflops, 100 * gflops / peak[static_cast<int>(p)]);
+      records.push_back({std::string("mlp_step_ms/") + shape.name + "/" + nn::to_string(p), t.median, "ms"});
+      records.push_back({std::string("mlp_step_gflops/") + shape.name + "/" + nn::to_string(p), gflops, "GFLOP/s"});
+    }
+  }
+
+  std::printf("\n== SAC update (median; phases: target / critic / actor+alpha / polyak, ms)\n");
+  struct SacCase {
+    const char* name;
+    rl::SacConfig config;
+    int reps;
+  };
+  const SacCase cases[] = {{"dmc", rl::SacConfig::dmcontrol(24, 6), quick ? 5 : 15},
+                           {"mw", rl::SacConfig::metaworld(39, 4), quick ? 10 : 40},
+                           {"small", rl::SacConfig::small(24, 6), quick ? 30 : 150}};
+  for (const SacCase& sc : cases) {
+    for (Precision p : precisions) {
+      rl::SacConfig c = sc.config;
+      c.precision = p;
+      rl::Sac agent(c, 1);
+      Rng rng(2);
+      const rl::Batch batch = random_batch(c, rng);
+      int64_t step = 0;
+      double phases[4] = {0, 0, 0, 0};
+      int counted = 0;
+      const Timing t = time_it(3, sc.reps, [&] {
+        const rl::SacUpdateStats s = agent.update_on_batch(batch, ++step);
+        if (step > 3) {
+          phases[0] += s.ms_target, phases[1] += s.ms_critic, phases[2] += s.ms_actor, phases[3] += s.ms_polyak;
+          ++counted;
+        }
+      });
+      const auto [flops, torch_flops] = sac_flops(c);
+      const double fraction = flops / (t.median * 1e-3) / 1e9 / peak[static_cast<int>(p)];
+      std::printf("  %-5s %-5s %8.2f ms  %5.1f%% of peak (%.1f GFLOP executed, %.1f PyTorch-equivalent)  "
+                  "[%.2f / %.2f / %.2f / %.2f]\n",
+                  sc.name, nn::to_string(p).c_str(), t.median, 100 * fraction, flops / 1e9, torch_flops / 1e9,
+                  phases[0] / counted, phases[1] / counted, phases[2] / counted, phases[3] / counted);
+      const std::string suffix = std::string(sc.name) + "/" + nn::to_string(p);
+      records.push_back({"sac_update_ms/" + suffix, t.median, "ms"});
+      records.push_back({"sac_update_peak_fraction/" + suffix, fraction, "fraction"});
+      records.push_back({"sac_update_best_ms/" + suffix, t.best, "ms"});
+      const char* phase_names[4] = {"target", "critic", "actor", "polyak"};
+      for (int i = 0; i < 4; ++i) {
+        records.push_back({"sac_phase_ms/" + suffix + "/" + phase_names[i], phases[i] / counted, "ms"});
+      }
+    }
+  }
+  std::printf("\nload average (1 min) at the end: %s\n", load_average().c_str());
+
+  if (!json_path.empty()) {
+    std::ofstream out(json_path);
+    if (!out) {
+      std::fprintf(stderr, "surf_bench_nn: cannot write '%s'\n", json_path.c_str());
+      return 1;
+    }
+    out << "[\n";
+    for (size_t i = 0; i < records.size(); ++i) {
+      char value[64];
+      std::snprintf(value, sizeof(value), "%.6g", records[i].value);
+      out << "  {\"name\": \"" << records[i].name << "\", \"value\": " << value << ", \"unit\": \""
+          << records[i].unit << "\"}" << (i + 1 < records.size() ? "," : "") << "\n";
+    }
+    out << "]\n";
+  }
+  return 0;
+}
