@@ -194,7 +194,10 @@ void Experiment::step(ExperimentObserver* observer) {
 
 void Experiment::run(ExperimentObserver* observer) {
   while (!finished()) step(observer);
-  // The reference stops without evaluating at the last step; report the final policy too when it is due.
+  finish(observer);
+}
+
+void Experiment::finish(ExperimentObserver* observer) {
   current_.step = step_;
   if (observer && done_) observer->on_episode(current_);  // the episode that ended at the last step
   if (step_ % config_.schedule.eval_every == 0) {

@@ -66,8 +66,11 @@ class Experiment {
 
   // One iteration of spec §1: episode bookkeeping (and evaluation when due), action, learning, env step.
   void step(ExperimentObserver* observer = nullptr);
-  // Steps until finished(), then a final evaluation if the last step is not an evaluation step.
+  // Steps until finished(), then finish().
   void run(ExperimentObserver* observer = nullptr);
+  // After the last step: reports the episode that ended with it and evaluates the final policy when the
+  // last step is an evaluation step (the reference stops without that last evaluation).
+  void finish(ExperimentObserver* observer = nullptr);
   // `episodes` deterministic episodes (action = tanh(mean)) on a separate task object.
   EvaluationSummary evaluate();
 

@@ -1,0 +1,9 @@
+# Parameters of surf_agent/experiment_driver (private namespace ~). The experiment's own defaults live in
+# launch/config/experiment.yaml; here only how the driver runs it. Empty override values mean "as in the yaml".
+preset: fast                 # paper | fast | smoke (see launch/config/experiment.yaml, presets)
+overrides: []                # extra "key=value" settings, e.g. ["surf.tda=false"]
+results_dir: ""              # parent folder of the run folder ("" = the yaml's results_dir, relative to ROS's cwd)
+run_name: ""                 # run folder name ("" = <task>-<method>-s<seed>-<UTC time>)
+record_bag: true             # write every published message into <run folder>/run.bag
+status_period: 1.0           # [s] between ExperimentStatus messages
+commit: unknown              # source commit recorded with the run (scripts/experiment passes git's)

@@ -1,0 +1,45 @@
+// Runs a surf_core Experiment inside a ROS node and translates its events into messages (status, evaluations,
+// feedback rounds, the resolved configuration) and into the run's bag. No learning logic here.
+#pragma once
+
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+
+#include <memory>
+#include <string>
+
+#include "surf/loop/experiment.h"
+#include "surf/loop/run_recorder.h"
+
+namespace surf_agent {
+
+class ExperimentDriver : public surf::ExperimentObserver {
+ public:
+  // Resolves the configuration from the parameters (throws with the reason when they are wrong).
+  ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
+  ~ExperimentDriver() override;
+
+  // Steps the experiment until it ends or ROS shuts down; returns 0 when the run completed.
+  int run();
+
+  void on_episode(const surf::EpisodeSummary& e) override;
+  void on_evaluation(const surf::EvaluationSummary& e) override;
+  void on_feedback_round(int64_t step, const surf::FeedbackRoundStats& r) override;
+  void on_step(int64_t step, const surf::rl::SacUpdateStats* update) override;
+
+ private:
+  template <typename M>
+  void publish(ros::Publisher& pub, const std::string& topic, const M& msg);
+  void publish_status(bool finished);
+
+  std::unique_ptr<surf::Experiment> experiment_;
+  std::unique_ptr<surf::RunRecorder> recorder_;
+  std::unique_ptr<rosbag::Bag> bag_;
+  ros::Publisher status_pub_, eval_pub_, round_pub_, config_pub_;
+  double status_period_ = 1.0;
+  ros::WallTime last_status_;
+  double last_eval_mean_ = 0.0;
+  bool have_eval_ = false;
+};
+
+}  // namespace surf_agent
