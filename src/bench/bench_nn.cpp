@@ -1,7 +1,8 @@
 // surf_bench_nn: matmul peak, MLP training-step throughput and SAC update time, fp32 and bf16.
-// Usage: surf_bench_nn [--json FILE] [--quick]
+// Usage: surf_bench_nn [--json FILE] [--quick] [--threads N]
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include "nn/gemm.h"
 #include "surf/nn/adam.h"
 #include "surf/nn/mlp.h"
+#include "surf/nn/threading.h"
 #include "surf/rl/sac.h"
 
 using namespace surf;
@@ -31,20 +33,30 @@ double now_ms() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// Best (minimum) and median of `reps` timed calls after `warmup` untimed ones, in ms.
+// CPU time of the whole process (all threads), ms: on a shared machine, for single-threaded work, a better
+// estimate of the uncontended time than the wall clock.
+double cpu_ms() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+// Best (minimum) and median wall time and median CPU time of `reps` timed calls after `warmup` untimed ones, ms.
 struct Timing {
-  double best, median;
+  double best, median, cpu_median;
 };
 Timing time_it(int warmup, int reps, const std::function<void()>& f) {
   for (int i = 0; i < warmup; ++i) f();
-  std::vector<double> times;
+  std::vector<double> times, cpu;
   for (int i = 0; i < reps; ++i) {
-    const double start = now_ms();
+    const double start = now_ms(), cpu_start = cpu_ms();
     f();
     times.push_back(now_ms() - start);
+    cpu.push_back(cpu_ms() - cpu_start);
   }
   std::sort(times.begin(), times.end());
-  return {times.front(), times[times.size() / 2]};
+  std::sort(cpu.begin(), cpu.end());
+  return {times.front(), times[times.size() / 2], cpu[cpu.size() / 2]};
 }
 
 std::string load_average() {
@@ -119,11 +131,12 @@ rl::Batch random_batch(const rl::SacConfig& c, Rng& rng) {
 
 void usage() {
   std::printf(
-      "usage: surf_bench_nn [--json FILE] [--quick]\n"
+      "usage: surf_bench_nn [--json FILE] [--quick] [--threads N]\n"
       "  Measures on this machine: the oneDNN matmul peak (4096^3, best of several) in fp32 and bf16, one MLP\n"
       "  forward+backward+Adam step, and one SAC update for the DMControl / Meta-world / small configurations,\n"
       "  each with its fraction of the measured peak. --json writes the figures as a list of\n"
-      "  {\"name\", \"value\", \"unit\"} records. --quick uses fewer repetitions (noisier).\n");
+      "  {\"name\", \"value\", \"unit\"} records. --quick uses fewer repetitions (noisier). --threads N caps the\n"
+      "  threads per product (default: SURF_NN_THREADS or all hardware threads).\n");
 }
 
 }  // namespace
@@ -139,6 +152,8 @@ int main(int argc, char** argv) {
       json_path = argv[++i];
     } else if (!std::strcmp(argv[i], "--quick")) {
       quick = true;
+    } else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
+      nn::set_max_threads(std::max(1, std::atoi(argv[++i])));
     } else {
       std::fprintf(stderr, "surf_bench_nn: unknown argument '%s'\n", argv[i]);
       usage();
@@ -147,8 +162,12 @@ int main(int argc, char** argv) {
   }
   const bool bf16 = nn::cpu_supports_bf16();
   std::vector<Record> records;
-  std::printf("surf_bench_nn: %u hardware threads, bf16 %s, load average (1 min) %s\n",
-              std::thread::hardware_concurrency(), bf16 ? "yes" : "no", load_average().c_str());
+  std::printf("surf_bench_nn: %u hardware threads, nn threads %d (products under %.0f MFLOP on 1), bf16 %s, "
+              "load average (1 min) %s\n",
+              std::thread::hardware_concurrency(), nn::max_threads(), nn::parallel_min_flops() / 1e6,
+              bf16 ? "yes" : "no", load_average().c_str());
+  std::printf("Wall times are noisy when other processes use the cores: compare within one run, and see the\n"
+              "load average; 'cpu' is the process CPU time (all threads).\n");
   std::vector<Precision> precisions = {Precision::kFp32};
   if (bf16) precisions.push_back(Precision::kBf16);
 
@@ -159,6 +178,15 @@ int main(int argc, char** argv) {
     std::printf("  %-5s %8.1f GFLOP/s\n", nn::to_string(p).c_str(), peak[static_cast<int>(p)]);
     records.push_back({"matmul_peak_gflops/" + nn::to_string(p), peak[static_cast<int>(p)], "GFLOP/s"});
   }
+  // One thread: the reference for the products that run single-threaded (see threading.h).
+  const int threads = nn::max_threads();
+  nn::set_max_threads(1);
+  for (Precision p : precisions) {
+    const double single = matmul_peak(p, 2048, quick ? 2 : 3);
+    std::printf("  %-5s %8.1f GFLOP/s on one thread (2048^3)\n", nn::to_string(p).c_str(), single);
+    records.push_back({"matmul_peak_gflops_1thread/" + nn::to_string(p), single, "GFLOP/s"});
+  }
+  nn::set_max_threads(threads);
 
   std::printf("\n== MLP forward + backward + Adam step (median)\n");
   struct Shape {
@@ -185,9 +213,10 @@ int main(int argc, char** argv) {
       });
       const NetFlops f = net_flops(spec, shape.batch);
       const double gflops = (f.forward + f.backward_all) / (t.median * 1e-3) / 1e9;
-      std::printf("  %-22s %-5s %8.3f ms %8.1f GFLOP/s (%4.1f%% of peak)\n", shape.name, nn::to_string(p).c_str(),
-                  t.median, gflops, 100 * gflops / peak[static_cast<int>(p)]);
+      std::printf("  %-22s %-5s %8.3f ms (cpu %8.3f) %8.1f GFLOP/s (%4.1f%% of peak)\n", shape.name,
+                  nn::to_string(p).c_str(), t.median, t.cpu_median, gflops, 100 * gflops / peak[static_cast<int>(p)]);
       records.push_back({std::string("mlp_step_ms/") + shape.name + "/" + nn::to_string(p), t.median, "ms"});
+      records.push_back({std::string("mlp_step_cpu_ms/") + shape.name + "/" + nn::to_string(p), t.cpu_median, "ms"});
       records.push_back({std::string("mlp_step_gflops/") + shape.name + "/" + nn::to_string(p), gflops, "GFLOP/s"});
     }
   }
@@ -220,14 +249,17 @@ int main(int argc, char** argv) {
       });
       const auto [flops, torch_flops] = sac_flops(c);
       const double fraction = flops / (t.median * 1e-3) / 1e9 / peak[static_cast<int>(p)];
-      std::printf("  %-5s %-5s %8.2f ms  %5.1f%% of peak (%.1f GFLOP executed, %.1f PyTorch-equivalent)  "
-                  "[%.2f / %.2f / %.2f / %.2f]\n",
-                  sc.name, nn::to_string(p).c_str(), t.median, 100 * fraction, flops / 1e9, torch_flops / 1e9,
-                  phases[0] / counted, phases[1] / counted, phases[2] / counted, phases[3] / counted);
+      std::printf("  %-5s %-5s %8.2f ms (best %7.2f, cpu %7.2f)  %5.1f%% of peak  %5.2f GFLOP (%5.2f PyTorch-eq.)"
+                  "  [%.2f / %.2f / %.2f / %.2f]\n",
+                  sc.name, nn::to_string(p).c_str(), t.median, t.best, t.cpu_median, 100 * fraction, flops / 1e9,
+                  torch_flops / 1e9, phases[0] / counted, phases[1] / counted, phases[2] / counted,
+                  phases[3] / counted);
       const std::string suffix = std::string(sc.name) + "/" + nn::to_string(p);
       records.push_back({"sac_update_ms/" + suffix, t.median, "ms"});
       records.push_back({"sac_update_peak_fraction/" + suffix, fraction, "fraction"});
       records.push_back({"sac_update_best_ms/" + suffix, t.best, "ms"});
+      records.push_back({"sac_update_cpu_ms/" + suffix, t.cpu_median, "ms"});
+      records.push_back({"sac_update_gflop/" + suffix, flops / 1e9, "GFLOP"});
       const char* phase_names[4] = {"target", "critic", "actor", "polyak"};
       for (int i = 0; i < 4; ++i) {
         records.push_back({"sac_phase_ms/" + suffix + "/" + phase_names[i], phases[i] / counted, "ms"});

@@ -21,13 +21,28 @@ constexpr size_t kMaxCachedBatchSizes = 8;  // beyond this the shape caches are 
 
 using Bf16Buffer = std::vector<uint16_t>;
 
-// dz = g * activation'(y), from the activation's output y.
-void activation_backward(Activation activation, const Matrix& y, const Matrix& g, Matrix& dz) {
-  switch (activation) {
-    case Activation::kIdentity: dz = g; break;
-    case Activation::kRelu: dz.array() = (y.array() > 0.0f).select(g.array(), 0.0f); break;
-    case Activation::kLeakyRelu: dz.array() = (y.array() > 0.0f).select(g.array(), 0.01f * g.array()); break;
-    case Activation::kTanh: dz.array() = g.array() * (1.0f - y.array().square()); break;
+// Layers this narrow get their input gradient dz * W from a plain loop: a oneDNN product with an inner dimension
+// of 1..16 is memory-bound and was measured 3-10x slower than this.
+constexpr int kNarrowLayer = 16;
+
+// One pass per row (kept in L1): dz = g * activation'(y) from the activation's output y, the bias gradient
+// accumulated from dz, and the bf16 copy of dz when `dz_bf16` is non-null.
+void activation_backward(Activation activation, const Matrix& y, const Matrix& g, Matrix& dz, float* bias_grad,
+                         uint16_t* dz_bf16) {
+  const int64_t rows = y.rows(), cols = y.cols();
+  dz.resize(rows, cols);
+  for (int64_t r = 0; r < rows; ++r) {
+    const auto yr = y.row(r).array();
+    const auto gr = g.row(r).array();
+    auto dzr = dz.row(r).array();
+    switch (activation) {
+      case Activation::kIdentity: dzr = gr; break;
+      case Activation::kRelu: dzr = (yr > 0.0f).select(gr, 0.0f); break;
+      case Activation::kLeakyRelu: dzr = (yr > 0.0f).select(gr, 0.01f * gr); break;
+      case Activation::kTanh: dzr = gr * (1.0f - yr.square()); break;
+    }
+    if (bias_grad) Eigen::Map<Eigen::RowVectorXf>(bias_grad, cols) += dz.row(r);
+    if (dz_bf16) detail::to_bf16(dz.row(r).data(), dz_bf16 + r * cols, cols);
   }
 }
 
@@ -229,13 +244,11 @@ const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode) {
   for (int i = static_cast<int>(im.layers.size()) - 1; i >= 0; --i) {
     Impl::Layer& layer = im.layers[i];
     Impl::LayerWork& lw = work.layers[i];
-    activation_backward(layer.activation, lw.output, *g, lw.dz);
-    const void* dz = lw.dz.data();
-    if (im.bf16()) {
-      lw.dz_bf16.resize(lw.dz.size());
-      detail::to_bf16(lw.dz.data(), lw.dz_bf16.data(), lw.dz.size());
-      dz = lw.dz_bf16.data();
-    }
+    if (im.bf16()) lw.dz_bf16.resize(lw.output.size());
+    activation_backward(layer.activation, lw.output, *g, lw.dz,
+                        want_params ? layer.bias.mutable_grad().data() : nullptr,
+                        im.bf16() ? lw.dz_bf16.data() : nullptr);
+    const void* dz = im.bf16() ? static_cast<const void*>(lw.dz_bf16.data()) : lw.dz.data();
     if (want_params) {
       if (!lw.grad_weight_gemm.valid()) {
         GemmDesc d;  // dW[out, in] += dz^T[out, batch] * x[batch, in]
@@ -250,11 +263,20 @@ const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode) {
       const void* x = im.bf16() ? static_cast<const void*>(lw.input_bf16.data())
                                 : (i == 0 ? work.input.data() : work.layers[i - 1].output.data());
       lw.grad_weight_gemm.run(dz, x, nullptr, layer.weight.mutable_grad().data());
-      auto bias_grad = layer.bias.mutable_grad().row(0);
-      for (int64_t r = 0; r < work.batch; ++r) bias_grad += lw.dz.row(r);  // contiguous rows, vectorised
     }
     const bool want_input = i > 0 || mode != GradMode::kParamsOnly;
     if (!want_input) break;
+    lw.grad_input.resize(work.batch, layer.in);
+    if (layer.out <= kNarrowLayer) {
+      const Matrix& w = layer.weight.value();  // fp32 master weights, also in bf16 mode
+      for (int64_t r = 0; r < work.batch; ++r) {
+        auto out = lw.grad_input.row(r);
+        out = lw.dz(r, 0) * w.row(0);
+        for (int k = 1; k < layer.out; ++k) out += lw.dz(r, k) * w.row(k);
+      }
+      g = &lw.grad_input;
+      continue;
+    }
     if (!lw.grad_input_gemm.valid()) {
       GemmDesc d;  // dx[batch, in] = dz[batch, out] * W[out, in]
       d.m = work.batch;
@@ -263,7 +285,6 @@ const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode) {
       d.type = im.dtype();
       lw.grad_input_gemm = Gemm(d);
     }
-    lw.grad_input.resize(work.batch, layer.in);
     lw.grad_input_gemm.run(dz, im.weight_data(layer), nullptr, lw.grad_input.data());
     g = &lw.grad_input;
   }

@@ -24,7 +24,7 @@ double initial_min_flops() {
     const double value = std::atof(env);
     if (value >= 0) return value * 1e6;
   }
-  return 64e6;
+  return 256e6;
 }
 
 std::atomic<int>& threads() {
