@@ -1,0 +1,91 @@
+#!/usr/bin/python3
+"""Learning curves of experiment runs (their eval.csv files).
+
+One run folder: its curve (mean +- std over the evaluation episodes). Several folders: grouped by method (read
+from each folder's config.yaml), mean +- std across the runs of a method at each evaluation step, plus a
+markdown table of the returns at chosen steps.
+"""
+import argparse
+import csv
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+
+
+def read_eval(folder):
+    path = os.path.join(folder, "eval.csv")
+    if not os.path.exists(path):
+        raise SystemExit("plot_runs: %s has no eval.csv" % folder)
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    steps = np.array([int(r["step"]) for r in rows])
+    mean = np.array([float(r["mean_return"]) for r in rows])
+    std = np.array([float(r["std_return"]) for r in rows])
+    return steps, mean, std
+
+
+def read_config(folder):
+    path = os.path.join(folder, "config.yaml")
+    with open(path) as f:
+        return yaml.safe_load(f)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("folders", nargs="+", help="run folders (each with eval.csv and config.yaml)")
+    parser.add_argument("--out", help="PNG to write (default: <folder>/learning_curve.png for one run)")
+    parser.add_argument("--table-steps", default="", help="comma-separated steps for the markdown table")
+    parser.add_argument("--title", default="")
+    args = parser.parse_args()
+
+    groups = {}
+    for folder in args.folders:
+        config = read_config(folder)
+        groups.setdefault(config.get("method", "?"), []).append((folder, config, read_eval(folder)))
+    first_config = groups[next(iter(groups))][0][1]
+    out = args.out or (os.path.join(args.folders[0], "learning_curve.png") if len(args.folders) == 1 else None)
+    if not out:
+        raise SystemExit("plot_runs: --out is required for several runs")
+
+    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
+    table = []
+    for method, runs in sorted(groups.items()):
+        if len(runs) == 1:
+            _, _, (steps, mean, std) = runs[0]
+            label = "%s (seed %s)" % (method, runs[0][1].get("seed"))
+        else:
+            common = sorted(set.intersection(*[set(r[2][0].tolist()) for r in runs]))
+            per_run = np.array([[dict(zip(r[2][0], r[2][1]))[s] for s in common] for r in runs])
+            steps, mean, std = np.array(common), per_run.mean(axis=0), per_run.std(axis=0)
+            label = "%s (%d seeds)" % (method, len(runs))
+        ax.plot(steps, mean, label=label)
+        ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
+        for s in [int(x) for x in args.table_steps.split(",") if x]:
+            if s in steps.tolist():
+                i = steps.tolist().index(s)
+                table.append((method, s, mean[i], std[i], len(runs)))
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("true episode return")
+    budget = first_config.get("feedback", {}).get("budget")
+    ax.set_title(args.title or "%s, preset %s, budget %s" % (first_config.get("task"), first_config.get("preset"), budget))
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out)
+    print("plot_runs: wrote %s" % out)
+    if table:
+        print("| method | step | return (mean ± std) | runs |")
+        print("|---|---|---|---|")
+        for method, s, m, sd, n in table:
+            print("| %s | %d | %.1f ± %.1f | %d |" % (method, s, m, sd, n))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
