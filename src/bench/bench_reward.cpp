@@ -67,7 +67,8 @@ void usage() {
       "  Times one SURF reward step (100 labelled + 512 unlabelled pairs of 60 steps, mu 4, 3 members 3x256,\n"
       "  obs 24 + action 6) and one PEBBLE epoch (1000 labelled pairs of 50 steps, batch 128) in fp32 and bf16\n"
       "  (medians), and the k-NN state-entropy reward (batch 1024 x buffer 10000, obs 24 and 78).\n"
-      "  --json writes [{name, value, unit}]: surf_step_s/{fp32,bf16}, pebble_epoch_s/{fp32,bf16},\n"
+      "  --json writes [{name, value, unit}]: surf_step_s/{fp32,bf16} (every unlabelled pair trained),\n"
+      "  surf_step_no_confident_s/{fp32,bf16} (compact path, no pair above tau), pebble_epoch_s/{fp32,bf16},\n"
       "  state_entropy_s/{24,78}.\n");
 }
 
@@ -113,9 +114,17 @@ int main(int argc, char** argv) {
     SurfUpdateConfig surf;
     surf.iterations = 1;
     surf.mu = 4;
+    // Full cost: every unlabelled pair through the training pass (what a step costs once >= 60 % of the
+    // pairs are confident). Then the compact path with no confident pair (a fresh model at tau 0.99).
+    surf.skip_unconfident_pairs = false;
     const double surf_s = median_time(2, reps, [&] { surf_update(ensemble, labelled, &unlabelled, surf, rng); });
     std::printf("  SURF step   %-5s %8.3f s   (reference fp32 1.85 s; target <= 0.25 s bf16)\n", name.c_str(), surf_s);
     records.push_back({"surf_step_s/" + name, surf_s, "s"});
+    surf.skip_unconfident_pairs = true;
+    const double compact_s =
+        median_time(2, reps, [&] { surf_update(ensemble, labelled, &unlabelled, surf, rng); });
+    std::printf("  SURF step, no confident pair (compact path) %-5s %8.3f s\n", name.c_str(), compact_s);
+    records.push_back({"surf_step_no_confident_s/" + name, compact_s, "s"});
 
     PairStore pebble_store(50, obs_dim + action_dim, 2000, true);
     fill_store(pebble_store, 1000, rng);

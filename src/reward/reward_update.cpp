@@ -18,9 +18,16 @@ std::vector<int64_t> permutation(int64_t n, Rng& rng) {
   return p;
 }
 
+// The compact unlabelled path pays an extra inference pass (~1/3 of a training pass); it wins below this
+// confident fraction.
+constexpr double kCompactBelow = 0.6;
+// Smallest compact block (pairs), so the number of distinct net shapes stays small.
+constexpr int kMinCompactPairs = 32;
+
 }  // namespace
 
 using detail::Block;
+using detail::select_pairs;
 using detail::gather;
 using detail::padded_pairs;
 using detail::scatter;
@@ -128,7 +135,8 @@ RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelle
   int64_t start_l = 0, start_u = 0;
 
   RewardUpdateStats stats;
-  Block lab, unl;
+  Block lab, unl, compact_block;
+  std::vector<double> confident_fraction(members, 0.0);  // per member, at its last iteration
   Eigen::VectorXd r0, r1, c0, c1;
   Matrix clean_out;
   int64_t correct = 0, seen = 0, confident = 0, unlabelled_seen = 0;
@@ -163,18 +171,50 @@ RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelle
       // strong (cropped / augmented) view, masked by confidence, averaged over the whole batch.
       gather(*unlabelled, perm_u[m], start_u, count_u, batch_u, unl);
       const CropMasks masks_u = config.tda ? sample_crop_masks(count_u, config.crop, rng) : centre_u;
+      // Compact path: when few pairs were confident last time, pseudo-label with an inference pass and train
+      // only on the confident pairs (the others have exactly zero gradient). Otherwise one training pass
+      // serves both views.
+      const bool compact = (config.skip_unconfident_pairs && confident_fraction[m] < kCompactBelow) || augment;
       PseudoLabels pseudo;
-      if (augment) {
+      if (compact) {
         net.predict(unl.input, clean_out);
         sums(clean_out, unl, &centre_u, c0, c1);
         pseudo = pseudo_labels(c0, c1, config.tau);
-        augment_states(unl.input, s, obs_dim, config.augmentation, rng);
+      }
+      if (augment) augment_states(unl.input, s, obs_dim, config.augmentation, rng);
+      if (compact && config.skip_unconfident_pairs) {
+        std::vector<int> keep;
+        for (int i = 0; i < count_u; ++i)
+          if (pseudo.confident(i) > 0) keep.push_back(i);
+        confident_fraction[m] = double(keep.size()) / double(std::max(count_u, 1));
+        confident += pseudo.num_confident;
+        unlabelled_seen += count_u;
+        if (keep.empty()) continue;
+        const int n_keep = static_cast<int>(keep.size());
+        select_pairs(unl, keep, std::max(kMinCompactPairs, padded_pairs(n_keep, batch_u)), compact_block);
+        CropMasks kept_masks{Matrix(n_keep, s), Matrix(n_keep, s)};
+        std::vector<int> kept_labels(n_keep);
+        for (int k = 0; k < n_keep; ++k) {
+          kept_masks.first.row(k) = masks_u.first.row(keep[k]);
+          kept_masks.second.row(k) = masks_u.second.row(keep[k]);
+          kept_labels[k] = pseudo.labels[keep[k]];
+        }
+        const Matrix& out = net.forward(compact_block.input);
+        sums(out, compact_block, &kept_masks, r0, r1);
+        // Mean over the WHOLE unlabelled batch: rescale the kept pairs' mean by n_keep / count_u.
+        const double share = double(n_keep) / double(count_u);
+        const PreferenceLoss loss = preference_loss(r0, r1, kept_labels);
+        loss_u_sum += loss.loss * share;
+        scatter(loss, config.lambda * share, &kept_masks, compact_block);
+        net.backward(compact_block.grad, nn::GradMode::kParamsOnly);
+        continue;
       }
       const Matrix& out = net.forward(unl.input);
-      if (!augment) {
+      if (!compact) {
         sums(out, unl, &centre_u, c0, c1);
         pseudo = pseudo_labels(c0, c1, config.tau);
       }
+      confident_fraction[m] = double(pseudo.num_confident) / double(std::max(count_u, 1));
       sums(out, unl, &masks_u, r0, r1);
       const PreferenceLoss loss = preference_loss(r0, r1, pseudo.labels, 0.0, &pseudo.confident);
       confident += pseudo.num_confident;

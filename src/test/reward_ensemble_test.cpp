@@ -227,6 +227,35 @@ TEST(RewardEnsemble, SameSeedSameModelAndSaveLoadResumesExactly) {
   delete c;
 }
 
+TEST(RewardEnsemble, SkippingUnconfidentPairsGivesTheSameModel) {
+  EpisodeStore episodes = synthetic_episodes(8, 100, 21);
+  Rng data(4);
+  teacher::ScriptedTeacher oracle(teacher::teacher_preset("oracle"));
+  PairStore labelled(60, kObs + kAct, 1000, true), unlabelled(60, kObs + kAct, 1000, false);
+  SegmentPairs pairs = episodes.sample_pairs(30, 60, data);
+  labelled.add_labelled(pairs, oracle.label(pairs.reward_first, pairs.reward_second, data));
+  unlabelled.add(episodes.sample_pairs(200, 60, data));
+  Matrix x = Matrix::Random(64, kObs + kAct);
+  std::vector<Eigen::VectorXf> predictions;
+  std::vector<RewardUpdateStats> all_stats;
+  for (bool skip : {true, false}) {
+    Rng rng(77);
+    RewardEnsemble ensemble(small_config({64, 64}), rng);
+    SurfUpdateConfig config;
+    config.mu = 1;
+    config.tau = 0.9;  // some pairs confident, some not, so both paths are exercised
+    config.iterations = 30;
+    config.skip_unconfident_pairs = skip;
+    all_stats.push_back(surf_update(ensemble, labelled, &unlabelled, config, rng));
+    predictions.push_back(ensemble.predict(x));
+  }
+  EXPECT_GT(all_stats[0].confident_fraction, 0.05);
+  EXPECT_LT(all_stats[0].confident_fraction, 0.95);
+  EXPECT_NEAR(all_stats[0].confident_fraction, all_stats[1].confident_fraction, 1e-3);
+  EXPECT_NEAR(all_stats[0].unlabelled_loss, all_stats[1].unlabelled_loss, 1e-4);
+  EXPECT_LT((predictions[0] - predictions[1]).cwiseAbs().maxCoeff(), 1e-3f);
+}
+
 TEST(RewardEnsemble, Bf16PrecisionTrainsToo) {
   if (!nn::cpu_supports_bf16()) GTEST_SKIP() << "no bf16 on this CPU";
   EpisodeStore episodes = synthetic_episodes(20, 120, 15);

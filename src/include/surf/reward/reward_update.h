@@ -45,6 +45,10 @@ struct SurfUpdateConfig {
   CropConfig crop;          // S 60, H 50, c 5
   StateAugmentationConfig augmentation;  // ablations; applied to the strong views (labelled + unlabelled)
   double label_margin = 0.0;
+  // Speed only (same mathematics): unlabelled pairs below tau have exactly zero gradient, so when few pairs
+  // were confident at a member's previous iteration, pseudo-label with an inference pass and run the
+  // training pass on the confident pairs only. Off: one training pass over the whole unlabelled batch.
+  bool skip_unconfident_pairs = true;
   void validate() const;
 };
 
