@@ -2,9 +2,10 @@
 // Usage: surf_bench_nn [--json FILE] [--quick] [--threads N]
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <functional>
 #include <string>
@@ -30,7 +31,8 @@ struct Record {
 };
 
 double now_ms() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
 }
 
 // CPU time of the whole process (all threads), ms: on a shared machine, for single-threaded work, a better
@@ -41,7 +43,8 @@ double cpu_ms() {
   return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
-// Best (minimum) and median wall time and median CPU time of `reps` timed calls after `warmup` untimed ones, ms.
+// Best (minimum) and median wall time and median CPU time of `reps` timed calls after `warmup` untimed ones,
+// ms.
 struct Timing {
   double best, median, cpu_median;
 };
@@ -78,19 +81,22 @@ double matmul_peak(Precision precision, int64_t n, int reps) {
   nn::detail::to_bf16(b.data(), b16.data(), elements);
   const void* pa = d.type == nn::detail::DType::kBf16 ? static_cast<const void*>(a16.data()) : a.data();
   const void* pb = d.type == nn::detail::DType::kBf16 ? static_cast<const void*>(b16.data()) : b.data();
-  std::printf("  %s %ldx%ldx%ld kernel %s\n", nn::to_string(precision).c_str(), n, n, n, gemm.kernel().c_str());
+  std::printf("  %s %ldx%ldx%ld kernel %s\n", nn::to_string(precision).c_str(), n, n, n,
+              gemm.kernel().c_str());
   const Timing t = time_it(1, reps, [&] { gemm.run(pa, pb, nullptr, c.data()); });
   return 2.0 * n * n * n / (t.best * 1e-3) / 1e9;
 }
 
-// FLOP of one forward (2 i o per sample), backward with parameter and input gradients (4 i o), and the variants
-// the implementation actually runs (parameters only: no first-layer input product; input only: 2 i o).
+// FLOP of one forward (2 i o per sample), backward with parameter and input gradients (4 i o), and the
+// variants the implementation actually runs (parameters only: no first-layer input product; input only: 2 i
+// o).
 struct NetFlops {
   double forward, backward_all, backward_params, backward_input;
 };
 NetFlops net_flops(const nn::MlpSpec& spec, int64_t batch) {
   const double macs = static_cast<double>(spec.macs_per_sample()) * batch;
-  const double first = static_cast<double>(spec.input_dim) * (spec.hidden.empty() ? spec.output_dim : spec.hidden[0]) * batch;
+  const double first =
+      static_cast<double>(spec.input_dim) * (spec.hidden.empty() ? spec.output_dim : spec.hidden[0]) * batch;
   return {2 * macs, 4 * macs, 4 * macs - 2 * first, 2 * macs};
 }
 
@@ -132,10 +138,13 @@ rl::Batch random_batch(const rl::SacConfig& c, Rng& rng) {
 void usage() {
   std::printf(
       "usage: surf_bench_nn [--json FILE] [--quick] [--threads N]\n"
-      "  Measures on this machine: the oneDNN matmul peak (4096^3, best of several) in fp32 and bf16, one MLP\n"
-      "  forward+backward+Adam step, and one SAC update for the DMControl / Meta-world / small configurations,\n"
+      "  Measures on this machine: the oneDNN matmul peak (4096^3, best of several) in fp32 and bf16, one "
+      "MLP\n"
+      "  forward+backward+Adam step, and one SAC update for the DMControl / Meta-world / small "
+      "configurations,\n"
       "  each with its fraction of the measured peak. --json writes the figures as a list of\n"
-      "  {\"name\", \"value\", \"unit\"} records. --quick uses fewer repetitions (noisier). --threads N caps the\n"
+      "  {\"name\", \"value\", \"unit\"} records. --quick uses fewer repetitions (noisier). --threads N caps "
+      "the\n"
       "  threads per product (default: SURF_NN_THREADS or all hardware threads).\n");
 }
 
@@ -162,12 +171,20 @@ int main(int argc, char** argv) {
   }
   const bool bf16 = nn::cpu_supports_bf16();
   std::vector<Record> records;
-  std::printf("surf_bench_nn: %u hardware threads, nn threads %d (products under %.0f MFLOP on 1), bf16 %s, "
-              "load average (1 min) %s\n",
-              std::thread::hardware_concurrency(), nn::max_threads(), nn::parallel_min_flops() / 1e6,
-              bf16 ? "yes" : "no", load_average().c_str());
-  std::printf("Wall times are noisy when other processes use the cores: compare within one run, and see the\n"
-              "load average; 'cpu' is the process CPU time (all threads).\n");
+  std::printf(
+      "surf_bench_nn: %u hardware threads, nn threads %d (products under %.0f MFLOP on 1), bf16 %s, "
+      "load average (1 min) %s\n",
+      std::thread::hardware_concurrency(), nn::max_threads(), nn::parallel_min_flops() / 1e6,
+      bf16 ? "yes" : "no", load_average().c_str());
+  std::printf(
+      "Wall times are noisy when other processes use the cores: compare within one run, and see the\n"
+      "load average; 'cpu' is the process CPU time (all threads).\n");
+  const char* wait_policy = std::getenv("OMP_WAIT_POLICY");
+  if (!wait_policy || std::string(wait_policy) != "passive") {
+    std::printf(
+        "note: OMP_WAIT_POLICY is not 'passive': idle OpenMP workers spin between products, which on a\n"
+        "busy 2-core machine slows the 2-thread products (see docs/nn.md)\n");
+  }
   std::vector<Precision> precisions = {Precision::kFp32};
   if (bf16) precisions.push_back(Precision::kBf16);
 
@@ -185,6 +202,14 @@ int main(int argc, char** argv) {
     const double single = matmul_peak(p, 2048, quick ? 2 : 3);
     std::printf("  %-5s %8.1f GFLOP/s on one thread (2048^3)\n", nn::to_string(p).c_str(), single);
     records.push_back({"matmul_peak_gflops_1thread/" + nn::to_string(p), single, "GFLOP/s"});
+    // Another process on the second core can make the all-thread figure lower than the one-thread one; the
+    // peak the fractions below divide by is the higher of the two.
+    if (single > peak[static_cast<int>(p)]) {
+      std::printf("  %-5s all-thread peak below the one-thread peak (cores busy?): using %.1f GFLOP/s\n",
+                  nn::to_string(p).c_str(), single);
+      peak[static_cast<int>(p)] = single;
+      records.push_back({"matmul_peak_gflops_used/" + nn::to_string(p), single, "GFLOP/s"});
+    }
   }
   nn::set_max_threads(threads);
 
@@ -194,7 +219,8 @@ int main(int argc, char** argv) {
     std::vector<int> hidden;
     int batch;
   };
-  const Shape shapes[] = {{"30-256-256-1_b256", {256, 256}, 256}, {"30-1024-1024-1_b1024", {1024, 1024}, 1024}};
+  const Shape shapes[] = {{"30-256-256-1_b256", {256, 256}, 256},
+                          {"30-1024-1024-1_b1024", {1024, 1024}, 1024}};
   for (const Shape& shape : shapes) {
     for (Precision p : precisions) {
       nn::MlpSpec spec;
@@ -214,10 +240,13 @@ int main(int argc, char** argv) {
       const NetFlops f = net_flops(spec, shape.batch);
       const double gflops = (f.forward + f.backward_all) / (t.median * 1e-3) / 1e9;
       std::printf("  %-22s %-5s %8.3f ms (cpu %8.3f) %8.1f GFLOP/s (%4.1f%% of peak)\n", shape.name,
-                  nn::to_string(p).c_str(), t.median, t.cpu_median, gflops, 100 * gflops / peak[static_cast<int>(p)]);
+                  nn::to_string(p).c_str(), t.median, t.cpu_median, gflops,
+                  100 * gflops / peak[static_cast<int>(p)]);
       records.push_back({std::string("mlp_step_ms/") + shape.name + "/" + nn::to_string(p), t.median, "ms"});
-      records.push_back({std::string("mlp_step_cpu_ms/") + shape.name + "/" + nn::to_string(p), t.cpu_median, "ms"});
-      records.push_back({std::string("mlp_step_gflops/") + shape.name + "/" + nn::to_string(p), gflops, "GFLOP/s"});
+      records.push_back(
+          {std::string("mlp_step_cpu_ms/") + shape.name + "/" + nn::to_string(p), t.cpu_median, "ms"});
+      records.push_back(
+          {std::string("mlp_step_gflops/") + shape.name + "/" + nn::to_string(p), gflops, "GFLOP/s"});
     }
   }
 
@@ -243,17 +272,19 @@ int main(int argc, char** argv) {
       const Timing t = time_it(3, sc.reps, [&] {
         const rl::SacUpdateStats s = agent.update_on_batch(batch, ++step);
         if (step > 3) {
-          phases[0] += s.ms_target, phases[1] += s.ms_critic, phases[2] += s.ms_actor, phases[3] += s.ms_polyak;
+          phases[0] += s.ms_target, phases[1] += s.ms_critic, phases[2] += s.ms_actor,
+              phases[3] += s.ms_polyak;
           ++counted;
         }
       });
       const auto [flops, torch_flops] = sac_flops(c);
       const double fraction = flops / (t.median * 1e-3) / 1e9 / peak[static_cast<int>(p)];
-      std::printf("  %-5s %-5s %8.2f ms (best %7.2f, cpu %7.2f)  %5.1f%% of peak  %5.2f GFLOP (%5.2f PyTorch-eq.)"
-                  "  [%.2f / %.2f / %.2f / %.2f]\n",
-                  sc.name, nn::to_string(p).c_str(), t.median, t.best, t.cpu_median, 100 * fraction, flops / 1e9,
-                  torch_flops / 1e9, phases[0] / counted, phases[1] / counted, phases[2] / counted,
-                  phases[3] / counted);
+      std::printf(
+          "  %-5s %-5s %8.2f ms (best %7.2f, cpu %7.2f)  %5.1f%% of peak  %5.2f GFLOP (%5.2f PyTorch-eq.)"
+          "  [%.2f / %.2f / %.2f / %.2f]\n",
+          sc.name, nn::to_string(p).c_str(), t.median, t.best, t.cpu_median, 100 * fraction, flops / 1e9,
+          torch_flops / 1e9, phases[0] / counted, phases[1] / counted, phases[2] / counted,
+          phases[3] / counted);
       const std::string suffix = std::string(sc.name) + "/" + nn::to_string(p);
       records.push_back({"sac_update_ms/" + suffix, t.median, "ms"});
       records.push_back({"sac_update_peak_fraction/" + suffix, fraction, "fraction"});

@@ -84,8 +84,8 @@ void Adam::read(BinaryReader& in) {
   if (steps < 0) throw std::runtime_error("checkpoint: negative Adam step count");
   const uint64_t count = in.u64("num_parameters");
   if (count != parameters_.size()) {
-    throw std::runtime_error(str("checkpoint: Adam state has ", count, " parameters, this optimiser has ",
-                                 parameters_.size()));
+    throw std::runtime_error(
+        str("checkpoint: Adam state has ", count, " parameters, this optimiser has ", parameters_.size()));
   }
   std::vector<Matrix> m(count), v(count);
   for (size_t i = 0; i < count; ++i) {

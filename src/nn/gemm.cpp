@@ -50,7 +50,8 @@ const OpenMp& openmp() {
   return api;
 }
 
-// Sets the calling thread's OpenMP team size for one scope (oneDNN plans and runs with omp_get_max_threads()).
+// Sets the calling thread's OpenMP team size for one scope (oneDNN plans and runs with
+// omp_get_max_threads()).
 class ScopedThreads {
  public:
   explicit ScopedThreads(int threads) {
@@ -76,7 +77,8 @@ class ScopedThreads {
 Gemm::Gemm(const GemmDesc& desc) : desc_(desc) {
   require(desc.m > 0 && desc.n > 0 && desc.k > 0,
           str("gemm: non-positive shape m=", desc.m, " n=", desc.n, " k=", desc.k));
-  const double flops = 2.0 * static_cast<double>(desc.m) * static_cast<double>(desc.n) * static_cast<double>(desc.k);
+  const double flops =
+      2.0 * static_cast<double>(desc.m) * static_cast<double>(desc.n) * static_cast<double>(desc.k);
   threads_ = flops >= parallel_min_flops() ? max_threads() : 1;
   ScopedThreads scope(threads_);
   const memory::desc a_md = plain_desc(desc.m, desc.k, desc.trans_a, desc.type);
@@ -87,15 +89,22 @@ Gemm::Gemm(const GemmDesc& desc) : desc_(desc) {
   dnnl::post_ops ops;
   if (desc.accumulate) ops.append_sum(1.0f);
   switch (desc.activation) {
-    case Activation::kIdentity: break;
-    case Activation::kRelu: ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_relu, 0.0f, 0.0f); break;
-    case Activation::kLeakyRelu: ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_relu, 0.01f, 0.0f); break;
-    case Activation::kTanh: ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_tanh, 0.0f, 0.0f); break;
+    case Activation::kIdentity:
+      break;
+    case Activation::kRelu:
+      ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_relu, 0.0f, 0.0f);
+      break;
+    case Activation::kLeakyRelu:
+      ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_relu, 0.01f, 0.0f);
+      break;
+    case Activation::kTanh:
+      ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_tanh, 0.0f, 0.0f);
+      break;
   }
   dnnl::primitive_attr attr;
   attr.set_post_ops(ops);
-  const dnnl::matmul::desc md = desc.bias ? dnnl::matmul::desc(a_md, b_md, bias_md, c_md)
-                                          : dnnl::matmul::desc(a_md, b_md, c_md);
+  const dnnl::matmul::desc md =
+      desc.bias ? dnnl::matmul::desc(a_md, b_md, bias_md, c_md) : dnnl::matmul::desc(a_md, b_md, c_md);
   const dnnl::matmul::primitive_desc pd(md, attr, cpu_engine());
   kernel_ = pd.impl_info_str();
   primitive_ = dnnl::matmul(pd);

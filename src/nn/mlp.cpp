@@ -21,14 +21,14 @@ constexpr size_t kMaxCachedBatchSizes = 8;  // beyond this the shape caches are 
 
 using Bf16Buffer = std::vector<uint16_t>;
 
-// Layers this narrow get their input gradient dz * W from a plain loop: a oneDNN product with an inner dimension
-// of 1..16 is memory-bound and was measured 3-10x slower than this.
+// Layers this narrow get their input gradient dz * W from a plain loop: a oneDNN product with an inner
+// dimension of 1..16 is memory-bound and was measured 3-10x slower than this.
 constexpr int kNarrowLayer = 16;
 
 // One pass per row (kept in L1): dz = g * activation'(y) from the activation's output y, the bias gradient
 // accumulated from dz, and the bf16 copy of dz when `dz_bf16` is non-null.
-void activation_backward(Activation activation, const Matrix& y, const Matrix& g, Matrix& dz, float* bias_grad,
-                         uint16_t* dz_bf16) {
+void activation_backward(Activation activation, const Matrix& y, const Matrix& g, Matrix& dz,
+                         float* bias_grad, uint16_t* dz_bf16) {
   const int64_t rows = y.rows(), cols = y.cols();
   dz.resize(rows, cols);
   for (int64_t r = 0; r < rows; ++r) {
@@ -36,10 +36,18 @@ void activation_backward(Activation activation, const Matrix& y, const Matrix& g
     const auto gr = g.row(r).array();
     auto dzr = dz.row(r).array();
     switch (activation) {
-      case Activation::kIdentity: dzr = gr; break;
-      case Activation::kRelu: dzr = (yr > 0.0f).select(gr, 0.0f); break;
-      case Activation::kLeakyRelu: dzr = (yr > 0.0f).select(gr, 0.01f * gr); break;
-      case Activation::kTanh: dzr = gr * (1.0f - yr.square()); break;
+      case Activation::kIdentity:
+        dzr = gr;
+        break;
+      case Activation::kRelu:
+        dzr = (yr > 0.0f).select(gr, 0.0f);
+        break;
+      case Activation::kLeakyRelu:
+        dzr = (yr > 0.0f).select(gr, 0.01f * gr);
+        break;
+      case Activation::kTanh:
+        dzr = gr * (1.0f - yr.square());
+        break;
     }
     if (bias_grad) Eigen::Map<Eigen::RowVectorXf>(bias_grad, cols) += dz.row(r);
     if (dz_bf16) detail::to_bf16(dz.row(r).data(), dz_bf16 + r * cols, cols);
@@ -59,9 +67,9 @@ struct Mlp::Impl {
   // Per batch size: the primitives and buffers of one pass (training or inference).
   struct LayerWork {
     Gemm forward, grad_weight_gemm, grad_input_gemm;
-    Matrix output;      // post-activation [batch, out]
+    Matrix output;          // post-activation [batch, out]
     Bf16Buffer input_bf16;  // bf16 copy of this layer's input (bf16 mode)
-    Matrix dz;          // dL/d(pre-activation) [batch, out]
+    Matrix dz;              // dL/d(pre-activation) [batch, out]
     Bf16Buffer dz_bf16;
     Matrix grad_input;  // dL/d(input of this layer) [batch, in]
   };
@@ -176,9 +184,9 @@ struct Mlp::Impl {
 
   void check_input(const Matrix& input, const char* what) const {
     require(input.rows() > 0, str("Mlp ", what, ": empty batch"));
-    require(input.cols() == spec.input_dim, str("Mlp ", what, ": input has ", input.cols(),
-                                                " columns, the net (", spec.describe(), ") expects ",
-                                                spec.input_dim));
+    require(input.cols() == spec.input_dim,
+            str("Mlp ", what, ": input has ", input.cols(), " columns, the net (", spec.describe(),
+                ") expects ", spec.input_dim));
     require(input.allFinite(), str("Mlp ", what, ": input contains NaN or infinite values"));
   }
 };
@@ -320,16 +328,16 @@ std::vector<const Parameter*> Mlp::parameters() const {
 }
 
 void Mlp::copy_from(const Mlp& other) {
-  require(other.spec() == spec(), str("Mlp copy_from: spec mismatch (", other.spec().describe(), " vs ",
-                                      spec().describe(), ")"));
+  require(other.spec() == spec(),
+          str("Mlp copy_from: spec mismatch (", other.spec().describe(), " vs ", spec().describe(), ")"));
   auto mine = parameters();
   auto theirs = other.parameters();
   for (size_t i = 0; i < mine.size(); ++i) mine[i]->mutable_value() = theirs[i]->value();
 }
 
 void Mlp::polyak_from(const Mlp& other, float tau) {
-  require(other.spec() == spec(), str("Mlp polyak_from: spec mismatch (", other.spec().describe(), " vs ",
-                                      spec().describe(), ")"));
+  require(other.spec() == spec(),
+          str("Mlp polyak_from: spec mismatch (", other.spec().describe(), " vs ", spec().describe(), ")"));
   require(tau >= 0.0f && tau <= 1.0f, str("Mlp polyak_from: tau must be in [0, 1], got ", tau));
   auto mine = parameters();
   auto theirs = other.parameters();

@@ -15,10 +15,14 @@ Activation parse_activation(const std::string& text) {
 
 std::string to_string(Activation activation) {
   switch (activation) {
-    case Activation::kIdentity: return "identity";
-    case Activation::kRelu: return "relu";
-    case Activation::kLeakyRelu: return "leaky_relu";
-    case Activation::kTanh: return "tanh";
+    case Activation::kIdentity:
+      return "identity";
+    case Activation::kRelu:
+      return "relu";
+    case Activation::kLeakyRelu:
+      return "leaky_relu";
+    case Activation::kTanh:
+      return "tanh";
   }
   return "?";
 }
@@ -63,8 +67,8 @@ std::string MlpSpec::describe() const {
   std::ostringstream out;
   out << input_dim;
   for (int width : hidden) out << "-" << width;
-  out << "-" << output_dim << " " << to_string(hidden_activation) << "/" << to_string(output_activation) << " "
-      << to_string(init);
+  out << "-" << output_dim << " " << to_string(hidden_activation) << "/" << to_string(output_activation)
+      << " " << to_string(init);
   return out.str();
 }
 

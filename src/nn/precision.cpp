@@ -15,9 +15,12 @@ Precision parse_precision(const std::string& text) {
 
 std::string to_string(Precision precision) {
   switch (precision) {
-    case Precision::kAuto: return "auto";
-    case Precision::kFp32: return "fp32";
-    case Precision::kBf16: return "bf16";
+    case Precision::kAuto:
+      return "auto";
+    case Precision::kFp32:
+      return "fp32";
+    case Precision::kBf16:
+      return "bf16";
   }
   return "?";
 }
@@ -40,7 +43,8 @@ bool cpu_supports_bf16() {
 Precision resolve(Precision precision) {
   if (precision == Precision::kAuto) return cpu_supports_bf16() ? Precision::kBf16 : Precision::kFp32;
   if (precision == Precision::kBf16) {
-    require(cpu_supports_bf16(), "precision bf16 requested but this CPU has neither avx512_bf16 nor amx_bf16");
+    require(cpu_supports_bf16(),
+            "precision bf16 requested but this CPU has neither avx512_bf16 nor amx_bf16");
   }
   return precision;
 }

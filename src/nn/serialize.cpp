@@ -104,7 +104,8 @@ void BinaryWriter::save(const std::string& path, const std::string& kind, uint32
 BinaryReader::BinaryReader(std::string payload, std::string context)
     : payload_(std::move(payload)), context_(std::move(context)) {}
 
-BinaryReader::BinaryReader(const std::string& path, const std::string& expected_kind, uint32_t max_kind_version)
+BinaryReader::BinaryReader(const std::string& path, const std::string& expected_kind,
+                           uint32_t max_kind_version)
     : context_("'" + path + "'") {
   std::ifstream file(path, std::ios::binary);
   if (!file) throw std::runtime_error(str("cannot open checkpoint '", path, "' (missing or unreadable)"));
@@ -125,7 +126,8 @@ BinaryReader::BinaryReader(const std::string& path, const std::string& expected_
   uint32_t format_version = 0, kind_length = 0;
   take(&format_version, sizeof(format_version), "format version");
   if (format_version != kFormatVersion) {
-    fail(str("unsupported checkpoint format version ", format_version, " (this build reads ", kFormatVersion, ")"));
+    fail(str("unsupported checkpoint format version ", format_version, " (this build reads ", kFormatVersion,
+             ")"));
   }
   take(&kind_length, sizeof(kind_length), "kind");
   if (kind_length > kMaxTagLength) fail("corrupt header (kind length)");
@@ -134,8 +136,8 @@ BinaryReader::BinaryReader(const std::string& path, const std::string& expected_
   if (kind != expected_kind) fail(str("holds a '", kind, "' checkpoint, expected '", expected_kind, "'"));
   take(&kind_version_, sizeof(kind_version_), "kind version");
   if (kind_version_ < 1 || kind_version_ > max_kind_version) {
-    fail(str("'", kind, "' version ", kind_version_, " is not supported (this build reads up to ", max_kind_version,
-             ")"));
+    fail(str("'", kind, "' version ", kind_version_, " is not supported (this build reads up to ",
+             max_kind_version, ")"));
   }
   uint64_t length = 0, checksum = 0;
   take(&length, sizeof(length), "payload length");
@@ -240,8 +242,8 @@ Matrix BinaryReader::matrix(const std::string& name) {
   int64_t rows = 0, cols = 0;
   raw(&rows, sizeof(rows), name);
   raw(&cols, sizeof(cols), name);
-  if (rows < 0 || cols < 0 || (cols > 0 && static_cast<uint64_t>(rows) >
-                                                (payload_.size() - offset_) / sizeof(float) / cols)) {
+  if (rows < 0 || cols < 0 ||
+      (cols > 0 && static_cast<uint64_t>(rows) > (payload_.size() - offset_) / sizeof(float) / cols)) {
     fail(str("field '", name, "' has an impossible shape ", rows, "x", cols));
   }
   offset_ = start;

@@ -13,8 +13,8 @@ constexpr uint32_t kReplayFileVersion = 1;
 
 ReplayBuffer::ReplayBuffer(int obs_dim, int action_dim, int64_t capacity)
     : obs_dim_(obs_dim), action_dim_(action_dim), capacity_(capacity) {
-  require(obs_dim > 0 && action_dim > 0, str("ReplayBuffer: dims must be > 0, got obs ", obs_dim, " action ",
-                                             action_dim));
+  require(obs_dim > 0 && action_dim > 0,
+          str("ReplayBuffer: dims must be > 0, got obs ", obs_dim, " action ", action_dim));
   require(capacity > 0, str("ReplayBuffer: capacity must be > 0, got ", capacity));
   obs_.resize(capacity, obs_dim);
   action_.resize(capacity, action_dim);
@@ -26,8 +26,9 @@ ReplayBuffer::ReplayBuffer(int obs_dim, int action_dim, int64_t capacity)
 
 void ReplayBuffer::add(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float reward,
                        const Eigen::VectorXf& next_obs, bool done, bool done_no_max) {
-  require(obs.size() == obs_dim_ && next_obs.size() == obs_dim_,
-          str("ReplayBuffer add: observation size ", obs.size(), "/", next_obs.size(), ", expected ", obs_dim_));
+  require(
+      obs.size() == obs_dim_ && next_obs.size() == obs_dim_,
+      str("ReplayBuffer add: observation size ", obs.size(), "/", next_obs.size(), ", expected ", obs_dim_));
   require(action.size() == action_dim_,
           str("ReplayBuffer add: action size ", action.size(), ", expected ", action_dim_));
   require(obs.allFinite() && action.allFinite() && next_obs.allFinite() && std::isfinite(reward),
@@ -131,8 +132,8 @@ void ReplayBuffer::load(const std::string& path) {
     throw std::runtime_error(str("replay checkpoint '", path, "': corrupt size fields"));
   }
   if (n > capacity_ || (full && capacity != capacity_)) {
-    throw std::runtime_error(str("replay checkpoint '", path, "' holds ", n, " transitions (capacity ", capacity,
-                                 "), this buffer's capacity is ", capacity_));
+    throw std::runtime_error(str("replay checkpoint '", path, "' holds ", n, " transitions (capacity ",
+                                 capacity, "), this buffer's capacity is ", capacity_));
   }
   Matrix obs, action, reward, next_obs, not_done, not_done_no_max;
   in.matrix("obs", obs, n, obs_dim_);

@@ -76,7 +76,8 @@ struct Sac::Impl {
 
   Impl(const SacConfig& c, uint64_t seed) : config(c), rng(seed) {
     config.validate();
-    actor = std::make_unique<Mlp>(net_spec(config, config.obs_dim, 2 * config.action_dim), rng, config.precision);
+    actor =
+        std::make_unique<Mlp>(net_spec(config, config.obs_dim, 2 * config.action_dim), rng, config.precision);
     log_alpha.mutable_value()(0, 0) = std::log(config.init_temperature);
     actor_optimizer = std::make_unique<Adam>(actor->parameters(), adam_config(config, config.actor_lr));
     alpha_optimizer =
@@ -154,9 +155,9 @@ SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const Intr
   const Matrix* reward = &batch.reward;
   if (intrinsic) {
     (*intrinsic)(batch.obs, im.reward);
-    require(im.reward.rows() == n && im.reward.cols() == 1, str("Sac update: intrinsic reward is ",
-                                                                im.reward.rows(), "x", im.reward.cols(),
-                                                                ", expected ", n, "x1"));
+    require(im.reward.rows() == n && im.reward.cols() == 1,
+            str("Sac update: intrinsic reward is ", im.reward.rows(), "x", im.reward.cols(), ", expected ", n,
+                "x1"));
     require(im.reward.allFinite(), "Sac update: intrinsic reward contains NaN or infinite values");
     reward = &im.reward;
   }
@@ -167,8 +168,8 @@ SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const Intr
   concat_columns(batch.next_obs, im.next.action, im.next_obs_action);
   im.target1->predict(im.next_obs_action, im.target1_q);
   im.target2->predict(im.next_obs_action, im.target2_q);
-  im.y = *reward + c.discount * batch.not_done_no_max.cwiseProduct(
-                                    im.target1_q.cwiseMin(im.target2_q) - alpha * im.next.log_prob);
+  im.y = *reward + c.discount * batch.not_done_no_max.cwiseProduct(im.target1_q.cwiseMin(im.target2_q) -
+                                                                   alpha * im.next.log_prob);
   stats.ms_target = elapsed_ms(clock);
   im.critic_optimizer->zero_grad();
   concat_columns(batch.obs, batch.action, im.obs_action);
@@ -235,7 +236,8 @@ void Sac::save(const std::string& path) const {
 void Sac::load(const std::string& path) {
   nn::BinaryReader in(path, "sac", kSacFileVersion);
   const SacConfig& c = impl_->config;
-  const int obs_dim = static_cast<int>(in.u32("obs_dim")), action_dim = static_cast<int>(in.u32("action_dim"));
+  const int obs_dim = static_cast<int>(in.u32("obs_dim")),
+            action_dim = static_cast<int>(in.u32("action_dim"));
   const uint32_t num_hidden = in.u32("num_hidden");
   std::vector<int> hidden;
   for (uint32_t i = 0; i < num_hidden && i < 1000; ++i) hidden.push_back(static_cast<int>(in.u32("hidden")));
@@ -252,7 +254,8 @@ void Sac::load(const std::string& path) {
   fresh->target1->read(in);
   fresh->target2->read(in);
   const float log_alpha = in.f32("log_alpha");
-  if (!std::isfinite(log_alpha)) throw std::runtime_error(str("SAC checkpoint '", path, "': log_alpha is not finite"));
+  if (!std::isfinite(log_alpha))
+    throw std::runtime_error(str("SAC checkpoint '", path, "': log_alpha is not finite"));
   fresh->log_alpha.mutable_value()(0, 0) = log_alpha;
   fresh->actor_optimizer->read(in);
   fresh->critic_optimizer->read(in);

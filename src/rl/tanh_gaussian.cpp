@@ -9,8 +9,8 @@
 namespace surf::rl {
 
 template <typename Scalar>
-void tanh_gaussian_sample(const MatrixT<Scalar>& actor_output, const MatrixT<Scalar>& noise, Scalar log_std_min,
-                          Scalar log_std_max, TanhGaussianSample<Scalar>& out) {
+void tanh_gaussian_sample(const MatrixT<Scalar>& actor_output, const MatrixT<Scalar>& noise,
+                          Scalar log_std_min, Scalar log_std_max, TanhGaussianSample<Scalar>& out) {
   const Eigen::Index batch = actor_output.rows(), dim = actor_output.cols() / 2;
   out.mean = actor_output.leftCols(dim);
   out.tanh_u = actor_output.rightCols(dim).array().tanh().matrix();

@@ -22,7 +22,8 @@ TEST(AdamTest, MatchesPytorchFormula) {
   double value[3] = {1.0, -2.0, 0.5}, m[3] = {0, 0, 0}, v[3] = {0, 0, 0};
   for (int t = 1; t <= 5; ++t) {
     adam.zero_grad();
-    for (int j = 0; j < 3; ++j) p.mutable_grad()(0, j) = static_cast<float>(value[j] * (j + 1));  // d/dx (j+1)x^2/2
+    for (int j = 0; j < 3; ++j)
+      p.mutable_grad()(0, j) = static_cast<float>(value[j] * (j + 1));  // d/dx (j+1)x^2/2
     double grads[3];
     for (int j = 0; j < 3; ++j) grads[j] = p.grad()(0, j);
     adam.step();

@@ -15,10 +15,14 @@ using MatrixD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Row
 
 double act(Activation a, double z) {
   switch (a) {
-    case Activation::kIdentity: return z;
-    case Activation::kRelu: return z > 0 ? z : 0.0;
-    case Activation::kLeakyRelu: return z > 0 ? z : 0.01 * z;
-    case Activation::kTanh: return std::tanh(z);
+    case Activation::kIdentity:
+      return z;
+    case Activation::kRelu:
+      return z > 0 ? z : 0.0;
+    case Activation::kLeakyRelu:
+      return z > 0 ? z : 0.01 * z;
+    case Activation::kTanh:
+      return std::tanh(z);
   }
   return 0;
 }
@@ -42,7 +46,9 @@ struct Reference {
     return h;
   }
   // L = sum(output .* weights)
-  double loss(const MatrixD& x, const MatrixD& weights) const { return (forward(x).array() * weights.array()).sum(); }
+  double loss(const MatrixD& x, const MatrixD& weights) const {
+    return (forward(x).array() * weights.array()).sum();
+  }
 };
 
 Matrix random_matrix(int rows, int cols, Rng& rng, double scale = 1.0) {
@@ -139,7 +145,8 @@ TEST(MlpTest, ForwardMatchesReferenceAndPredictDoesNotDisturbCache) {
   // An inference pass of another batch must leave the training cache (and so backward) intact.
   const Matrix other = random_matrix(11, 7, rng);
   const Matrix predicted = net.predict(other);
-  EXPECT_LT((predicted.cast<double>() - Reference(net).forward(other.cast<double>())).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((predicted.cast<double>() - Reference(net).forward(other.cast<double>())).cwiseAbs().maxCoeff(),
+            1e-5);
   const Matrix w = random_matrix(5, 3, rng);
   net.zero_grad();
   const Matrix g1 = net.backward(w);

@@ -70,7 +70,8 @@ struct Outcome {
 // Trains up to `max_steps` env steps (1000 random seed steps, then one update per step); every 1000 steps
 // evaluates 5 deterministic episodes. Solved = the mean over the last two evaluations (10 episodes) > -200.
 Outcome train(nn::Precision precision, uint64_t seed, int64_t max_steps) {
-  SacConfig config = SacConfig::small(3, 1);  // the project's small preset unchanged: 2x256, batch 256, lr 5e-4
+  SacConfig config =
+      SacConfig::small(3, 1);  // the project's small preset unchanged: 2x256, batch 256, lr 5e-4
   config.precision = precision;
   Sac agent(config, seed);
   Pendulum env(seed + 1), eval_env(seed + 2);
@@ -118,8 +119,9 @@ void expect_solves(nn::Precision precision) {
   const char* seed_text = std::getenv("SURF_PENDULUM_SEED");
   const uint64_t seed = seed_text ? std::strtoull(seed_text, nullptr, 10) : 1;
   const Outcome outcome = train(precision, seed, 15000);
-  std::printf("  %s: solved %d after %ld steps, best recent mean %.1f, %.1f s\n", nn::to_string(precision).c_str(),
-              outcome.solved, static_cast<long>(outcome.steps), outcome.best_recent_mean, outcome.seconds);
+  std::printf("  %s: solved %d after %ld steps, best recent mean %.1f, %.1f s\n",
+              nn::to_string(precision).c_str(), outcome.solved, static_cast<long>(outcome.steps),
+              outcome.best_recent_mean, outcome.seconds);
   EXPECT_TRUE(outcome.solved) << "best mean of two evaluations " << outcome.best_recent_mean;
 }
 

@@ -1,5 +1,5 @@
-// Replay buffer: storage, uniform sampling, wrap-around, chunked relabelling, checkpoint round trip and errors.
-// GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels used below.
+// Replay buffer: storage, uniform sampling, wrap-around, chunked relabelling, checkpoint round trip and
+// errors. GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels used below.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
@@ -83,8 +83,9 @@ TEST(ReplayBufferTest, RelabelsEverythingInChunks) {
       20);
   EXPECT_EQ(chunk_sizes, (std::vector<int64_t>{20, 20, 5}));
   for (int i = 0; i < 45; ++i) EXPECT_EQ(buffer.rewards()(i, 0), 2.0f * i);
-  EXPECT_THROW(buffer.relabel([](const Matrix& obs, const Matrix&, Matrix& r) { r = Matrix::Zero(obs.rows(), 2); }),
-               std::invalid_argument);
+  EXPECT_THROW(
+      buffer.relabel([](const Matrix& obs, const Matrix&, Matrix& r) { r = Matrix::Zero(obs.rows(), 2); }),
+      std::invalid_argument);
 }
 
 TEST(ReplayBufferTest, CheckpointRoundTripAndErrors) {

@@ -26,7 +26,8 @@ Matrix random(int rows, int cols, Rng& rng) {
   return m;
 }
 
-// Compares each parameter gradient of `net` with central differences of `loss()` (float nets, h = 1e-2 / 1e-3).
+// Compares each parameter gradient of `net` with central differences of `loss()` (float nets, h = 1e-2 /
+// 1e-3).
 template <typename Loss>
 void check_net(Mlp& net, Loss loss, float h, double tol, Rng& rng) {
   for (nn::Parameter* p : net.parameters()) {
@@ -84,9 +85,9 @@ TEST(SacLossesTest, AlphaLossGradient) {
   const double loss = alpha_loss(std::log(0.1f), -1.5, -2.0f, &grad);
   EXPECT_NEAR(loss, 0.1 * (1.5 + 2.0), 1e-6);
   const double h = 1e-3;
-  const double numeric =
-      (alpha_loss(std::log(0.1f) + h, -1.5, -2.0f, nullptr) - alpha_loss(std::log(0.1f) - h, -1.5, -2.0f, nullptr)) /
-      (2 * h);
+  const double numeric = (alpha_loss(std::log(0.1f) + h, -1.5, -2.0f, nullptr) -
+                          alpha_loss(std::log(0.1f) - h, -1.5, -2.0f, nullptr)) /
+                         (2 * h);
   EXPECT_NEAR(grad, numeric, 1e-4);
 }
 

@@ -23,7 +23,8 @@ ReplayBuffer random_buffer(int n, uint64_t seed) {
   Rng rng(seed);
   for (int i = 0; i < n; ++i) {
     Eigen::VectorXf obs(5), next(5), action(2);
-    for (int j = 0; j < 5; ++j) obs(j) = static_cast<float>(rng.normal()), next(j) = static_cast<float>(rng.normal());
+    for (int j = 0; j < 5; ++j)
+      obs(j) = static_cast<float>(rng.normal()), next(j) = static_cast<float>(rng.normal());
     for (int j = 0; j < 2; ++j) action(j) = static_cast<float>(rng.uniform(-1, 1));
     buffer.add(obs, action, static_cast<float>(rng.normal()), next, false, false);
   }

@@ -33,7 +33,8 @@ TEST(TanhGaussianTest, LogProbMatchesNaiveFormulaAndBounds) {
       EXPECT_LE(s.log_std(b, d), 2.0);
       const double sigma = std::exp(log_std), x = out(b, d) + sigma * noise(b, d);
       EXPECT_NEAR(s.action(b, d), std::tanh(x), 1e-12);
-      const double gaussian = -0.5 * std::pow((x - out(b, d)) / sigma, 2) - log_std - 0.5 * std::log(2 * M_PI);
+      const double gaussian =
+          -0.5 * std::pow((x - out(b, d)) / sigma, 2) - log_std - 0.5 * std::log(2 * M_PI);
       expected += gaussian - 2.0 * std::log(1.0 / std::cosh(x));  // log(1 - tanh^2 x) = 2 log sech x
     }
     EXPECT_NEAR(s.log_prob(b, 0), expected, 1e-9 * std::max(1.0, std::abs(expected)));

@@ -1,5 +1,5 @@
-// Adam (PyTorch semantics: bias-corrected, eps outside the sqrt, no weight decay) over any list of parameters,
-// e.g. all members of an ensemble under one optimiser.
+// Adam (PyTorch semantics: bias-corrected, eps outside the sqrt, no weight decay) over any list of
+// parameters, e.g. all members of an ensemble under one optimiser.
 #pragma once
 
 #include <string>

@@ -17,7 +17,8 @@ class BinaryReader;
 enum class Activation { kIdentity, kRelu, kLeakyRelu, kTanh };  // LeakyReLU slope is 0.01 (PyTorch default)
 enum class Init {
   kOrthogonal,    // orthogonal weights (gain 1), zero bias: the SAC nets of the reference
-  kTorchDefault,  // PyTorch nn.Linear default: Kaiming-uniform(a=sqrt 5) = U(+-1/sqrt(fan_in)) weights and bias
+  kTorchDefault,  // PyTorch nn.Linear default: Kaiming-uniform(a=sqrt 5) = U(+-1/sqrt(fan_in)) weights and
+                  // bias
 };
 
 Activation parse_activation(const std::string& text);  // "identity" | "relu" | "leaky_relu" | "tanh"
@@ -45,14 +46,16 @@ struct MlpSpec {
 
 // Which gradients backward() computes.
 enum class GradMode {
-  kAll,        // parameter gradients (accumulated) and dL/d(input)
-  kParamsOnly, // parameter gradients only (input is data): skips the first layer's input product
-  kInputOnly,  // dL/d(input) only (e.g. the critic's action gradient in the actor loss): no parameter products
+  kAll,         // parameter gradients (accumulated) and dL/d(input)
+  kParamsOnly,  // parameter gradients only (input is data): skips the first layer's input product
+  kInputOnly,   // dL/d(input) only (e.g. the critic's action gradient in the actor loss): no parameter
+                // products
 };
 
 class Mlp {
  public:
-  // Initialises the weights from `rng` (deterministic for a given seed). Precision kAuto resolves per resolve().
+  // Initialises the weights from `rng` (deterministic for a given seed). Precision kAuto resolves per
+  // resolve().
   Mlp(const MlpSpec& spec, Rng& rng, Precision precision = Precision::kAuto);
   ~Mlp();
   Mlp(Mlp&&) noexcept;
@@ -88,7 +91,8 @@ class Mlp {
   // this <- tau * other + (1 - tau) * this (Polyak averaging for target nets).
   void polyak_from(const Mlp& other, float tau);
 
-  // Serialisation of spec + weights (not gradients). read() requires the stored spec to equal this net's spec.
+  // Serialisation of spec + weights (not gradients). read() requires the stored spec to equal this net's
+  // spec.
   void write(BinaryWriter& out) const;
   void read(BinaryReader& in);
   void save(const std::string& path) const;  // a standalone "mlp" checkpoint file

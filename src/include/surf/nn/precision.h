@@ -1,5 +1,5 @@
-// Arithmetic precision of the matrix products: fp32 everywhere, or bf16 inputs with fp32 accumulation and fp32
-// master weights (CPUs with AVX512-BF16 or AMX). Elementwise work and optimiser state are always fp32.
+// Arithmetic precision of the matrix products: fp32 everywhere, or bf16 inputs with fp32 accumulation and
+// fp32 master weights (CPUs with AVX512-BF16 or AMX). Elementwise work and optimiser state are always fp32.
 #pragma once
 
 #include <string>

@@ -1,9 +1,10 @@
 // Versioned binary checkpoint format shared by nets, optimisers, the SAC agent and the replay buffer.
 //
 // File layout: magic "SURFCKPT", format version (u32), kind tag (length-prefixed string, e.g. "mlp", "sac"),
-// kind version (u32), payload length (u64), payload FNV-1a 64 checksum (u64), payload. The payload is a sequence of
-// tagged fields written by BinaryWriter; BinaryReader checks every tag, size and bound, so a corrupt, truncated or
-// mismatched file raises std::runtime_error naming the problem instead of crashing or loading garbage.
+// kind version (u32), payload length (u64), payload FNV-1a 64 checksum (u64), payload. The payload is a
+// sequence of tagged fields written by BinaryWriter; BinaryReader checks every tag, size and bound, so a
+// corrupt, truncated or mismatched file raises std::runtime_error naming the problem instead of crashing or
+// loading garbage.
 #pragma once
 
 #include <cstdint>

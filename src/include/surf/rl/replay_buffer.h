@@ -27,8 +27,8 @@ class ReplayBuffer {
 
   // Stores one transition (overwrites the oldest once full). done = episode ended (any reason);
   // done_no_max = ended by a true terminal state, not the time limit (the bootstrap mask of the critic).
-  void add(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float reward, const Eigen::VectorXf& next_obs,
-           bool done, bool done_no_max);
+  void add(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float reward,
+           const Eigen::VectorXf& next_obs, bool done, bool done_no_max);
 
   // `batch` indices uniform with replacement from [0, size()). Requires size() > 0.
   void sample(int batch, Rng& rng, Batch& out) const;

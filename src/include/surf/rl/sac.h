@@ -22,11 +22,11 @@ using IntrinsicReward = std::function<void(const Matrix& obs, Matrix& reward)>;
 
 struct SacUpdateStats {
   double critic_loss = 0;
-  double actor_loss = 0;      // 0 when the actor was not updated at this step
+  double actor_loss = 0;  // 0 when the actor was not updated at this step
   double alpha_loss = 0;
-  double alpha = 0;           // after the update
-  double entropy = 0;         // -mean log pi of the actor batch
-  double mean_q = 0;          // mean target y of the critic batch
+  double alpha = 0;    // after the update
+  double entropy = 0;  // -mean log pi of the actor batch
+  double mean_q = 0;   // mean target y of the critic batch
   bool actor_updated = false;
   bool target_updated = false;
   // Wall time of the phases in milliseconds (for benchmarks): critic target, critic step, actor + alpha step,
@@ -49,10 +49,11 @@ class Sac {
   // (step % frequency == 0, as the reference). `intrinsic` (may be null) replaces the stored reward.
   SacUpdateStats update(const ReplayBuffer& buffer, int64_t step, const IntrinsicReward* intrinsic = nullptr);
   // The same step on a given batch (tests, benchmarks).
-  SacUpdateStats update_on_batch(const Batch& batch, int64_t step, const IntrinsicReward* intrinsic = nullptr);
+  SacUpdateStats update_on_batch(const Batch& batch, int64_t step,
+                                 const IntrinsicReward* intrinsic = nullptr);
 
-  // PEBBLE after pre-training: fresh Q1, Q2 (new random init), target = copy, new critic Adam. The actor, its Adam
-  // and log alpha are kept.
+  // PEBBLE after pre-training: fresh Q1, Q2 (new random init), target = copy, new critic Adam. The actor, its
+  // Adam and log alpha are kept.
   void reset_critic();
 
   const SacConfig& config() const;
@@ -66,7 +67,8 @@ class Sac {
   Mlp& target_critic2();
 
   // Versioned "sac" checkpoint: nets, target nets, the three Adams, log alpha, the update counter and the RNG
-  // state (so a resumed run continues identically). load() requires the same obs/action dims and hidden sizes; on error this agent is unchanged.
+  // state (so a resumed run continues identically). load() requires the same obs/action dims and hidden
+  // sizes; on error this agent is unchanged.
   void save(const std::string& path) const;
   void load(const std::string& path);
 

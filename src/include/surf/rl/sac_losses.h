@@ -20,7 +20,8 @@ struct SacLossWorkspace {
   Matrix obs_action, value1, value2, grad1, grad2, grad_action, grad_log_prob, grad_output, grad;
 };
 
-// Critic loss MSE(Q1(s,a), y) + MSE(Q2(s,a), y); with backward, accumulates both critics' parameter gradients.
+// Critic loss MSE(Q1(s,a), y) + MSE(Q2(s,a), y); with backward, accumulates both critics' parameter
+// gradients.
 double critic_loss(Mlp& q1, Mlp& q2, const Matrix& obs_action, const Matrix& target, bool backward,
                    SacLossWorkspace* workspace = nullptr);
 
@@ -30,14 +31,14 @@ struct ActorLossResult {
   double mean_min_q = 0;
 };
 
-// Actor loss with a fixed reparameterisation noise [batch, A]. With backward, accumulates the actor's parameter
-// gradients only (the critics' are left untouched; their input gradient gives dQ/da).
+// Actor loss with a fixed reparameterisation noise [batch, A]. With backward, accumulates the actor's
+// parameter gradients only (the critics' are left untouched; their input gradient gives dQ/da).
 ActorLossResult actor_loss(Mlp& actor, Mlp& q1, Mlp& q2, const Matrix& obs, const Matrix& noise, float alpha,
                            float log_std_min, float log_std_max, bool backward,
                            SacLossWorkspace* workspace = nullptr);
 
-// Temperature loss alpha * (-mean_log_prob - target_entropy) with alpha = exp(log_alpha); returns the loss and
-// writes d loss / d log_alpha.
+// Temperature loss alpha * (-mean_log_prob - target_entropy) with alpha = exp(log_alpha); returns the loss
+// and writes d loss / d log_alpha.
 double alpha_loss(float log_alpha, double mean_log_prob, float target_entropy, float* grad_log_alpha);
 
 }  // namespace surf::rl
