@@ -1,5 +1,7 @@
 // Episode store (query candidates) and the labelled / unlabelled pair stores.
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -192,6 +194,51 @@ TEST(PairStore, SaveLoadRoundTripAndMismatch) {
   PairStore unlabelled(3, 2, 5, false);
   EXPECT_THROW(unlabelled.load(path), std::invalid_argument);
   std::remove(path.c_str());
+}
+
+TEST(PairStore, CorruptOrTruncatedFileIsAnError) {
+  PairStore store(3, 2, 5, true);
+  store.add(numbered_pairs(2, 3, 2, 0), {0, 1});
+  const std::string path = ::testing::TempDir() + "/pairs_corrupt.ckpt";
+  store.save(path);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), bytes.size() / 2);  // truncated
+  }
+  PairStore loaded(3, 2, 5, true);
+  EXPECT_THROW(loaded.load(path), std::runtime_error);
+  bytes[bytes.size() - 5] ^= 0x5a;  // one flipped byte: checksum mismatch
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), bytes.size());
+  }
+  EXPECT_THROW(loaded.load(path), std::runtime_error);
+  EXPECT_EQ(loaded.size(), 0);  // a failed load leaves the store unchanged
+  std::remove(path.c_str());
+}
+
+TEST(SegmentPairs, SelectAppendAndValidate) {
+  SegmentPairs a = numbered_pairs(3, 2, 1, 0), b = numbered_pairs(2, 2, 1, 10);
+  SegmentPairs picked = a.select({2, 0});
+  EXPECT_EQ(picked.size(), 2);
+  EXPECT_EQ(picked.first(0, 0), 2.0f);
+  EXPECT_EQ(picked.reward_first(1, 1), 0.0f);
+  EXPECT_THROW(a.select({3}), std::invalid_argument);
+  SegmentPairs joined;
+  joined.append(a);
+  joined.append(b);
+  EXPECT_EQ(joined.size(), 5);
+  EXPECT_EQ(joined.first(8, 0), 11.0f);
+  EXPECT_EQ(joined.reward_first(4, 0), 11.0f);
+  joined.validate();
+  EXPECT_THROW(joined.append(numbered_pairs(1, 3, 1, 0)), std::invalid_argument);
+  joined.reward_second.resize(4, 2);
+  EXPECT_THROW(joined.validate(), std::invalid_argument);
 }
 
 }  // namespace
