@@ -10,5 +10,6 @@
   <depend>roscpp</depend>
   <depend>surf_msgs</depend>
   <depend>surf_core</depend>
+  <depend>surf_sim</depend>
   <test_depend>rostest</test_depend>
 </package>
