@@ -1,5 +1,6 @@
 #include "gemm.h"
 
+#include <algorithm>
 #include <cstring>
 
 #if defined(__AVX512BF16__) && defined(__AVX512F__)
@@ -21,7 +22,8 @@ dnnl::engine& cpu_engine() {
 }
 
 dnnl::stream& cpu_stream() {
-  static dnnl::stream stream(cpu_engine());
+  // One stream per calling thread: oneDNN streams must not be shared between threads that execute at once.
+  thread_local dnnl::stream stream(cpu_engine());
   return stream;
 }
 
@@ -79,7 +81,8 @@ Gemm::Gemm(const GemmDesc& desc) : desc_(desc) {
           str("gemm: non-positive shape m=", desc.m, " n=", desc.n, " k=", desc.k));
   const double flops =
       2.0 * static_cast<double>(desc.m) * static_cast<double>(desc.n) * static_cast<double>(desc.k);
-  threads_ = flops >= parallel_min_flops() ? max_threads() : 1;
+  const int cap = desc.max_threads > 0 ? std::min(desc.max_threads, max_threads()) : max_threads();
+  threads_ = flops >= parallel_min_flops() ? cap : 1;
   ScopedThreads scope(threads_);
   const memory::desc a_md = plain_desc(desc.m, desc.k, desc.trans_a, desc.type);
   const memory::desc b_md = plain_desc(desc.k, desc.n, desc.trans_b, desc.type);

@@ -23,6 +23,7 @@ struct GemmDesc {
   bool bias = false;
   Activation activation = Activation::kIdentity;
   bool accumulate = false;  // C += product (gradient accumulation)
+  int max_threads = 0;      // cap on threads for this product; 0 = the global setting (threading.h)
 };
 
 dnnl::engine& cpu_engine();

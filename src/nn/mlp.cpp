@@ -81,6 +81,7 @@ struct Mlp::Impl {
 
   MlpSpec spec;
   Precision precision = Precision::kFp32;
+  int thread_cap = 0;  // 0 = global setting
   std::vector<Layer> layers;
   std::map<int64_t, std::unique_ptr<Workspace>> train_cache, predict_cache;
   Workspace* last_forward = nullptr;
@@ -156,6 +157,7 @@ struct Mlp::Impl {
       d.k = layer.in;
       d.trans_b = true;  // W is stored [out, in]
       d.type = dtype();
+      d.max_threads = thread_cap;
       d.bias = true;
       d.activation = layer.activation;
       lw.forward = Gemm(d);
@@ -202,6 +204,7 @@ Mlp& Mlp::operator=(Mlp&&) noexcept = default;
 
 Mlp::Mlp(const Mlp& other) : impl_(std::make_unique<Impl>()) {
   impl_->build(other.spec(), other.precision());
+  impl_->thread_cap = other.impl_->thread_cap;
   copy_from(other);
 }
 
@@ -209,12 +212,22 @@ Mlp& Mlp::operator=(const Mlp& other) {
   if (this != &other) {
     if (!impl_) impl_ = std::make_unique<Impl>();
     impl_->build(other.spec(), other.precision());
+    impl_->thread_cap = other.impl_->thread_cap;
     copy_from(other);
   }
   return *this;
 }
 
 const MlpSpec& Mlp::spec() const { return impl_->spec; }
+
+void Mlp::set_max_threads(int threads) {
+  require(threads >= 0, str("Mlp set_max_threads: must be >= 0, got ", threads));
+  if (threads == impl_->thread_cap) return;
+  impl_->thread_cap = threads;
+  impl_->clear_caches();
+}
+
+int Mlp::max_threads() const { return impl_->thread_cap; }
 Precision Mlp::precision() const { return impl_->precision; }
 
 const Matrix& Mlp::forward(const Matrix& input) {
@@ -265,6 +278,7 @@ const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode) {
         d.k = work.batch;
         d.trans_a = true;
         d.type = im.dtype();
+        d.max_threads = im.thread_cap;
         d.accumulate = true;
         lw.grad_weight_gemm = Gemm(d);
       }
@@ -291,6 +305,7 @@ const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode) {
       d.n = layer.in;
       d.k = layer.out;
       d.type = im.dtype();
+      d.max_threads = im.thread_cap;
       lw.grad_input_gemm = Gemm(d);
     }
     lw.grad_input_gemm.run(dz, im.weight_data(layer), nullptr, lw.grad_input.data());

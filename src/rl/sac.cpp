@@ -3,12 +3,14 @@
 
 #include "surf/rl/sac.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
 
 #include "surf/common/check.h"
 #include "surf/nn/serialize.h"
+#include "surf/nn/threading.h"
 #include "surf/rl/sac_losses.h"
 #include "surf/rl/tanh_gaussian.h"
 
@@ -53,6 +55,17 @@ double elapsed_ms(std::chrono::steady_clock::time_point& since) {
   return ms;
 }
 
+// True when a critic's largest product would run on all threads (threading.h) and there are at least two.
+bool critics_side_by_side(const SacConfig& c) {
+  if (!c.parallel_critics || nn::max_threads() < 2) return false;
+  double largest = 0, in = c.obs_dim + c.action_dim;
+  for (int width : c.hidden) {
+    largest = std::max(largest, 2.0 * c.batch_size * in * width);
+    in = width;
+  }
+  return largest >= nn::parallel_min_flops();
+}
+
 std::vector<nn::Parameter*> both(Mlp& a, Mlp& b) {
   std::vector<nn::Parameter*> all = a.parameters();
   for (nn::Parameter* p : b.parameters()) all.push_back(p);
@@ -73,9 +86,13 @@ struct Sac::Impl {
   Matrix noise, reward, next_output, next_obs_action, target1_q, target2_q, y, obs_action;
   TanhGaussianSample<float> next;
   SacLossWorkspace losses;
+  // Set when each critic's products are big enough to run on all threads: then each critic gets one thread
+  // and the two run side by side instead (see parallel_pair.h).
+  std::unique_ptr<ParallelPair> pair;
 
   Impl(const SacConfig& c, uint64_t seed) : config(c), rng(seed) {
     config.validate();
+    if (critics_side_by_side(config)) pair = std::make_unique<ParallelPair>();
     actor =
         std::make_unique<Mlp>(net_spec(config, config.obs_dim, 2 * config.action_dim), rng, config.precision);
     log_alpha.mutable_value()(0, 0) = std::log(config.init_temperature);
@@ -89,6 +106,10 @@ struct Sac::Impl {
     const MlpSpec spec = net_spec(config, config.obs_dim + config.action_dim, 1);
     q1 = std::make_unique<Mlp>(spec, rng, config.precision);
     q2 = std::make_unique<Mlp>(spec, rng, config.precision);
+    if (pair) {
+      q1->set_max_threads(1);
+      q2->set_max_threads(1);
+    }
     target1 = std::make_unique<Mlp>(*q1);
     target2 = std::make_unique<Mlp>(*q2);
     critic_optimizer = std::make_unique<Adam>(both(*q1, *q2), adam_config(config, config.critic_lr));
@@ -166,14 +187,19 @@ SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const Intr
   im.actor->predict(batch.next_obs, im.next_output);
   tanh_gaussian_sample<float>(im.next_output, im.noise, c.log_std_min, c.log_std_max, im.next);
   concat_columns(batch.next_obs, im.next.action, im.next_obs_action);
-  im.target1->predict(im.next_obs_action, im.target1_q);
-  im.target2->predict(im.next_obs_action, im.target2_q);
+  if (im.pair) {
+    im.pair->run([&] { im.target1->predict(im.next_obs_action, im.target1_q); },
+                 [&] { im.target2->predict(im.next_obs_action, im.target2_q); });
+  } else {
+    im.target1->predict(im.next_obs_action, im.target1_q);
+    im.target2->predict(im.next_obs_action, im.target2_q);
+  }
   im.y = *reward + c.discount * batch.not_done_no_max.cwiseProduct(im.target1_q.cwiseMin(im.target2_q) -
                                                                    alpha * im.next.log_prob);
   stats.ms_target = elapsed_ms(clock);
   im.critic_optimizer->zero_grad();
   concat_columns(batch.obs, batch.action, im.obs_action);
-  stats.critic_loss = critic_loss(*im.q1, *im.q2, im.obs_action, im.y, true, &im.losses);
+  stats.critic_loss = critic_loss(*im.q1, *im.q2, im.obs_action, im.y, true, &im.losses, im.pair.get());
   im.critic_optimizer->step();
   stats.mean_q = im.y.cast<double>().mean();
   stats.ms_critic = elapsed_ms(clock);
@@ -183,7 +209,7 @@ SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const Intr
     fill_normal(im.noise, n, c.action_dim, im.rng);
     im.actor_optimizer->zero_grad();
     const ActorLossResult actor = actor_loss(*im.actor, *im.q1, *im.q2, batch.obs, im.noise, alpha,
-                                             c.log_std_min, c.log_std_max, true, &im.losses);
+                                             c.log_std_min, c.log_std_max, true, &im.losses, im.pair.get());
     im.actor_optimizer->step();
     stats.actor_loss = actor.loss;
     stats.entropy = -actor.mean_log_prob;

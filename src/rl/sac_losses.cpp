@@ -24,19 +24,42 @@ Matrix concat_columns(const Matrix& left, const Matrix& right) {
   return out;
 }
 
+namespace {
+
+// Runs both jobs, side by side when a pair runner is given.
+template <typename First, typename Second>
+void both(ParallelPair* pair, First&& first, Second&& second) {
+  if (pair) {
+    pair->run(first, second);
+  } else {
+    first();
+    second();
+  }
+}
+
+}  // namespace
+
 double critic_loss(Mlp& q1, Mlp& q2, const Matrix& obs_action, const Matrix& target, bool backward,
-                   SacLossWorkspace* workspace) {
+                   SacLossWorkspace* workspace, ParallelPair* pair) {
   SacLossWorkspace local;
-  Matrix& grad = (workspace ? *workspace : local).grad;
-  double loss = nn::mse_loss(q1.forward(obs_action), target, backward ? &grad : nullptr);
-  if (backward) q1.backward(grad, nn::GradMode::kParamsOnly);
-  loss += nn::mse_loss(q2.forward(obs_action), target, backward ? &grad : nullptr);
-  if (backward) q2.backward(grad, nn::GradMode::kParamsOnly);
-  return loss;
+  SacLossWorkspace& w = workspace ? *workspace : local;
+  double loss1 = 0, loss2 = 0;
+  both(
+      pair,
+      [&] {
+        loss1 = nn::mse_loss(q1.forward(obs_action), target, backward ? &w.grad1 : nullptr);
+        if (backward) q1.backward(w.grad1, nn::GradMode::kParamsOnly);
+      },
+      [&] {
+        loss2 = nn::mse_loss(q2.forward(obs_action), target, backward ? &w.grad2 : nullptr);
+        if (backward) q2.backward(w.grad2, nn::GradMode::kParamsOnly);
+      });
+  return loss1 + loss2;
 }
 
 ActorLossResult actor_loss(Mlp& actor, Mlp& q1, Mlp& q2, const Matrix& obs, const Matrix& noise, float alpha,
-                           float log_std_min, float log_std_max, bool backward, SacLossWorkspace* workspace) {
+                           float log_std_min, float log_std_max, bool backward, SacLossWorkspace* workspace,
+                           ParallelPair* pair) {
   SacLossWorkspace local;
   SacLossWorkspace& w = workspace ? *workspace : local;
   const int64_t batch = obs.rows(), dim = actor.spec().output_dim / 2;
@@ -44,8 +67,8 @@ ActorLossResult actor_loss(Mlp& actor, Mlp& q1, Mlp& q2, const Matrix& obs, cons
           str("actor_loss: noise is ", noise.rows(), "x", noise.cols(), ", expected ", batch, "x", dim));
   tanh_gaussian_sample<float>(actor.forward(obs), noise, log_std_min, log_std_max, w.sample);
   concat_columns(obs, w.sample.action, w.obs_action);
-  w.value1 = q1.forward(w.obs_action);
-  w.value2 = q2.forward(w.obs_action);
+  both(
+      pair, [&] { w.value1 = q1.forward(w.obs_action); }, [&] { w.value2 = q2.forward(w.obs_action); });
   ActorLossResult result;
   result.mean_log_prob = w.sample.log_prob.cast<double>().mean();
   result.mean_min_q = w.value1.cwiseMin(w.value2).cast<double>().mean();
@@ -61,8 +84,12 @@ ActorLossResult actor_loss(Mlp& actor, Mlp& q1, Mlp& q2, const Matrix& obs, cons
     w.grad1(b, 0) = first ? scale : 0.0f;
     w.grad2(b, 0) = first ? 0.0f : scale;
   }
-  w.grad_action = q1.backward(w.grad1, nn::GradMode::kInputOnly).rightCols(dim);
-  w.grad_action += q2.backward(w.grad2, nn::GradMode::kInputOnly).rightCols(dim);
+  const Matrix* input_grad1 = nullptr;
+  const Matrix* input_grad2 = nullptr;
+  both(
+      pair, [&] { input_grad1 = &q1.backward(w.grad1, nn::GradMode::kInputOnly); },
+      [&] { input_grad2 = &q2.backward(w.grad2, nn::GradMode::kInputOnly); });
+  w.grad_action = input_grad1->rightCols(dim) + input_grad2->rightCols(dim);
   w.grad_log_prob.setConstant(batch, 1, alpha / static_cast<float>(batch));
   tanh_gaussian_backward<float>(w.sample, noise, w.grad_action, w.grad_log_prob, log_std_min, log_std_max,
                                 w.grad_output);

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 
+#include "surf/rl/parallel_pair.h"
 #include "surf/rl/sac.h"
 
 namespace surf::rl {
@@ -160,6 +161,36 @@ TEST(SacTest, Bf16UpdateRuns) {
     EXPECT_TRUE(std::isfinite(s.critic_loss));
     EXPECT_TRUE(std::isfinite(s.actor_loss));
   }
+}
+
+TEST(SacTest, CriticsSideBySideGiveIdenticalResults) {
+  // 512-wide critics at batch 512: each hidden product is 268 MFLOP, above the parallel threshold.
+  SacConfig config = SacConfig::small(5, 2);
+  config.hidden = {512, 512};
+  config.batch_size = 512;
+  config.precision = nn::Precision::kFp32;
+  SacConfig sequential = config;
+  sequential.parallel_critics = false;
+  const ReplayBuffer buffer = random_buffer(1000, 8);
+  Sac a(config, 11), b(sequential, 11);
+  for (int step = 1; step <= 3; ++step) {
+    a.update(buffer, step);
+    b.update(buffer, step);
+  }
+  const auto va = all_values(a), vb = all_values(b);
+  for (size_t i = 0; i < va.size(); ++i) EXPECT_EQ(va[i], vb[i]) << "parameter " << i;
+}
+
+TEST(ParallelPairTest, RunsBothAndPropagatesErrors) {
+  ParallelPair pair;
+  int first = 0, second = 0;
+  for (int i = 0; i < 100; ++i) pair.run([&] { ++first; }, [&] { ++second; });
+  EXPECT_EQ(first, 100);
+  EXPECT_EQ(second, 100);
+  EXPECT_THROW(pair.run([] {}, [] { throw std::runtime_error("second"); }), std::runtime_error);
+  EXPECT_THROW(pair.run([] { throw std::invalid_argument("first"); }, [] {}), std::invalid_argument);
+  pair.run([&] { ++first; }, [&] { ++second; });  // still usable after an error
+  EXPECT_EQ(second, 101);
 }
 
 TEST(SacTest, ConfigPresetsAndValidation) {

@@ -66,6 +66,10 @@ class Mlp {
 
   const MlpSpec& spec() const;
   Precision precision() const;  // resolved: kFp32 or kBf16
+  // Caps the threads of this net's products (0 = the global setting of threading.h), e.g. 1 when two nets run
+  // side by side on their own threads. Drops the cached primitives (they are rebuilt for the new count).
+  void set_max_threads(int threads);
+  int max_threads() const;
 
   // Training forward: input [batch, input_dim] -> output [batch, output_dim]. Caches the activations that
   // backward() needs. The returned reference stays valid until the next forward() on this net.

@@ -27,6 +27,9 @@ struct SacConfig {
   float log_std_min = -5.0f;
   float log_std_max = 2.0f;
   nn::Precision precision = nn::Precision::kAuto;
+  // Run Q1 and Q2 side by side, one thread each, when their products are large enough to use all threads
+  // anyway (nn/threading.h); otherwise each product is split across the threads. Same results either way.
+  bool parallel_critics = true;
 
   // target entropy = -action_dim
   float target_entropy() const { return -static_cast<float>(action_dim); }
