@@ -4,6 +4,7 @@
 #include <numeric>
 
 #include "surf/common/check.h"
+#include "surf/reward/query_sampler.h"
 
 namespace surf {
 namespace {
@@ -61,13 +62,10 @@ void PreferenceLearner::add_step(const Eigen::VectorXf& obs, const Eigen::Vector
 }
 
 float PreferenceLearner::predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) {
-  // One row straight through each member: the ensemble's chunked path pads to thousands of rows.
   step_features_.resize(1, obs_dim_ + action_dim_);
   step_features_.leftCols(obs_dim_) = obs.transpose();
   step_features_.rightCols(action_dim_) = action.transpose();
-  float sum = 0.0f;
-  for (int m = 0; m < ensemble_->size(); ++m) sum += ensemble_->member(m).predict(step_features_)(0, 0);
-  return sum / static_cast<float>(ensemble_->size());
+  return ensemble_->predict(step_features_)(0);  // one unpadded row per member
 }
 
 void PreferenceLearner::relabel(rl::ReplayBuffer& buffer) {
@@ -79,31 +77,6 @@ void PreferenceLearner::relabel(rl::ReplayBuffer& buffer) {
       8192);
 }
 
-reward::SegmentPairs PreferenceLearner::choose_queries(int count, bool first_round) {
-  const reward::QueryScheme scheme = first_round ? reward::QueryScheme::kUniform : scheme_;
-  const int candidates = reward::candidate_count(scheme, count, config_.feedback.oversampling);
-  reward::SegmentPairs pool = episodes_.sample_pairs(candidates, segment_length_, rng_);
-  if (scheme == reward::QueryScheme::kUniform) return pool;
-  reward::SelectionInput input;
-  input.scheme = scheme;
-  input.num_queries = count;
-  reward::MemberReturns first, second;
-  nn::Matrix candidate_features, labelled_features;
-  if (scheme != reward::QueryScheme::kKCenter) {
-    ensemble_->segment_returns(pool, first, second);  // whole segments (SURF: all 60 steps, as the reference)
-    input.returns_first = &first;
-    input.returns_second = &second;
-  }
-  if (scheme == reward::QueryScheme::kKCenter || scheme == reward::QueryScheme::kKCenterDisagreement ||
-      scheme == reward::QueryScheme::kKCenterEntropy) {
-    candidate_features = reward::state_features(pool, obs_dim_);
-    labelled_features = labelled_.state_features(obs_dim_);
-    input.candidate_features = &candidate_features;
-    input.labelled_features = &labelled_features;
-  }
-  return pool.select(reward::select_queries(input, pool.size()));
-}
-
 FeedbackRoundStats PreferenceLearner::feedback_round(int max_queries, const std::deque<double>& recent_true_returns) {
   require(max_queries > 0, "feedback round: max_queries must be > 0");
   require(episodes_.num_episodes() > 0, "feedback round: no complete episode to cut queries from yet");
@@ -112,7 +85,12 @@ FeedbackRoundStats PreferenceLearner::feedback_round(int max_queries, const std:
   FeedbackRoundStats stats;
   stats.round = rounds_;
 
-  const reward::SegmentPairs queries = choose_queries(max_queries, first);
+  reward::QuerySamplingConfig sampling;
+  sampling.scheme = scheme_;
+  sampling.segment_length = segment_length_;
+  sampling.large_batch = config_.feedback.oversampling;
+  const reward::SegmentPairs queries =
+      reward::sample_queries(episodes_, *ensemble_, labelled_, sampling, max_queries, first, rng_);
   teacher_.update_thresholds(std::vector<double>(recent_true_returns.begin(), recent_true_returns.end()), first);
   const auto preferences = teacher_.label(queries.reward_first, queries.reward_second, rng_);
   stats.asked = queries.size();

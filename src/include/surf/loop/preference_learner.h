@@ -60,8 +60,6 @@ class PreferenceLearner {
   void save(const std::string& prefix) const;
 
  private:
-  reward::SegmentPairs choose_queries(int count, bool first_round);
-
   const ExperimentConfig config_;
   const bool surf_;
   const int obs_dim_, action_dim_, episode_length_;
