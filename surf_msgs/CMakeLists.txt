@@ -4,7 +4,7 @@ project(surf_msgs)
 find_package(catkin REQUIRED COMPONENTS message_generation std_msgs roscpp rostest)
 
 add_message_files(FILES SimState.msg Segment.msg SegmentPairQuery.msg PreferenceLabel.msg QueryRound.msg ExperimentStatus.msg EvaluationResult.msg FeedbackRoundResult.msg)
-add_service_files(FILES EnvInfo.srv EnvReset.srv EnvStep.srv SubmitLabels.srv)
+add_service_files(FILES EnvInfo.srv EnvReset.srv EnvStep.srv SubmitLabels.srv PredictReward.srv LoadRewardModel.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs)

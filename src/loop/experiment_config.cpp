@@ -291,6 +291,33 @@ ExperimentConfig load_experiment_config(const std::string& path, const std::stri
   return config;
 }
 
+ExperimentConfig load_resolved_config(const std::string& path) {
+  YAML::Node file;
+  try {
+    file = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw std::invalid_argument(str("config: cannot read '", path, "'"));
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(str("config: '", path, "' is not valid yaml: ", e.what()));
+  }
+  require(file.IsMap(), str("config: '", path, "' is not a run's config.yaml"));
+  YAML::Node body(YAML::NodeType::Map);
+  std::string preset;
+  for (const auto& item : file) {
+    const std::string key = item.first.as<std::string>();
+    if (key == "commit") continue;
+    if (key == "preset") {
+      preset = item.second.as<std::string>();
+      continue;
+    }
+    body[key] = item.second;
+  }
+  ExperimentConfig config = read_config(body);
+  config.preset = preset;
+  config.validate();
+  return config;
+}
+
 std::string default_experiment_config_path() {
   if (const char* env = std::getenv("SURF_CONFIG"); env && *env) return env;
   return SURF_CONFIG_DEFAULT;

@@ -89,6 +89,12 @@ TEST(ExperimentConfig, ResolvedYamlRoundTrips) {
   }
   const auto again = load_experiment_config(path, "smoke", {});
   EXPECT_EQ(again.to_yaml(), text);
+  // A run's config.yaml (commit line + resolved yaml) reads back as the same configuration.
+  {
+    std::ofstream out(path);
+    out << "# resolved\ncommit: abc123\n" << text;
+  }
+  EXPECT_EQ(load_resolved_config(path).to_yaml(), text);
   std::remove(path.c_str());
 }
 

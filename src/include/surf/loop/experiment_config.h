@@ -75,6 +75,9 @@ struct ExperimentConfig {
 ExperimentConfig load_experiment_config(const std::string& path, const std::string& preset,
                                         const std::vector<std::string>& overrides);
 
+// Reads a run folder's config.yaml (the resolved configuration written by RunRecorder, with its commit).
+ExperimentConfig load_resolved_config(const std::string& path);
+
 // Where the shipped experiment.yaml is: $SURF_CONFIG if set, else the source tree's launch/config/experiment.yaml.
 std::string default_experiment_config_path();
 
