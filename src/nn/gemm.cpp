@@ -86,7 +86,8 @@ Gemm::Gemm(const GemmDesc& desc) : desc_(desc) {
   ScopedThreads scope(threads_);
   const memory::desc a_md = plain_desc(desc.m, desc.k, desc.trans_a, desc.type);
   const memory::desc b_md = plain_desc(desc.k, desc.n, desc.trans_b, desc.type);
-  const memory::desc c_md = plain_desc(desc.m, desc.n, false, DType::kF32);
+  require(!(desc.accumulate && desc.dst_type == DType::kBf16), "gemm: bf16 output cannot accumulate");
+  const memory::desc c_md = plain_desc(desc.m, desc.n, false, desc.dst_type);
   const memory::desc bias_md = plain_desc(1, desc.n, false, DType::kF32);
 
   dnnl::post_ops ops;
@@ -122,7 +123,7 @@ Gemm::Gemm(const GemmDesc& desc) : desc_(desc) {
   valid_ = true;
 }
 
-void Gemm::run(const void* a, const void* b, const float* bias, float* c) {
+void Gemm::run(const void* a, const void* b, const float* bias, void* c) {
   ScopedThreads scope(threads_);
   a_.set_data_handle(const_cast<void*>(a));
   b_.set_data_handle(const_cast<void*>(b));

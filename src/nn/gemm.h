@@ -14,12 +14,13 @@ namespace surf::nn::detail {
 enum class DType { kF32, kBf16 };
 
 // C[m, n] (+)= op(A)[m, k] * op(B)[k, n] (+ bias[n]), then an optional fused activation. A and B are dense
-// row-major; trans_a means A is stored as [k, m], trans_b means B is stored as [n, k]. C and bias are fp32.
+// row-major; trans_a means A is stored as [k, m], trans_b means B is stored as [n, k]. Bias is fp32.
 struct GemmDesc {
   int64_t m = 0, n = 0, k = 0;
   bool trans_a = false;
   bool trans_b = false;
-  DType type = DType::kF32;  // element type of A and B (accumulation is always fp32)
+  DType type = DType::kF32;      // element type of A and B (accumulation is always fp32)
+  DType dst_type = DType::kF32;  // element type of C (bf16 only without accumulation)
   bool bias = false;
   Activation activation = Activation::kIdentity;
   bool accumulate = false;  // C += product (gradient accumulation)
@@ -34,7 +35,7 @@ class Gemm {
   Gemm() = default;
   explicit Gemm(const GemmDesc& desc);
   bool valid() const { return valid_; }
-  void run(const void* a, const void* b, const float* bias, float* c);
+  void run(const void* a, const void* b, const float* bias, void* c);
   const GemmDesc& desc() const { return desc_; }
   std::string kernel() const;  // oneDNN implementation name, e.g. "brg:avx512_core_bf16"
   int threads() const { return threads_; }

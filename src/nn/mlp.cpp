@@ -1,6 +1,7 @@
 #include "surf/nn/mlp.h"
 
 #include <cmath>
+#include <cstring>
 #include <map>
 
 #include "gemm.h"
@@ -25,14 +26,24 @@ using Bf16Buffer = std::vector<uint16_t>;
 // dimension of 1..16 is memory-bound and was measured 3-10x slower than this.
 constexpr int kNarrowLayer = 16;
 
-// One pass per row (kept in L1): dz = g * activation'(y) from the activation's output y, the bias gradient
-// accumulated from dz, and the bf16 copy of dz when `dz_bf16` is non-null.
-void activation_backward(Activation activation, const Matrix& y, const Matrix& g, Matrix& dz,
-                         float* bias_grad, uint16_t* dz_bf16) {
-  const int64_t rows = y.rows(), cols = y.cols();
+// One pass per row (kept in L1): dz = g * activation'(y) from the activation's output y (fp32 `y`, or the
+// bf16 `y_bf16` when non-null), the bias gradient accumulated from dz, and the bf16 copy of dz when `dz_bf16`
+// is non-null.
+void activation_backward(Activation activation, const Matrix& y, const uint16_t* y_bf16, const Matrix& g,
+                         Matrix& dz, float* bias_grad, uint16_t* dz_bf16) {
+  const int64_t rows = g.rows(), cols = g.cols();
   dz.resize(rows, cols);
+  Eigen::RowVectorXf y_row(y_bf16 ? cols : 0);
   for (int64_t r = 0; r < rows; ++r) {
-    const auto yr = y.row(r).array();
+    if (y_bf16) {
+      const uint16_t* src = y_bf16 + r * cols;
+      for (int64_t c = 0; c < cols; ++c) {
+        const uint32_t bits = static_cast<uint32_t>(src[c]) << 16;
+        std::memcpy(&y_row[c], &bits, sizeof(bits));
+      }
+    }
+    const Eigen::Map<const Eigen::Array<float, 1, Eigen::Dynamic>> yr(y_bf16 ? y_row.data() : y.row(r).data(),
+                                                                      cols);
     const auto gr = g.row(r).array();
     auto dzr = dz.row(r).array();
     switch (activation) {
@@ -67,7 +78,9 @@ struct Mlp::Impl {
   // Per batch size: the primitives and buffers of one pass (training or inference).
   struct LayerWork {
     Gemm forward, grad_weight_gemm, grad_input_gemm;
-    Matrix output;          // post-activation [batch, out]
+    // Post-activation output [batch, out], fp32: every layer in fp32 mode, only the last one in bf16 mode
+    // (there a hidden layer writes bf16 straight into the next layer's input_bf16).
+    Matrix output;
     Bf16Buffer input_bf16;  // bf16 copy of this layer's input (bf16 mode)
     Matrix dz;              // dL/d(pre-activation) [batch, out]
     Bf16Buffer dz_bf16;
@@ -75,7 +88,7 @@ struct Mlp::Impl {
   };
   struct Workspace {
     int64_t batch = 0;
-    Matrix input;  // fp32 copy of the training input (what the first layer's weight gradient needs)
+    Matrix input;  // fp32 mode: copy of the training input (what the first layer's weight gradient needs)
     std::vector<LayerWork> layers;
   };
 
@@ -160,8 +173,10 @@ struct Mlp::Impl {
       d.max_threads = thread_cap;
       d.bias = true;
       d.activation = layer.activation;
+      const bool hidden = i + 1 < layers.size();
+      if (bf16() && hidden) d.dst_type = DType::kBf16;
       lw.forward = Gemm(d);
-      lw.output.resize(batch, layer.out);
+      if (!(bf16() && hidden)) lw.output.resize(batch, layer.out);
       if (bf16()) lw.input_bf16.resize(batch * layer.in);
     }
     return *cache.emplace(batch, std::move(work)).first->second;
@@ -169,17 +184,19 @@ struct Mlp::Impl {
 
   // Runs the layers on `input`; the last layer writes to `final_output` when given (inference).
   void run_forward(Workspace& work, const float* input, float* final_output) {
-    const float* x = input;
+    if (bf16()) detail::to_bf16(input, work.layers[0].input_bf16.data(), work.batch * spec.input_dim);
+    const void* x = bf16() ? static_cast<const void*>(work.layers[0].input_bf16.data()) : input;
     for (size_t i = 0; i < layers.size(); ++i) {
       Layer& layer = layers[i];
       LayerWork& lw = work.layers[i];
-      const void* a = x;
-      if (bf16()) {
-        detail::to_bf16(x, lw.input_bf16.data(), work.batch * layer.in);
-        a = lw.input_bf16.data();
+      const bool last = i + 1 == layers.size();
+      void* out = nullptr;
+      if (last) {
+        out = final_output ? final_output : lw.output.data();
+      } else {
+        out = bf16() ? static_cast<void*>(work.layers[i + 1].input_bf16.data()) : lw.output.data();
       }
-      float* out = (final_output && i + 1 == layers.size()) ? final_output : lw.output.data();
-      lw.forward.run(a, weight_data(layer), layer.bias.value().data(), out);
+      lw.forward.run(x, weight_data(layer), layer.bias.value().data(), out);
       x = out;
     }
   }
@@ -233,8 +250,12 @@ Precision Mlp::precision() const { return impl_->precision; }
 const Matrix& Mlp::forward(const Matrix& input) {
   impl_->check_input(input, "forward");
   Impl::Workspace& work = impl_->workspace(impl_->train_cache, input.rows());
-  work.input = input;  // kept for the first layer's weight gradient
-  impl_->run_forward(work, work.input.data(), nullptr);
+  if (impl_->bf16()) {
+    impl_->run_forward(work, input.data(), nullptr);  // its bf16 copy is what the weight gradient uses
+  } else {
+    work.input = input;  // kept for the first layer's weight gradient
+    impl_->run_forward(work, work.input.data(), nullptr);
+  }
   impl_->last_forward = &work;
   return work.layers.back().output;
 }
@@ -265,10 +286,11 @@ const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode) {
   for (int i = static_cast<int>(im.layers.size()) - 1; i >= 0; --i) {
     Impl::Layer& layer = im.layers[i];
     Impl::LayerWork& lw = work.layers[i];
-    if (im.bf16()) lw.dz_bf16.resize(lw.output.size());
-    activation_backward(layer.activation, lw.output, *g, lw.dz,
-                        want_params ? layer.bias.mutable_grad().data() : nullptr,
-                        im.bf16() ? lw.dz_bf16.data() : nullptr);
+    if (im.bf16()) lw.dz_bf16.resize(work.batch * layer.out);
+    const bool bf16_output = im.bf16() && i + 1 < static_cast<int>(im.layers.size());
+    activation_backward(
+        layer.activation, lw.output, bf16_output ? work.layers[i + 1].input_bf16.data() : nullptr, *g, lw.dz,
+        want_params ? layer.bias.mutable_grad().data() : nullptr, im.bf16() ? lw.dz_bf16.data() : nullptr);
     const void* dz = im.bf16() ? static_cast<const void*>(lw.dz_bf16.data()) : lw.dz.data();
     if (want_params) {
       if (!lw.grad_weight_gemm.valid()) {
