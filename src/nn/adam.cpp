@@ -1,6 +1,14 @@
+// GCC 12 reports a false -Wmaybe-uninitialized inside its own AVX-512 intrinsic headers (_mm512_sqrt_ps).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
 #include "surf/nn/adam.h"
 
+#include <algorithm>
 #include <cmath>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "surf/common/check.h"
 #include "surf/nn/serialize.h"
@@ -50,7 +58,27 @@ void Adam::step() {
     float* m = first_moment_[i].data();
     float* v = second_moment_[i].data();
     const int64_t n = parameters_[i]->size();
-    for (int64_t j = 0; j < n; ++j) {
+    int64_t j = 0;
+#if defined(__AVX512F__)
+    // GCC does not vectorise the scalar loop below (std::sqrt keeps errno semantics): it took 22 % of a small
+    // SAC update. The same IEEE operations, 16 lanes at a time.
+    const __m512 vb1 = _mm512_set1_ps(b1), vb1c = _mm512_set1_ps(1.0f - b1);
+    const __m512 vb2 = _mm512_set1_ps(b2), vb2c = _mm512_set1_ps(1.0f - b2);
+    const __m512 vstep = _mm512_set1_ps(step_size), vbc2 = _mm512_set1_ps(inv_sqrt_bc2);
+    const __m512 veps = _mm512_set1_ps(eps);
+    for (; j + 16 <= n; j += 16) {
+      const __m512 gj = _mm512_loadu_ps(g + j);
+      const __m512 mj = _mm512_add_ps(_mm512_mul_ps(vb1, _mm512_loadu_ps(m + j)), _mm512_mul_ps(vb1c, gj));
+      const __m512 vj = _mm512_add_ps(_mm512_mul_ps(vb2, _mm512_loadu_ps(v + j)),
+                                      _mm512_mul_ps(_mm512_mul_ps(vb2c, gj), gj));
+      const __m512 denom = _mm512_add_ps(_mm512_mul_ps(_mm512_sqrt_ps(vj), vbc2), veps);
+      const __m512 update = _mm512_div_ps(_mm512_mul_ps(vstep, mj), denom);
+      _mm512_storeu_ps(m + j, mj);
+      _mm512_storeu_ps(v + j, vj);
+      _mm512_storeu_ps(value + j, _mm512_sub_ps(_mm512_loadu_ps(value + j), update));
+    }
+#endif
+    for (; j < n; ++j) {
       m[j] = b1 * m[j] + (1.0f - b1) * g[j];
       v[j] = b2 * v[j] + (1.0f - b2) * g[j] * g[j];
       value[j] -= step_size * m[j] / (std::sqrt(v[j]) * inv_sqrt_bc2 + eps);
