@@ -3,16 +3,17 @@ project(surf_sim)
 
 find_package(catkin REQUIRED COMPONENTS roscpp rosgraph_msgs surf_msgs surf_core)
 find_package(Eigen3 REQUIRED NO_MODULE)
-catkin_package(CATKIN_DEPENDS roscpp rosgraph_msgs surf_msgs surf_core)
+catkin_package(INCLUDE_DIRS include CATKIN_DEPENDS roscpp rosgraph_msgs surf_msgs surf_core)
 
 add_executable(sim_node src/sim_node.cpp src/sim_server.cpp)
 target_compile_options(sim_node PRIVATE -Wall -Wextra)
-target_include_directories(sim_node PRIVATE src ${catkin_INCLUDE_DIRS})
+target_include_directories(sim_node PRIVATE src include ${catkin_INCLUDE_DIRS})
 target_link_libraries(sim_node ${catkin_LIBRARIES} Eigen3::Eigen)
 add_dependencies(sim_node ${catkin_EXPORTED_TARGETS})
 
 install(TARGETS sim_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY include/surf_sim/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

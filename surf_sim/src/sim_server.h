@@ -11,12 +11,9 @@
 #include <string>
 
 #include "surf/tasks/task.h"
+#include "surf_sim/sim_state_conversion.h"
 
 namespace surf_sim {
-
-// surf::SimState <-> surf_msgs/SimState.
-surf_msgs::SimState to_msg(const surf::SimState& state);
-surf::SimState from_msg(const surf_msgs::SimState& msg);
 
 class SimServer {
  public:

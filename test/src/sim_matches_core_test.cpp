@@ -9,28 +9,9 @@
 #include <vector>
 
 #include "surf/tasks/task.h"
+#include "surf_sim/sim_state_conversion.h"
 
 namespace {
-
-surf::SimState from_msg(const surf_msgs::SimState& m) {
-  surf::SimState s;
-  s.task = m.task;
-  s.time = m.time;
-  s.qpos = m.qpos;
-  s.qvel = m.qvel;
-  s.act = m.act;
-  s.ctrl = m.ctrl;
-  s.qacc_warmstart = m.qacc_warmstart;
-  s.qfrc_applied = m.qfrc_applied;
-  s.xfrc_applied = m.xfrc_applied;
-  s.mocap_pos = m.mocap_pos;
-  s.mocap_quat = m.mocap_quat;
-  s.userdata = m.userdata;
-  s.sensordata = m.sensordata;
-  s.episode_step = static_cast<int>(m.episode_step);
-  s.episode_over = m.episode_over;
-  return s;
-}
 
 TEST(SimMatchesCore, FullEpisodeIsBitIdentical) {
   ros::NodeHandle nh;
@@ -75,7 +56,7 @@ TEST(SimMatchesCore, FullEpisodeIsBitIdentical) {
   // Restore the node's state of step 500 into a fresh local task and replay the remaining actions.
   auto replay = surf::make_task("cheetah-run");
   replay->reset(0);
-  replay->restore_state(from_msg(mid_state));
+  replay->restore_state(surf_sim::from_msg(mid_state));
   for (size_t i = 0; i < actions.size(); ++i)
     ASSERT_EQ(replay->step(Eigen::Map<const Eigen::VectorXd>(actions[i].data(), 6)).reward, remote_rewards[i]) << i;
 }
