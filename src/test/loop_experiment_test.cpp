@@ -4,11 +4,20 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace surf {
 namespace {
+
+// Min and max of the replay buffer's rewards (a plain loop: GCC 12 warns falsely inside Eigen's AVX-512 reductions).
+std::pair<float, float> reward_range(const rl::ReplayBuffer& buffer) {
+  const auto r = buffer.rewards();
+  const auto [lo, hi] = std::minmax_element(r.data(), r.data() + r.size());
+  return {*lo, *hi};
+}
 
 ExperimentConfig small_config(const std::string& method, std::vector<std::string> extra = {}) {
   std::vector<std::string> overrides = {"method=" + method, "precision=fp32"};
@@ -60,9 +69,9 @@ TEST(Experiment, PlainSacUsesTheTrueRewardAndNoFeedback) {
   EXPECT_EQ(experiment.learner(), nullptr);
   EXPECT_EQ(experiment.agent().updates(), 1500 - 200);  // from the end of the seed steps, as train_SAC.py
   // The buffer holds the task's reward (walker rewards lie in [0, 1]).
-  const auto rewards = experiment.replay().rewards();
-  EXPECT_GE(rewards.minCoeff(), 0.0f);
-  EXPECT_LE(rewards.maxCoeff(), 1.0f);
+  const auto [lo, hi] = reward_range(experiment.replay());
+  EXPECT_GE(lo, 0.0f);
+  EXPECT_LE(hi, 1.0f);
 }
 
 TEST(Experiment, SurfSmokeRunStoresLabelledAndUnlabelledPairs) {
@@ -75,9 +84,9 @@ TEST(Experiment, SurfSmokeRunStoresLabelledAndUnlabelledPairs) {
   EXPECT_EQ(experiment.learner()->labelled().length(), 60);  // segment 50 + 2 * window 5
   for (double m : r.eval_means) EXPECT_TRUE(std::isfinite(m));
   // After the last relabel the buffer's rewards are the ensemble's tanh outputs.
-  const auto rewards = experiment.replay().rewards();
-  EXPECT_GT(rewards.minCoeff(), -1.0f);
-  EXPECT_LT(rewards.maxCoeff(), 1.0f);
+  const auto [lo, hi] = reward_range(experiment.replay());
+  EXPECT_GT(lo, -1.0f);
+  EXPECT_LT(hi, 1.0f);
 }
 
 TEST(Experiment, SameSeedSameRunInFp32) {

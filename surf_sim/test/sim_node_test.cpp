@@ -65,7 +65,9 @@ TEST_F(SimNode, SeededResetIsReproducibleAndStepsReachTheTimeLimit) {
     ASSERT_EQ(last.episode_step, static_cast<unsigned>(steps));
     ASSERT_GE(last.reward, 0.0);
     ASSERT_LE(last.reward, 1.0);
-    if (steps < 1000) ASSERT_FALSE(last.time_limit);
+    if (steps < 1000) {
+      ASSERT_FALSE(last.time_limit);
+    }
   }
   EXPECT_TRUE(last.time_limit);
   EXPECT_EQ(last.state.task, "walker-walk");
