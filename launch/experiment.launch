@@ -23,6 +23,8 @@
   <arg name="commit" default="unknown" doc="source commit recorded with the run (scripts/experiment passes git's)" />
   <arg name="required" default="true" doc="end the whole launch when the driver ends (tests set false)" />
 
+  <!-- oneDNN's OpenMP threads: passive waiting is up to 1.6x faster on a shared machine (docs/nn.md). -->
+  <env name="OMP_WAIT_POLICY" value="passive" />
   <node pkg="surf_agent" type="experiment_driver" name="experiment_driver" required="$(arg required)" output="screen">
     <rosparam command="load" file="$(find surf_agent)/config/experiment_driver.yaml" />
     <param name="config" value="$(dirname)/config/experiment.yaml" />
