@@ -1,5 +1,6 @@
 // surf_bench_nn: matmul peak, MLP training-step throughput and SAC update time, fp32 and bf16.
 // Usage: surf_bench_nn [--json FILE] [--quick] [--threads N]
+#include "bench_report.h"
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -24,11 +25,7 @@ using nn::Precision;
 
 namespace {
 
-struct Record {
-  std::string name;
-  double value;
-  std::string unit;
-};
+using bench::Record;
 
 double now_ms() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch())
@@ -62,12 +59,7 @@ Timing time_it(int warmup, int reps, const std::function<void()>& f) {
   return {times.front(), times[times.size() / 2], cpu[cpu.size() / 2]};
 }
 
-std::string load_average() {
-  std::ifstream f("/proc/loadavg");
-  std::string one;
-  f >> one;
-  return one.empty() ? "?" : one;
-}
+using bench::load_average;
 
 double matmul_peak(Precision precision, int64_t n, int reps) {
   nn::detail::GemmDesc d;
@@ -300,19 +292,12 @@ int main(int argc, char** argv) {
   std::printf("\nload average (1 min) at the end: %s\n", load_average().c_str());
 
   if (!json_path.empty()) {
-    std::ofstream out(json_path);
-    if (!out) {
-      std::fprintf(stderr, "surf_bench_nn: cannot write '%s'\n", json_path.c_str());
+    try {
+      bench::write_json(json_path, records);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s: %s\n", "surf_bench_nn", e.what());
       return 1;
     }
-    out << "[\n";
-    for (size_t i = 0; i < records.size(); ++i) {
-      char value[64];
-      std::snprintf(value, sizeof(value), "%.6g", records[i].value);
-      out << "  {\"name\": \"" << records[i].name << "\", \"value\": " << value << ", \"unit\": \""
-          << records[i].unit << "\"}" << (i + 1 < records.size() ? "," : "") << "\n";
-    }
-    out << "]\n";
   }
   return 0;
 }

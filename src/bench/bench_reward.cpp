@@ -1,6 +1,7 @@
 // surf_bench_reward: one SURF reward step (100 labelled + 512 unlabelled pairs, 60 steps, 3 members) and one
 // PEBBLE epoch over 1000 labels (segment 50), fp32 and bf16; PEBBLE's k-NN state-entropy call.
 // Usage: surf_bench_reward [--json FILE] [--quick]
+#include "bench_report.h"
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -19,11 +20,7 @@ using namespace surf::reward;
 
 namespace {
 
-struct Record {
-  std::string name;
-  double value;
-  std::string unit;
-};
+using bench::Record;
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
@@ -40,12 +37,7 @@ double median_time(int warmup, int reps, const std::function<void()>& f) {
   return times[times.size() / 2];
 }
 
-std::string load_average() {
-  std::ifstream f("/proc/loadavg");
-  std::string one;
-  f >> one;
-  return one.empty() ? "?" : one;
-}
+using bench::load_average;
 
 // Random pairs with random labels (timing only: the values do not matter).
 void fill_store(PairStore& store, int n, Rng& rng) {
@@ -151,19 +143,12 @@ int main(int argc, char** argv) {
   std::printf("\nload average (1 min) at the end: %s\n", load_average().c_str());
 
   if (!json_path.empty()) {
-    std::ofstream out(json_path);
-    if (!out) {
-      std::fprintf(stderr, "surf_bench_reward: cannot write '%s'\n", json_path.c_str());
+    try {
+      bench::write_json(json_path, records);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s: %s\n", "surf_bench_reward", e.what());
       return 1;
     }
-    out << "[\n";
-    for (size_t i = 0; i < records.size(); ++i) {
-      char value[64];
-      std::snprintf(value, sizeof(value), "%.6g", records[i].value);
-      out << "  {\"name\": \"" << records[i].name << "\", \"value\": " << value << ", \"unit\": \""
-          << records[i].unit << "\"}" << (i + 1 < records.size() ? "," : "") << "\n";
-    }
-    out << "]\n";
   }
   return 0;
 }

@@ -1,5 +1,6 @@
 // surf_bench_tasks: per task, control steps/s through the Task interface next to the same physics done with
 // raw mj_step calls on the same model (the limit), and offscreen render frames/s at 256x256.
+#include "bench_report.h"
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
@@ -28,11 +29,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-struct Record {
-  std::string name;
-  double value;
-  std::string unit;
-};
+using surf::bench::Record;
 
 struct Options {
   double seconds = 2.0;  // per measurement
@@ -214,19 +211,6 @@ double render_fps(surf::Task& task, const std::vector<Eigen::VectorXd>& actions,
 }
 #endif
 
-void write_json(const std::string& path, const std::vector<Record>& records) {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write " + path);
-  out << "[\n";
-  for (size_t i = 0; i < records.size(); ++i) {
-    char value[64];
-    std::snprintf(value, sizeof(value), "%.6g", records[i].value);
-    out << "  {\"name\": \"" << records[i].name << "\", \"value\": " << value << ", \"unit\": \""
-        << records[i].unit << "\"}" << (i + 1 < records.size() ? "," : "") << "\n";
-  }
-  out << "]\n";
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -264,7 +248,7 @@ int main(int argc, char** argv) {
     std::printf(
         "(steps/s = control steps per second, one thread; mj_step ctl/s = the same physics as substeps raw "
         "mj_step calls)\n");
-    if (!o.json.empty()) write_json(o.json, records);
+    if (!o.json.empty()) surf::bench::write_json(o.json, records);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "surf_bench_tasks: %s\n", e.what());
