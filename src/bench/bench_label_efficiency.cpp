@@ -1,7 +1,7 @@
 // surf_bench_label_efficiency: the paper's core claim offline. Reward ensembles trained from N oracle labels
-// (supervised, +TDA, +SSL, SURF = both) are compared by their preference accuracy on held-out segment pairs of
-// walker-walk episodes that the project's own SAC produced with the true reward.
-// Usage: see usage() (--help).
+// (supervised, +TDA, +SSL, SURF = both) are compared by their preference accuracy on held-out segment pairs
+// of walker-walk episodes that the project's own SAC produced with the true reward. Usage: see usage()
+// (--help).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -29,11 +29,11 @@ using namespace surf::reward;
 
 namespace {
 
-constexpr int kSegment = 50;             // H: what the oracle judges and what the held-out pairs hold
-constexpr int kWindow = 5;               // SURF's stored segment is H + 2 * window = 60 steps
+constexpr int kSegment = 50;  // H: what the oracle judges and what the held-out pairs hold
+constexpr int kWindow = 5;    // SURF's stored segment is H + 2 * window = 60 steps
 constexpr int kStored = kSegment + 2 * kWindow;
-constexpr int kHeldOutEvery = 5;         // every 5th recorded episode goes to the held-out pool
-constexpr int kPoolEpisodes = 100;       // EpisodeStore's maximum, as the reference's query pool
+constexpr int kHeldOutEvery = 5;    // every 5th recorded episode goes to the held-out pool
+constexpr int kPoolEpisodes = 100;  // EpisodeStore's maximum, as the reference's query pool
 
 struct Options {
   std::string json_path;
@@ -57,7 +57,9 @@ struct Record {
   std::string unit;
 };
 
-double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 std::string load_average() {
   std::ifstream f("/proc/loadavg");
@@ -81,22 +83,31 @@ void usage() {
   std::printf(
       "usage: surf_bench_label_efficiency [options]\n"
       "  Offline label efficiency on walker-walk (SURF paper's core claim). A dataset of SAC episodes (true\n"
-      "  reward, preset fast) is built once and cached; every 5th episode is held out. For each number of oracle\n"
-      "  labels N and each seed, a fresh 3 x (3x256) reward ensemble is trained with the SURF update in four\n"
-      "  variants (supervised: ssl off, tda off; tda; ssl; surf: both), the same number of Adam steps each, then\n"
-      "  scored by preference accuracy on held-out 50-step pairs (ties excluded). SURF at N=100 also runs in fp32\n"
+      "  reward, preset fast) is built once and cached; every 5th episode is held out. For each number of "
+      "oracle\n"
+      "  labels N and each seed, a fresh 3 x (3x256) reward ensemble is trained with the SURF update in "
+      "four\n"
+      "  variants (supervised: ssl off, tda off; tda; ssl; surf: both), the same number of Adam steps each, "
+      "then\n"
+      "  scored by preference accuracy on held-out 50-step pairs (ties excluded). SURF at N=100 also runs in "
+      "fp32\n"
       "  and bf16.\n"
-      "  --json FILE          write [{name, value, unit}]: label_acc/<variant>/<N>, label_acc_std/<variant>/<N>\n"
-      "                       (fraction; std over seeds, n-1), label_acc{,_std}/surf_{fp32,bf16}/100, train_s/...\n"
-      "  --quick              N in {25,100}, 2 seeds, 10 iterations, 1000 held-out pairs, a 6000-step dataset\n"
+      "  --json FILE          write [{name, value, unit}]: label_acc/<variant>/<N>, "
+      "label_acc_std/<variant>/<N>\n"
+      "                       (fraction; std over seeds, n-1), label_acc{,_std}/surf_{fp32,bf16}/100, "
+      "train_s/...\n"
+      "  --quick              N in {25,100}, 2 seeds, 10 iterations, 1000 held-out pairs, a 6000-step "
+      "dataset\n"
       "                       (its own cache file): a check that everything works\n"
       "  --seeds K            seeds per cell (default 5)\n"
       "  --variants A,B,...   subset of supervised,tda,ssl,surf (default all four)\n"
       "  --labels A,B,...     numbers of oracle labels (default 25,50,100,200,400)\n"
       "  --iterations I       Adam steps per training, all variants and N (default 200)\n"
-      "  --unlabelled-ratio R unlabelled pairs = R x N (default 100, the paper's inv_label_ratio for small budgets)\n"
+      "  --unlabelled-ratio R unlabelled pairs = R x N (default 100, the paper's inv_label_ratio for small "
+      "budgets)\n"
       "  --heldout K          held-out pairs (default 5000)\n"
-      "  --dataset FILE       episode cache (default results/label_efficiency/walker_walk_episodes.ckpt; the\n"
+      "  --dataset FILE       episode cache (default results/label_efficiency/walker_walk_episodes.ckpt; "
+      "the\n"
       "                       held-out episodes go to FILE with '.heldout' appended); loaded if it exists\n"
       "  --dataset-steps S    SAC environment steps when the dataset is built (default 50000)\n"
       "  --precision P        auto | fp32 | bf16 for the reward ensembles (default auto)\n"
@@ -198,7 +209,8 @@ Options parse_options(int argc, char** argv, bool& help) {
   return o;
 }
 
-// ---- dataset ------------------------------------------------------------------------------------------------
+// ---- dataset
+// ------------------------------------------------------------------------------------------------
 
 // Remembers where each training episode ended and prints progress with an ETA.
 class DatasetRecorder : public ExperimentObserver {
@@ -239,7 +251,8 @@ std::string heldout_path(const std::string& path) { return path + ".heldout"; }
 // kept (random seed-step policy first, then ever better ones), every kHeldOutEvery-th in the held-out pool.
 void build_dataset(const Options& o, Dataset& data, std::vector<Record>& records) {
   const std::vector<std::string> overrides = {
-      "task=walker-walk", "method=sac", "steps=" + std::to_string(o.dataset_steps), "seed=" + std::to_string(o.seed),
+      "task=walker-walk", "method=sac", "steps=" + std::to_string(o.dataset_steps),
+      "seed=" + std::to_string(o.seed),
       // One deterministic evaluation at the very end only: the dataset is the training episodes.
       "schedule.eval_every=" + std::to_string(o.dataset_steps), "schedule.eval_episodes=1"};
   const ExperimentConfig config = load_experiment_config(default_experiment_config_path(), "fast", overrides);
@@ -266,14 +279,15 @@ void build_dataset(const Options& o, Dataset& data, std::vector<Record>& records
   data.pool.save(o.dataset);
   data.heldout.save(heldout_path(o.dataset));
   const auto& r = recorder.returns();
-  std::printf("dataset: built in %s, %zu episodes (returns first %.1f, best %.1f, last %.1f) -> %s (+ .heldout)\n",
-              duration_text(experiment.wall_seconds()).c_str(), r.size(), r.empty() ? 0.0 : r.front(),
-              r.empty() ? 0.0 : *std::max_element(r.begin(), r.end()), r.empty() ? 0.0 : r.back(),
-              o.dataset.c_str());
+  std::printf(
+      "dataset: built in %s, %zu episodes (returns first %.1f, best %.1f, last %.1f) -> %s (+ .heldout)\n",
+      duration_text(experiment.wall_seconds()).c_str(), r.size(), r.empty() ? 0.0 : r.front(),
+      r.empty() ? 0.0 : *std::max_element(r.begin(), r.end()), r.empty() ? 0.0 : r.back(), o.dataset.c_str());
   records.push_back({"dataset_build_s", experiment.wall_seconds(), "s"});
 }
 
-// ---- pairs and evaluation -----------------------------------------------------------------------------------
+// ---- pairs and evaluation
+// -----------------------------------------------------------------------------------
 
 double sum_row_block(const Eigen::VectorXf& per_step, int pair, int length) {
   return per_step.segment(static_cast<int64_t>(pair) * length, length).cast<double>().sum();
@@ -317,7 +331,8 @@ double preference_accuracy(RewardEnsemble& ensemble, const HeldOut& heldout) {
   return static_cast<double>(correct) / n;
 }
 
-// ---- the experiment grid ------------------------------------------------------------------------------------
+// ---- the experiment grid
+// ------------------------------------------------------------------------------------
 
 struct Variant {
   std::string name;
@@ -381,13 +396,14 @@ void print_table(const Options& o, const Results& results, FILE* out) {
   for (const Variant& v : kVariants) {
     if (!std::count(o.variants.begin(), o.variants.end(), v.name)) continue;
     std::fprintf(out, "%-12s", v.name.c_str());
-    for (int n : o.labels) std::fprintf(out, " | %15s", results.text(v.name + "/" + std::to_string(n)).c_str());
+    for (int n : o.labels)
+      std::fprintf(out, " | %15s", results.text(v.name + "/" + std::to_string(n)).c_str());
     std::fprintf(out, "\n");
   }
   for (const char* p : {"fp32", "bf16"}) {
     const std::string cell = std::string("surf_") + p + "/100";
     if (results.has(cell))
-      std::fprintf(out, "%-12s   N=100: %s (%d seeds)\n", ("surf " + std::string(p)).c_str(),
+      std::fprintf(out, "%-12s   N=100: %s (seeds: %d)\n", ("surf " + std::string(p)).c_str(),
                    results.text(cell).c_str(), results.count(cell));
   }
 }
@@ -395,14 +411,16 @@ void print_table(const Options& o, const Results& results, FILE* out) {
 void print_verdict(const Results& results) {
   const std::string a = "surf/100", b = "supervised/200";
   if (!results.has(a) || !results.has(b)) {
-    std::printf("\ntarget \"SURF at N=100 at least as accurate as supervised at N=200\": not measured (needs N=100 "
-                "and N=200)\n");
+    std::printf(
+        "\ntarget \"SURF at N=100 at least as accurate as supervised at N=200\": not measured (needs N=100 "
+        "and N=200)\n");
     return;
   }
   const double surf = results.accuracy(a).first, supervised = results.accuracy(b).first;
-  std::printf("\ntarget \"SURF at N=100 at least as accurate as supervised at N=200\": %s (SURF@100 %s vs "
-              "supervised@200 %s)\n",
-              surf >= supervised ? "yes" : "no", results.text(a).c_str(), results.text(b).c_str());
+  std::printf(
+      "\ntarget \"SURF at N=100 at least as accurate as supervised at N=200\": %s (SURF@100 %s vs "
+      "supervised@200 %s)\n",
+      surf >= supervised ? "yes" : "no", results.text(a).c_str(), results.text(b).c_str());
 }
 
 void write_json(const std::string& path, const std::vector<Record>& records) {
@@ -412,8 +430,8 @@ void write_json(const std::string& path, const std::vector<Record>& records) {
   for (size_t i = 0; i < records.size(); ++i) {
     char value[64];
     std::snprintf(value, sizeof(value), "%.6g", records[i].value);
-    out << "  {\"name\": \"" << records[i].name << "\", \"value\": " << value << ", \"unit\": \"" << records[i].unit
-        << "\"}" << (i + 1 < records.size() ? "," : "") << "\n";
+    out << "  {\"name\": \"" << records[i].name << "\", \"value\": " << value << ", \"unit\": \""
+        << records[i].unit << "\"}" << (i + 1 < records.size() ? "," : "") << "\n";
   }
   out << "]\n";
 }
@@ -422,7 +440,8 @@ void write_json(const std::string& path, const std::vector<Record>& records) {
 struct TrainingData {
   PairStore labelled, unlabelled;
   TrainingData(int feature_dim, int n, int64_t n_unlabelled)
-      : labelled(kStored, feature_dim, n, true), unlabelled(kStored, feature_dim, std::max<int64_t>(1, n_unlabelled), false) {}
+      : labelled(kStored, feature_dim, n, true),
+        unlabelled(kStored, feature_dim, std::max<int64_t>(1, n_unlabelled), false) {}
 };
 
 void make_training_data(const EpisodeStore& pool, int n, int ratio, Rng& rng, TrainingData& data) {
@@ -436,9 +455,10 @@ void make_training_data(const EpisodeStore& pool, int n, int ratio, Rng& rng, Tr
   data.unlabelled.add(pool.sample_pairs(n * ratio, kStored, rng));
 }
 
-double estimated_seconds(const Job& job, int64_t iterations, const std::map<bool, std::pair<double, int64_t>>& cost) {
-  // Seconds per iteration measured so far for ssl / non-ssl jobs; an unmeasured kind is guessed from the other
-  // (an SSL step runs 4x as many pairs as the labelled batch plus an inference pass).
+double estimated_seconds(const Job& job, int64_t iterations,
+                         const std::map<bool, std::pair<double, int64_t>>& cost) {
+  // Seconds per iteration measured so far for ssl / non-ssl jobs; an unmeasured kind is guessed from the
+  // other (an SSL step runs 4x as many pairs as the labelled batch plus an inference pass).
   auto per_iteration = [&](bool ssl) -> double {
     const auto it = cost.find(ssl);
     if (it != cost.end() && it->second.second > 0) return it->second.first / it->second.second;
@@ -450,9 +470,43 @@ double estimated_seconds(const Job& job, int64_t iterations, const std::map<bool
   return per_iteration(job.variant.ssl) * iterations;
 }
 
+struct Outcome {
+  double accuracy = 0.0, seconds = 0.0;
+  RewardUpdateStats stats;
+};
+
+// Trains one fresh ensemble for `job` and scores it on the held-out pairs. The same (seed, N) gives the same
+// pairs, labels and initial ensemble to every variant and precision.
+Outcome train_and_score(const Job& job, const Options& o, const SurfUpdateConfig& base,
+                        const EpisodeStore& pool, const HeldOut& heldout, int obs_dim, int action_dim) {
+  const uint64_t cell_seed = o.seed * 1000003ull + job.seed_index * 10007ull + job.labels;
+  Rng data_rng(cell_seed);
+  TrainingData training(pool.feature_dim(), job.labels, int64_t(job.labels) * o.unlabelled_ratio);
+  make_training_data(pool, job.labels, o.unlabelled_ratio, data_rng, training);
+  RewardEnsembleConfig ensemble_config;
+  ensemble_config.obs_dim = obs_dim;
+  ensemble_config.action_dim = action_dim;
+  ensemble_config.precision = job.precision;
+  Rng init_rng(cell_seed + 1);
+  RewardEnsemble ensemble(ensemble_config, init_rng);
+  SurfUpdateConfig update = base;
+  update.ssl = job.variant.ssl;
+  update.tda = job.variant.tda;
+  Rng train_rng(cell_seed + 2);
+  Outcome out;
+  const double t0 = now_s();
+  out.stats = surf_update(ensemble, training.labelled, update.ssl ? &training.unlabelled : nullptr, update,
+                          train_rng);
+  out.seconds = now_s() - t0;
+  out.accuracy = preference_accuracy(ensemble, heldout);
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF,
+               0);  // the table lines appear as they are printed, also into a log file
   Options o;
   try {
     bool help = false;
@@ -494,7 +548,8 @@ int main(int argc, char** argv) {
     int second = 0;
     for (int y : heldout.second_better) second += y;
     std::printf("held-out: %d pairs of %d steps from %d episodes (second better in %.1f %%)\n",
-                heldout.pairs.size(), kSegment, data.heldout.num_episodes(), 100.0 * second / heldout.pairs.size());
+                heldout.pairs.size(), kSegment, data.heldout.num_episodes(),
+                100.0 * second / heldout.pairs.size());
 
     const nn::Precision main_precision = nn::resolve(nn::parse_precision(o.precision));
     std::vector<Job> jobs;
@@ -509,7 +564,8 @@ int main(int argc, char** argv) {
       for (nn::Precision p : extra) {
         const bool reused = p == main_precision && std::count(o.labels.begin(), o.labels.end(), 100) > 0 &&
                             std::count(o.variants.begin(), o.variants.end(), "surf") > 0;
-        jobs.push_back({s, 100, kVariants.back(), p, "surf_" + nn::to_string(p) + "/100" + (reused ? "=" : "")});
+        jobs.push_back(
+            {s, 100, kVariants.back(), p, "surf_" + nn::to_string(p) + "/100" + (reused ? "=" : "")});
       }
     }
     if (!nn::cpu_supports_bf16()) std::printf("note: this CPU has no bf16: surf_bf16/100 is not measured\n");
@@ -522,15 +578,27 @@ int main(int argc, char** argv) {
     base.crop.segment_length = kStored;
     base.crop.base_length = kSegment;
     base.crop.crop_range = 5;
-    std::printf("training: %lld Adam steps per model (fixed, not reward_update*N/128), labelled batch %d, mu %d, "
-                "tau %.2f, lambda %.1f, unlabelled = %d x N, precision %s, %d seeds\n",
-                static_cast<long long>(o.iterations), base.batch_size, base.mu, base.tau, base.lambda,
-                o.unlabelled_ratio, nn::to_string(main_precision).c_str(), o.seeds);
+    std::printf(
+        "training: %lld Adam steps per model (fixed, not reward_update*N/128), labelled batch %d, mu %d, "
+        "tau %.2f, lambda %.1f, unlabelled = %d x N, precision %s, %d seeds\n",
+        static_cast<long long>(o.iterations), base.batch_size, base.mu, base.tau, base.lambda,
+        o.unlabelled_ratio, nn::to_string(main_precision).c_str(), o.seeds);
 
     Results results;
-    std::map<bool, std::pair<double, int64_t>> cost;  // ssl -> (seconds, iterations) so far
-    std::map<std::string, double> cell_of_seed;        // "<seed>|<cell>" accuracy, for reuse
+    std::map<bool, std::pair<double, int64_t>> cost;                // ssl -> (seconds, iterations) so far
+    std::map<std::string, std::pair<double, double>> cell_of_seed;  // "<seed>|<cell>" -> (accuracy, s)
     double train_seconds = 0.0;
+    // After the last job of every seed but the last: the table and the JSON so far (an interrupted run keeps
+    // them).
+    auto write_partial_if_seed_done = [&](size_t j) {
+      if (j + 1 >= jobs.size() || jobs[j + 1].seed_index == jobs[j].seed_index) return;
+      print_table(o, results, stdout);
+      if (!o.json_path.empty()) {
+        std::vector<Record> partial = records;
+        results.append_records(partial);
+        write_json(o.json_path, partial);
+      }
+    };
     for (size_t j = 0; j < jobs.size(); ++j) {
       const Job& job = jobs[j];
       std::string cell = job.cell;
@@ -538,31 +606,15 @@ int main(int argc, char** argv) {
         cell.pop_back();
         const auto it = cell_of_seed.find(std::to_string(job.seed_index) + "|surf/100");
         require(it != cell_of_seed.end(), "internal: reused cell missing");
-        results.add(cell, it->second, 0.0);
+        results.add(cell, it->second.first, it->second.second);
+        write_partial_if_seed_done(j);
         continue;
       }
-      // Same data and the same initial ensemble for every variant of a (seed, N).
-      const uint64_t cell_seed = o.seed * 1000003ull + job.seed_index * 10007ull + job.labels;
-      Rng data_rng(cell_seed);
-      TrainingData training(data.pool.feature_dim(), job.labels, int64_t(job.labels) * o.unlabelled_ratio);
-      make_training_data(data.pool, job.labels, o.unlabelled_ratio, data_rng, training);
-      RewardEnsembleConfig ensemble_config;
-      ensemble_config.obs_dim = obs_dim;
-      ensemble_config.action_dim = action_dim;
-      ensemble_config.precision = job.precision;
-      Rng init_rng(cell_seed + 1);
-      RewardEnsemble ensemble(ensemble_config, init_rng);
-      SurfUpdateConfig update = base;
-      update.ssl = job.variant.ssl;
-      update.tda = job.variant.tda;
-      Rng train_rng(cell_seed + 2);
-      const double t0 = now_s();
-      const RewardUpdateStats stats =
-          surf_update(ensemble, training.labelled, update.ssl ? &training.unlabelled : nullptr, update, train_rng);
-      const double seconds = now_s() - t0;
-      const double accuracy = preference_accuracy(ensemble, heldout);
+      const Outcome outcome = train_and_score(job, o, base, data.pool, heldout, obs_dim, action_dim);
+      const double seconds = outcome.seconds, accuracy = outcome.accuracy;
+      const RewardUpdateStats& stats = outcome.stats;
       results.add(cell, accuracy, seconds);
-      cell_of_seed[std::to_string(job.seed_index) + "|" + cell] = accuracy;
+      cell_of_seed[std::to_string(job.seed_index) + "|" + cell] = {accuracy, seconds};
       auto& c = cost[job.variant.ssl];
       c.first += seconds;
       c.second += o.iterations;
@@ -571,28 +623,21 @@ int main(int argc, char** argv) {
       double remaining = 0.0;
       for (size_t k = j + 1; k < jobs.size(); ++k)
         if (jobs[k].cell.back() != '=') remaining += estimated_seconds(jobs[k], o.iterations, cost);
-      std::fprintf(stderr,
-                   "[%zu/%zu] seed %d %-22s acc %.3f (train acc %.3f, confident %.2f) %.1f s, load %s, ETA %s\n",
-                   j + 1, jobs.size(), job.seed_index, (cell + " " + nn::to_string(job.precision)).c_str(), accuracy,
-                   stats.accuracy, stats.confident_fraction, seconds, load_average().c_str(),
-                   duration_text(remaining).c_str());
-      const bool seed_done = j + 1 == jobs.size() || jobs[j + 1].seed_index != job.seed_index;
-      if (seed_done && j + 1 < jobs.size()) {  // partial results survive an interrupted run
-        print_table(o, results, stdout);
-        std::fflush(stdout);
-        if (!o.json_path.empty()) {
-          std::vector<Record> partial = records;
-          results.append_records(partial);
-          write_json(o.json_path, partial);
-        }
-      }
+      std::fprintf(
+          stderr,
+          "[%zu/%zu] seed %d %-22s acc %.3f (train acc %.3f, confident %.2f) %.1f s, load %s, ETA %s\n",
+          j + 1, jobs.size(), job.seed_index, (cell + " " + nn::to_string(job.precision)).c_str(), accuracy,
+          stats.accuracy, stats.confident_fraction, seconds, load_average().c_str(),
+          duration_text(remaining).c_str());
+      write_partial_if_seed_done(j);
     }
     print_table(o, results, stdout);
     print_verdict(results);
     results.append_records(records);
     records.push_back({"total_s", now_s() - start, "s"});
     std::printf("\ntotal %s (training %s), load average (1 min) at the end: %s\n",
-                duration_text(now_s() - start).c_str(), duration_text(train_seconds).c_str(), load_average().c_str());
+                duration_text(now_s() - start).c_str(), duration_text(train_seconds).c_str(),
+                load_average().c_str());
     if (!o.json_path.empty()) write_json(o.json_path, records);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "surf_bench_label_efficiency: error: %s\n", e.what());
