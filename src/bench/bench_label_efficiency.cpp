@@ -2,6 +2,7 @@
 // (supervised, +TDA, +SSL, SURF = both) are compared by their preference accuracy on held-out segment pairs
 // of walker-walk episodes that the project's own SAC produced with the true reward. Usage: see usage()
 // (--help).
+#include "bench_report.h"
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -51,11 +52,8 @@ struct Options {
   std::vector<std::string> variants = {"supervised", "tda", "ssl", "surf"};
 };
 
-struct Record {
-  std::string name;
-  double value;
-  std::string unit;
-};
+using bench::Record;
+using bench::write_json;
 
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -421,19 +419,6 @@ void print_verdict(const Results& results) {
       "\ntarget \"SURF at N=100 at least as accurate as supervised at N=200\": %s (SURF@100 %s vs "
       "supervised@200 %s)\n",
       surf >= supervised ? "yes" : "no", results.text(a).c_str(), results.text(b).c_str());
-}
-
-void write_json(const std::string& path, const std::vector<Record>& records) {
-  std::ofstream out(path);
-  require(static_cast<bool>(out), str("cannot write '", path, "'"));
-  out << "[\n";
-  for (size_t i = 0; i < records.size(); ++i) {
-    char value[64];
-    std::snprintf(value, sizeof(value), "%.6g", records[i].value);
-    out << "  {\"name\": \"" << records[i].name << "\", \"value\": " << value << ", \"unit\": \""
-        << records[i].unit << "\"}" << (i + 1 < records.size() ? "," : "") << "\n";
-  }
-  out << "]\n";
 }
 
 // Labelled (oracle on the centre 50 of 60 steps) and unlabelled stores for one (seed, N).
