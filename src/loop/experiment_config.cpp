@@ -164,6 +164,16 @@ ExperimentConfig read_config(const YAML::Node& root) {
   return c;
 }
 
+YAML::Node load_yaml_file(const std::string& path) {
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw std::invalid_argument(str("config: cannot read '", path, "'"));
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(str("config: '", path, "' is not valid yaml: ", e.what()));
+  }
+}
+
 void require_one_of(const std::string& key, const std::string& value, const std::vector<std::string>& allowed) {
   for (const auto& a : allowed)
     if (value == a) return;
@@ -260,14 +270,7 @@ std::string ExperimentConfig::to_yaml() const {
 
 ExperimentConfig load_experiment_config(const std::string& path, const std::string& preset,
                                         const std::vector<std::string>& overrides) {
-  YAML::Node file;
-  try {
-    file = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::invalid_argument(str("config: cannot read '", path, "'"));
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(str("config: '", path, "' is not valid yaml: ", e.what()));
-  }
+  const YAML::Node file = load_yaml_file(path);
   const YAML::Node defaults = file["defaults"];
   require(defaults && defaults.IsMap(), str("config: '", path, "' has no 'defaults' mapping"));
 
@@ -292,14 +295,7 @@ ExperimentConfig load_experiment_config(const std::string& path, const std::stri
 }
 
 ExperimentConfig load_resolved_config(const std::string& path) {
-  YAML::Node file;
-  try {
-    file = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::invalid_argument(str("config: cannot read '", path, "'"));
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(str("config: '", path, "' is not valid yaml: ", e.what()));
-  }
+  const YAML::Node file = load_yaml_file(path);
   require(file.IsMap(), str("config: '", path, "' is not a run's config.yaml"));
   YAML::Node body(YAML::NodeType::Map);
   std::string preset;
