@@ -42,18 +42,7 @@ TEST(CheetahReward, LinearInForwardSpeedUpToTenMetresPerSecond) {
 TEST(CheetahReward, InUnitIntervalOverRandomRolloutsWithoutWarnings) {
   const auto task = make_task("cheetah-run");
   Rng rng(21);
-  double lo = 1, hi = 0;
-  for (int episode = 0; episode < 2; ++episode) {
-    task->reset(200 + episode);
-    for (int t = 0; t < 1000; ++t) {
-      const StepResult r = task->step(random_action(rng, 6));
-      ASSERT_FALSE(r.diverged) << r.divergence;
-      ASSERT_GE(r.reward, 0.0);
-      ASSERT_LE(r.reward, 1.0);
-      lo = std::min(lo, r.reward);
-      hi = std::max(hi, r.reward);
-    }
-  }
+  const auto [lo, hi] = random_rollout_reward_range(*task, rng, 200, 2, 1000);
   EXPECT_EQ(lo, 0.0);  // moving backwards or standing still happens under random actions
   EXPECT_GT(hi, 0.0);
   EXPECT_EQ(physics_warnings(as_mujoco(*task).data()), 0);

@@ -2,6 +2,8 @@
 // and drive a task with seeded random actions while watching for MuJoCo warnings.
 #pragma once
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
@@ -215,6 +217,29 @@ inline Eigen::VectorXd random_action(Rng& rng, int n) {
   Eigen::VectorXd a(n);
   for (int i = 0; i < n; ++i) a[i] = rng.uniform(-1.0, 1.0);
   return a;
+}
+
+// Smallest and largest reward over random-action rollouts (episodes reset from seed_base, seed_base + 1, ...),
+// asserting (gtest) that no step diverges and every reward lies in [0, 1].
+struct RewardRange {
+  double lo = 1.0, hi = 0.0;
+};
+inline RewardRange random_rollout_reward_range(Task& task, Rng& rng, uint64_t seed_base, int episodes, int steps) {
+  RewardRange range;
+  const int action_dim = task.spec().action_dim;
+  for (int episode = 0; episode < episodes; ++episode) {
+    task.reset(seed_base + episode);
+    for (int t = 0; t < steps; ++t) {
+      const StepResult r = task.step(random_action(rng, action_dim));
+      EXPECT_FALSE(r.diverged) << r.divergence;
+      EXPECT_GE(r.reward, 0.0);
+      EXPECT_LE(r.reward, 1.0);
+      range.lo = std::min(range.lo, r.reward);
+      range.hi = std::max(range.hi, r.reward);
+      if (r.done()) break;
+    }
+  }
+  return range;
 }
 
 }  // namespace test

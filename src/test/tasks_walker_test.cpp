@@ -98,18 +98,7 @@ TEST(WalkerReward, InUnitIntervalOverRandomRolloutsWithoutWarnings) {
   for (const char* name : {"walker-stand", "walker-walk", "walker-run"}) {
     const auto task = make_task(name);
     Rng rng(17);
-    double lo = 1, hi = 0;
-    for (int episode = 0; episode < 2; ++episode) {
-      task->reset(100 + episode);
-      for (int t = 0; t < 300; ++t) {
-        const StepResult r = task->step(random_action(rng, 6));
-        ASSERT_FALSE(r.diverged) << r.divergence;
-        ASSERT_GE(r.reward, 0.0);
-        ASSERT_LE(r.reward, 1.0);
-        lo = std::min(lo, r.reward);
-        hi = std::max(hi, r.reward);
-      }
-    }
+    const auto [lo, hi] = random_rollout_reward_range(*task, rng, 100, 2, 300);
     EXPECT_LT(lo, hi) << name << ": the reward should vary along random rollouts";
     EXPECT_EQ(physics_warnings(as_mujoco(*task).data()), 0) << name;
   }
