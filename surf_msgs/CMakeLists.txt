@@ -1,13 +1,13 @@
 cmake_minimum_required(VERSION 3.10)
 project(surf_msgs)
 
-find_package(catkin REQUIRED COMPONENTS message_generation std_msgs roscpp rostest)
+find_package(catkin REQUIRED COMPONENTS message_generation std_msgs sensor_msgs roscpp rostest)
 
-add_message_files(FILES SimState.msg Segment.msg SegmentPairQuery.msg PreferenceLabel.msg QueryRound.msg ExperimentStatus.msg EvaluationResult.msg FeedbackRoundResult.msg)
-add_service_files(FILES EnvInfo.srv EnvReset.srv EnvStep.srv SubmitLabels.srv PredictReward.srv LoadRewardModel.srv)
-generate_messages(DEPENDENCIES std_msgs)
+add_message_files(FILES SimState.msg Segment.msg SegmentPairQuery.msg PreferenceLabel.msg QueryRound.msg ExperimentStatus.msg EvaluationResult.msg FeedbackRoundResult.msg Transition.msg RewardModel.msg RewardLearnerStatus.msg)
+add_service_files(FILES EnvInfo.srv EnvReset.srv EnvStep.srv SubmitLabels.srv PredictReward.srv LoadRewardModel.srv AddTransitions.srv RunFeedbackRound.srv RenderSegment.srv)
+generate_messages(DEPENDENCIES std_msgs sensor_msgs)
 
-catkin_package(CATKIN_DEPENDS message_runtime std_msgs)
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs sensor_msgs)
 
 if(CATKIN_ENABLE_TESTING)
   # roscpp <-> rospy round trip of a query and a label (test/round_trip.test).

@@ -10,6 +10,7 @@
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
   <depend>std_msgs</depend>
+  <depend>sensor_msgs</depend>
   <test_depend>roscpp</test_depend>
   <test_depend>rospy</test_depend>
   <test_depend>rostest</test_depend>
