@@ -315,6 +315,21 @@ void MujocoTask::restore_state(const SimState& s) {
   episode_over_ = s.episode_over;
 }
 
+std::vector<BodyPose> MujocoTask::body_poses() const {
+  require_started("body_poses()");
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  std::vector<BodyPose> poses(m->nbody > 0 ? m->nbody - 1 : 0);
+  for (int b = 1; b < m->nbody; ++b) {  // body 0 is the world itself
+    BodyPose& pose = poses[b - 1];
+    const char* name = mj_id2name(m, mjOBJ_BODY, b);
+    pose.name = (name != nullptr && name[0] != '\0') ? name : str("body", b);
+    std::copy_n(d->xpos + 3 * b, 3, pose.position.begin());
+    std::copy_n(d->xquat + 4 * b, 4, pose.orientation.begin());
+  }
+  return poses;
+}
+
 int MujocoTask::body_id(const char* name) const {
   const int id = mj_name2id(model_.get(), mjOBJ_BODY, name);
   require(id >= 0, str(spec_.name, ": the model has no body '", name, "'"));

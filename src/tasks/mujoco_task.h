@@ -43,6 +43,8 @@ class MujocoTask : public Task {
   void restore_state(const SimState& state) override;
   int episode_step() const override { return episode_step_; }
   bool episode_over() const override { return episode_over_; }
+  // From d->xpos / d->xquat, which the position stage keeps current after every reset/step/restore.
+  std::vector<BodyPose> body_poses() const override;
 
   // For the renderer and tests. The data is kept consistent with qpos/qvel (position and velocity stages
   // are up to date after every reset/step/restore).

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -66,6 +67,14 @@ struct SimState {
   bool episode_over = false;       // the episode had ended (time limit or divergence) when saved
 };
 
+// The world pose of one rigid body of the simulation (e.g. for tf frames or visualisation). Plain arrays
+// rather than fixed-size Eigen types, so the struct has no alignment needs across library boundaries.
+struct BodyPose {
+  std::string name;                               // the body's name in the model ("body<id>" if it has none)
+  std::array<double, 3> position{};               // world position of the body frame [m]
+  std::array<double, 4> orientation{1, 0, 0, 0};  // world orientation, unit quaternion (w, x, y, z)
+};
+
 // An episodic control task. Not thread-safe: use one object per thread.
 class Task {
  public:
@@ -98,6 +107,11 @@ class Task {
   virtual int episode_step() const = 0;
   // True once the current episode has ended (time limit or divergence), until the next reset.
   virtual bool episode_over() const = 0;
+
+  // The world pose of every body of the current state (after reset/step/restore_state), in model order,
+  // without the fixed world body. Throws std::logic_error before reset, and for a task without bodies (this
+  // default, for tasks that are not MuJoCo simulations).
+  virtual std::vector<BodyPose> body_poses() const;
 };
 
 // The known task names: "walker-stand", "walker-walk", "walker-run", "cheetah-run", and whichever others are
