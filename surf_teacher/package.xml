@@ -10,5 +10,9 @@
   <depend>roscpp</depend>
   <depend>surf_msgs</depend>
   <depend>surf_core</depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>python3-pyqt5</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>xvfb</test_depend>
 </package>

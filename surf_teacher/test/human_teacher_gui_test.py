@@ -1,0 +1,190 @@
+#!/usr/bin/python3
+"""The human teacher GUI end to end under Xvfb, against fake_learner.py and the simulator's render service.
+
+The test starts its own Xvfb and runs the GUI as a child process, so it can kill it (SIGKILL, a crash) and
+start it again. Keys go in through the GUI's ~test/key hook (QTest key clicks into the window: the same
+keyPressEvent path as a keyboard), screenshots come from its ~save_screenshot topic (QWidget.grab()).
+"""
+import json
+import os
+import shutil
+import signal
+import subprocess
+import tempfile
+import time
+import unittest
+
+import numpy as np
+import rospkg
+import rospy
+from PyQt5.QtGui import QImage
+from std_msgs.msg import String
+from surf_msgs.msg import PreferenceLabel
+
+GUI = "/human_teacher"
+TEACHER_ID = "rostest-human"
+
+
+def load_rgb(path):
+    image = QImage(path)
+    if image.isNull():
+        raise AssertionError("cannot read %s" % path)
+    image = image.convertToFormat(QImage.Format_RGB888)
+    ptr = image.constBits()
+    ptr.setsize(image.bytesPerLine() * image.height())
+    rows = np.frombuffer(ptr, np.uint8).reshape(image.height(), image.bytesPerLine())
+    return rows[:, :image.width() * 3].reshape(image.height(), image.width(), 3).astype(np.int16)
+
+
+class Xvfb:
+    def __init__(self):
+        read_fd, write_fd = os.pipe()
+        self.proc = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1280x1024x24",
+                                      "-nolisten", "tcp"], pass_fds=(write_fd,), stderr=subprocess.DEVNULL)
+        os.close(write_fd)
+        with os.fdopen(read_fd) as f:
+            self.display = ":" + f.readline().strip()
+
+    def stop(self):
+        self.proc.terminate()
+        self.proc.wait(timeout=10)
+
+
+class HumanTeacherGuiTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("human_teacher_gui_test")
+        cls.tmp = tempfile.mkdtemp(prefix="surf_human_teacher_")
+        cls.journal = os.path.join(cls.tmp, "results", "human_labels.journal")
+        rospy.set_param(GUI + "/journal_path", cls.journal)
+        rospy.set_param(GUI + "/teacher_id", TEACHER_ID)
+        cls.xvfb = Xvfb()
+        cls.state, cls.stored, cls.screenshot = None, None, None
+        rospy.Subscriber(GUI + "/state", String, lambda m: setattr(cls, "state", json.loads(m.data)))
+        rospy.Subscriber("/fake_learner/stored", String, lambda m: setattr(cls, "stored", json.loads(m.data)))
+        rospy.Subscriber(GUI + "/screenshot_saved", String, lambda m: setattr(cls, "screenshot", m.data))
+        cls.keys = rospy.Publisher(GUI + "/test/key", String, queue_size=10)
+        cls.shot = rospy.Publisher(GUI + "/save_screenshot", String, queue_size=10)
+        cls.gui = None
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.stop_gui(signal.SIGTERM)
+        cls.xvfb.stop()
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    @classmethod
+    def start_gui(cls):
+        script = os.path.join(rospkg.RosPack().get_path("surf_teacher"), "scripts", "human_teacher")
+        env = dict(os.environ, DISPLAY=cls.xvfb.display, XDG_RUNTIME_DIR=cls.tmp, QT_QPA_PLATFORM="xcb")
+        cls.state = None
+        cls.gui = subprocess.Popen(["/usr/bin/python3", script, "__name:=human_teacher"], env=env)
+
+    @classmethod
+    def stop_gui(cls, sig):
+        if cls.gui is not None and cls.gui.poll() is None:
+            cls.gui.send_signal(sig)
+            cls.gui.wait(timeout=20)
+        cls.gui = None
+
+    def wait_for(self, what, predicate, timeout=60.0):
+        end = time.time() + timeout
+        while time.time() < end:
+            if self.gui is not None and self.gui.poll() is not None:
+                self.fail("the GUI exited (code %s) while waiting for %s" % (self.gui.returncode, what))
+            try:
+                if predicate():
+                    return
+            except (TypeError, KeyError):
+                pass
+            time.sleep(0.05)
+        self.fail("timed out waiting for %s; last GUI state: %s" % (what, self.state))
+
+    def press(self, key, then_query):
+        self.keys.publish(String(data=key))
+        self.wait_for("query %s after key %s" % (then_query, key), lambda: self.state["query_id"] == then_query)
+
+    def wait_showing(self, query_id):
+        self.wait_for("query %d on screen" % query_id,
+                      lambda: self.state["query_id"] == query_id and self.state["clips_shown"])
+
+    def journal_records(self):
+        with open(self.journal) as f:
+            return [json.loads(line) for line in f if line.strip()]
+
+    def test_labels_screenshot_and_restart(self):
+        self.start_gui()
+        self.wait_for("the key hook subscriber", lambda: self.keys.get_num_connections() > 0)
+        self.wait_showing(100)
+        self.assertEqual(self.state["budget_left"], "96")   # status: budget 100, 4 asked
+        self.assertEqual(self.state["pending"], 4)
+
+        # Screenshot: the window is not blank, the two clips are not blank and show different pictures.
+        path = os.path.join(self.tmp, "window.png")
+        self.shot.publish(String(data=path))
+        self.wait_for("the screenshot", lambda: self.screenshot == path)
+        window, first, second = (load_rgb(path), load_rgb(path[:-4] + "_first.png"),
+                                 load_rgb(path[:-4] + "_second.png"))
+        self.assertGreater(window.shape[0] * window.shape[1], 400 * 300)
+        for name, image in (("window", window), ("first clip", first), ("second clip", second)):
+            self.assertGreater(image.std(), 10.0, "%s screenshot is blank" % name)
+        self.assertEqual(first.shape, second.shape)
+        self.assertGreater(np.abs(first - second).mean(), 3.0, "the two clips look the same")
+        if os.environ.get("SURF_HUMAN_TEACHER_SCREENSHOT"):   # docs: keep a copy
+            shutil.copy(path, os.environ["SURF_HUMAN_TEACHER_SCREENSHOT"])
+
+        # Two answers, journaled at once, not sent (the round is not complete).
+        self.press("1", 101)
+        self.wait_showing(101)
+        self.press("Right", 102)
+        answers = [r for r in self.journal_records() if r["type"] == "answer"]
+        self.assertEqual([(r["query_id"], r["choice"]) for r in answers],
+                         [(100, PreferenceLabel.FIRST), (101, PreferenceLabel.SECOND)])
+        self.assertEqual(self.stored["calls"], 0)
+
+        # A crash: the restarted GUI resumes at the first unanswered query and keeps both answers.
+        self.stop_gui(signal.SIGKILL)
+        self.start_gui()
+        self.wait_showing(102)
+        self.assertEqual(self.state["answered_total"], 2)
+        self.assertEqual(self.state["pending"], 2)
+
+        # Undo while the round is open, then answer again; the last answer completes the round.
+        self.press("2", 103)
+        self.press("BackSpace", 102)
+        self.wait_showing(102)
+        self.press("equal", 103)
+        self.wait_showing(103)
+        self.press("space", None)
+
+        # Sent after the grace period; the first response is lost on purpose, so this needs a resend.
+        self.wait_for("4 stored labels", lambda: len(self.stored["labels"]) == 4, timeout=30.0)
+        self.wait_for("all acknowledged", lambda: self.state["acknowledged"] == 4, timeout=30.0)
+        self.assertGreaterEqual(self.stored["calls"], 2)
+        labels = {x["query_id"]: x for x in self.stored["labels"]}
+        self.assertEqual({q: x["choice"] for q, x in labels.items()},
+                         {100: PreferenceLabel.FIRST, 101: PreferenceLabel.SECOND,
+                          102: PreferenceLabel.EQUAL, 103: PreferenceLabel.SKIP})
+        for x in labels.values():
+            self.assertEqual(x["teacher_kind"], PreferenceLabel.TEACHER_HUMAN)
+            self.assertEqual(x["teacher_id"], TEACHER_ID)
+            self.assertEqual(x["feedback_round"], 0)
+            self.assertGreater(x["shown"], 0.0)
+            self.assertLessEqual(x["shown"], x["answered"])
+        self.assertEqual(self.state["errors"], {})
+
+        # A second restart: everything is acknowledged in the journal, so nothing is asked or sent again.
+        calls = self.stored["calls"]
+        self.stop_gui(signal.SIGKILL)
+        self.start_gui()
+        self.wait_for("the restarted GUI", lambda: self.state["acknowledged"] == 4 and self.state["query_id"] is None)
+        time.sleep(2.0)
+        self.assertEqual(self.stored["calls"], calls)
+        kinds = [r["type"] for r in self.journal_records()]
+        self.assertEqual(kinds.count("answer"), 5)   # 4 labels + the undone one
+        self.assertEqual(kinds.count("undo"), 1)
+
+
+if __name__ == "__main__":
+    import rostest
+    rostest.rosrun("surf_teacher", "human_teacher_gui", HumanTeacherGuiTest)
