@@ -55,8 +55,6 @@ class HumanTeacherGuiTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("human_teacher_gui_test")
         cls.tmp = tempfile.mkdtemp(prefix="surf_human_teacher_")
-        cls.journal = os.path.join(cls.tmp, "results", "human_labels.journal")
-        rospy.set_param(GUI + "/journal_path", cls.journal)
         rospy.set_param(GUI + "/teacher_id", TEACHER_ID)
         cls.xvfb = Xvfb()
         cls.state, cls.stored, cls.screenshot = None, None, None
@@ -72,6 +70,15 @@ class HumanTeacherGuiTest(unittest.TestCase):
         cls.stop_gui(signal.SIGTERM)
         cls.xvfb.stop()
         shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def setUp(self):
+        self.journal = os.path.join(self.tmp, self.id().split(".")[-1], "human_labels.journal")
+        rospy.set_param(GUI + "/journal_path", self.journal)
+        for name in ("render_service", "submit_service"):
+            rospy.set_param(GUI + "/" + name, rospy.get_param("~" + name))
+
+    def tearDown(self):
+        self.stop_gui(signal.SIGTERM)
 
     @classmethod
     def start_gui(cls):
@@ -111,6 +118,25 @@ class HumanTeacherGuiTest(unittest.TestCase):
     def journal_records(self):
         with open(self.journal) as f:
             return [json.loads(line) for line in f if line.strip()]
+
+    def test_errors_are_shown_not_swallowed(self):
+        rospy.set_param(GUI + "/render_service", "/no_sim_node/render")
+        rospy.set_param(GUI + "/submit_service", "/no_learner/submit_labels")
+        rospy.set_param(GUI + "/hold_until_round_answered", False)
+        try:
+            self.start_gui()
+            self.wait_for("the key hook subscriber", lambda: self.keys.get_num_connections() > 0)
+            self.wait_for("a render error", lambda: "not available" in self.state["errors"]["render"])
+            self.assertEqual(self.state["query_id"], 100)
+            self.assertFalse(self.state["clips_shown"])
+            self.press("1", 100)            # no preference without pictures...
+            self.press("space", 101)        # ...but a skip is possible
+            self.assertEqual(self.state["answered_total"], 1)
+            self.wait_for("a learner error", lambda: "learner not reachable" in self.state["errors"]["learner"])
+            self.assertEqual(self.state["unacknowledged"], 1)   # kept, and resent
+            self.assertEqual(self.stored["calls"], 0)
+        finally:
+            rospy.set_param(GUI + "/hold_until_round_answered", True)
 
     def test_labels_screenshot_and_restart(self):
         self.start_gui()
