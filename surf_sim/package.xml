@@ -9,6 +9,9 @@
   <buildtool_depend>catkin</buildtool_depend>
   <depend>roscpp</depend>
   <depend>rosgraph_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>tf2_ros</depend>
   <depend>surf_msgs</depend>
   <depend>surf_core</depend>
   <test_depend>rostest</test_depend>

@@ -1,26 +1,83 @@
 #include "sim_server.h"
 
 #include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/Image.h>
 
+#include <algorithm>
 #include <exception>
 #include <stdexcept>
 
 namespace surf_sim {
+namespace {
+
+template <typename T>
+T required(const ros::NodeHandle& nh, const std::string& name) {
+  T value;
+  if (!nh.getParam(name, value))
+    throw std::invalid_argument("parameter ~" + name +
+                                " is missing or of the wrong type (load config/sim_node.yaml)");
+  return value;
+}
+
+size_t non_negative(int value, const std::string& name) {
+  if (value < 0) throw std::invalid_argument("parameter ~" + name + " must not be negative");
+  return static_cast<size_t>(value);
+}
+
+sensor_msgs::Image to_image_msg(const surf::Image& image, const std::string& camera) {
+  sensor_msgs::Image msg;
+  msg.header.frame_id = camera;
+  msg.width = static_cast<uint32_t>(image.width);
+  msg.height = static_cast<uint32_t>(image.height);
+  msg.encoding = "rgb8";
+  msg.is_bigendian = 0;
+  msg.step = static_cast<uint32_t>(image.width) * 3;
+  msg.data = image.rgb;
+  return msg;
+}
+
+}  // namespace
 
 SimServer::SimServer(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   // No defaults in code: config/sim_node.yaml is the single source (loaded by the launch files).
-  std::string task_name;
-  if (!private_nh.getParam("task", task_name) || !private_nh.getParam("publish_clock", publish_clock_))
-    throw std::invalid_argument("parameters ~task and ~publish_clock are required (load config/sim_node.yaml)");
+  const auto task_name = required<std::string>(private_nh, "task");
+  publish_clock_ = required<bool>(private_nh, "publish_clock");
+  const auto tf_rate = required<double>(private_nh, "tf_rate");
+  const auto tf_parent = required<std::string>(private_nh, "tf_parent_frame");
+  const auto tf_prefix = required<std::string>(private_nh, "tf_child_prefix");
+  surf::RenderOptions look;
+  look.width = required<int>(private_nh, "render_width");
+  look.height = required<int>(private_nh, "render_height");
+  look.camera = required<std::string>(private_nh, "render_camera");
+  look.fast = required<bool>(private_nh, "render_fast_look");
+  SegmentRenderLimits limits;
+  limits.max_side = required<int>(private_nh, "render_max_size");
+  limits.max_states = non_negative(required<int>(private_nh, "render_max_states"), "render_max_states");
+  limits.max_renderers =
+      non_negative(required<int>(private_nh, "render_max_renderers"), "render_max_renderers");
+
   task_ = surf::make_task(task_name);  // throws with the list of known tasks
+  renderer_ = std::make_unique<SegmentRenderer>(task_name, look, limits);
+  body_frames_ = std::make_unique<BodyFrames>(tf_rate, tf_parent, tf_prefix);
   const auto& spec = task_->spec();
   ROS_INFO("sim_node: task %s (obs %d, action %d, %d steps/episode, control dt %.4f s); publish_clock %s",
            spec.name.c_str(), spec.obs_dim, spec.action_dim, spec.episode_length, spec.control_timestep,
            publish_clock_ ? "true" : "false");
+  ROS_INFO("sim_node: tf_rate %g Hz of simulated time%s, parent '%s', child frames '%s<body>'", tf_rate,
+           tf_rate == 0.0 ? " (disabled)" : "", tf_parent.c_str(), tf_prefix.c_str());
+  ROS_INFO(
+      "sim_node: render %dx%d camera '%s' %s look; at most %d px per side, %zu states per call, %zu "
+      "renderers",
+      look.width, look.height, look.camera.c_str(), look.fast ? "fast" : "full", limits.max_side,
+      limits.max_states, limits.max_renderers);
+  if (!renderer_->available())
+    ROS_ERROR("sim_node: no renderer (~render will refuse every call): %s",
+              renderer_->unavailable_reason().c_str());
   if (publish_clock_) clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
   info_srv_ = private_nh.advertiseService("info", &SimServer::info, this);
   reset_srv_ = private_nh.advertiseService("reset", &SimServer::reset, this);
   step_srv_ = private_nh.advertiseService("step", &SimServer::step, this);
+  render_srv_ = private_nh.advertiseService("render", &SimServer::render, this);
 }
 
 bool SimServer::info(surf_msgs::EnvInfo::Request&, surf_msgs::EnvInfo::Response& res) {
@@ -44,6 +101,8 @@ bool SimServer::reset(surf_msgs::EnvReset::Request& req, surf_msgs::EnvReset::Re
     res.observation.assign(obs.data(), obs.data() + obs.size());
     res.state = to_msg(task_->save_state());
     res.ok = true;
+    body_frames_->episode_started();
+    body_frames_->update(*task_, sim_time_);
   } catch (const std::exception& e) {
     res.ok = false;
     res.error = e.what();
@@ -54,7 +113,8 @@ bool SimServer::reset(surf_msgs::EnvReset::Request& req, surf_msgs::EnvReset::Re
 
 bool SimServer::step(surf_msgs::EnvStep::Request& req, surf_msgs::EnvStep::Response& res) {
   try {
-    const Eigen::Map<const Eigen::VectorXd> action(req.action.data(), static_cast<Eigen::Index>(req.action.size()));
+    const Eigen::Map<const Eigen::VectorXd> action(req.action.data(),
+                                                   static_cast<Eigen::Index>(req.action.size()));
     const surf::StepResult r = task_->step(action);
     res.observation.assign(r.observation.data(), r.observation.data() + r.observation.size());
     res.reward = r.reward;
@@ -69,12 +129,35 @@ bool SimServer::step(surf_msgs::EnvStep::Request& req, surf_msgs::EnvStep::Respo
     sim_time_ += task_->spec().control_timestep;
     if (r.diverged) ROS_WARN("sim_node: simulation diverged (%s); episode ended", r.divergence.c_str());
     publish_clock();
+    body_frames_->update(*task_, sim_time_);
   } catch (const std::exception& e) {
     res.ok = false;
     res.error = e.what();
     ++refused_;
-    ROS_WARN_THROTTLE(1.0, "sim_node: step refused (%llu so far): %s", static_cast<unsigned long long>(refused_),
-                      e.what());
+    ROS_WARN_THROTTLE(1.0, "sim_node: step refused (%llu so far): %s",
+                      static_cast<unsigned long long>(refused_), e.what());
+  }
+  return true;
+}
+
+bool SimServer::render(surf_msgs::RenderSegment::Request& req, surf_msgs::RenderSegment::Response& res) {
+  try {
+    std::vector<surf::SimState> states;
+    states.reserve(req.states.size());
+    for (const auto& m : req.states) states.push_back(from_msg(m));
+    // uint32 sizes beyond int are far over any limit: clamp so the limit check reports them.
+    const auto side = [](uint32_t v) { return static_cast<int>(std::min<uint32_t>(v, 1u << 30)); };
+    const std::vector<surf::Image> frames =
+        renderer_->render(states, side(req.width), side(req.height), req.camera);
+    const std::string camera = req.camera.empty() ? renderer_->defaults().camera : req.camera;
+    res.frames.reserve(frames.size());
+    for (const auto& f : frames) res.frames.push_back(to_image_msg(f, camera));
+    res.ok = true;
+  } catch (const std::exception& e) {
+    res.ok = false;
+    res.error = e.what();
+    res.frames.clear();
+    ROS_WARN("sim_node: render refused: %s", e.what());
   }
   return true;
 }

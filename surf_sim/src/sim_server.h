@@ -5,11 +5,14 @@
 #include <surf_msgs/EnvInfo.h>
 #include <surf_msgs/EnvReset.h>
 #include <surf_msgs/EnvStep.h>
+#include <surf_msgs/RenderSegment.h>
 #include <surf_msgs/SimState.h>
 
 #include <memory>
 #include <string>
 
+#include "body_frames.h"
+#include "segment_renderer.h"
 #include "surf/tasks/task.h"
 #include "surf_sim/sim_state_conversion.h"
 
@@ -17,22 +20,27 @@ namespace surf_sim {
 
 class SimServer {
  public:
-  // Reads ~task and ~publish_clock, creates the task, advertises ~info, ~reset, ~step (and /clock).
+  // Reads the parameters of config/sim_node.yaml (all required), creates the task and its renderer,
+  // advertises ~info, ~reset, ~step, ~render (and /clock, /tf).
   SimServer(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
 
   bool info(surf_msgs::EnvInfo::Request& req, surf_msgs::EnvInfo::Response& res);
   bool reset(surf_msgs::EnvReset::Request& req, surf_msgs::EnvReset::Response& res);
   bool step(surf_msgs::EnvStep::Request& req, surf_msgs::EnvStep::Response& res);
+  // Draws the given states with the node's own renderer; the simulation stepped by ~step is not touched.
+  bool render(surf_msgs::RenderSegment::Request& req, surf_msgs::RenderSegment::Response& res);
 
  private:
   void publish_clock();
 
   std::unique_ptr<surf::Task> task_;
+  std::unique_ptr<SegmentRenderer> renderer_;
+  std::unique_ptr<BodyFrames> body_frames_;
   bool publish_clock_ = true;
   double sim_time_ = 0.0;  // monotone simulated time over the whole run [s], published on /clock
   uint64_t steps_ = 0, refused_ = 0;
   ros::Publisher clock_pub_;
-  ros::ServiceServer info_srv_, reset_srv_, step_srv_;
+  ros::ServiceServer info_srv_, reset_srv_, step_srv_, render_srv_;
 };
 
 }  // namespace surf_sim
