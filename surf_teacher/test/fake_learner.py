@@ -2,8 +2,8 @@
 """Test stand-in for the reward learner, with the SubmitLabels contract's semantics.
 
 Publishes the fixture QueryRound (latched) on /surf/queries and a RewardLearnerStatus on /surf/learner_status,
-serves /surf/submit_labels (unknown id or a different answer to a stored label: refused with a reason; the same
-answer again: accepted as a duplicate), and publishes everything it stored as JSON on ~stored (latched).
+serves /surf/submit_labels (unknown id or a different answer to a stored label: refused with a reason; the
+same answer again: accepted as a duplicate), and publishes everything it stored as JSON on ~stored (latched).
 ~lose_first_responses: that many calls store their labels and then fail, as if the answer got lost.
 """
 import json

@@ -109,7 +109,8 @@ class HumanTeacherGuiTest(unittest.TestCase):
 
     def press(self, key, then_query):
         self.keys.publish(String(data=key))
-        self.wait_for("query %s after key %s" % (then_query, key), lambda: self.state["query_id"] == then_query)
+        self.wait_for("query %s after key %s" % (then_query, key),
+                      lambda: self.state["query_id"] == then_query)
 
     def wait_showing(self, query_id):
         self.wait_for("query %d on screen" % query_id,
@@ -132,7 +133,8 @@ class HumanTeacherGuiTest(unittest.TestCase):
             self.press("1", 100)            # no preference without pictures...
             self.press("space", 101)        # ...but a skip is possible
             self.assertEqual(self.state["answered_total"], 1)
-            self.wait_for("a learner error", lambda: "learner not reachable" in self.state["errors"]["learner"])
+            self.wait_for("a learner error",
+                          lambda: "learner not reachable" in self.state["errors"]["learner"])
             self.assertEqual(self.state["unacknowledged"], 1)   # kept, and resent
             self.assertEqual(self.stored["calls"], 0)
         finally:
@@ -203,7 +205,8 @@ class HumanTeacherGuiTest(unittest.TestCase):
         calls = self.stored["calls"]
         self.stop_gui(signal.SIGKILL)
         self.start_gui()
-        self.wait_for("the restarted GUI", lambda: self.state["acknowledged"] == 4 and self.state["query_id"] is None)
+        self.wait_for("the restarted GUI",
+                      lambda: self.state["acknowledged"] == 4 and self.state["query_id"] is None)
         time.sleep(2.0)
         self.assertEqual(self.stored["calls"], calls)
         kinds = [r["type"] for r in self.journal_records()]

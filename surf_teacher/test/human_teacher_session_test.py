@@ -153,7 +153,8 @@ class SessionTest(unittest.TestCase):
         self.assertEqual(sorted(s.commit_due(52.0)), [1, 2, 3, 4])
         s.apply_response([1, 2], [], [])
         s.journal.close()
-        # Restart after a partial acknowledgement: only the unacknowledged ones are resent, with their answers.
+        # Restart after a partial acknowledgement: only the unacknowledged ones are resent, with their
+        # answers.
         s = make_session(self.path, grace=0.0)
         self.assertEqual({a.query_id: a.choice for a in s.labels_to_send()}, {3: SKIP, 4: FIRST})
         self.assertEqual(s.answers[1].shown, 5.0)

@@ -16,7 +16,7 @@ import rospy
 from surf_msgs.msg import QueryRound, Segment, SegmentPairQuery
 from surf_msgs.srv import EnvInfo, EnvReset, EnvStep
 
-SEGMENT_STEPS = 50      # with a 40-step label window from step 5 (small file, same shape as SURF's 60 / 5..55)
+SEGMENT_STEPS = 50      # 40-step label window from step 5 (a small file; SURF's shape is 60 / 5..55)
 WINDOW_START, WINDOW_STEPS = 5, 40
 
 

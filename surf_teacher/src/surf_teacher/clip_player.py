@@ -1,7 +1,8 @@
 """Two video clips played side by side in lock-step: one frame index, one timer, one scrub bar for both."""
 from PyQt5.QtCore import QRect, Qt, QTimer
 from PyQt5.QtGui import QColor, QFont, QPainter
-from PyQt5.QtWidgets import QComboBox, QHBoxLayout, QLabel, QPushButton, QSizePolicy, QSlider, QVBoxLayout, QWidget
+from PyQt5.QtWidgets import (QComboBox, QHBoxLayout, QLabel, QPushButton, QSizePolicy, QSlider, QVBoxLayout,
+                             QWidget)
 
 SPEEDS = (0.25, 0.5, 1.0, 1.5, 2.0)
 

@@ -1,8 +1,8 @@
 """The human teacher node: translates QueryRound / RewardLearnerStatus messages and the window's signals into
 LabellingSession calls, and delivers committed labels through SubmitLabels until each is acknowledged.
 
-Threads: rospy callbacks and the two workers (rendering, delivery) never touch Qt widgets; they hand results to
-the Qt thread through queued signals. The session has its own lock.
+Threads: rospy callbacks and the two workers (rendering, delivery) never touch Qt widgets; they hand results
+to the Qt thread through queued signals. The session has its own lock.
 """
 import json
 import os
@@ -87,9 +87,10 @@ class HumanTeacherNode(QObject):
         self.state_pub = rospy.Publisher("~state", String, queue_size=10, latch=True)
         self.screenshot_pub = rospy.Publisher("~screenshot_saved", String, queue_size=10)
         rospy.Subscriber(params["queries_topic"], QueryRound, self.round_arrived.emit, queue_size=10)
-        rospy.Subscriber(params["learner_status_topic"], RewardLearnerStatus, self.learner_status_arrived.emit,
+        rospy.Subscriber(params["learner_status_topic"], RewardLearnerStatus,
+                         self.learner_status_arrived.emit, queue_size=10)
+        rospy.Subscriber("~save_screenshot", String, lambda m: self.hook_screenshot.emit(m.data),
                          queue_size=10)
-        rospy.Subscriber("~save_screenshot", String, lambda m: self.hook_screenshot.emit(m.data), queue_size=10)
         self.hook_screenshot.connect(self._save_screenshot)
         if params["test_hooks"]:
             rospy.Subscriber("~test/key", String, lambda m: self.hook_key.emit(m.data), queue_size=100)
@@ -287,7 +288,8 @@ class HumanTeacherNode(QObject):
             self.session.mark_shown(current, time.time())
         elif current != self.displayed:
             failed = self.render_errors.get(current)
-            player.set_message("render failed: %s" % failed[0] if failed else "rendering query %d ..." % current)
+            player.set_message("render failed: %s" % failed[0] if failed
+                               else "rendering query %d ..." % current)
             self.displayed = None
             self.wake_renderer.set()
 
@@ -320,7 +322,7 @@ class HumanTeacherNode(QObject):
 
     def _publish_state(self, current, counts):
         state = dict(counts)
-        state.update({"query_id": current, "clips_shown": self.displayed is not None and self.displayed == current,
+        state.update({"query_id": current, "clips_shown": current is not None and self.displayed == current,
                       "errors": dict(self.errors), "budget_left": self._budget_left(),
                       "speed": self.window.player.speed(), "playing": self.window.player.playing})
         text = json.dumps(state, sort_keys=True)
@@ -332,8 +334,9 @@ class HumanTeacherNode(QObject):
     def _save_screenshot(self, path):
         """Saves the window to `path` and each clip to `<path without .png>_first.png` / `_second.png`."""
         base = path[:-4] if path.endswith(".png") else path
-        ok = self.window.grab().save(base + ".png") and self.window.player.left.grab().save(base + "_first.png") \
-            and self.window.player.right.grab().save(base + "_second.png")
+        player = self.window.player
+        ok = self.window.grab().save(base + ".png") and player.left.grab().save(base + "_first.png") \
+            and player.right.grab().save(base + "_second.png")
         self.screenshot_pub.publish(String(data=(base + ".png") if ok else "ERROR: could not write " + base))
 
     def _press_key(self, name):

@@ -1,4 +1,5 @@
-"""Append-only journal of a human teacher's answers: one JSON object per line, flushed and fsync'ed per record.
+"""Append-only journal of a human teacher's answers: one JSON object per line, flushed and fsync'ed per
+record.
 
 A record is written before the action it describes has any effect outside the process (an answer before it
 can be sent, a commit before the first send), so a crash at any point loses nothing that was journaled.

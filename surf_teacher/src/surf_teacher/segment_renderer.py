@@ -54,7 +54,8 @@ class SegmentRenderer:
             except rospy.ROSException:
                 raise RenderError("render service %s not available" % self.service_name)
             self._proxy = rospy.ServiceProxy(self.service_name, RenderSegment, persistent=True)
-        request = RenderSegmentRequest(states=states, width=self.width, height=self.height, camera=self.camera)
+        request = RenderSegmentRequest(states=states, width=self.width, height=self.height,
+                                       camera=self.camera)
         try:
             response = self._proxy(request)
         except (rospy.ServiceException, rospy.ROSException) as e:

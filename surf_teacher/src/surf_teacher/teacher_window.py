@@ -19,7 +19,8 @@ ANSWER_KEYS = {
 }
 UNDO_KEYS = (Qt.Key_Backspace, Qt.Key_U)
 SHORTCUT_HELP = ("1 / Left: left (first) is better    2 / Right: right (second) is better    0 / =: equal    "
-                 "Space: skip    Backspace / U / Ctrl+Z: undo    P: play/pause    [ / ]: speed    , / .: frame")
+                 "Space: skip    Backspace / U / Ctrl+Z: undo    P: play/pause    [ / ]: speed    "
+                 ", / .: frame")
 
 
 class HumanTeacherWindow(QMainWindow):
@@ -29,7 +30,8 @@ class HumanTeacherWindow(QMainWindow):
     def __init__(self, teacher_id, title):
         super().__init__()
         self.setWindowTitle(title)
-        self.player = SyncedClipPlayer("\u2190 1   LEFT = first (segment 0)", "RIGHT = second (segment 1)   2 \u2192")
+        self.player = SyncedClipPlayer("\u2190 1   LEFT = first (segment 0)",
+                                       "RIGHT = second (segment 1)   2 \u2192")
 
         self.teacher_label = QLabel("teacher: %s (human)" % teacher_id)
         self.query_label = QLabel("no query")
