@@ -58,16 +58,23 @@ struct Experiment::EntropyState {
   std::unique_ptr<rl::StateEntropyReward> reward;
 };
 
-Experiment::Experiment(const ExperimentConfig& config)
+Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
     : config_(config), rng_(config.seed), entropy_(std::make_unique<EntropyState>()) {
   config_.validate();
-  task_ = make_task(config_.task);
-  eval_task_ = make_task(config_.task);
+  task_ = parts.task ? std::move(parts.task) : make_task(config_.task);
+  eval_task_ = parts.eval_task ? std::move(parts.eval_task) : make_task(config_.task);
   const auto& spec = task_->spec();
+  require(spec.name == config_.task && eval_task_->spec().name == config_.task,
+          str("experiment: the task objects serve ", spec.name, " / ", eval_task_->spec().name, ", the config says ",
+              config_.task));
   agent_ = std::make_unique<rl::Sac>(sac_config(config_, spec.obs_dim, spec.action_dim), rng_.split());
   replay_ = std::make_unique<rl::ReplayBuffer>(spec.obs_dim, spec.action_dim, config_.steps);
+  require(config_.method != "sac" || !parts.learner, "experiment: method sac takes no reward learner");
   if (config_.method != "sac") {
-    learner_ = std::make_unique<PreferenceLearner>(config_, spec.obs_dim, spec.action_dim, spec.episode_length, rng_);
+    const uint64_t learner_seed = rng_.split();  // == learner_stream_seed(config.seed)
+    learner_ = parts.learner ? std::move(parts.learner)
+                             : std::make_unique<PreferenceLearner>(config_, spec.obs_dim, spec.action_dim,
+                                                                   spec.episode_length, learner_seed);
     if (config_.schedule.unsup_steps > 0) {
       rl::StateEntropyConfig entropy;
       entropy.k = config_.reward.entropy_k;
@@ -182,6 +189,21 @@ void Experiment::step(ExperimentObserver* observer) {
   // DMC tasks end only at the time limit (or a divergence, which is no true terminal): always bootstrap.
   replay_->add(obs_, action, reward, next_obs, done_, /*done_no_max=*/false);
   if (learner_) learner_->add_step(obs_, action, true_reward, done_);
+  if (observer) {
+    TransitionRecord t;
+    t.step = step_;
+    t.episode = current_.episode;
+    t.episode_step = result.episode_step - 1;
+    t.obs = &obs_;
+    t.action = &action;
+    t.next_obs = &next_obs;
+    t.true_reward = result.reward;
+    t.model_reward = reward;
+    t.success = result.success;
+    t.time_limit = result.time_limit;
+    t.done = done_;
+    observer->on_transition(t);
+  }
 
   current_.true_return += result.reward;
   current_.model_return += reward;

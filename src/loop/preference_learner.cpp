@@ -34,15 +34,21 @@ constexpr int64_t kPairCapacity = 500000;  // the reference's ring size (never r
 
 }  // namespace
 
+uint64_t learner_stream_seed(uint64_t run_seed) {
+  Rng run(run_seed);
+  run.split();  // the agent's
+  return run.split();
+}
+
 PreferenceLearner::PreferenceLearner(const ExperimentConfig& config, int obs_dim, int action_dim,
-                                     int episode_length, Rng& rng)
+                                     int episode_length, uint64_t stream_seed)
     : config_(config),
       surf_(config.method == "surf"),
       obs_dim_(obs_dim),
       action_dim_(action_dim),
       episode_length_(episode_length),
       segment_length_(config.feedback.segment + (config.method == "surf" ? 2 * config.surf.window : 0)),
-      rng_(rng.split()),
+      rng_(stream_seed),
       episodes_(obs_dim, action_dim, 100),
       labelled_(segment_length_, obs_dim + action_dim, kPairCapacity, true),
       unlabelled_(segment_length_, obs_dim + action_dim, kPairCapacity, false),
@@ -78,35 +84,48 @@ void PreferenceLearner::relabel(rl::ReplayBuffer& buffer) {
 }
 
 FeedbackRoundStats PreferenceLearner::feedback_round(int max_queries, const std::deque<double>& recent_true_returns) {
+  const reward::SegmentPairs& queries = begin_round(max_queries);
+  teacher_.update_thresholds(std::vector<double>(recent_true_returns.begin(), recent_true_returns.end()),
+                             rounds_ == 0);
+  Rng teacher_rng(teacher::teacher_round_seed(config_.seed, rounds_));
+  return complete_round(teacher_.label(queries.reward_first, queries.reward_second, teacher_rng));
+}
+
+const reward::SegmentPairs& PreferenceLearner::begin_round(int max_queries) {
+  require(!round_open_, str("feedback round ", rounds_, " is already open"));
   require(max_queries > 0, "feedback round: max_queries must be > 0");
   require(episodes_.num_episodes() > 0, "feedback round: no complete episode to cut queries from yet");
-  const auto start = std::chrono::steady_clock::now();
-  const bool first = rounds_ == 0;
-  FeedbackRoundStats stats;
-  stats.round = rounds_;
-
+  round_start_ = std::chrono::steady_clock::now();
   reward::QuerySamplingConfig sampling;
   sampling.scheme = scheme_;
   sampling.segment_length = segment_length_;
   sampling.large_batch = config_.feedback.oversampling;
-  const reward::SegmentPairs queries =
-      reward::sample_queries(episodes_, *ensemble_, labelled_, sampling, max_queries, first, rng_);
-  teacher_.update_thresholds(std::vector<double>(recent_true_returns.begin(), recent_true_returns.end()), first);
-  const auto preferences = teacher_.label(queries.reward_first, queries.reward_second, rng_);
+  open_queries_ = reward::sample_queries(episodes_, *ensemble_, labelled_, sampling, max_queries, rounds_ == 0, rng_);
+  round_open_ = true;
+  return open_queries_;
+}
+
+FeedbackRoundStats PreferenceLearner::complete_round(const std::vector<teacher::Preference>& answers) {
+  require(round_open_, "feedback round: no round is open");
+  const reward::SegmentPairs& queries = open_queries_;
+  require(int(answers.size()) == queries.size(),
+          str("feedback round ", rounds_, ": ", answers.size(), " answers for ", queries.size(), " queries"));
+  FeedbackRoundStats stats;
+  stats.round = rounds_;
   stats.asked = queries.size();
-  stats.labelled = labelled_.add_labelled(queries, preferences);
+  stats.labelled = labelled_.add_labelled(queries, answers);
   total_feedback_ += stats.asked;
   labelled_feedback_ += stats.labelled;
 
   // How often the teacher agreed with the true order over the labelled window (1 for the oracle).
   int judged = 0, agreed = 0;
-  const int w0 = surf_ ? config_.surf.window : 0, h = config_.feedback.segment;
+  const int w0 = label_window_start(), h = label_window_steps();
   for (int i = 0; i < queries.size(); ++i) {
-    if (preferences[i] != teacher::Preference::kFirst && preferences[i] != teacher::Preference::kSecond) continue;
+    if (answers[i] != teacher::Preference::kFirst && answers[i] != teacher::Preference::kSecond) continue;
     const double r0 = queries.reward_first.row(i).segment(w0, h).sum();
     const double r1 = queries.reward_second.row(i).segment(w0, h).sum();
     ++judged;
-    agreed += ((r0 < r1) == (preferences[i] == teacher::Preference::kSecond)) ? 1 : 0;
+    agreed += ((r0 < r1) == (answers[i] == teacher::Preference::kSecond)) ? 1 : 0;
   }
   stats.teacher_agreement = judged > 0 ? static_cast<double>(agreed) / judged : 0.0;
 
@@ -138,9 +157,11 @@ FeedbackRoundStats PreferenceLearner::feedback_round(int max_queries, const std:
     }
   }
   ++rounds_;
+  round_open_ = false;
+  open_queries_ = reward::SegmentPairs();
   stats.total_feedback = total_feedback_;
   stats.labelled_feedback = labelled_feedback_;
-  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - round_start_).count();
   return stats;
 }
 

@@ -8,7 +8,7 @@
 namespace surf::reward {
 
 namespace {
-constexpr uint32_t kEpisodeStoreVersion = 1;
+constexpr uint32_t kEpisodeStoreVersion = 2;  // 2: the evicted-episode count
 }
 
 EpisodeStore::EpisodeStore(int obs_dim, int action_dim, int max_episodes)
@@ -36,7 +36,10 @@ void EpisodeStore::add(const Eigen::Ref<const Eigen::VectorXf>& obs, const Eigen
   if (!done) return;
   episodes_.push_back(std::move(current_));
   current_ = Episode{};
-  while (num_episodes() > max_episodes_) episodes_.pop_front();
+  while (num_episodes() > max_episodes_) {
+    episodes_.pop_front();
+    ++evicted_;
+  }
 }
 
 void EpisodeStore::cut(const Episode& episode, int start, int length, Matrix& features, int64_t row,
@@ -58,6 +61,7 @@ SegmentPairs EpisodeStore::sample_pairs(int n, int length, Rng& rng) const {
             str("episode store: an episode of ", episode.rewards.size(), " steps is too short for segments of ",
                 length, " (needs >= ", length + 1, ")"));
   SegmentPairs out(n, length, feature_dim());
+  out.origins.resize(n);
   // Reference order: all draws for the second segments first, then for the first; episodes, then offsets.
   for (int which = 1; which >= 0; --which) {
     std::vector<int> chosen(n);
@@ -69,6 +73,9 @@ SegmentPairs EpisodeStore::sample_pairs(int n, int length, Rng& rng) const {
       const int steps = static_cast<int>(episode.rewards.size());
       const int start = static_cast<int>(rng.integer(0, steps - length - 1));  // T - L itself is never drawn
       cut(episode, start, length, features, int64_t(i) * length, rewards, i);
+      PairOrigin& origin = out.origins[i];
+      (which == 1 ? origin.episode_second : origin.episode_first) = evicted_ + chosen[i];
+      (which == 1 ? origin.start_second : origin.start_first) = start;
     }
   }
   return out;
@@ -79,6 +86,7 @@ void EpisodeStore::save(const std::string& path) const {
   out.i64("obs_dim", obs_dim_);
   out.i64("action_dim", action_dim_);
   out.i64("max_episodes", max_episodes_);
+  out.i64("evicted", evicted_);
   out.u64("episodes", episodes_.size() + 1);  // the in-progress one last
   auto write_episode = [&](const Episode& e) {
     out.floats("features", e.features.data(), e.features.size());
@@ -96,6 +104,7 @@ void EpisodeStore::load(const std::string& path) {
           str("episode store file ", path, " has obs/action dims ", obs_dim, "/", action_dim, ", this store ",
               obs_dim_, "/", action_dim_));
   in.i64("max_episodes");
+  int64_t evicted = in.i64("evicted");
   const uint64_t count = in.u64("episodes");
   require(count >= 1, str("episode store file ", path, ": no in-progress episode record"));
   std::deque<Episode> episodes;
@@ -113,8 +122,12 @@ void EpisodeStore::load(const std::string& path) {
     }
   }
   in.expect_end();
-  while (static_cast<int>(episodes.size()) > max_episodes_) episodes.pop_front();
+  while (static_cast<int>(episodes.size()) > max_episodes_) {
+    episodes.pop_front();
+    ++evicted;
+  }
   episodes_ = std::move(episodes);
+  evicted_ = evicted;
   current_ = std::move(current);
 }
 

@@ -24,6 +24,8 @@ void SegmentPairs::validate() const {
   require(reward_first.rows() == n && reward_second.rows() == n && reward_first.cols() == length &&
               reward_second.cols() == length,
           str("segment pairs: reward matrices must be [", n, " x ", length, "]"));
+  require(origins.empty() || int64_t(origins.size()) == n,
+          str("segment pairs: ", origins.size(), " origins for ", n, " pairs"));
   nn::require_finite(first, "segment pairs: first-segment features");
   nn::require_finite(second, "segment pairs: second-segment features");
   nn::require_finite(reward_first, "segment pairs: first-segment rewards");
@@ -40,6 +42,7 @@ SegmentPairs SegmentPairs::select(const std::vector<int>& indices) const {
     out.second.middleRows(int64_t(k) * length, length) = second.middleRows(int64_t(i) * length, length);
     out.reward_first.row(k) = reward_first.row(i);
     out.reward_second.row(k) = reward_second.row(i);
+    if (!origins.empty()) out.origins.push_back(origins.at(i));
   }
   return out;
 }
@@ -52,6 +55,8 @@ void SegmentPairs::append(const SegmentPairs& other) {
   require(other.length == length && other.feature_dim == feature_dim,
           str("segment pairs: cannot append length ", other.length, " / dim ", other.feature_dim, " to length ",
               length, " / dim ", feature_dim));
+  // Origins survive only when both sides know theirs.
+  const bool keep_origins = origins.size() == size_t(size()) && other.origins.size() == size_t(other.size());
   auto stack = [](Matrix& a, const Matrix& b) {
     Matrix joined(a.rows() + b.rows(), b.cols());
     joined.topRows(a.rows()) = a;
@@ -62,6 +67,11 @@ void SegmentPairs::append(const SegmentPairs& other) {
   stack(second, other.second);
   stack(reward_first, other.reward_first);
   stack(reward_second, other.reward_second);
+  if (keep_origins) {
+    origins.insert(origins.end(), other.origins.begin(), other.origins.end());
+  } else {
+    origins.clear();
+  }
 }
 
 }  // namespace surf::reward

@@ -110,4 +110,13 @@ std::vector<Preference> ScriptedTeacher::label(const RewardMatrix& rewards_first
   return out;
 }
 
+uint64_t teacher_round_seed(uint64_t run_seed, int feedback_round) {
+  require(feedback_round >= 0, str("teacher_round_seed: round must be >= 0, got ", feedback_round));
+  // splitmix64 of (seed, round): well-mixed, independent of every other stream of the run.
+  uint64_t x = run_seed * 0xD1B54A32D192ED03ull + static_cast<uint64_t>(feedback_round) + 0x7465616368657221ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
 }  // namespace surf::teacher

@@ -78,10 +78,10 @@ TEST(Experiment, SurfSmokeRunStoresLabelledAndUnlabelledPairs) {
   Experiment experiment(small_config("surf"));
   Recorder r;
   experiment.run(&r);
-  ASSERT_NE(experiment.learner(), nullptr);
+  ASSERT_NE(experiment.in_process_learner(), nullptr);
   EXPECT_EQ(r.round_steps, (std::vector<int64_t>{1000, 2000}));
-  EXPECT_EQ(experiment.learner()->labelled().size(), 20);
-  EXPECT_EQ(experiment.learner()->labelled().length(), 60);  // segment 50 + 2 * window 5
+  EXPECT_EQ(experiment.in_process_learner()->labelled().size(), 20);
+  EXPECT_EQ(experiment.in_process_learner()->labelled().length(), 60);  // segment 50 + 2 * window 5
   for (double m : r.eval_means) EXPECT_TRUE(std::isfinite(m));
   // After the last relabel the buffer's rewards are the ensemble's tanh outputs.
   const auto [lo, hi] = reward_range(experiment.replay());

@@ -34,6 +34,28 @@ TEST(EpisodeStore, KeepsLastCompleteEpisodesFifo) {
     for (const Matrix* m : {&pairs.first, &pairs.second}) episodes.insert(int((*m)(i * 10, 0)));
   }
   EXPECT_EQ(episodes, (std::set<int>{2, 3, 4}));
+  // Origins name the episode over the store's life (two were evicted) and the start step of each segment.
+  EXPECT_EQ(store.evicted(), 2);
+  ASSERT_EQ(pairs.origins.size(), 200u);
+  for (int i = 0; i < 200; ++i) {
+    const PairOrigin& o = pairs.origins[i];
+    EXPECT_EQ(o.episode_first, int64_t(pairs.first(i * 10, 0)));
+    EXPECT_EQ(o.start_first, int64_t(pairs.first(i * 10, 1)));
+    EXPECT_EQ(o.episode_second, int64_t(pairs.second(i * 10, 0)));
+    EXPECT_EQ(o.start_second, int64_t(pairs.second(i * 10, 1)));
+  }
+  // select() and append() keep them; appending pairs without origins drops them all.
+  SegmentPairs picked = pairs.select({5, 1});
+  ASSERT_EQ(picked.origins.size(), 2u);
+  EXPECT_EQ(picked.origins[0], pairs.origins[5]);
+  picked.append(pairs.select({7}));
+  ASSERT_EQ(picked.origins.size(), 3u);
+  EXPECT_EQ(picked.origins[2], pairs.origins[7]);
+  SegmentPairs anonymous = pairs.select({0});
+  anonymous.origins.clear();
+  picked.append(anonymous);
+  EXPECT_TRUE(picked.origins.empty());
+  picked.validate();
 }
 
 TEST(EpisodeStore, SegmentsAreContiguousWindowsWithReferenceOffsets) {

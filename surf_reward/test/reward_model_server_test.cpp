@@ -57,7 +57,7 @@ TEST(RewardModelServer, ServesTheRunsRewardModel) {
   ASSERT_TRUE(q.response.ok) << q.response.error;
   ASSERT_EQ(q.response.reward.size(), 7u);
   std::vector<float> local(7);
-  run.learner()->ensemble().predict(q.request.obs.data(), q.request.action.data(), 7, local.data());
+  run.in_process_learner()->ensemble().predict(q.request.obs.data(), q.request.action.data(), 7, local.data());
   for (int i = 0; i < 7; ++i) {
     EXPECT_EQ(q.response.reward[i], local[i]) << i;
     EXPECT_GT(q.response.reward[i], -1.f);

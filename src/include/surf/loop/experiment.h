@@ -11,6 +11,7 @@
 #include "surf/common/rng.h"
 #include "surf/loop/experiment_config.h"
 #include "surf/loop/preference_learner.h"
+#include "surf/loop/reward_learning.h"
 #include "surf/rl/replay_buffer.h"
 #include "surf/rl/sac.h"
 #include "surf/tasks/task.h"
@@ -35,6 +36,19 @@ struct EvaluationSummary {
   double wall_seconds = 0.0;                    // since the experiment started
 };
 
+// One environment step of the training run, as observers see it (after the step).
+struct TransitionRecord {
+  int64_t step = 0;       // 0-based run step of this transition
+  int episode = 0;        // 0-based training episode
+  int episode_step = 0;   // 0-based step within the episode
+  const Eigen::VectorXf* obs = nullptr;       // the observation the action was taken in
+  const Eigen::VectorXf* action = nullptr;
+  const Eigen::VectorXf* next_obs = nullptr;
+  double true_reward = 0.0;
+  float model_reward = 0.0f;  // what the replay buffer stored (r_hat, or the true reward for sac)
+  bool success = false, time_limit = false, done = false;
+};
+
 enum class Phase { kSeed, kPretrain, kTrain };
 const char* to_string(Phase phase);
 
@@ -46,11 +60,20 @@ class ExperimentObserver {
   virtual void on_evaluation(const EvaluationSummary&) {}
   virtual void on_feedback_round(int64_t /*step*/, const FeedbackRoundStats&) {}
   virtual void on_step(int64_t /*step*/, const rl::SacUpdateStats* /*update, null when none*/) {}
+  virtual void on_transition(const TransitionRecord&) {}
+};
+
+// What an Experiment runs on instead of its in-process parts (the ROS agent node passes remote ones).
+struct ExperimentParts {
+  std::unique_ptr<Task> task;       // training episodes; default make_task(config.task)
+  std::unique_ptr<Task> eval_task;  // evaluation episodes (may serve the same simulator); default another task
+  // pebble / surf: the reward learner; default PreferenceLearner(config, ..., learner_stream_seed(config.seed)).
+  std::unique_ptr<RewardLearning> learner;
 };
 
 class Experiment {
  public:
-  explicit Experiment(const ExperimentConfig& config);
+  explicit Experiment(const ExperimentConfig& config, ExperimentParts parts = {});
   ~Experiment();
 
   const ExperimentConfig& config() const { return config_; }
@@ -78,7 +101,9 @@ class Experiment {
   void save_checkpoint(const std::string& folder) const;
 
   rl::Sac& agent() { return *agent_; }
-  PreferenceLearner* learner() { return learner_.get(); }
+  RewardLearning* learner() { return learner_.get(); }
+  // The learner when it runs in this process (the default), else null.
+  PreferenceLearner* in_process_learner() { return dynamic_cast<PreferenceLearner*>(learner_.get()); }
   const rl::ReplayBuffer& replay() const { return *replay_; }
 
  private:
@@ -91,7 +116,7 @@ class Experiment {
   std::unique_ptr<Task> task_, eval_task_;
   std::unique_ptr<rl::Sac> agent_;
   std::unique_ptr<rl::ReplayBuffer> replay_;
-  std::unique_ptr<PreferenceLearner> learner_;
+  std::unique_ptr<RewardLearning> learner_;
   rl::IntrinsicReward intrinsic_;
   struct EntropyState;
   std::unique_ptr<EntropyState> entropy_;

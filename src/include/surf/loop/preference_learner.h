@@ -2,12 +2,14 @@
 // labelled and unlabelled pair stores, the reward ensemble and one feedback round (sample, ask, train).
 #pragma once
 
+#include <chrono>
 #include <deque>
 #include <memory>
 #include <string>
 
 #include "surf/common/rng.h"
 #include "surf/loop/experiment_config.h"
+#include "surf/loop/reward_learning.h"
 #include "surf/reward/episode_store.h"
 #include "surf/reward/pair_store.h"
 #include "surf/reward/query_selection.h"
@@ -18,46 +20,49 @@
 
 namespace surf {
 
-struct FeedbackRoundStats {
-  int round = 0;           // 0-based
-  int asked = 0;           // queries sent to the teacher (counts towards the budget even if skipped)
-  int labelled = 0;        // labels stored (skips excluded)
-  int total_feedback = 0;  // cumulative asked
-  int labelled_feedback = 0;
-  int unlabelled_pairs = 0;  // SURF: size of the unlabelled store after the round
-  double teacher_agreement = 0.0;  // fraction of stored labels matching the true-return order (FIRST/SECOND only)
-  reward::RewardUpdateStats update;
-  double seconds = 0.0;
-};
-
-class PreferenceLearner {
+class PreferenceLearner : public RewardLearning {
  public:
   // method "pebble" (segments of `segment` steps, epochs with early stop) or "surf" (segments of
-  // segment + 2*window, pseudo-labels and crops as configured).
-  PreferenceLearner(const ExperimentConfig& config, int obs_dim, int action_dim, int episode_length, Rng& rng);
+  // segment + 2*window, pseudo-labels and crops as configured). `stream_seed` seeds the learner's draws
+  // (queries, unlabelled pairs, training): learner_stream_seed(config.seed) in a run.
+  PreferenceLearner(const ExperimentConfig& config, int obs_dim, int action_dim, int episode_length,
+                    uint64_t stream_seed);
 
   // Records one environment step of the current episode (true reward); `done` closes it.
-  void add_step(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float true_reward, bool done);
+  void add_step(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float true_reward, bool done) override;
 
-  // One feedback round of at most `max_queries` queries (spec §1, §3, §4): uniform sampling at the first round,
-  // the configured scheme afterwards; thresholds of the teacher from `recent_true_returns`; the reward model is
-  // trained when any label exists. Returns what happened.
-  FeedbackRoundStats feedback_round(int max_queries, const std::deque<double>& recent_true_returns);
+  // One feedback round in process (spec §1, §3, §4): begin_round, the scripted teacher of the config (thresholds
+  // from `recent_true_returns`, draws from teacher_round_seed(config.seed, round)), complete_round.
+  FeedbackRoundStats feedback_round(int max_queries, const std::deque<double>& recent_true_returns) override;
+
+  // The two halves of a round, for a teacher elsewhere. begin_round samples at most `max_queries` queries
+  // (uniformly at the first round, the configured scheme afterwards) and keeps them open; complete_round
+  // takes one answer per open query (same order), stores the labels, samples SURF's unlabelled pairs, trains
+  // the reward model when any label exists and closes the round.
+  const reward::SegmentPairs& begin_round(int max_queries);
+  FeedbackRoundStats complete_round(const std::vector<teacher::Preference>& answers);
+  bool round_open() const { return round_open_; }
+  const reward::SegmentPairs& open_queries() const { return open_queries_; }
+  // Steps [label_window_start, + label_window_steps) of a stored segment are what a teacher judges.
+  int label_window_start() const { return surf_ ? config_.surf.window : 0; }
+  int label_window_steps() const { return config_.feedback.segment; }
+  int segment_length() const { return segment_length_; }
 
   // r_hat(obs, action): the ensemble mean (inputs of one step).
-  float predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action);
+  float predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) override;
   // Rewrites every reward in the replay buffer with the ensemble mean.
-  void relabel(rl::ReplayBuffer& buffer);
+  void relabel(rl::ReplayBuffer& buffer) override;
 
-  int rounds() const { return rounds_; }
-  int total_feedback() const { return total_feedback_; }
-  int labelled_feedback() const { return labelled_feedback_; }
+  int rounds() const override { return rounds_; }
+  int total_feedback() const override { return total_feedback_; }
+  int labelled_feedback() const override { return labelled_feedback_; }
   int complete_episodes() const { return episodes_.num_episodes(); }
+  const reward::EpisodeStore& episodes() const { return episodes_; }
   reward::RewardEnsemble& ensemble() { return *ensemble_; }
   const reward::PairStore& labelled() const { return labelled_; }
 
   // Reward model + labelled / unlabelled pairs + episode store, under `prefix` (prefix + "reward.ckpt", ...).
-  void save(const std::string& prefix) const;
+  void save(const std::string& prefix) const override;
 
  private:
   const ExperimentConfig config_;
@@ -71,6 +76,9 @@ class PreferenceLearner {
   teacher::ScriptedTeacher teacher_;
   reward::QueryScheme scheme_;
   int rounds_ = 0, total_feedback_ = 0, labelled_feedback_ = 0;
+  bool round_open_ = false;
+  reward::SegmentPairs open_queries_;
+  std::chrono::steady_clock::time_point round_start_;
   nn::Matrix step_features_;
 };
 

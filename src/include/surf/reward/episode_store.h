@@ -26,6 +26,8 @@ class EpisodeStore {
   int in_progress_steps() const { return static_cast<int>(current_.rewards.size()); }
   // Length of complete episode i (0 = oldest).
   int episode_length(int i) const;
+  // Complete episodes dropped so far (FIFO): stored episode i is the store's episode number evicted() + i.
+  int64_t evicted() const { return evicted_; }
 
   // Appends one step; `done` closes the episode (the step is its last one). Throws on wrong sizes / NaN.
   void add(const Eigen::Ref<const Eigen::VectorXf>& obs, const Eigen::Ref<const Eigen::VectorXf>& action,
@@ -33,6 +35,7 @@ class EpisodeStore {
 
   // Candidate generation get_queries(n, L) exactly as the reference: for the SECOND segments then the FIRST,
   // n episode indices uniformly with replacement, then n start offsets uniform in {0 .. T - L - 1}.
+  // The result's origins name the episode number (see evicted()) and start of every segment.
   // Throws if there is no complete episode or one is shorter than L + 1 steps.
   SegmentPairs sample_pairs(int n, int length, Rng& rng) const;
 
@@ -53,6 +56,7 @@ class EpisodeStore {
   int max_episodes_;
   std::deque<Episode> episodes_;
   Episode current_;
+  int64_t evicted_ = 0;
 };
 
 }  // namespace surf::reward

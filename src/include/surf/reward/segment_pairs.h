@@ -9,6 +9,16 @@ namespace surf::reward {
 
 using nn::Matrix;
 
+// Where a pair was cut from: episode index (counted over the store's whole life, i.e. the run's training
+// episode when the store saw every episode) and the start step in that episode, of both segments.
+struct PairOrigin {
+  int64_t episode_first = 0, start_first = 0, episode_second = 0, start_second = 0;
+  bool operator==(const PairOrigin& o) const {
+    return episode_first == o.episode_first && start_first == o.start_first && episode_second == o.episode_second &&
+           start_second == o.start_second;
+  }
+};
+
 struct SegmentPairs {
   int length = 0;       // steps per segment (L): 50 PEBBLE, 60 SURF
   int feature_dim = 0;  // obs_dim + action_dim; obs first
@@ -16,6 +26,8 @@ struct SegmentPairs {
   Matrix first, second;
   // True per-step rewards, [n, length] (for scripted teachers; may be empty columns for a human teacher).
   Matrix reward_first, reward_second;
+  // One per pair when known (pairs cut by EpisodeStore), else empty; select() and append() keep it.
+  std::vector<PairOrigin> origins;
 
   SegmentPairs() = default;
   SegmentPairs(int n, int length, int feature_dim);

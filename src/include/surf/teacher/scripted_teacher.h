@@ -41,6 +41,10 @@ struct TeacherConfig {
 TeacherConfig teacher_preset(const std::string& name);
 std::vector<std::string> teacher_preset_names();
 
+// The seed of a scripted teacher's random draws in one feedback round: a function of the run seed and the
+// round only, so the in-process runner, a teacher node and a restarted teacher node draw the same labels.
+uint64_t teacher_round_seed(uint64_t run_seed, int feedback_round);
+
 class ScriptedTeacher {
  public:
   explicit ScriptedTeacher(TeacherConfig config);

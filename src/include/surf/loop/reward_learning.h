@@ -1,0 +1,51 @@
+// What the experiment loop needs from the reward-learning side of a PEBBLE / SURF run, so that the same loop
+// runs with the learner in process (PreferenceLearner) or in another process (the ROS agent node's client of
+// the reward node).
+#pragma once
+
+#include <deque>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "surf/reward/reward_update.h"
+#include "surf/rl/replay_buffer.h"
+
+namespace surf {
+
+struct FeedbackRoundStats {
+  int round = 0;           // 0-based
+  int asked = 0;           // queries sent to the teacher (counts towards the budget even if skipped)
+  int labelled = 0;        // labels stored (skips excluded)
+  int total_feedback = 0;  // cumulative asked
+  int labelled_feedback = 0;
+  int unlabelled_pairs = 0;  // SURF: size of the unlabelled store after the round
+  double teacher_agreement = 0.0;  // fraction of stored labels matching the true-return order (FIRST/SECOND only)
+  reward::RewardUpdateStats update;
+  double seconds = 0.0;    // wall time from sampling the queries to the trained model (teacher time included)
+};
+
+class RewardLearning {
+ public:
+  virtual ~RewardLearning() = default;
+  // One environment step of the current training episode (true reward); `done` closes the episode.
+  virtual void add_step(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float true_reward, bool done) = 0;
+  // One feedback round of at most `max_queries` queries; `recent_true_returns` sets scripted teachers'
+  // thresholds. Returns when the reward model is trained.
+  virtual FeedbackRoundStats feedback_round(int max_queries, const std::deque<double>& recent_true_returns) = 0;
+  // r_hat(obs, action): the ensemble mean.
+  virtual float predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) = 0;
+  // Rewrites every reward in the replay buffer with the ensemble mean.
+  virtual void relabel(rl::ReplayBuffer& buffer) = 0;
+  virtual int rounds() const = 0;
+  virtual int total_feedback() const = 0;
+  virtual int labelled_feedback() const = 0;
+  // Whatever the learner can save for a checkpoint, under `prefix` (prefix + "reward.ckpt", ...).
+  virtual void save(const std::string& prefix) const = 0;
+};
+
+// The seed of the learner's random stream in a run of `run_seed`: the second split of Rng(run_seed), exactly
+// as Experiment draws it (after the agent's), so a learner in another process draws the same numbers.
+uint64_t learner_stream_seed(uint64_t run_seed);
+
+}  // namespace surf
