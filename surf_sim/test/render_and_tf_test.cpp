@@ -2,6 +2,7 @@
 // and its tf2 body frames (stamped with the /clock time, at tf_rate of simulated time).
 #include <geometry_msgs/TransformStamped.h>
 #include <gtest/gtest.h>
+#include <ros/master.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <surf_msgs/EnvReset.h>
@@ -262,6 +263,37 @@ TEST_F(SimRenderTf, PublishesBodyFramesStampedWithTheSimulatedTime) {
   EXPECT_NEAR(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z, 1.0, 1e-9);
   for (const char* body : {"right_thigh", "right_leg", "right_foot", "left_thigh", "left_leg", "left_foot"})
     EXPECT_TRUE(buffer.canTransform(parent, prefix + body, ros::Time(0))) << body;
+}
+
+// The cheetah node of the launch file: tf_rate 0 advertises no /tf; its renderer is its own task's.
+TEST_F(SimRenderTf, SecondNodeWithoutFramesRendersOnlyItsTask) {
+  ASSERT_TRUE(ros::service::waitForService("/sim_cheetah/render", ros::Duration(60.0)));
+  XmlRpc::XmlRpcValue request, response, payload;
+  request[0] = ros::this_node::getName();
+  ASSERT_TRUE(ros::master::execute("getSystemState", request, response, payload, true));
+  std::set<std::string> tf_publishers;
+  for (int i = 0; i < payload[0].size(); ++i)  // publishers: [topic, [node, ...]]
+    if (std::string(payload[0][i][0]) == "/tf")
+      for (int j = 0; j < payload[0][i][1].size(); ++j)
+        tf_publishers.insert(std::string(payload[0][i][1][j]));
+  EXPECT_EQ(tf_publishers.count("/sim"), 1u);
+  EXPECT_EQ(tf_publishers.count("/sim_cheetah"), 0u) << "tf_rate 0 must not advertise /tf";
+
+  auto cheetah_reset = nh_.serviceClient<surf_msgs::EnvReset>("/sim_cheetah/reset");
+  auto cheetah_render = nh_.serviceClient<surf_msgs::RenderSegment>("/sim_cheetah/render");
+  surf_msgs::EnvReset r;
+  r.request.seed = 38;
+  ASSERT_TRUE(cheetah_reset.call(r));
+  ASSERT_TRUE(r.response.ok) << r.response.error;
+  surf_msgs::RenderSegment srv;
+  srv.request.states = {r.response.state};
+  ASSERT_TRUE(cheetah_render.call(srv));
+  ASSERT_TRUE(srv.response.ok) << srv.response.error;
+  EXPECT_EQ(srv.response.frames.size(), 1u);
+  EXPECT_GT(distinct_colours(srv.response.frames.at(0)), 30u);
+  srv.request.states = {episode_states(39, 1)[0]};  // a walker state from the other node
+  ASSERT_TRUE(cheetah_render.call(srv));
+  expect_refused(srv.response, "walker-walk");
 }
 
 }  // namespace
