@@ -12,8 +12,18 @@ from surf_teacher import label_journal as lj
 from surf_teacher.labelling_session import EQUAL, FIRST, SECOND, SKIP, LabellingSession
 
 
+OPEN_JOURNALS = []
+
+
 def make_session(path, grace=2.0, hold=True):
-    return LabellingSession(lj.LabelJournal(path), "tester", grace, hold)
+    journal = lj.LabelJournal(path)
+    OPEN_JOURNALS.append(journal)
+    return LabellingSession(journal, "tester", grace, hold)
+
+
+def close_journals():
+    while OPEN_JOURNALS:
+        OPEN_JOURNALS.pop().close()
 
 
 class JournalTest(unittest.TestCase):
@@ -68,6 +78,7 @@ class SessionTest(unittest.TestCase):
         self.path = os.path.join(self.dir, "labels.journal")
 
     def tearDown(self):
+        close_journals()
         shutil.rmtree(self.dir)
 
     def test_choice_constants_match_the_message(self):
@@ -168,6 +179,18 @@ class SessionTest(unittest.TestCase):
         self.assertEqual(s.current_query_id(), 3)
         self.assertEqual(s.commit_due(5.0), [1])   # the learner will refuse it; the reason gets shown
         self.assertEqual(s.close_rounds_before(1), 0)
+
+    def test_asynchronous_rounds_queue_and_each_is_sent_when_it_is_answered(self):
+        s = make_session(self.path, grace=0.0, hold=True)
+        s.add_round(0, [(1, None), (2, None)])
+        s.answer(1, FIRST, 5.0)
+        s.add_round(1, [(3, None)])        # the learner went on and asked again before round 0 was done
+        self.assertEqual(s.upcoming_query_ids(5), [2, 3])
+        self.assertEqual(s.counts()["rounds_open"], 2)
+        s.answer(2, SECOND, 6.0)
+        self.assertEqual(sorted(s.commit_due(6.0)), [1, 2])   # round 0 complete; round 1 has no answer yet
+        s.answer(3, EQUAL, 7.0)
+        self.assertEqual(s.commit_due(7.0), [3])
 
     def test_a_negative_grace_period_is_refused(self):
         with self.assertRaisesRegex(ValueError, "grace_period"):

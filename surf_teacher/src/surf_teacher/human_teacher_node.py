@@ -199,10 +199,12 @@ class HumanTeacherNode(QObject):
                 self.frames_ready.emit(query_id, first, second, period)
 
     def _on_frames(self, query_id, first, second, period):
-        upcoming = set(self.session.upcoming_query_ids(1 + int(self.p["prefetch_queries"])))
+        # Keep the frames of the queries to come and of the one an undo would bring back.
+        keep = set(self.session.upcoming_query_ids(1 + int(self.p["prefetch_queries"])))
+        keep.add(self.session.last_undoable())
         self.frames[query_id] = (first, second, period)
         for q in list(self.frames):
-            if q not in upcoming:
+            if q not in keep:
                 del self.frames[q]
         if query_id == self.session.current_query_id():
             self.errors.pop("render", None)

@@ -130,6 +130,11 @@ class LabellingSession:
         with self.lock:
             return bool(self.undo_stack)
 
+    def last_undoable(self):
+        """The query an undo would bring back, or None."""
+        with self.lock:
+            return self.undo_stack[-1] if self.undo_stack else None
+
     def undo(self):
         """Withdraws the last answer not yet committed; returns its query id, or None if there is none."""
         with self.lock:
