@@ -9,6 +9,8 @@
   <buildtool_depend>catkin</buildtool_depend>
   <depend>roscpp</depend>
   <depend>surf_msgs</depend>
+  <depend>rosbag</depend>
+  <depend>std_msgs</depend>
   <depend>surf_core</depend>
   <test_depend>rostest</test_depend>
 </package>

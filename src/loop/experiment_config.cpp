@@ -294,14 +294,32 @@ ExperimentConfig load_experiment_config(const std::string& path, const std::stri
   return config;
 }
 
+namespace {
+ExperimentConfig parse_resolved_config(const YAML::Node& file, const std::string& source);
+}
+
 ExperimentConfig load_resolved_config(const std::string& path) {
-  const YAML::Node file = load_yaml_file(path);
-  require(file.IsMap(), str("config: '", path, "' is not a run's config.yaml"));
+  return parse_resolved_config(load_yaml_file(path), "'" + path + "'");
+}
+
+ExperimentConfig parse_resolved_config_text(const std::string& yaml_text, const std::string& source) {
+  YAML::Node file;
+  try {
+    file = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(str("config: ", source, " is not valid yaml: ", e.what()));
+  }
+  return parse_resolved_config(file, source);
+}
+
+namespace {
+ExperimentConfig parse_resolved_config(const YAML::Node& file, const std::string& source) {
+  require(file.IsMap(), str("config: ", source, " is not a run's resolved configuration"));
   YAML::Node body(YAML::NodeType::Map);
   std::string preset;
   for (const auto& item : file) {
     const std::string key = item.first.as<std::string>();
-    if (key == "commit") continue;
+    if (key == "commit" || key == "run_folder") continue;  // metadata of the run, not configuration
     if (key == "preset") {
       preset = item.second.as<std::string>();
       continue;
@@ -313,6 +331,7 @@ ExperimentConfig load_resolved_config(const std::string& path) {
   config.validate();
   return config;
 }
+}  // namespace
 
 std::string default_experiment_config_path() {
   if (const char* env = std::getenv("SURF_CONFIG"); env && *env) return env;

@@ -9,7 +9,9 @@
 namespace surf {
 namespace {
 
-reward::RewardEnsembleConfig ensemble_config(const ExperimentConfig& c, int obs_dim, int action_dim) {
+}  // namespace
+
+reward::RewardEnsembleConfig reward_ensemble_config(const ExperimentConfig& c, int obs_dim, int action_dim) {
   reward::RewardEnsembleConfig e;
   e.obs_dim = obs_dim;
   e.action_dim = action_dim;
@@ -19,6 +21,8 @@ reward::RewardEnsembleConfig ensemble_config(const ExperimentConfig& c, int obs_
   e.precision = nn::parse_precision(c.precision);
   return e;
 }
+
+namespace {
 
 teacher::TeacherConfig teacher_config(const ExperimentConfig& c, bool surf, int episode_length) {
   teacher::TeacherConfig t = teacher::teacher_preset(c.feedback.teacher);
@@ -59,7 +63,7 @@ PreferenceLearner::PreferenceLearner(const ExperimentConfig& config, int obs_dim
   require(segment_length_ < episode_length,
           str("segments of ", segment_length_, " steps do not fit episodes of ", episode_length));
   Rng init(rng_.split());
-  ensemble_ = std::make_unique<reward::RewardEnsemble>(ensemble_config(config, obs_dim, action_dim), init);
+  ensemble_ = std::make_unique<reward::RewardEnsemble>(reward_ensemble_config(config, obs_dim, action_dim), init);
 }
 
 void PreferenceLearner::add_step(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float true_reward,

@@ -77,6 +77,9 @@ ExperimentConfig load_experiment_config(const std::string& path, const std::stri
 
 // Reads a run folder's config.yaml (the resolved configuration written by RunRecorder, with its commit).
 ExperimentConfig load_resolved_config(const std::string& path);
+// The same from yaml text (e.g. the latched /surf/config topic); `source` names it in errors. Keys other than
+// the configuration's and the metadata "commit", "run_folder", "preset" are errors, as in a file.
+ExperimentConfig parse_resolved_config_text(const std::string& yaml_text, const std::string& source);
 
 // Where the shipped experiment.yaml is: $SURF_CONFIG if set, else the source tree's launch/config/experiment.yaml.
 std::string default_experiment_config_path();

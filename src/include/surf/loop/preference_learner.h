@@ -20,6 +20,9 @@
 
 namespace surf {
 
+// The reward ensemble's architecture and optimiser of a run (spec §2), for learners and their remote copies.
+reward::RewardEnsembleConfig reward_ensemble_config(const ExperimentConfig& config, int obs_dim, int action_dim);
+
 class PreferenceLearner : public RewardLearning {
  public:
   // method "pebble" (segments of `segment` steps, epochs with early stop) or "surf" (segments of

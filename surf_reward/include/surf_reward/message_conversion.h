@@ -1,0 +1,47 @@
+// surf_core reward-learning data <-> surf_msgs: query rounds, labels, transitions and reward-model snapshots.
+// Shared by reward_node, train_offline, agent_node and tests. Every from_* function checks sizes and finiteness
+// and throws std::invalid_argument naming the problem (a malformed message never reaches the core).
+#pragma once
+
+#include <surf_msgs/PreferenceLabel.h>
+#include <surf_msgs/RewardModel.h>
+#include <surf_msgs/SegmentPairQuery.h>
+#include <surf_msgs/Transition.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "surf/reward/reward_ensemble.h"
+#include "surf/reward/segment_pairs.h"
+#include "surf/teacher/preference.h"
+
+namespace surf_reward {
+
+// Pair i of `pairs` as a query (features split into obs / action by obs_dim). `with_true_rewards` fills the
+// segments' true_reward (scripted teachers); states are left empty (the caller adds them when it has them).
+surf_msgs::SegmentPairQuery to_query_msg(const surf::reward::SegmentPairs& pairs, int i, int obs_dim,
+                                         bool with_true_rewards);
+
+// The pairs of `queries` (all of the same shape, true rewards present) as core SegmentPairs, origins from the
+// segments' episode / start_step.
+surf::reward::SegmentPairs from_query_msgs(const std::vector<surf_msgs::SegmentPairQuery>& queries);
+
+// PreferenceLabel choice <-> core preference; an unknown choice throws.
+surf::teacher::Preference from_choice(uint8_t choice);
+uint8_t to_choice(surf::teacher::Preference preference);
+
+// Checks a transition against the dimensions (obs, action, next_obs sizes, finite values, |action| <= 1 + eps).
+void validate_transition(const surf_msgs::Transition& t, int obs_dim, int action_dim);
+
+// A reward-model snapshot: the ensemble's checkpoint bytes (format "surf_core/reward_ensemble").
+surf_msgs::RewardModel to_model_msg(const surf::reward::RewardEnsemble& ensemble, uint32_t version,
+                                    uint32_t feedback_round, uint64_t step, const std::string& task);
+// Loads a snapshot into `ensemble` (same architecture; the checkpoint's checks apply). Throws on a wrong format,
+// task or dimensions, or corrupt data.
+void load_model_msg(const surf_msgs::RewardModel& model, const std::string& task,
+                    surf::reward::RewardEnsemble& ensemble);
+
+constexpr const char* kRewardModelFormat = "surf_core/reward_ensemble";
+
+}  // namespace surf_reward

@@ -1,0 +1,184 @@
+#include "surf_reward/message_conversion.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "surf/common/check.h"
+
+namespace surf_reward {
+namespace {
+
+using surf::require;
+using surf::str;
+
+surf_msgs::Segment to_segment(const surf::reward::Matrix& features, const surf::reward::Matrix& rewards, int i,
+                              int length, int obs_dim, bool with_rewards) {
+  surf_msgs::Segment s;
+  const int feature_dim = static_cast<int>(features.cols());
+  s.steps = length;
+  s.obs_dim = obs_dim;
+  s.action_dim = feature_dim - obs_dim;
+  s.obs.reserve(size_t(length) * obs_dim);
+  s.action.reserve(size_t(length) * s.action_dim);
+  for (int t = 0; t < length; ++t) {
+    const auto row = features.row(int64_t(i) * length + t);
+    for (int k = 0; k < obs_dim; ++k) s.obs.push_back(row(k));
+    for (int k = obs_dim; k < feature_dim; ++k) s.action.push_back(row(k));
+    if (with_rewards) s.true_reward.push_back(rewards(i, t));
+  }
+  return s;
+}
+
+void copy_segment(const surf_msgs::Segment& s, const std::string& which, uint64_t id, int length, int obs_dim,
+                  int action_dim, surf::reward::Matrix& features, surf::reward::Matrix& rewards, int i) {
+  require(int(s.steps) == length && int(s.obs_dim) == obs_dim && int(s.action_dim) == action_dim,
+          str("query ", id, ": ", which, " segment is ", s.steps, " steps of obs ", s.obs_dim, " / action ",
+              s.action_dim, ", expected ", length, " / ", obs_dim, " / ", action_dim));
+  require(s.obs.size() == size_t(length) * obs_dim && s.action.size() == size_t(length) * action_dim,
+          str("query ", id, ": ", which, " segment arrays have ", s.obs.size(), " obs / ", s.action.size(),
+              " action values, expected ", length * obs_dim, " / ", length * action_dim));
+  require(s.true_reward.size() == size_t(length),
+          str("query ", id, ": ", which, " segment has ", s.true_reward.size(), " true rewards, expected ", length,
+              " (queries for a human teacher carry none and cannot be trained on without them)"));
+  for (int t = 0; t < length; ++t) {
+    auto row = features.row(int64_t(i) * length + t);
+    for (int k = 0; k < obs_dim; ++k) row(k) = s.obs[size_t(t) * obs_dim + k];
+    for (int k = 0; k < action_dim; ++k) row(obs_dim + k) = s.action[size_t(t) * action_dim + k];
+    rewards(i, t) = s.true_reward[t];
+  }
+}
+
+bool all_finite(const std::vector<float>& v) {
+  for (float x : v)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+
+// A private temporary path for the checkpoint bytes (the core's format is file-based).
+std::string temporary_path(const char* what) {
+  static int counter = 0;
+  return (std::filesystem::temp_directory_path() /
+          str("surf_", what, "_", ::getpid(), "_", counter++, ".ckpt"))
+      .string();
+}
+
+}  // namespace
+
+surf_msgs::SegmentPairQuery to_query_msg(const surf::reward::SegmentPairs& pairs, int i, int obs_dim,
+                                         bool with_true_rewards) {
+  require(i >= 0 && i < pairs.size(), str("to_query_msg: pair ", i, " of ", pairs.size()));
+  require(obs_dim > 0 && obs_dim < pairs.feature_dim, str("to_query_msg: obs_dim ", obs_dim));
+  surf_msgs::SegmentPairQuery q;
+  q.first = to_segment(pairs.first, pairs.reward_first, i, pairs.length, obs_dim, with_true_rewards);
+  q.second = to_segment(pairs.second, pairs.reward_second, i, pairs.length, obs_dim, with_true_rewards);
+  if (!pairs.origins.empty()) {
+    const auto& o = pairs.origins.at(i);
+    q.first.episode = static_cast<uint32_t>(o.episode_first);
+    q.first.start_step = static_cast<uint32_t>(o.start_first);
+    q.second.episode = static_cast<uint32_t>(o.episode_second);
+    q.second.start_step = static_cast<uint32_t>(o.start_second);
+  }
+  return q;
+}
+
+surf::reward::SegmentPairs from_query_msgs(const std::vector<surf_msgs::SegmentPairQuery>& queries) {
+  require(!queries.empty(), "from_query_msgs: no queries");
+  const auto& s0 = queries.front().first;
+  const int length = static_cast<int>(s0.steps), obs_dim = static_cast<int>(s0.obs_dim),
+            action_dim = static_cast<int>(s0.action_dim);
+  require(length > 0 && obs_dim > 0 && action_dim > 0,
+          str("query ", queries.front().query_id, ": empty segment shape"));
+  surf::reward::SegmentPairs pairs(static_cast<int>(queries.size()), length, obs_dim + action_dim);
+  for (size_t i = 0; i < queries.size(); ++i) {
+    const auto& q = queries[i];
+    copy_segment(q.first, "first", q.query_id, length, obs_dim, action_dim, pairs.first, pairs.reward_first, int(i));
+    copy_segment(q.second, "second", q.query_id, length, obs_dim, action_dim, pairs.second, pairs.reward_second,
+                 int(i));
+    pairs.origins.push_back({q.first.episode, q.first.start_step, q.second.episode, q.second.start_step});
+  }
+  pairs.validate();
+  return pairs;
+}
+
+surf::teacher::Preference from_choice(uint8_t choice) {
+  switch (choice) {
+    case surf_msgs::PreferenceLabel::FIRST: return surf::teacher::Preference::kFirst;
+    case surf_msgs::PreferenceLabel::SECOND: return surf::teacher::Preference::kSecond;
+    case surf_msgs::PreferenceLabel::EQUAL: return surf::teacher::Preference::kEqual;
+    case surf_msgs::PreferenceLabel::SKIP: return surf::teacher::Preference::kSkip;
+  }
+  throw std::invalid_argument(str("label choice ", int(choice), " is none of FIRST=0, SECOND=1, EQUAL=2, SKIP=3"));
+}
+
+uint8_t to_choice(surf::teacher::Preference preference) {
+  switch (preference) {
+    case surf::teacher::Preference::kFirst: return surf_msgs::PreferenceLabel::FIRST;
+    case surf::teacher::Preference::kSecond: return surf_msgs::PreferenceLabel::SECOND;
+    case surf::teacher::Preference::kEqual: return surf_msgs::PreferenceLabel::EQUAL;
+    case surf::teacher::Preference::kSkip: return surf_msgs::PreferenceLabel::SKIP;
+  }
+  throw std::invalid_argument("unknown preference");
+}
+
+void validate_transition(const surf_msgs::Transition& t, int obs_dim, int action_dim) {
+  require(t.obs.size() == size_t(obs_dim) && t.next_obs.size() == size_t(obs_dim) &&
+              t.action.size() == size_t(action_dim),
+          str("transition of step ", t.step, ": obs / next_obs / action have ", t.obs.size(), " / ",
+              t.next_obs.size(), " / ", t.action.size(), " values, expected ", obs_dim, " / ", obs_dim, " / ",
+              action_dim));
+  require(all_finite(t.obs) && all_finite(t.next_obs) && all_finite(t.action) && std::isfinite(t.true_reward) &&
+              std::isfinite(t.model_reward),
+          str("transition of step ", t.step, ": NaN or infinite value"));
+  for (float a : t.action)
+    require(std::abs(a) <= 1.0f + 1e-6f, str("transition of step ", t.step, ": action entry ", a, " outside [-1, 1]"));
+  require(!t.time_limit || t.done, str("transition of step ", t.step, ": time_limit without done"));
+}
+
+surf_msgs::RewardModel to_model_msg(const surf::reward::RewardEnsemble& ensemble, uint32_t version,
+                                    uint32_t feedback_round, uint64_t step, const std::string& task) {
+  surf_msgs::RewardModel m;
+  m.version = version;
+  m.feedback_round = feedback_round;
+  m.step = step;
+  m.task = task;
+  m.obs_dim = static_cast<uint32_t>(ensemble.config().obs_dim);
+  m.action_dim = static_cast<uint32_t>(ensemble.config().action_dim);
+  m.format = kRewardModelFormat;
+  const std::string path = temporary_path("model_out");
+  ensemble.save(path);
+  std::ifstream file(path, std::ios::binary);
+  m.data.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  std::filesystem::remove(path);
+  require(!m.data.empty(), "to_model_msg: the ensemble checkpoint is empty");
+  return m;
+}
+
+void load_model_msg(const surf_msgs::RewardModel& model, const std::string& task,
+                    surf::reward::RewardEnsemble& ensemble) {
+  require(model.format == kRewardModelFormat,
+          str("reward model ", model.version, ": format '", model.format, "', expected '", kRewardModelFormat, "'"));
+  require(model.task == task, str("reward model ", model.version, " was trained on ", model.task, ", not ", task));
+  require(int(model.obs_dim) == ensemble.config().obs_dim && int(model.action_dim) == ensemble.config().action_dim,
+          str("reward model ", model.version, ": obs/action dims ", model.obs_dim, "/", model.action_dim,
+              ", expected ", ensemble.config().obs_dim, "/", ensemble.config().action_dim));
+  const std::string path = temporary_path("model_in");
+  {
+    std::ofstream file(path, std::ios::binary | std::ios::trunc);
+    file.write(reinterpret_cast<const char*>(model.data.data()), std::streamsize(model.data.size()));
+    require(bool(file), str("load_model_msg: cannot write ", path));
+  }
+  try {
+    ensemble.load(path);
+  } catch (...) {
+    std::filesystem::remove(path);
+    throw;
+  }
+  std::filesystem::remove(path);
+}
+
+}  // namespace surf_reward

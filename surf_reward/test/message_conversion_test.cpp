@@ -1,0 +1,107 @@
+// surf_core <-> surf_msgs conversions of the reward learner: queries, choices, transitions, model snapshots.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "surf/loop/experiment_config.h"
+#include "surf/loop/preference_learner.h"
+#include "surf/reward/episode_store.h"
+#include "surf_reward/message_conversion.h"
+
+namespace surf_reward {
+namespace {
+
+surf::reward::SegmentPairs some_pairs(int n) {
+  surf::reward::EpisodeStore store(3, 2);
+  surf::Rng rng(1);
+  for (int e = 0; e < 3; ++e)
+    for (int t = 0; t < 30; ++t)
+      store.add(Eigen::Vector3f(e, t, float(rng.normal())), Eigen::Vector2f(-t, 0.5f), 10.0f * e + t, t == 29);
+  return store.sample_pairs(n, 8, rng);
+}
+
+TEST(MessageConversion, QueriesRoundTripWithOrigins) {
+  const auto pairs = some_pairs(4);
+  std::vector<surf_msgs::SegmentPairQuery> queries;
+  for (int i = 0; i < pairs.size(); ++i) {
+    queries.push_back(to_query_msg(pairs, i, 3, true));
+    queries.back().query_id = 100 + i;
+  }
+  EXPECT_EQ(queries[1].first.steps, 8u);
+  EXPECT_EQ(queries[1].first.obs.size(), 24u);
+  EXPECT_EQ(queries[1].first.action.size(), 16u);
+  EXPECT_EQ(queries[1].first.episode, uint32_t(pairs.origins[1].episode_first));
+  EXPECT_EQ(queries[1].second.start_step, uint32_t(pairs.origins[1].start_second));
+  const auto back = from_query_msgs(queries);
+  EXPECT_EQ(back.first, pairs.first);
+  EXPECT_EQ(back.second, pairs.second);
+  EXPECT_EQ(back.reward_first, pairs.reward_first);
+  EXPECT_EQ(back.reward_second, pairs.reward_second);
+  EXPECT_EQ(back.origins, pairs.origins);
+
+  // Malformed: a short array, NaN, a human query without rewards.
+  auto bad = queries;
+  bad[2].second.obs.pop_back();
+  EXPECT_THROW(from_query_msgs(bad), std::invalid_argument);
+  bad = queries;
+  bad[0].first.action[3] = NAN;
+  EXPECT_THROW(from_query_msgs(bad), std::invalid_argument);
+  bad = {to_query_msg(pairs, 0, 3, false)};
+  EXPECT_TRUE(bad[0].first.true_reward.empty());
+  EXPECT_THROW(from_query_msgs(bad), std::invalid_argument);
+  EXPECT_THROW(to_query_msg(pairs, 4, 3, true), std::invalid_argument);
+}
+
+TEST(MessageConversion, ChoicesFollowTheDocumentedOrientation) {
+  using surf::teacher::Preference;
+  EXPECT_EQ(from_choice(surf_msgs::PreferenceLabel::FIRST), Preference::kFirst);
+  EXPECT_EQ(from_choice(surf_msgs::PreferenceLabel::SECOND), Preference::kSecond);
+  EXPECT_EQ(from_choice(surf_msgs::PreferenceLabel::EQUAL), Preference::kEqual);
+  EXPECT_EQ(from_choice(surf_msgs::PreferenceLabel::SKIP), Preference::kSkip);
+  for (auto p : {Preference::kFirst, Preference::kSecond, Preference::kEqual, Preference::kSkip})
+    EXPECT_EQ(from_choice(to_choice(p)), p);
+  EXPECT_THROW(from_choice(7), std::invalid_argument);
+}
+
+TEST(MessageConversion, TransitionsAreValidated) {
+  surf_msgs::Transition t;
+  t.obs = {1, 2, 3};
+  t.next_obs = {1, 2, 3};
+  t.action = {0.5f, -1.0f};
+  EXPECT_NO_THROW(validate_transition(t, 3, 2));
+  EXPECT_THROW(validate_transition(t, 4, 2), std::invalid_argument);
+  auto bad = t;
+  bad.next_obs[1] = INFINITY;
+  EXPECT_THROW(validate_transition(bad, 3, 2), std::invalid_argument);
+  bad = t;
+  bad.action[0] = 1.5f;
+  EXPECT_THROW(validate_transition(bad, 3, 2), std::invalid_argument);
+  bad = t;
+  bad.time_limit = true;
+  EXPECT_THROW(validate_transition(bad, 3, 2), std::invalid_argument);
+}
+
+TEST(MessageConversion, ModelSnapshotsReproduceTheEnsemble) {
+  const surf::ExperimentConfig config =
+      surf::load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"precision=fp32"});
+  const auto ensemble_config = surf::reward_ensemble_config(config, 3, 2);
+  surf::Rng a_rng(1), b_rng(2);
+  surf::reward::RewardEnsemble a(ensemble_config, a_rng), b(ensemble_config, b_rng);
+  const auto msg = to_model_msg(a, 3, 2, 5000, "walker-walk");
+  EXPECT_EQ(msg.version, 3u);
+  EXPECT_EQ(msg.format, kRewardModelFormat);
+  load_model_msg(msg, "walker-walk", b);
+  const auto pairs = some_pairs(2);
+  EXPECT_EQ(a.predict(pairs.first), b.predict(pairs.first));
+
+  EXPECT_THROW(load_model_msg(msg, "cheetah-run", b), std::invalid_argument);
+  auto corrupt = msg;
+  corrupt.data[corrupt.data.size() / 2] ^= 0x55;
+  EXPECT_THROW(load_model_msg(corrupt, "walker-walk", b), std::runtime_error);
+  auto wrong_dims = msg;
+  wrong_dims.obs_dim = 4;
+  EXPECT_THROW(load_model_msg(wrong_dims, "walker-walk", b), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace surf_reward
