@@ -15,4 +15,6 @@
   <exec_depend>python3-pyqt5</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>xvfb</test_depend>
+  <test_depend>python3-numpy</test_depend>
+  <test_depend>surf_sim</test_depend>
 </package>
