@@ -161,6 +161,19 @@ class HumanTeacherGuiTest(unittest.TestCase):
         if os.environ.get("SURF_HUMAN_TEACHER_SCREENSHOT"):   # docs: keep a copy
             shutil.copy(path, os.environ["SURF_HUMAN_TEACHER_SCREENSHOT"])
 
+        # Playback controls: pause / play, speed within 0.25x .. 2x.
+        self.keys.publish(String(data="p"))
+        self.wait_for("paused", lambda: self.state["playing"] is False)
+        self.keys.publish(String(data="p"))
+        self.wait_for("playing", lambda: self.state["playing"] is True)
+        for key, expected in (("bracketright", 1.5), ("bracketright", 2.0), ("bracketright", 2.0),
+                              ("bracketleft", 1.5), ("bracketleft", 1.0), ("bracketleft", 0.5),
+                              ("bracketleft", 0.25), ("bracketleft", 0.25), ("bracketright", 0.5),
+                              ("bracketright", 1.0)):
+            self.keys.publish(String(data=key))
+            self.wait_for("speed %g" % expected, lambda: self.state["speed"] == expected)
+            time.sleep(0.15)   # one refresh tick, so a key that changes nothing is seen as such
+
         # Two answers, journaled at once, not sent (the round is not complete).
         self.press("1", 101)
         self.wait_showing(101)
