@@ -1,8 +1,11 @@
 <!--
-  One complete experiment: SAC with the true reward, PEBBLE or SURF on a DMControl-style MuJoCo task, with the
-  B-Pref scripted teacher, in the experiment_driver node (simulator, agent, reward learner and teacher in one
-  process). The launch ends when the run does. Results: <results_dir>/<run>/ holds config.yaml, eval.csv,
-  train.csv, feedback.csv, run.bag and checkpoint/.
+  One complete experiment: SAC with the true reward, PEBBLE or SURF on a DMControl-style MuJoCo task.
+  graph:=true (default): the split ROS graph - sim_node (MuJoCo, /clock, tf, render service), agent_node (schedule,
+  SAC, replay buffer, evaluation; required, so the launch ends with the run), reward_node (pebble / surf: episode
+  store, queries, training, reward models) and a teacher node (scripted B-Pref, the human GUI, or none for an
+  external teacher), and rosbag record of every topic into <run folder>/run.bag.
+  graph:=false: everything in the experiment_driver process (scripted teacher only; the driver writes the bag).
+  Results: <results_dir>/<run>/ holds config.yaml, eval.csv, train.csv, feedback.csv, run.bag and checkpoint/.
   Every empty argument means "the default of launch/config/experiment.yaml" (the single source of defaults).
   Example: roslaunch launch/experiment.launch task:=cheetah-run method:=pebble preset:=fast seed:=2
 -->
@@ -13,20 +16,26 @@
   <arg name="per_round" default="" doc="queries per feedback round (yaml: 10; quadruped 100)" />
   <arg name="steps" default="" doc="environment steps (yaml: 500000; cheetah, quadruped 1000000)" />
   <arg name="seed" default="" doc="run seed (yaml: 12345)" />
-  <arg name="preset" default="" doc="paper | fast | smoke (surf_agent/config/experiment_driver.yaml: fast)" />
+  <arg name="preset" default="" doc="paper | fast | smoke (surf_agent/config/agent_node.yaml: fast)" />
   <arg name="precision" default="" doc="auto | fp32 | bf16 (yaml: auto)" />
-  <arg name="teacher" default="scripted" doc="scripted (B-Pref, in the driver); human | external need the split graph, which does not exist yet" />
+  <arg name="graph" default="true" doc="true: separate simulator / agent / reward / teacher nodes; false: one process" />
+  <arg name="teacher" default="scripted" doc="scripted (B-Pref node) | human (GUI, needs a display) | external (no teacher node: any node speaking SubmitLabels answers)" />
   <arg name="teacher_preset" default="" doc="oracle|noisy|myopic|mistake|skip|equal (yaml: oracle)" />
-  <arg name="record" default="true" doc="write every published message into the run's run.bag" />
+  <arg name="teacher_id" default="human" doc="teacher:=human: your name, written into every label" />
+  <arg name="record" default="true" doc="record every topic into the run's run.bag" />
   <arg name="results_dir" default="" doc="parent folder of the run folder (yaml: results, relative to the working directory)" />
   <arg name="run_name" default="" doc="run folder name (default: task-method-sSEED-UTCtime)" />
   <arg name="commit" default="unknown" doc="source commit recorded with the run (scripts/experiment passes git's)" />
-  <arg name="required" default="true" doc="end the whole launch when the driver ends (tests set false)" />
+  <arg name="required" default="true" doc="end the whole launch when the agent ends (tests set false)" />
+  <arg name="rviz" default="false" doc="open rviz on the tf frames of the simulated bodies" />
 
   <!-- oneDNN's OpenMP threads: passive waiting is up to 1.6x faster on a shared machine (docs/nn.md). -->
   <env name="OMP_WAIT_POLICY" value="passive" />
-  <node pkg="surf_agent" type="experiment_driver" name="experiment_driver" required="$(arg required)" output="screen">
-    <rosparam command="load" file="$(find surf_agent)/config/experiment_driver.yaml" />
+
+  <!-- The agent (or the in-process driver): it resolves the configuration and publishes it on /surf/config. -->
+  <arg name="agent_type" value="$(eval 'agent_node' if str(graph).lower() == 'true' else 'experiment_driver')" />
+  <node pkg="surf_agent" type="$(arg agent_type)" name="$(arg agent_type)" required="$(arg required)" output="screen">
+    <rosparam command="load" file="$(find surf_agent)/config/$(arg agent_type).yaml" />
     <param name="config" value="$(dirname)/config/experiment.yaml" />
     <param name="task" type="str" value="$(arg task)" />
     <param name="method" type="str" value="$(arg method)" />
@@ -37,10 +46,37 @@
     <param name="precision" type="str" value="$(arg precision)" />
     <param name="teacher" type="str" value="$(arg teacher)" />
     <param name="teacher_preset" type="str" value="$(arg teacher_preset)" />
-    <param name="record_bag" value="$(arg record)" />
     <param name="commit" type="str" value="$(arg commit)" />
+    <!-- in process the driver writes run.bag; in the graph the agent runs `rosbag record` of every topic into it -->
+    <param name="record_bag" value="$(arg record)" />
     <param if="$(eval preset != '')" name="preset" type="str" value="$(arg preset)" />
     <param if="$(eval results_dir != '')" name="results_dir" type="str" value="$(arg results_dir)" />
     <param if="$(eval run_name != '')" name="run_name" type="str" value="$(arg run_name)" />
   </node>
+
+  <group if="$(arg graph)">
+    <!-- The simulator serves the task of /surf/config (task ""). -->
+    <node pkg="surf_sim" type="sim_node" name="sim_node" output="screen">
+      <rosparam command="load" file="$(find surf_sim)/config/sim_node.yaml" />
+      <param name="task" type="str" value="" />
+    </node>
+
+    <!-- The reward learner (pebble / surf only); its settings come from /surf/config. -->
+    <node if="$(eval method != 'sac')" pkg="surf_reward" type="reward_node" name="reward_node" output="screen">
+      <rosparam command="load" file="$(find surf_reward)/config/reward_node.yaml" />
+      <param name="send_true_rewards" value="$(eval teacher == 'scripted')" />
+    </node>
+
+    <!-- The teacher. The scripted one takes preset and seed from /surf/config and draws round r's labels from
+         teacher_round_seed(seed, r), as in process. -->
+    <node if="$(eval method != 'sac' and teacher == 'scripted')" pkg="surf_teacher" type="scripted_teacher_node"
+          name="scripted_teacher" output="screen">
+      <rosparam command="load" file="$(find surf_teacher)/config/scripted_teacher.yaml" />
+    </node>
+    <include if="$(eval method != 'sac' and teacher == 'human')" file="$(dirname)/human_teacher.launch">
+      <arg name="teacher_id" value="$(arg teacher_id)" />
+    </include>
+
+    <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" />
+  </group>
 </launch>

@@ -1,17 +1,26 @@
 cmake_minimum_required(VERSION 3.10)
 project(surf_agent)
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs surf_msgs surf_core)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs surf_msgs surf_core surf_sim surf_reward)
 find_package(Eigen3 REQUIRED NO_MODULE)
-catkin_package(CATKIN_DEPENDS roscpp rosbag std_msgs surf_msgs surf_core)
+catkin_package(CATKIN_DEPENDS roscpp rosbag std_msgs surf_msgs surf_core surf_sim surf_reward)
 
-add_executable(experiment_driver src/experiment_driver_node.cpp src/experiment_driver.cpp)
-target_compile_options(experiment_driver PRIVATE -Wall -Wextra)
-target_include_directories(experiment_driver PRIVATE src ${catkin_INCLUDE_DIRS})
-target_link_libraries(experiment_driver ${catkin_LIBRARIES} Eigen3::Eigen)
-add_dependencies(experiment_driver ${catkin_EXPORTED_TARGETS})
+# The translating class (in process or split graph) and the clients of sim_node / reward_node.
+add_library(surf_agent_driver STATIC src/experiment_driver.cpp src/remote_task.cpp src/remote_learner.cpp
+            src/bag_recorder.cpp)
+target_compile_options(surf_agent_driver PRIVATE -Wall -Wextra)
+target_include_directories(surf_agent_driver PUBLIC src ${catkin_INCLUDE_DIRS})
+target_link_libraries(surf_agent_driver ${catkin_LIBRARIES} Eigen3::Eigen)
+add_dependencies(surf_agent_driver ${catkin_EXPORTED_TARGETS})
 
-install(TARGETS experiment_driver RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+add_executable(experiment_driver src/experiment_driver_node.cpp)
+add_executable(agent_node src/agent_node.cpp)
+foreach(node experiment_driver agent_node)
+  target_compile_options(${node} PRIVATE -Wall -Wextra)
+  target_link_libraries(${node} surf_agent_driver)
+endforeach()
+
+install(TARGETS experiment_driver agent_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)

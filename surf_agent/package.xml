@@ -12,5 +12,7 @@
   <depend>std_msgs</depend>
   <depend>surf_msgs</depend>
   <depend>surf_core</depend>
+  <depend>surf_sim</depend>
+  <depend>surf_reward</depend>
   <test_depend>rostest</test_depend>
 </package>

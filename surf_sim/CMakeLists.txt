@@ -1,9 +1,9 @@
 cmake_minimum_required(VERSION 3.10)
 project(surf_sim)
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosgraph_msgs sensor_msgs geometry_msgs tf2_ros surf_msgs surf_core)
+find_package(catkin REQUIRED COMPONENTS roscpp rosgraph_msgs std_msgs sensor_msgs geometry_msgs tf2_ros surf_msgs surf_core)
 find_package(Eigen3 REQUIRED NO_MODULE)
-catkin_package(INCLUDE_DIRS include CATKIN_DEPENDS roscpp rosgraph_msgs sensor_msgs geometry_msgs tf2_ros surf_msgs surf_core)
+catkin_package(INCLUDE_DIRS include CATKIN_DEPENDS roscpp rosgraph_msgs std_msgs sensor_msgs geometry_msgs tf2_ros surf_msgs surf_core)
 
 add_executable(sim_node src/sim_node.cpp src/sim_server.cpp src/segment_renderer.cpp src/body_frames.cpp)
 target_compile_options(sim_node PRIVATE -Wall -Wextra)

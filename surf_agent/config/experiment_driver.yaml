@@ -7,3 +7,5 @@ run_name: ""                 # run folder name ("" = <task>-<method>-s<seed>-<UT
 record_bag: true             # write every published message into <run folder>/run.bag
 status_period: 1.0           # [s] between ExperimentStatus messages
 commit: unknown              # source commit recorded with the run (scripts/experiment passes git's)
+graph: false                 # false: simulator, reward learner and scripted teacher in this process
+teacher: scripted            # only the scripted teacher runs in process (human / external need agent_node)

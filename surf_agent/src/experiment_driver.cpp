@@ -4,6 +4,9 @@
 #include <surf_msgs/EvaluationResult.h>
 #include <surf_msgs/ExperimentStatus.h>
 #include <surf_msgs/FeedbackRoundResult.h>
+#include <surf_msgs/Transition.h>
+
+#include <filesystem>
 
 #include <cmath>
 #include <stdexcept>
@@ -41,40 +44,81 @@ std::vector<std::string> argument_overrides(ros::NodeHandle& p) {
 
 ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
   const auto config_path = required_param<std::string>(p, "config");
-  std::string teacher = "scripted";
-  p.getParam("teacher", teacher);
-  if (teacher != "scripted")
-    throw std::invalid_argument("teacher '" + teacher +
-                                "': only the scripted teacher exists in this version (human and external teachers "
-                                "need the split ROS graph, not implemented yet)");
+  const bool graph = required_param<bool>(p, "graph");
+  const auto teacher = required_param<std::string>(p, "teacher");
+  if (!graph && teacher != "scripted")
+    throw std::invalid_argument("teacher '" + teacher + "' needs the split graph (agent_node, reward_node and a "
+                                "teacher node: launch/experiment.launch graph:=true); the in-process driver has "
+                                "only the scripted teacher");
   const auto preset = required_param<std::string>(p, "preset");
   status_period_ = required_param<double>(p, "status_period");
   surf::ExperimentConfig config = surf::load_experiment_config(config_path, preset, argument_overrides(p));
   const auto results_dir = required_param<std::string>(p, "results_dir");
   if (!results_dir.empty()) config.results_dir = results_dir;
-  experiment_ = std::make_unique<surf::Experiment>(config);
 
   surf::RunRecorderOptions options;
   const auto run_name = required_param<std::string>(p, "run_name");
   options.folder = run_name.empty() ? surf::default_run_folder(config) : config.results_dir + "/" + run_name;
+  options.folder = std::filesystem::absolute(options.folder).lexically_normal().string();
   options.commit = required_param<std::string>(p, "commit");
   options.progress_every_s = 10.0;
-  recorder_ = std::make_unique<surf::RunRecorder>(*experiment_, options);
-  if (required_param<bool>(p, "record_bag"))
-    bag_ = std::make_unique<rosbag::Bag>(options.folder + "/run.bag", rosbag::bagmode::Write);
 
   status_pub_ = nh.advertise<surf_msgs::ExperimentStatus>("/surf/status", 10);
   eval_pub_ = nh.advertise<surf_msgs::EvaluationResult>("/surf/evaluation", 100, /*latch=*/true);
   round_pub_ = nh.advertise<surf_msgs::FeedbackRoundResult>("/surf/feedback_round", 100, /*latch=*/true);
   config_pub_ = nh.advertise<std_msgs::String>("/surf/config", 1, /*latch=*/true);
+  transition_pub_ = nh.advertise<surf_msgs::Transition>("/surf/transitions", 2000);
+  const bool record = required_param<bool>(p, "record_bag");
+  std::filesystem::create_directories(options.folder);
+  if (record && !graph) bag_ = std::make_unique<rosbag::Bag>(options.folder + "/run.bag", rosbag::bagmode::Write);
+  if (record && graph) {
+    recorder_process_ = std::make_unique<BagRecorder>(options.folder + "/run.bag",
+                                                      required_param<std::vector<std::string>>(p, "record_topics"));
+    // Start only once the recorder listens, so the bag holds every transition from step 0.
+    const ros::WallTime start = ros::WallTime::now();
+    while (transition_pub_.getNumSubscribers() == 0 || status_pub_.getNumSubscribers() == 0) {
+      if ((ros::WallTime::now() - start).toSec() > 30.0)
+        throw std::runtime_error("rosbag record did not subscribe within 30 s");
+      ros::WallDuration(0.05).sleep();
+    }
+  }
+  // The resolved configuration first: the reward node builds its learner from it.
   std_msgs::String text;
-  text.data = "commit: " + options.commit + "\n" + config.to_yaml();
+  text.data = "commit: " + options.commit + "\nrun_folder: " + options.folder + "\n" + config.to_yaml();
   publish(config_pub_, "/surf/config", text);
-  ROS_INFO_STREAM("experiment_driver: preset " << preset << ", results in " << options.folder << "\n" << text.data);
+  ROS_INFO_STREAM("agent: preset " << preset << (graph ? ", split graph" : ", in process") << ", results in "
+                                   << options.folder << "\n" << text.data);
+
+  surf::ExperimentParts parts;
+  if (graph) {
+    const auto sim = required_param<std::string>(p, "sim_namespace");
+    const double timeout = required_param<double>(p, "connect_timeout");
+    auto task = std::make_unique<RemoteTask>(nh, sim, timeout);
+    train_task_ = task.get();
+    parts.task = std::move(task);
+    parts.eval_task = std::make_unique<RemoteTask>(nh, sim, timeout);
+    if (config.method != "sac") {
+      RemoteLearnerOptions o;
+      o.transitions_service = required_param<std::string>(p, "transitions_service");
+      o.feedback_service = required_param<std::string>(p, "feedback_service");
+      o.model_topic = required_param<std::string>(p, "model_topic");
+      o.timeout = timeout;
+      o.batch_steps = static_cast<size_t>(required_param<int>(p, "transition_batch"));
+      auto learner = std::make_unique<RemoteLearner>(nh, config, parts.task->spec(), o);
+      remote_learner_ = learner.get();
+      parts.learner = std::move(learner);
+    }
+  }
+  experiment_ = std::make_unique<surf::Experiment>(config, std::move(parts));
+  recorder_ = std::make_unique<surf::RunRecorder>(*experiment_, options);
 }
 
 ExperimentDriver::~ExperimentDriver() {
   if (bag_) bag_->close();
+  if (recorder_process_) {
+    ros::WallDuration(0.5).sleep();  // the last messages reach the recorder
+    recorder_process_->stop();
+  }
 }
 
 template <typename M>
@@ -90,7 +134,7 @@ int ExperimentDriver::run() {
     ros::spinOnce();
   }
   if (!experiment_->finished()) {
-    ROS_WARN("experiment_driver: interrupted at step %ld; saving a checkpoint", static_cast<long>(experiment_->step_count()));
+    ROS_WARN("agent: interrupted at step %ld; saving a checkpoint", static_cast<long>(experiment_->step_count()));
     recorder_->checkpoint();
     publish_status(false);
     return 1;
@@ -98,7 +142,7 @@ int ExperimentDriver::run() {
   experiment_->finish(this);
   recorder_->checkpoint();
   publish_status(true);
-  ROS_INFO("experiment_driver: finished %ld steps in %s; results in %s",
+  ROS_INFO("agent: finished %ld steps in %s; results in %s",
            static_cast<long>(experiment_->step_count()), surf::format_duration(experiment_->wall_seconds()).c_str(),
            recorder_->folder().c_str());
   return 0;
@@ -143,6 +187,25 @@ void ExperimentDriver::on_feedback_round(int64_t step, const surf::FeedbackRound
   msg.confident_fraction = r.update.confident_fraction;
   msg.seconds = r.seconds;
   publish(round_pub_, "/surf/feedback_round", msg);
+}
+
+void ExperimentDriver::on_transition(const surf::TransitionRecord& t) {
+  surf_msgs::Transition m;
+  m.header.stamp = ros::Time::now();
+  m.episode = static_cast<uint32_t>(t.episode);
+  m.episode_step = static_cast<uint32_t>(t.episode_step);
+  m.step = static_cast<uint64_t>(t.step);
+  m.obs.assign(t.obs->data(), t.obs->data() + t.obs->size());
+  m.action.assign(t.action->data(), t.action->data() + t.action->size());
+  m.next_obs.assign(t.next_obs->data(), t.next_obs->data() + t.next_obs->size());
+  m.true_reward = t.true_reward;
+  m.model_reward = t.model_reward;
+  m.success = t.success;
+  m.time_limit = t.time_limit;
+  m.done = t.done;
+  if (train_task_) m.state = train_task_->state_before_last_step();
+  publish(transition_pub_, "/surf/transitions", m);
+  if (remote_learner_) remote_learner_->queue(m);
 }
 
 void ExperimentDriver::on_step(int64_t step, const surf::rl::SacUpdateStats* update) {

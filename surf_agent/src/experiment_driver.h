@@ -1,5 +1,7 @@
 // Runs a surf_core Experiment inside a ROS node and translates its events into messages (status, evaluations,
-// feedback rounds, the resolved configuration) and into the run's bag. No learning logic here.
+// feedback rounds, transitions, the resolved configuration) and, in process, into the run's bag. In the split
+// graph (~graph) the experiment's task is the simulator node and its reward learner is the reward node; the
+// schedule, SAC and the replay buffer stay here. No learning logic here.
 #pragma once
 
 #include <ros/ros.h>
@@ -10,6 +12,9 @@
 
 #include "surf/loop/experiment.h"
 #include "surf/loop/run_recorder.h"
+#include "bag_recorder.h"
+#include "remote_learner.h"
+#include "remote_task.h"
 
 namespace surf_agent {
 
@@ -26,6 +31,7 @@ class ExperimentDriver : public surf::ExperimentObserver {
   void on_evaluation(const surf::EvaluationSummary& e) override;
   void on_feedback_round(int64_t step, const surf::FeedbackRoundStats& r) override;
   void on_step(int64_t step, const surf::rl::SacUpdateStats* update) override;
+  void on_transition(const surf::TransitionRecord& t) override;
 
  private:
   template <typename M>
@@ -34,8 +40,11 @@ class ExperimentDriver : public surf::ExperimentObserver {
 
   std::unique_ptr<surf::Experiment> experiment_;
   std::unique_ptr<surf::RunRecorder> recorder_;
-  std::unique_ptr<rosbag::Bag> bag_;
-  ros::Publisher status_pub_, eval_pub_, round_pub_, config_pub_;
+  std::unique_ptr<rosbag::Bag> bag_;                  // in process: this node's messages
+  std::unique_ptr<BagRecorder> recorder_process_;     // graph: rosbag record of every topic
+  ros::Publisher status_pub_, eval_pub_, round_pub_, config_pub_, transition_pub_;
+  RemoteTask* train_task_ = nullptr;          // graph mode: the simulator behind the experiment's task
+  RemoteLearner* remote_learner_ = nullptr;   // graph mode, pebble / surf
   double status_period_ = 1.0;
   ros::WallTime last_status_;
   double last_eval_mean_ = 0.0;

@@ -1,6 +1,9 @@
 # Parameters of surf_sim/sim_node (private namespace ~). Defaults below are the node's own: every one is
 # required (the node has no defaults in code and stops with a message naming a missing one).
-task: walker-walk       # task served: walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run
+task: walker-walk       # task served: walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run;
+                        #   "" = the task of the run's resolved configuration on config_topic (the launch's way)
+config_topic: /surf/config  # std_msgs/String published (latched) by agent_node; read only when task is ""
+config_timeout: 120.0   # [s] to wait for it (0: forever)
 publish_clock: true     # publish /clock with the simulated time (set use_sim_time to follow it)
 
 # tf2 body frames: the world pose of every MuJoCo body of the task (not the world body itself), sent on /tf

@@ -1,5 +1,10 @@
 #include "sim_server.h"
 
+#include <ros/topic.h>
+#include <std_msgs/String.h>
+
+#include "surf/loop/experiment_config.h"
+
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/Image.h>
 
@@ -36,11 +41,23 @@ sensor_msgs::Image to_image_msg(const surf::Image& image, const std::string& cam
   return msg;
 }
 
+// The task of the run whose resolved configuration the agent publishes (latched) on ~config_topic.
+std::string task_of_run(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
+  const auto topic = required<std::string>(private_nh, "config_topic");
+  const double timeout = required<double>(private_nh, "config_timeout");
+  ROS_INFO("sim_node: ~task is empty: waiting for the run's configuration on %s", topic.c_str());
+  const auto text =
+      ros::topic::waitForMessage<std_msgs::String>(topic, nh, timeout > 0 ? ros::Duration(timeout) : ros::Duration());
+  if (!text) throw std::runtime_error("no configuration on " + topic + " (is agent_node running?) and ~task is empty");
+  return surf::parse_resolved_config_text(text->data, topic).task;
+}
+
 }  // namespace
 
 SimServer::SimServer(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   // No defaults in code: config/sim_node.yaml is the single source (loaded by the launch files).
-  const auto task_name = required<std::string>(private_nh, "task");
+  std::string task_name = required<std::string>(private_nh, "task");
+  if (task_name.empty()) task_name = task_of_run(nh, private_nh);
   publish_clock_ = required<bool>(private_nh, "publish_clock");
   const auto tf_rate = required<double>(private_nh, "tf_rate");
   const auto tf_parent = required<std::string>(private_nh, "tf_parent_frame");

@@ -1,9 +1,14 @@
 # Parameters of surf_teacher/scripted_teacher_node (private namespace ~). This file is the only source of defaults.
-preset: oracle                 # B-Pref teacher: oracle|noisy|myopic|mistake|skip|equal
-teacher_id: oracle             # written into every label
-threshold_double_multiplication: true   # reference quirk: skip/equal thresholds margin*eps^2 after the first round
+from_run_config: true          # true: preset, seed and threshold quirk are the run's (the agent's latched
+                               #   /surf/config: feedback.teacher, seed, feedback.teacher_threshold_quirk), so
+                               #   every node of a run agrees; false: the three values below
+config_topic: /surf/config
+config_timeout: 120.0          # [s] to wait for /surf/config (0: forever)
+preset: oracle                 # (from_run_config false) B-Pref teacher: oracle|noisy|myopic|mistake|skip|equal
+teacher_id: ""                 # written into every label; "" = the preset's name
+threshold_double_multiplication: true   # (from_run_config false) reference quirk: skip/equal thresholds margin*eps^2 after the first round
 skip_recomputes_whole_segment: true     # SURF quirk: after the skip filter, sums over the whole segment
-seed: 12345                    # random draws of noisy / mistake teachers
+seed: 12345                    # (from_run_config false) the run seed: round r draws from teacher_round_seed(seed, r)
 resend_period: 0.5             # [s] between resends of labels that were not acknowledged
 queries_topic: /surf/queries   # QueryRound messages from the reward learner
 submit_service: /surf/submit_labels

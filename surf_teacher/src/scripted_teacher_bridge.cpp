@@ -1,9 +1,13 @@
 #include "scripted_teacher_bridge.h"
 
+#include <ros/topic.h>
+#include <std_msgs/String.h>
 #include <surf_msgs/SubmitLabels.h>
 
 #include <stdexcept>
 #include <vector>
+
+#include "surf/loop/experiment_config.h"
 
 namespace surf_teacher {
 namespace {
@@ -16,9 +20,30 @@ T required_param(ros::NodeHandle& nh, const std::string& name) {
   return value;
 }
 
-surf::teacher::TeacherConfig config_from_params(ros::NodeHandle& p) {
-  auto config = surf::teacher::teacher_preset(required_param<std::string>(p, "preset"));
-  config.threshold_double_multiplication = required_param<bool>(p, "threshold_double_multiplication");
+TeacherSettings settings_from_params(ros::NodeHandle& nh, ros::NodeHandle& p) {
+  TeacherSettings s;
+  if (required_param<bool>(p, "from_run_config")) {
+    const auto topic = required_param<std::string>(p, "config_topic");
+    const double timeout = required_param<double>(p, "config_timeout");
+    ROS_INFO("scripted_teacher: waiting for the run's configuration on %s", topic.c_str());
+    const auto text = ros::topic::waitForMessage<std_msgs::String>(
+        topic, nh, timeout > 0 ? ros::Duration(timeout) : ros::Duration());
+    if (!text) throw std::runtime_error("no configuration on " + topic + " (is agent_node running?)");
+    const surf::ExperimentConfig run = surf::parse_resolved_config_text(text->data, topic);
+    s.preset = run.feedback.teacher;
+    s.seed = run.seed;
+    s.double_multiplication = run.feedback.teacher_threshold_quirk;
+    return s;
+  }
+  s.preset = required_param<std::string>(p, "preset");
+  s.seed = static_cast<uint64_t>(required_param<int>(p, "seed"));
+  s.double_multiplication = required_param<bool>(p, "threshold_double_multiplication");
+  return s;
+}
+
+surf::teacher::TeacherConfig config_from(const TeacherSettings& s, ros::NodeHandle& p) {
+  auto config = surf::teacher::teacher_preset(s.preset);
+  config.threshold_double_multiplication = s.double_multiplication;
   config.skip_recomputes_whole_segment = required_param<bool>(p, "skip_recomputes_whole_segment");
   return config;
 }
@@ -36,16 +61,18 @@ uint8_t to_choice(surf::teacher::Preference p) {
 }  // namespace
 
 ScriptedTeacherBridge::ScriptedTeacherBridge(ros::NodeHandle& nh, ros::NodeHandle& p)
-    : teacher_(config_from_params(p)),
-      teacher_id_(required_param<std::string>(p, "teacher_id")),
-      rng_(static_cast<uint64_t>(required_param<int>(p, "seed"))) {
+    : ScriptedTeacherBridge(nh, p, settings_from_params(nh, p)) {}
+
+ScriptedTeacherBridge::ScriptedTeacherBridge(ros::NodeHandle& nh, ros::NodeHandle& p, const TeacherSettings& s)
+    : teacher_(config_from(s, p)), teacher_id_(required_param<std::string>(p, "teacher_id")), seed_(s.seed) {
+  if (teacher_id_.empty()) teacher_id_ = s.preset;
   const auto topic = required_param<std::string>(p, "queries_topic");
   const auto service = required_param<std::string>(p, "submit_service");
   const double resend = required_param<double>(p, "resend_period");
   if (!(resend > 0)) throw std::invalid_argument("~resend_period must be > 0");
-  ROS_INFO("scripted_teacher: preset %s, id %s, queries %s, labels -> %s, resend every %.2f s",
-           required_param<std::string>(p, "preset").c_str(), teacher_id_.c_str(), topic.c_str(), service.c_str(),
-           resend);
+  ROS_INFO("scripted_teacher: preset %s, seed %lu, threshold quirk %d, id %s, queries %s, labels -> %s, resend every "
+           "%.2f s", s.preset.c_str(), static_cast<unsigned long>(s.seed), int(s.double_multiplication),
+           teacher_id_.c_str(), topic.c_str(), service.c_str(), resend);
   submit_ = nh.serviceClient<surf_msgs::SubmitLabels>(service);
   queries_sub_ = nh.subscribe(topic, 10, &ScriptedTeacherBridge::on_round, this);
   resend_timer_ = nh.createTimer(ros::Duration(resend), [this](const ros::TimerEvent&) { deliver(); });
@@ -78,7 +105,8 @@ void ScriptedTeacherBridge::on_round(const surf_msgs::QueryRound::ConstPtr& roun
   surf::teacher::ScriptedTeacher teacher(config);
   teacher.update_thresholds(round->recent_true_returns, round->first_round);
   const ros::Time shown = ros::Time::now();
-  const auto preferences = teacher.label(r0, r1, rng_);
+  surf::Rng rng(surf::teacher::teacher_round_seed(seed_, static_cast<int>(round->feedback_round)));
+  const auto preferences = teacher.label(r0, r1, rng);
   for (size_t i = 0; i < n; ++i) {
     surf_msgs::PreferenceLabel label;
     label.header.stamp = ros::Time::now();

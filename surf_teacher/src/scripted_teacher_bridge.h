@@ -15,8 +15,16 @@
 
 namespace surf_teacher {
 
+// Preset, seed and threshold quirk: the run's (from /surf/config) or the yaml's.
+struct TeacherSettings {
+  std::string preset;
+  uint64_t seed = 0;
+  bool double_multiplication = true;
+};
+
 class ScriptedTeacherBridge {
  public:
+  // With ~from_run_config, waits for the run's configuration (preset, seed, quirk); else the yaml's values.
   ScriptedTeacherBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
 
   // Labels every query of a round not seen before and queues the labels for delivery.
@@ -27,9 +35,11 @@ class ScriptedTeacherBridge {
   size_t pending() const { return unacknowledged_.size(); }
 
  private:
+  ScriptedTeacherBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const TeacherSettings& settings);
+
   surf::teacher::ScriptedTeacher teacher_;
   std::string teacher_id_;
-  surf::Rng rng_;
+  uint64_t seed_;  // the run seed: round r draws from teacher_round_seed(seed_, r), as in process
   std::set<uint32_t> rounds_seen_;
   std::map<uint64_t, surf_msgs::PreferenceLabel> unacknowledged_;  // by query id
   ros::Subscriber queries_sub_;

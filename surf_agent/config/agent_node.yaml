@@ -1,0 +1,22 @@
+# Parameters of surf_agent/agent_node (private namespace ~): the SAC agent of the split ROS graph. It owns the
+# schedule (spec section 1), SAC, the replay buffer and evaluation; the simulator is sim_node and the reward
+# learner reward_node. The experiment's own defaults live in launch/config/experiment.yaml; here only how the
+# node runs it. Empty override values mean "as in the yaml".
+preset: fast                 # paper | fast | smoke (see launch/config/experiment.yaml, presets)
+overrides: []                # extra "key=value" settings, e.g. ["surf.tda=false"]
+results_dir: ""              # parent folder of the run folder ("" = the yaml's results_dir, relative to ROS's cwd)
+run_name: ""                 # run folder name ("" = <task>-<method>-s<seed>-<UTC time>)
+record_bag: true             # run `rosbag record` of record_topics into <run folder>/run.bag (the whole graph)
+status_period: 1.0           # [s] between ExperimentStatus messages
+commit: unknown              # source commit recorded with the run (scripts/experiment passes git's)
+graph: true                  # the experiment's task is sim_node, its reward learner reward_node
+teacher: scripted            # informational here: which teacher node answers reward_node's queries
+sim_namespace: /sim_node     # the simulator node's services: <ns>/info, <ns>/reset, <ns>/step
+connect_timeout: 120.0       # [s] to wait for the simulator and the reward learner (0: forever)
+transitions_service: /surf/add_transitions  # reward_node's AddTransitions
+feedback_service: /surf/feedback_round      # reward_node's RunFeedbackRound
+model_topic: /surf/reward_model             # reward_node's latched RewardModel
+transition_batch: 1000       # transitions per acknowledged batch (also sent at every episode end)
+record_topics: [/surf/config, /surf/status, /surf/evaluation, /surf/feedback_round, /surf/transitions,
+                /surf/queries, /surf/labels, /surf/reward_model, /surf/learner_status, /tf, /clock]
+                             # what `rosbag record` writes into <run folder>/run.bag (record_bag: true)

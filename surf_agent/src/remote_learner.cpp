@@ -1,0 +1,119 @@
+#include "remote_learner.h"
+
+#include <ros/topic.h>
+#include <surf_msgs/AddTransitions.h>
+#include <surf_msgs/RunFeedbackRound.h>
+
+#include <stdexcept>
+
+#include "surf/common/check.h"
+#include "surf/loop/preference_learner.h"
+#include "surf_reward/message_conversion.h"
+
+namespace surf_agent {
+
+RemoteLearner::RemoteLearner(ros::NodeHandle& nh, const surf::ExperimentConfig& config, const surf::TaskSpec& spec,
+                             RemoteLearnerOptions options)
+    : nh_(nh), config_(config), options_(std::move(options)), obs_dim_(spec.obs_dim), action_dim_(spec.action_dim) {
+  const ros::Duration wait = options_.timeout > 0 ? ros::Duration(options_.timeout) : ros::Duration(-1);
+  for (const auto& name : {options_.transitions_service, options_.feedback_service})
+    if (!ros::service::waitForService(name, wait))
+      throw std::runtime_error(surf::str("reward learner service ", name, " not available after ", options_.timeout,
+                                         " s (is reward_node running?)"));
+  const auto initial = ros::topic::waitForMessage<surf_msgs::RewardModel>(
+      options_.model_topic, nh_, options_.timeout > 0 ? ros::Duration(options_.timeout) : ros::Duration());
+  if (!initial) throw std::runtime_error("no reward model on " + options_.model_topic);
+  surf::Rng unused(0);  // the weights come from the learner's model
+  ensemble_ = std::make_unique<surf::reward::RewardEnsemble>(
+      surf::reward_ensemble_config(config_, obs_dim_, action_dim_), unused);
+  load(*initial);
+  if (initial->version != 0)
+    throw std::runtime_error(surf::str("reward node already at model version ", initial->version,
+                                       ": it belongs to a run in progress (restart it for a new run)"));
+}
+
+void RemoteLearner::load(const surf_msgs::RewardModel& model) {
+  surf_reward::load_model_msg(model, config_.task, *ensemble_);
+  model_version_ = model.version;
+}
+
+template <typename Service>
+void RemoteLearner::call_until_answered(const std::string& name, Service& srv) {
+  // Both services are idempotent (a resend is recognised by its steps), so a lost answer is simply retried.
+  const ros::WallTime start = ros::WallTime::now();
+  while (!ros::service::call(name, srv)) {
+    if (!ros::ok()) throw std::runtime_error("shutting down during " + name);
+    if (options_.timeout > 0 && (ros::WallTime::now() - start).toSec() > options_.timeout)
+      throw std::runtime_error(surf::str(name, " unreachable for ", options_.timeout, " s (reward_node gone?)"));
+    ROS_WARN_THROTTLE(5.0, "agent: %s did not answer; retrying", name.c_str());
+    ros::WallDuration(0.2).sleep();
+  }
+}
+
+void RemoteLearner::queue(const surf_msgs::Transition& transition) {
+  batch_.push_back(transition);
+  if (transition.done || batch_.size() >= options_.batch_steps) flush();
+}
+
+void RemoteLearner::flush() {
+  if (batch_.empty()) return;
+  surf_msgs::AddTransitions srv;
+  srv.request.transitions = batch_;
+  call_until_answered(options_.transitions_service, srv);
+  if (!srv.response.ok) throw std::runtime_error("reward node refused transitions: " + srv.response.error);
+  sent_steps_ = batch_.back().step + 1;
+  if (srv.response.next_step != sent_steps_)
+    throw std::runtime_error(surf::str("reward node holds ", srv.response.next_step, " steps, the agent sent ",
+                                       sent_steps_));
+  batch_.clear();
+}
+
+surf::FeedbackRoundStats RemoteLearner::feedback_round(int max_queries, const std::deque<double>& recent_true_returns) {
+  flush();
+  surf_msgs::RunFeedbackRound srv;
+  srv.request.step = sent_steps_;
+  srv.request.max_queries = static_cast<uint32_t>(max_queries);
+  srv.request.recent_true_returns.assign(recent_true_returns.begin(), recent_true_returns.end());
+  srv.request.wait = true;
+  call_until_answered(options_.feedback_service, srv);
+  if (!srv.response.ok) throw std::runtime_error("reward node: feedback round failed: " + srv.response.error);
+  load(srv.response.model);
+  const auto& r = srv.response.result;
+  surf::FeedbackRoundStats s;
+  s.round = static_cast<int>(r.feedback_round);
+  s.asked = static_cast<int>(r.asked);
+  s.labelled = static_cast<int>(r.labelled);
+  s.total_feedback = static_cast<int>(r.total_feedback);
+  s.labelled_feedback = static_cast<int>(r.labelled_feedback);
+  s.unlabelled_pairs = static_cast<int>(r.unlabelled_pairs);
+  s.teacher_agreement = r.teacher_agreement;
+  s.update.steps = static_cast<int64_t>(r.reward_steps);
+  s.update.epochs = static_cast<int>(r.reward_epochs);
+  s.update.accuracy = r.train_accuracy;
+  s.update.labelled_loss = r.labelled_loss;
+  s.update.unlabelled_loss = r.unlabelled_loss;
+  s.update.confident_fraction = r.confident_fraction;
+  s.seconds = r.seconds;
+  rounds_ = s.round + 1;
+  total_feedback_ = s.total_feedback;
+  labelled_feedback_ = s.labelled_feedback;
+  return s;
+}
+
+float RemoteLearner::predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) {
+  step_features_.resize(1, obs_dim_ + action_dim_);
+  step_features_.leftCols(obs_dim_) = obs.transpose();
+  step_features_.rightCols(action_dim_) = action.transpose();
+  return ensemble_->predict(step_features_)(0);
+}
+
+void RemoteLearner::relabel(surf::rl::ReplayBuffer& buffer) {
+  buffer.relabel(
+      [this](const surf::nn::Matrix& obs, const surf::nn::Matrix& action, surf::nn::Matrix& reward) {
+        reward.resize(obs.rows(), 1);
+        ensemble_->predict(obs.data(), action.data(), obs.rows(), reward.data());
+      },
+      8192);
+}
+
+}  // namespace surf_agent

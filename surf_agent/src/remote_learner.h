@@ -1,0 +1,68 @@
+// The reward learner of a PEBBLE / SURF run as seen from the agent when it runs in reward_node: transitions go
+// out in acknowledged batches, a feedback round is one synchronous service call that returns the trained model,
+// and r_hat / relabelling use a local copy of that model (the same weights, so the same numbers as in process).
+#pragma once
+
+#include <ros/ros.h>
+#include <surf_msgs/RewardModel.h>
+#include <surf_msgs/Transition.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "surf/loop/experiment_config.h"
+#include "surf/loop/reward_learning.h"
+#include "surf/reward/reward_ensemble.h"
+#include "surf/tasks/task.h"
+
+namespace surf_agent {
+
+struct RemoteLearnerOptions {
+  std::string transitions_service = "/surf/add_transitions";
+  std::string feedback_service = "/surf/feedback_round";
+  std::string model_topic = "/surf/reward_model";
+  double timeout = 120.0;   // [s] to wait for the learner at start and after a lost connection (0: forever)
+  size_t batch_steps = 1000;  // transitions per AddTransitions call (and at every episode end)
+};
+
+class RemoteLearner : public surf::RewardLearning {
+ public:
+  // Waits for the learner's services and its initial model (version 0, latched).
+  RemoteLearner(ros::NodeHandle& nh, const surf::ExperimentConfig& config, const surf::TaskSpec& spec,
+                RemoteLearnerOptions options);
+
+  // Transitions reach the learner through queue() (the agent's transition stream, with simulator states).
+  void add_step(const Eigen::VectorXf&, const Eigen::VectorXf&, float, bool) override {}
+  void queue(const surf_msgs::Transition& transition);
+
+  surf::FeedbackRoundStats feedback_round(int max_queries, const std::deque<double>& recent_true_returns) override;
+  float predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) override;
+  void relabel(surf::rl::ReplayBuffer& buffer) override;
+  int rounds() const override { return rounds_; }
+  int total_feedback() const override { return total_feedback_; }
+  int labelled_feedback() const override { return labelled_feedback_; }
+  // The reward node saves the learner's checkpoint into the run folder; nothing to add here.
+  void save(const std::string&) const override {}
+
+  uint32_t model_version() const { return model_version_; }
+
+ private:
+  void flush();
+  void load(const surf_msgs::RewardModel& model);
+  template <typename Service>
+  void call_until_answered(const std::string& name, Service& srv);
+
+  ros::NodeHandle nh_;
+  surf::ExperimentConfig config_;
+  RemoteLearnerOptions options_;
+  int obs_dim_ = 0, action_dim_ = 0;
+  std::unique_ptr<surf::reward::RewardEnsemble> ensemble_;
+  std::vector<surf_msgs::Transition> batch_;
+  uint64_t sent_steps_ = 0;
+  int rounds_ = 0, total_feedback_ = 0, labelled_feedback_ = 0;
+  uint32_t model_version_ = 0;
+  surf::nn::Matrix step_features_;
+};
+
+}  // namespace surf_agent

@@ -1,0 +1,46 @@
+// A surf_core Task served by a simulator node (surf_sim/sim_node) through its lock-step services: the agent's
+// experiment loop runs unchanged on it. Every call is one acknowledged service round trip; nothing is dropped.
+#pragma once
+
+#include <ros/ros.h>
+#include <surf_msgs/SimState.h>
+
+#include <string>
+
+#include "surf/tasks/task.h"
+
+namespace surf_agent {
+
+class RemoteTask : public surf::Task {
+ public:
+  // Waits up to `timeout` seconds (0: forever) for <sim>/info, <sim>/reset and <sim>/step, then reads the spec.
+  RemoteTask(ros::NodeHandle& nh, const std::string& sim_namespace, double timeout);
+
+  const surf::TaskSpec& spec() const override { return spec_; }
+  Eigen::VectorXd reset(uint64_t seed) override;
+  surf::StepResult step(const Eigen::Ref<const Eigen::VectorXd>& action) override;
+  Eigen::VectorXd observation() const override;
+  // The state the simulator returned last (exact: sim_node sends the full state with every answer).
+  surf::SimState save_state() const override;
+  // Not offered by the lock-step interface: throws std::logic_error.
+  void restore_state(const surf::SimState& state) override;
+  int episode_step() const override { return episode_step_; }
+  bool episode_over() const override { return episode_over_; }
+
+  // The simulator state before the last step (at the observation the action was taken in).
+  const surf_msgs::SimState& state_before_last_step() const { return previous_state_; }
+
+ private:
+  template <typename Service>
+  void call(ros::ServiceClient& client, Service& srv, const char* what);
+
+  std::string namespace_;
+  ros::ServiceClient reset_, step_;
+  surf::TaskSpec spec_;
+  Eigen::VectorXd observation_;
+  surf_msgs::SimState state_, previous_state_;
+  bool started_ = false, episode_over_ = false;
+  int episode_step_ = 0;
+};
+
+}  // namespace surf_agent

@@ -1,0 +1,18 @@
+# Parameters of surf_reward/reward_node (private namespace ~). This file is the only source of defaults.
+# The experiment's own settings (method, budget, SURF/PEBBLE hyperparameters, seed) are NOT here: the node takes
+# them from the agent's latched /surf/config, so every node of a run uses the one resolved configuration.
+config_topic: /surf/config          # std_msgs/String: "commit", "run_folder" and the resolved ExperimentConfig
+config_timeout: 120.0               # [s] to wait for /surf/config at start (0: forever)
+queries_topic: /surf/queries        # QueryRound out (latched), one per feedback round
+labels_topic: /surf/labels          # PreferenceLabel out: every label once it is stored (for the bag)
+model_topic: /surf/reward_model     # RewardModel out (latched): version 0 (untrained) at start, then one per round
+status_topic: /surf/learner_status  # RewardLearnerStatus out
+submit_service: /surf/submit_labels # SubmitLabels in (teachers)
+transitions_service: /surf/add_transitions  # AddTransitions in (the agent)
+feedback_service: /surf/feedback_round      # RunFeedbackRound in (the agent)
+send_true_rewards: true             # put the true per-step rewards into queries (scripted teachers need them;
+                                    #   the launch sets false for a human teacher, who must not see them)
+send_states: true                   # put the simulator states into queries (a human teacher renders them)
+status_period: 1.0                  # [s] between status messages
+journal: labels.journal             # stored labels, appended and flushed to disk before each acknowledgement;
+                                    #   relative paths are inside the run folder

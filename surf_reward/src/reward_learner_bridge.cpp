@@ -1,0 +1,348 @@
+#include "reward_learner_bridge.h"
+
+#include <ros/topic.h>
+#include <surf_msgs/QueryRound.h>
+#include <surf_msgs/RewardLearnerStatus.h>
+#include <surf_msgs/RewardModel.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "surf/common/check.h"
+#include "surf/tasks/task.h"
+#include "surf_reward/message_conversion.h"
+
+namespace surf_reward {
+namespace {
+
+template <typename T>
+T required_param(ros::NodeHandle& nh, const std::string& name) {
+  T value;
+  if (!nh.getParam(name, value))
+    throw std::invalid_argument("parameter ~" + name + " is required (load config/reward_node.yaml)");
+  return value;
+}
+
+surf_msgs::FeedbackRoundResult to_result_msg(const surf::FeedbackRoundStats& r, uint64_t step) {
+  surf_msgs::FeedbackRoundResult m;
+  m.header.stamp = ros::Time::now();
+  m.feedback_round = r.round;
+  m.step = step;
+  m.asked = r.asked;
+  m.labelled = r.labelled;
+  m.total_feedback = r.total_feedback;
+  m.labelled_feedback = r.labelled_feedback;
+  m.unlabelled_pairs = r.unlabelled_pairs;
+  m.teacher_agreement = r.teacher_agreement;
+  m.reward_steps = r.update.steps;
+  m.reward_epochs = r.update.epochs;
+  m.train_accuracy = r.update.accuracy;
+  m.labelled_loss = r.update.labelled_loss;
+  m.unlabelled_loss = r.update.unlabelled_loss;
+  m.confident_fraction = r.update.confident_fraction;
+  m.seconds = r.seconds;
+  return m;
+}
+
+}  // namespace
+
+RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p) : nh_(nh) {
+  const auto config_topic = required_param<std::string>(p, "config_topic");
+  const double timeout = required_param<double>(p, "config_timeout");
+  send_true_rewards_ = required_param<bool>(p, "send_true_rewards");
+  send_states_ = required_param<bool>(p, "send_states");
+  const double status_period = required_param<double>(p, "status_period");
+  const auto journal = required_param<std::string>(p, "journal");
+
+  ROS_INFO("reward_node: waiting for the run's configuration on %s", config_topic.c_str());
+  const auto text = ros::topic::waitForMessage<std_msgs::String>(config_topic, nh,
+                                                                 timeout > 0 ? ros::Duration(timeout) : ros::Duration());
+  if (!text) throw std::runtime_error("no configuration on " + config_topic + " (is agent_node running?)");
+  const YAML::Node meta = YAML::Load(text->data);
+  commit_ = meta["commit"] ? meta["commit"].as<std::string>() : "unknown";
+  run_folder_ = meta["run_folder"] ? meta["run_folder"].as<std::string>() : "";
+  config_ = surf::parse_resolved_config_text(text->data, config_topic);
+  if (config_.method != "pebble" && config_.method != "surf") {
+    ROS_INFO("reward_node: method %s learns no reward; nothing to do", config_.method.c_str());
+    return;
+  }
+  active_ = true;
+  const auto task = surf::make_task(config_.task);
+  obs_dim_ = task->spec().obs_dim;
+  action_dim_ = task->spec().action_dim;
+  episode_length_ = task->spec().episode_length;
+  learner_ = std::make_unique<surf::PreferenceLearner>(config_, obs_dim_, action_dim_, episode_length_,
+                                                       surf::learner_stream_seed(config_.seed));
+  if (!journal.empty()) {
+    const std::string path = journal.front() == '/' || run_folder_.empty() ? journal : run_folder_ + "/" + journal;
+    if (!run_folder_.empty()) std::filesystem::create_directories(run_folder_);
+    journal_ = std::fopen(path.c_str(), "a");
+    if (!journal_) throw std::runtime_error("cannot open the label journal " + path);
+  }
+
+  queries_pub_ = nh.advertise<surf_msgs::QueryRound>(required_param<std::string>(p, "queries_topic"), 1, true);
+  labels_pub_ = nh.advertise<surf_msgs::PreferenceLabel>(required_param<std::string>(p, "labels_topic"), 1000);
+  model_pub_ = nh.advertise<surf_msgs::RewardModel>(required_param<std::string>(p, "model_topic"), 1, true);
+  status_pub_ = nh.advertise<surf_msgs::RewardLearnerStatus>(required_param<std::string>(p, "status_topic"), 10);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    publish_model();
+  }
+  transitions_srv_ = nh.advertiseService(required_param<std::string>(p, "transitions_service"),
+                                         &RewardLearnerBridge::add_transitions, this);
+  feedback_srv_ = nh.advertiseService(required_param<std::string>(p, "feedback_service"),
+                                      &RewardLearnerBridge::feedback_round, this);
+  submit_srv_ = nh.advertiseService(required_param<std::string>(p, "submit_service"),
+                                    &RewardLearnerBridge::submit_labels, this);
+  status_timer_ = nh.createWallTimer(ros::WallDuration(status_period), [this](const ros::WallTimerEvent&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    publish_status();
+  });
+  ROS_INFO_STREAM("reward_node: " << config_.task << " " << config_.method << " seed " << config_.seed << ", budget "
+                                  << config_.feedback.budget << ", true rewards in queries: " << send_true_rewards_
+                                  << ", states: " << send_states_ << ", run folder '" << run_folder_ << "'");
+}
+
+RewardLearnerBridge::~RewardLearnerBridge() {
+  round_done_.notify_all();
+  if (journal_) std::fclose(journal_);
+}
+
+void RewardLearnerBridge::refuse(const std::string& reason, bool label) {
+  (label ? labels_refused_ : transitions_refused_) += 1;
+  last_refusal_ = reason;
+  ROS_WARN("reward_node: refused: %s", reason.c_str());
+  publish_status();
+}
+
+bool RewardLearnerBridge::add_transitions(surf_msgs::AddTransitions::Request& req,
+                                          surf_msgs::AddTransitions::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  // Skip what is already stored (a resend), then the rest must follow on without a gap and be valid.
+  size_t first = 0;
+  while (first < req.transitions.size() && req.transitions[first].step < next_step_) ++first;
+  std::string error;
+  try {
+    for (size_t i = first; i < req.transitions.size(); ++i) {
+      const auto& t = req.transitions[i];
+      validate_transition(t, obs_dim_, action_dim_);
+      const uint64_t expected = next_step_ + (i - first);
+      surf::require(t.step == expected, surf::str("transition of step ", t.step, " where step ", expected,
+                                                  " was expected (a gap or a reordering)"));
+    }
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  if (!error.empty()) {
+    refuse(error, false);
+    res.ok = false;
+    res.error = error;
+    res.next_step = next_step_;
+    return true;
+  }
+  for (size_t i = first; i < req.transitions.size(); ++i) {
+    const auto& t = req.transitions[i];
+    const Eigen::Map<const Eigen::VectorXf> obs(t.obs.data(), obs_dim_), action(t.action.data(), action_dim_);
+    learner_->add_step(obs, action, static_cast<float>(t.true_reward), t.done);
+    current_states_.push_back(send_states_ ? t.state : surf_msgs::SimState());
+    if (t.done) {
+      episode_states_.push_back(std::move(current_states_));
+      current_states_.clear();
+      ++current_episode_;
+      while (int(episode_states_.size()) > learner_->episodes().max_episodes()) {
+        episode_states_.pop_front();
+        ++states_evicted_;
+      }
+    }
+    ++next_step_;
+  }
+  res.ok = true;
+  res.next_step = next_step_;
+  return true;
+}
+
+bool RewardLearnerBridge::feedback_round(surf_msgs::RunFeedbackRound::Request& req,
+                                         surf_msgs::RunFeedbackRound::Response& res) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (have_result_ && req.step == result_step_ && !learner_->round_open()) {
+    res = last_result_;  // a resend of a completed round
+    return true;
+  }
+  auto fail = [&](const std::string& why) {
+    res.ok = false;
+    res.error = why;
+    ROS_WARN("reward_node: feedback round at step %lu refused: %s", static_cast<unsigned long>(req.step), why.c_str());
+    return true;
+  };
+  if (!req.wait) return fail("the asynchronous schedule (wait=false) is not implemented yet");
+  if (learner_->round_open() && req.step != open_step_)
+    return fail(surf::str("round ", learner_->rounds(), " asked at step ", open_step_, " is still open"));
+  if (req.step != next_step_)
+    return fail(surf::str("asked at step ", req.step, " but the learner has transitions up to step ", next_step_,
+                          " (send them first)"));
+  const int budget_left = config_.feedback.budget - learner_->total_feedback();
+  if (req.max_queries == 0 || int(req.max_queries) > budget_left)
+    return fail(surf::str(req.max_queries, " queries asked, ", budget_left, " left in the budget"));
+  for (double r : req.recent_true_returns)
+    if (!std::isfinite(r)) return fail("recent_true_returns contains NaN or infinity");
+
+  if (!learner_->round_open()) {
+    try {
+      const surf::reward::SegmentPairs& pairs = learner_->begin_round(int(req.max_queries));
+      open_step_ = req.step;
+      surf_msgs::QueryRound round;
+      round.header.stamp = ros::Time::now();
+      round.feedback_round = learner_->rounds();
+      round.first_round = learner_->rounds() == 0;
+      round.recent_true_returns = req.recent_true_returns;
+      round.episode_length = episode_length_;
+      round.budget_left = budget_left - pairs.size();
+      open_ids_.clear();
+      for (int i = 0; i < pairs.size(); ++i) {
+        surf_msgs::SegmentPairQuery q = to_query_msg(pairs, i, obs_dim_, send_true_rewards_);
+        q.header.stamp = round.header.stamp;
+        q.query_id = next_query_id_++;
+        q.feedback_round = round.feedback_round;
+        q.task = config_.task;
+        q.label_window_start = learner_->label_window_start();
+        q.label_window_steps = learner_->label_window_steps();
+        if (send_states_) {
+          for (auto* s : {&q.first, &q.second}) {
+            const auto& states = episode_states_.at(size_t(int64_t(s->episode) - states_evicted_));
+            s->states.assign(states.begin() + s->start_step, states.begin() + s->start_step + s->steps);
+          }
+        }
+        issued_[q.query_id] = Issued{round.feedback_round, i};
+        open_ids_.push_back(q.query_id);
+        round.queries.push_back(std::move(q));
+      }
+      queries_pub_.publish(round);
+      ROS_INFO("reward_node: round %u at step %lu: %zu queries out", round.feedback_round,
+               static_cast<unsigned long>(req.step), open_ids_.size());
+      publish_status();
+    } catch (const std::exception& e) {
+      return fail(e.what());
+    }
+  }
+  const int round = learner_->rounds();
+  while (ros::ok() && learner_->rounds() <= round) round_done_.wait_for(lock, std::chrono::seconds(1));
+  if (learner_->rounds() <= round) return fail("shutting down");
+  res = last_result_;
+  return true;
+}
+
+std::string RewardLearnerBridge::check_label(const surf_msgs::PreferenceLabel& label) const {
+  const auto issued = issued_.find(label.query_id);
+  if (issued == issued_.end()) return surf::str("unknown query id ", label.query_id);
+  if (label.choice > surf_msgs::PreferenceLabel::SKIP) return surf::str("choice ", int(label.choice), " is undefined");
+  if (label.teacher_kind > surf_msgs::PreferenceLabel::TEACHER_EXTERNAL)
+    return surf::str("teacher kind ", int(label.teacher_kind), " is undefined");
+  if (label.feedback_round != issued->second.round)
+    return surf::str("query ", label.query_id, " belongs to round ", issued->second.round, ", not ",
+                     label.feedback_round);
+  const auto stored = stored_.find(label.query_id);
+  if (stored != stored_.end()) {
+    if (stored->second.choice == label.choice) return "";  // a resend: acknowledged again
+    return surf::str("query ", label.query_id, " already has a different stored answer (", int(stored->second.choice),
+                     ")");
+  }
+  if (!learner_->round_open() || int(issued->second.round) != learner_->rounds())
+    return surf::str("round ", issued->second.round, " of query ", label.query_id, " is closed");
+  return "";
+}
+
+void RewardLearnerBridge::store_label(const surf_msgs::PreferenceLabel& label) {
+  if (stored_.count(label.query_id)) return;
+  if (journal_) {
+    std::fprintf(journal_, "%lu %u %u %u %s\n", static_cast<unsigned long>(label.query_id), label.feedback_round,
+                 unsigned(label.choice), unsigned(label.teacher_kind), label.teacher_id.c_str());
+    if (std::fflush(journal_) != 0 || ::fsync(fileno(journal_)) != 0)
+      throw std::runtime_error("cannot write the label journal (disk full?)");
+  }
+  stored_[label.query_id] = label;
+  labels_pub_.publish(label);
+}
+
+bool RewardLearnerBridge::submit_labels(surf_msgs::SubmitLabels::Request& req, surf_msgs::SubmitLabels::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const auto& label : req.labels) {
+    const std::string why = check_label(label);
+    if (!why.empty()) {
+      res.refused_query_ids.push_back(label.query_id);
+      res.refused_reasons.push_back(why);
+      refuse(why, true);
+      continue;
+    }
+    try {
+      store_label(label);
+    } catch (const std::exception& e) {  // not stored: not acknowledged, the teacher resends
+      ROS_ERROR("reward_node: %s", e.what());
+      continue;
+    }
+    ++labels_accepted_;
+    res.accepted_query_ids.push_back(label.query_id);
+  }
+  const bool complete = learner_->round_open() &&
+                        std::all_of(open_ids_.begin(), open_ids_.end(), [&](uint64_t id) { return stored_.count(id); });
+  if (complete) complete_open_round();
+  publish_status();
+  return true;
+}
+
+void RewardLearnerBridge::complete_open_round() {
+  std::vector<surf::teacher::Preference> answers;
+  for (uint64_t id : open_ids_) answers.push_back(from_choice(stored_.at(id).choice));
+  const surf::FeedbackRoundStats stats = learner_->complete_round(answers);
+  model_step_ = open_step_;
+  ++model_version_;
+  publish_model();
+  last_result_ = surf_msgs::RunFeedbackRound::Response();
+  last_result_.ok = true;
+  last_result_.result = to_result_msg(stats, open_step_);
+  last_result_.model = to_model_msg(learner_->ensemble(), model_version_, stats.round, open_step_, config_.task);
+  have_result_ = true;
+  result_step_ = open_step_;
+  open_ids_.clear();
+  if (!run_folder_.empty()) {
+    std::filesystem::create_directories(run_folder_ + "/checkpoint");
+    learner_->save(run_folder_ + "/checkpoint/");
+  }
+  ROS_INFO("reward_node: round %d complete: %d labelled of %d, model version %u (%.2f s)", stats.round,
+           stats.labelled, stats.asked, model_version_, stats.seconds);
+  round_done_.notify_all();
+}
+
+void RewardLearnerBridge::publish_model() {
+  surf_msgs::RewardModel m = to_model_msg(learner_->ensemble(), model_version_,
+                                          learner_->rounds() > 0 ? learner_->rounds() - 1 : 0, model_step_,
+                                          config_.task);
+  m.header.stamp = ros::Time::now();
+  model_pub_.publish(m);
+}
+
+void RewardLearnerBridge::publish_status() {
+  surf_msgs::RewardLearnerStatus s;
+  s.header.stamp = ros::Time::now();
+  s.feedback_round = learner_->rounds();
+  s.round_open = learner_->round_open();
+  s.pending_queries = static_cast<uint32_t>(
+      std::count_if(open_ids_.begin(), open_ids_.end(), [&](uint64_t id) { return !stored_.count(id); }));
+  s.total_feedback = learner_->total_feedback() + (learner_->round_open() ? open_ids_.size() : 0);
+  s.labelled_feedback = learner_->labelled_feedback();
+  s.budget = config_.feedback.budget;
+  s.model_version = model_version_;
+  s.transitions_stored = next_step_;
+  s.complete_episodes = learner_->complete_episodes();
+  s.labels_accepted = labels_accepted_;
+  s.labels_refused = labels_refused_;
+  s.transitions_refused = transitions_refused_;
+  s.last_refusal = last_refusal_;
+  status_pub_.publish(s);
+}
+
+}  // namespace surf_reward

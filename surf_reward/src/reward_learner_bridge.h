@@ -1,0 +1,92 @@
+// Translates the reward learner's ROS interface into surf_core PreferenceLearner calls: transitions in
+// (acknowledged), feedback rounds on the agent's request (queries out, labels in, training), reward-model
+// snapshots out. No learning logic here. Thread-safe: services run on an AsyncSpinner.
+#pragma once
+
+#include <ros/ros.h>
+#include <std_msgs/String.h>
+#include <surf_msgs/AddTransitions.h>
+#include <surf_msgs/PreferenceLabel.h>
+#include <surf_msgs/RunFeedbackRound.h>
+#include <surf_msgs/SimState.h>
+#include <surf_msgs/SubmitLabels.h>
+
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "surf/loop/experiment_config.h"
+#include "surf/loop/preference_learner.h"
+
+namespace surf_reward {
+
+class RewardLearnerBridge {
+ public:
+  // Waits for the run's configuration on ~config_topic, builds the learner, advertises everything and
+  // publishes the untrained model (version 0). Throws with the reason when something is wrong.
+  RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
+  ~RewardLearnerBridge();
+  // False when the run's method learns no reward (sac): the node has nothing to do.
+  bool active() const { return active_; }
+
+  bool add_transitions(surf_msgs::AddTransitions::Request& req, surf_msgs::AddTransitions::Response& res);
+  bool feedback_round(surf_msgs::RunFeedbackRound::Request& req, surf_msgs::RunFeedbackRound::Response& res);
+  bool submit_labels(surf_msgs::SubmitLabels::Request& req, surf_msgs::SubmitLabels::Response& res);
+
+ private:
+  struct Issued {  // a query sent to the teacher
+    uint32_t round = 0;
+    int index = 0;  // position in its round
+  };
+  // All under mutex_.
+  std::string check_label(const surf_msgs::PreferenceLabel& label) const;  // "" = storable
+  void store_label(const surf_msgs::PreferenceLabel& label);
+  void complete_open_round();
+  void publish_model();
+  void publish_status();
+  void refuse(const std::string& reason, bool label);
+
+  ros::NodeHandle nh_;
+  bool active_ = false;
+  surf::ExperimentConfig config_;
+  std::string commit_, run_folder_;
+  std::unique_ptr<surf::PreferenceLearner> learner_;
+  int obs_dim_ = 0, action_dim_ = 0, episode_length_ = 0;
+  bool send_true_rewards_ = true, send_states_ = true;
+
+  std::mutex mutex_;
+  std::condition_variable round_done_;
+  uint64_t next_step_ = 0;
+  uint32_t current_episode_ = 0;
+  // Simulator states of the episode store's episodes (same FIFO), for the queries; episode e is
+  // episode_states_[e - states_evicted_].
+  std::deque<std::vector<surf_msgs::SimState>> episode_states_;
+  std::vector<surf_msgs::SimState> current_states_;
+  int64_t states_evicted_ = 0;
+
+  uint64_t next_query_id_ = 1;
+  std::map<uint64_t, Issued> issued_;                       // every query id of the run
+  std::map<uint64_t, surf_msgs::PreferenceLabel> stored_;   // every stored label of the run
+  std::vector<uint64_t> open_ids_;                          // the open round's queries, in order
+  uint64_t open_step_ = 0;
+  bool have_result_ = false;
+  uint64_t result_step_ = 0;
+  surf_msgs::RunFeedbackRound::Response last_result_;  // the last completed round (answers a resend)
+  uint32_t model_version_ = 0;
+  uint64_t model_step_ = 0;
+
+  uint32_t labels_accepted_ = 0, labels_refused_ = 0, transitions_refused_ = 0;
+  std::string last_refusal_;
+  std::FILE* journal_ = nullptr;
+
+  ros::Publisher queries_pub_, labels_pub_, model_pub_, status_pub_;
+  ros::ServiceServer transitions_srv_, feedback_srv_, submit_srv_;
+  ros::WallTimer status_timer_;
+};
+
+}  // namespace surf_reward
