@@ -1,0 +1,97 @@
+// The reward-learning data of recorded runs, rebuilt from their bags (rosbag C++ API, no master): the labelled
+// segment pairs (queries + labels) and the training episodes (transitions). Every message is checked; bad data
+// is an exception whose message names the bag and the problem.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "surf/loop/experiment_config.h"
+#include "surf/reward/episode_store.h"
+#include "surf/reward/segment_pairs.h"
+#include "surf/teacher/preference.h"
+
+namespace surf_reward {
+
+// The topics of the bag contract (what the split ROS graph records).
+constexpr const char* kConfigTopic = "/surf/config";
+constexpr const char* kQueriesTopic = "/surf/queries";
+constexpr const char* kLabelsTopic = "/surf/labels";
+constexpr const char* kTransitionsTopic = "/surf/transitions";
+
+struct BagDatasetOptions {
+  bool progress = true;            // progress lines with an ETA on stderr while reading big bags
+  double progress_every_s = 2.0;   // at most one line per this many seconds
+};
+
+// What was read, for the report (counts over all bags).
+struct BagDatasetCounts {
+  int bags = 0;
+  int runs = 0;                 // distinct recorded runs (bags of one run share its /surf/config)
+  int64_t messages = 0;         // messages read on the contract's topics
+  int queries = 0;              // distinct queries
+  int labels = 0;               // distinct labels, SKIP included
+  int skipped = 0;              // SKIP labels (dropped)
+  int duplicate_labels = 0;     // repeated labels with the same choice (resends; ignored)
+  int unanswered_queries = 0;   // queries without a label (not used)
+  int queries_without_true_rewards = 0;  // human-teacher queries: true rewards filled from the episodes or 0
+  int64_t transitions = 0;      // distinct transitions
+  int episodes = 0;             // complete episodes rebuilt
+  int incomplete_episodes = 0;  // episodes with missing steps or no end (e.g. cut by the recording); dropped
+};
+
+class BagDataset {
+ public:
+  // Reads every bag. Bags of the same run (same /surf/config text) are merged; bags of different runs must be
+  // of the same task. Throws std::runtime_error naming the bag for: unreadable / unindexed / truncated bags
+  // (with the `rosbag reindex` hint), missing topics, wrong message types, malformed messages, labels of
+  // unknown queries, conflicting duplicate labels, different tasks or label windows.
+  static BagDataset read(const std::vector<std::string>& bags, const BagDatasetOptions& options = {});
+
+  // The resolved configuration of the first bag's run (task, method, seed, reward / surf settings).
+  const surf::ExperimentConfig& config() const { return config_; }
+  const std::string& commit() const { return commit_; }
+  const std::string& task() const { return config_.task; }
+  int obs_dim() const { return obs_dim_; }
+  int action_dim() const { return action_dim_; }
+
+  // The labelled pairs (SKIP dropped) in (run, query_id) order, as stored by the run: whole recorded segments
+  // (60 steps for SURF runs, 50 for PEBBLE), with their labels.
+  const surf::reward::SegmentPairs& pairs() const { return pairs_; }
+  const std::vector<surf::teacher::Preference>& preferences() const { return preferences_; }
+  const std::vector<uint64_t>& query_ids() const { return query_ids_; }
+  // Steps [label_window_start, + label_window_steps) of each segment are what the teacher judged.
+  int label_window_start() const { return label_window_start_; }
+  int label_window_steps() const { return label_window_steps_; }
+  int segment_length() const { return pairs_.length; }
+  // Labels received, SKIP included (SURF's unlabelled pool is unlabelled_ratio times this, as in a run).
+  int labels_received() const { return counts_.labels; }
+
+  // The complete training episodes of every run, in (run, episode) order; empty without /surf/transitions.
+  const surf::reward::EpisodeStore& episodes() const { return episodes_; }
+  bool has_transitions() const { return counts_.transitions > 0; }
+
+  const BagDatasetCounts& counts() const { return counts_; }
+  // One line per bag and the totals, for the report.
+  std::string summary() const;
+
+ private:
+  BagDataset(int obs_dim, int action_dim, int max_episodes);
+
+  surf::ExperimentConfig config_;
+  std::string commit_;
+  int obs_dim_ = 0, action_dim_ = 0;
+  surf::reward::SegmentPairs pairs_;
+  std::vector<surf::teacher::Preference> preferences_;
+  std::vector<uint64_t> query_ids_;
+  int label_window_start_ = 0, label_window_steps_ = 0;
+  surf::reward::EpisodeStore episodes_;
+  BagDatasetCounts counts_;
+  std::vector<std::string> bag_lines_;
+};
+
+// The text every unreadable-bag error carries: how to repair it.
+std::string reindex_hint(const std::string& bag);
+
+}  // namespace surf_reward

@@ -1,0 +1,386 @@
+#include "offline_trainer.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "surf/common/check.h"
+#include "surf/common/rng.h"
+#include "surf/loop/preference_learner.h"
+#include "surf/nn/precision.h"
+
+namespace surf_reward {
+namespace {
+
+using surf::require;
+using surf::str;
+using surf::reward::SegmentPairs;
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Steps [start, start + steps) of every segment of `pairs`.
+SegmentPairs window_of(const SegmentPairs& pairs, int start, int steps) {
+  SegmentPairs out(pairs.size(), steps, pairs.feature_dim);
+  for (int i = 0; i < pairs.size(); ++i) {
+    const int64_t from = int64_t(i) * pairs.length + start, to = int64_t(i) * steps;
+    out.first.middleRows(to, steps) = pairs.first.middleRows(from, steps);
+    out.second.middleRows(to, steps) = pairs.second.middleRows(from, steps);
+    out.reward_first.row(i) = pairs.reward_first.row(i).segment(start, steps);
+    out.reward_second.row(i) = pairs.reward_second.row(i).segment(start, steps);
+  }
+  out.origins = pairs.origins;
+  return out;
+}
+
+// Per-pair sums of the ensemble-mean reward over whole segments.
+void predicted_returns(surf::reward::RewardEnsemble& ensemble, const SegmentPairs& pairs, Eigen::VectorXd& first,
+                       Eigen::VectorXd& second) {
+  const Eigen::VectorXf r0 = ensemble.predict(pairs.first), r1 = ensemble.predict(pairs.second);
+  first.setZero(pairs.size());
+  second.setZero(pairs.size());
+  for (int i = 0; i < pairs.size(); ++i) {
+    first(i) = r0.segment(int64_t(i) * pairs.length, pairs.length).cast<double>().sum();
+    second(i) = r1.segment(int64_t(i) * pairs.length, pairs.length).cast<double>().sum();
+  }
+}
+
+std::vector<int> permutation(int n, surf::Rng& rng) {
+  std::vector<int> p(n);
+  for (int i = 0; i < n; ++i) p[i] = i;
+  for (int i = n - 1; i > 0; --i) std::swap(p[i], p[rng.integer(0, i)]);
+  return p;
+}
+
+std::string json_number(double x) {
+  if (!std::isfinite(x)) return "null";
+  std::ostringstream out;
+  out.precision(6);
+  out << x;
+  return out.str();
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      out += str("\\u00", "0123456789abcdef"[(c >> 4) & 0xf], "0123456789abcdef"[c & 0xf]);
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+OfflineMethod parse_offline_method(const std::string& name) {
+  if (name == "surf") return OfflineMethod::kSurf;
+  if (name == "pebble") return OfflineMethod::kPebble;
+  if (name == "supervised") return OfflineMethod::kSupervised;
+  throw std::invalid_argument(str("method '", name, "' is none of surf, pebble, supervised"));
+}
+
+std::string to_string(OfflineMethod method) {
+  switch (method) {
+    case OfflineMethod::kSurf: return "surf";
+    case OfflineMethod::kPebble: return "pebble";
+    case OfflineMethod::kSupervised: return "supervised";
+  }
+  return "?";
+}
+
+surf::ExperimentConfig training_config(const surf::ExperimentConfig& recorded, OfflineMethod method,
+                                       const std::vector<std::string>& overrides, const std::string& precision,
+                                       std::optional<uint64_t> seed) {
+  for (const auto& o : overrides) {
+    require(o.rfind("task=", 0) != 0, str("--set ", o, ": the task is the bags' (", recorded.task, ")"));
+    require(o.rfind("method=", 0) != 0, str("--set ", o, ": use --method"));
+  }
+  // The recorded configuration becomes the defaults of a one-task file, so the overrides go through the same
+  // merging and key checks as a run's.
+  std::ostringstream file;
+  file << "defaults:\n";
+  std::istringstream body(recorded.to_yaml());
+  for (std::string line; std::getline(body, line);)
+    if (line.rfind("preset:", 0) != 0 && !line.empty()) file << "  " << line << "\n";
+  file << "tasks:\n  " << recorded.task << ": {}\npresets:\n  recorded: {}\n";
+  static int counter = 0;
+  const fs::path path = fs::temp_directory_path() / str("surf_train_offline_", ::getpid(), "_", counter++, ".yaml");
+  {
+    std::ofstream out(path);
+    out << file.str();
+    require(bool(out), str("cannot write ", path.string()));
+  }
+  surf::ExperimentConfig config;
+  try {
+    config = surf::load_experiment_config(path.string(), "recorded", overrides);
+  } catch (...) {
+    fs::remove(path);
+    throw;
+  }
+  fs::remove(path);
+  config.preset = recorded.preset;
+  config.method = method == OfflineMethod::kPebble ? "pebble" : "surf";
+  if (method == OfflineMethod::kSupervised) config.surf.ssl = config.surf.tda = false;
+  if (!precision.empty()) {
+    surf::nn::parse_precision(precision);  // throws on an unknown name
+    config.precision = precision;
+  }
+  if (seed) config.seed = *seed;
+  config.validate();
+  return config;
+}
+
+double label_accuracy(surf::reward::RewardEnsemble& ensemble, const SegmentPairs& pairs,
+                      const std::vector<int>& labels, int& judged) {
+  require(int(labels.size()) == pairs.size(), str(labels.size(), " labels for ", pairs.size(), " pairs"));
+  Eigen::VectorXd r0, r1;
+  predicted_returns(ensemble, pairs, r0, r1);
+  int correct = 0;
+  judged = 0;
+  for (int i = 0; i < pairs.size(); ++i) {
+    if (labels[i] != 0 && labels[i] != 1) continue;
+    ++judged;
+    correct += (r1(i) > r0(i) ? 1 : 0) == labels[i] ? 1 : 0;
+  }
+  return judged > 0 ? double(correct) / judged : kNaN;
+}
+
+OfflineTrainer::OfflineTrainer(const BagDataset& data, surf::ExperimentConfig config, OfflineTrainerOptions options)
+    : data_(data), config_(std::move(config)), options_(options) {
+  require(config_.task == data.task(), str("config task ", config_.task, " but the bags are ", data.task()));
+  require(options_.folds == 0 || options_.folds >= 2, str("--folds must be 0 (none) or >= 2, got ", options_.folds));
+  require(options_.folds <= data.pairs().size(),
+          str(options_.folds, "-fold cross-validation needs at least ", options_.folds, " labelled pairs; the bags have ",
+              data.pairs().size()));
+  require(options_.agreement_pairs >= 0, "agreement pairs must be >= 0");
+  const int start = data.label_window_start(), steps = data.label_window_steps(), length = data.segment_length();
+  judged_pairs_ = window_of(data.pairs(), start, steps);
+  for (auto p : data.preferences()) labels_.push_back(surf::teacher::label_value(p));
+  if (options_.method != OfflineMethod::kSurf) {
+    training_pairs_ = judged_pairs_;
+    return;
+  }
+  require(length - steps == 2 * start && start >= config_.surf.crop && start > 0,
+          str("method surf needs segments with a margin of at least surf.crop = ", config_.surf.crop,
+              " steps on both sides of the judged window; the bags' ", length, "-step segments are judged on steps ",
+              start, "+", steps, " (a PEBBLE run: use --method pebble or supervised)"));
+  training_pairs_ = data.pairs();
+  if (config_.surf.ssl && config_.surf.unlabelled_ratio > 0) {
+    require(data.episodes().num_episodes() > 0,
+            str("method surf with surf.ssl cuts its unlabelled pairs from the training episodes, but the bags have no "
+                "complete episode on ", kTransitionsTopic, " (use --method supervised or --set surf.ssl=false)"));
+    surf::Rng streams(config_.seed);  // the third stream of run()'s order: folds, agreement, unlabelled pool
+    streams.split();
+    streams.split();
+    surf::Rng rng(streams.split());
+    const int n = data.labels_received() * config_.surf.unlabelled_ratio;
+    unlabelled_ = std::make_unique<surf::reward::PairStore>(length, data.pairs().feature_dim, std::max(1, n), false);
+    unlabelled_->add(data.episodes().sample_pairs(n, length, rng));
+  }
+}
+
+OfflineTrainer::~OfflineTrainer() = default;
+
+surf::reward::RewardEnsemble& OfflineTrainer::model() {
+  if (!final_) throw std::logic_error("OfflineTrainer::model() before run()");
+  return *final_;
+}
+
+std::unique_ptr<surf::reward::RewardEnsemble> OfflineTrainer::new_ensemble(uint64_t seed) const {
+  surf::Rng init(seed);
+  return std::make_unique<surf::reward::RewardEnsemble>(
+      surf::reward_ensemble_config(config_, data_.obs_dim(), data_.action_dim()), init);
+}
+
+surf::reward::RewardUpdateStats OfflineTrainer::train(surf::reward::RewardEnsemble& ensemble,
+                                                      const std::vector<int>& indices, uint64_t seed) const {
+  surf::reward::PairStore labelled(training_pairs_.length, training_pairs_.feature_dim,
+                                   static_cast<int64_t>(indices.size()), true);
+  std::vector<int> y;
+  for (int i : indices) y.push_back(labels_[i]);
+  labelled.add(training_pairs_.select(indices), y);
+  surf::Rng rng(seed);
+  if (options_.method == OfflineMethod::kPebble) {
+    surf::reward::PebbleUpdateConfig u;
+    u.max_epochs = config_.reward.pebble_epochs;
+    u.batch_size = config_.reward.batch;
+    return surf::reward::pebble_update(ensemble, labelled, u, rng);
+  }
+  const bool surf = options_.method == OfflineMethod::kSurf;
+  surf::reward::SurfUpdateConfig u;
+  u.reward_update = config_.reward.surf_update;
+  u.batch_size = config_.reward.batch;
+  u.mu = static_cast<int>(config_.surf.mu);
+  u.lambda = config_.surf.lambda;
+  u.tau = config_.surf.threshold;
+  u.ssl = surf && config_.surf.ssl && unlabelled_ && unlabelled_->size() > 0;
+  u.tda = surf && config_.surf.tda;
+  u.crop.segment_length = training_pairs_.length;
+  u.crop.base_length = data_.label_window_steps();
+  u.crop.crop_range = surf ? config_.surf.crop : 0;
+  if (surf && config_.surf.augmentation == "ras")
+    u.augmentation.kind = surf::reward::StateAugmentation::kRandomAmplitudeScaling;
+  if (surf && config_.surf.augmentation == "gaussian")
+    u.augmentation.kind = surf::reward::StateAugmentation::kGaussianNoise;
+  return surf::reward::surf_update(ensemble, labelled, u.ssl ? unlabelled_.get() : nullptr, u, rng);
+}
+
+OfflineReport OfflineTrainer::run() {
+  const auto start = Clock::now();
+  OfflineReport report;
+  report.method = to_string(options_.method);
+  report.labelled_pairs = judged_pairs_.size();
+  for (int y : labels_) report.equal_labels += y == -1 ? 1 : 0;
+  report.unlabelled_pairs = unlabelled_ ? static_cast<int>(unlabelled_->size()) : 0;
+  // Streams in this order: folds, agreement pairs, the unlabelled pool (constructor), then per training the
+  // ensemble's initialisation and its update.
+  surf::Rng seeds(config_.seed);
+  surf::Rng fold_rng(seeds.split());
+  surf::Rng agreement_rng(seeds.split());
+  seeds.split();
+
+  const int n = judged_pairs_.size(), k = options_.folds;
+  const std::vector<int> order = permutation(n, fold_rng);
+  double sum = 0.0, sum_sq = 0.0;
+  int counted = 0;
+  for (int f = 0; f < k; ++f) {
+    const auto t0 = Clock::now();
+    std::vector<int> train_idx, test_idx;
+    for (int j = 0; j < n; ++j) ((int64_t(j) * k / n == f) ? test_idx : train_idx).push_back(order[j]);
+    auto ensemble = new_ensemble(seeds.split());
+    const auto stats = train(*ensemble, train_idx, seeds.split());
+    std::vector<int> test_labels;
+    for (int i : test_idx) test_labels.push_back(labels_[i]);
+    FoldResult r;
+    r.fold = f;
+    r.train_pairs = static_cast<int>(train_idx.size());
+    r.test_pairs = static_cast<int>(test_idx.size());
+    r.accuracy = label_accuracy(*ensemble, judged_pairs_.select(test_idx), test_labels, r.judged);
+    r.steps = stats.steps;
+    r.seconds = seconds_since(t0);
+    if (r.judged > 0) {
+      sum += r.accuracy;
+      sum_sq += r.accuracy * r.accuracy;
+      ++counted;
+    }
+    if (options_.verbose)
+      std::printf("fold %d/%d: trained on %d pairs (%lld Adam steps, %.1f s); held-out accuracy %.3f on %d "
+                  "FIRST/SECOND labels of %d\n",
+                  f + 1, k, r.train_pairs, static_cast<long long>(r.steps), r.seconds, r.accuracy, r.judged,
+                  r.test_pairs);
+    std::fflush(stdout);
+    report.folds.push_back(r);
+  }
+  report.accuracy_mean = counted > 0 ? sum / counted : kNaN;
+  report.accuracy_std =
+      counted > 1 ? std::sqrt(std::max(0.0, (sum_sq - counted * report.accuracy_mean * report.accuracy_mean) /
+                                                (counted - 1)))
+                  : kNaN;
+
+  const auto t0 = Clock::now();
+  std::vector<int> all(n);
+  for (int i = 0; i < n; ++i) all[i] = i;
+  final_ = new_ensemble(seeds.split());
+  report.final_update = train(*final_, all, seeds.split());
+  report.final_seconds = seconds_since(t0);
+  if (options_.verbose)
+    std::printf("all %d labels: %lld Adam steps, %.1f s, training accuracy %.3f\n", n,
+                static_cast<long long>(report.final_update.steps), report.final_seconds,
+                report.final_update.accuracy);
+
+  report.agreement = kNaN;
+  if (data_.episodes().num_episodes() > 0 && options_.agreement_pairs > 0) {
+    const SegmentPairs pairs =
+        data_.episodes().sample_pairs(options_.agreement_pairs, data_.label_window_steps(), agreement_rng);
+    Eigen::VectorXd p0, p1;
+    predicted_returns(*final_, pairs, p0, p1);
+    int agreed = 0;
+    for (int i = 0; i < pairs.size(); ++i) {
+      const double t0_sum = pairs.reward_first.row(i).cast<double>().sum();
+      const double t1_sum = pairs.reward_second.row(i).cast<double>().sum();
+      if (t0_sum == t1_sum) continue;  // no true order
+      ++report.agreement_pairs;
+      agreed += ((p1(i) > p0(i)) == (t1_sum > t0_sum)) ? 1 : 0;
+    }
+    if (report.agreement_pairs > 0) report.agreement = double(agreed) / report.agreement_pairs;
+    if (options_.verbose)
+      std::printf("agreement with true returns: %.3f on %d random pairs of %d steps\n", report.agreement,
+                  report.agreement_pairs, data_.label_window_steps());
+  } else if (options_.verbose) {
+    std::printf("agreement with true returns: not measured (no complete episode on %s)\n", kTransitionsTopic);
+  }
+  report.total_seconds = seconds_since(start);
+  std::fflush(stdout);
+  return report;
+}
+
+void OfflineTrainer::check_output_folder(const std::string& dir) {
+  require(!dir.empty(), "--out: empty folder name");
+  if (!fs::exists(dir)) return;
+  require(fs::is_directory(dir), str("--out ", dir, " exists and is not a folder"));
+  require(fs::is_empty(dir), str("--out ", dir, " is not empty (it may hold a run or an earlier result): choose a "
+                                 "new folder"));
+}
+
+void OfflineTrainer::write(const std::string& dir, const OfflineReport& r, const std::vector<std::string>& bags) const {
+  if (!final_) throw std::logic_error("OfflineTrainer::write() before run()");
+  check_output_folder(dir);
+  fs::create_directories(fs::path(dir) / "checkpoint");
+  {
+    std::ofstream config(fs::path(dir) / "config.yaml");
+    config << "# resolved configuration of an offline reward training (train_offline, method " << r.method
+           << "); commit: the recording run's\ncommit: " << (data_.commit().empty() ? "unknown" : data_.commit())
+           << "\n"
+           << config_.to_yaml();
+    require(config.good(), str("cannot write ", dir, "/config.yaml"));
+  }
+  final_->save((fs::path(dir) / "checkpoint" / "reward.ckpt").string());
+
+  const auto& c = data_.counts();
+  std::ostringstream j;
+  j << "{\n  \"tool\": \"train_offline\",\n  \"method\": " << json_string(r.method)
+    << ",\n  \"task\": " << json_string(config_.task) << ",\n  \"commit\": " << json_string(data_.commit())
+    << ",\n  \"bags\": [";
+  for (size_t i = 0; i < bags.size(); ++i) j << (i ? ", " : "") << json_string(bags[i]);
+  j << "],\n  \"seed\": " << config_.seed << ",\n  \"precision\": " << json_string(config_.precision)
+    << ",\n  \"model_precision\": " << json_string(surf::nn::to_string(final_->precision()))
+    << ",\n  \"queries\": " << c.queries << ",\n  \"labels\": " << c.labels << ",\n  \"skipped_labels\": "
+    << c.skipped << ",\n  \"labelled_pairs\": " << r.labelled_pairs << ",\n  \"equal_labels\": " << r.equal_labels
+    << ",\n  \"unlabelled_pairs\": " << r.unlabelled_pairs << ",\n  \"transitions\": " << c.transitions
+    << ",\n  \"episodes\": " << c.episodes << ",\n  \"segment_length\": " << training_pairs_.length
+    << ",\n  \"label_window\": [" << data_.label_window_start() << ", " << data_.label_window_steps() << "]"
+    << ",\n  \"folds\": " << r.folds.size() << ",\n  \"fold_accuracy\": [";
+  for (size_t i = 0; i < r.folds.size(); ++i) j << (i ? ", " : "") << json_number(r.folds[i].accuracy);
+  j << "],\n  \"fold_judged\": [";
+  for (size_t i = 0; i < r.folds.size(); ++i) j << (i ? ", " : "") << r.folds[i].judged;
+  j << "],\n  \"fold_seconds\": [";
+  for (size_t i = 0; i < r.folds.size(); ++i) j << (i ? ", " : "") << json_number(r.folds[i].seconds);
+  j << "],\n  \"heldout_accuracy_mean\": " << json_number(r.accuracy_mean)
+    << ",\n  \"heldout_accuracy_std\": " << json_number(r.accuracy_std)
+    << ",\n  \"final_steps\": " << r.final_update.steps << ",\n  \"final_epochs\": " << r.final_update.epochs
+    << ",\n  \"final_train_accuracy\": " << json_number(r.final_update.accuracy)
+    << ",\n  \"final_seconds\": " << json_number(r.final_seconds)
+    << ",\n  \"true_return_agreement\": " << json_number(r.agreement)
+    << ",\n  \"agreement_pairs\": " << r.agreement_pairs << ",\n  \"total_seconds\": " << json_number(r.total_seconds)
+    << "\n}\n";
+  std::ofstream json(fs::path(dir) / "train_offline.json");
+  json << j.str();
+  require(json.good(), str("cannot write ", dir, "/train_offline.json"));
+}
+
+}  // namespace surf_reward
