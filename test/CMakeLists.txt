@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.10)
 project(surf_integration_tests)
 
-find_package(catkin REQUIRED COMPONENTS roscpp surf_msgs surf_core surf_sim)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag surf_msgs surf_core surf_sim surf_agent surf_reward surf_teacher)
 find_package(Eigen3 REQUIRED NO_MODULE)
 catkin_package()
 
@@ -13,4 +13,17 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(surf_integration_sim_matches_core_test PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(surf_integration_sim_matches_core_test ${catkin_LIBRARIES} Eigen3::Eigen)
   add_dependencies(surf_integration_sim_matches_core_test ${catkin_EXPORTED_TARGETS})
+
+  # Smoke runs through the split graph: bag contents and determinism against surf_run (one binary, three launches).
+  add_executable(surf_integration_graph_run_test EXCLUDE_FROM_ALL src/graph_run_test.cpp)
+  target_compile_options(surf_integration_graph_run_test PRIVATE -Wall -Wextra)
+  target_compile_definitions(surf_integration_graph_run_test PRIVATE SURF_RUN_EXE="$<TARGET_FILE:surf_run>")
+  target_include_directories(surf_integration_graph_run_test PRIVATE ${catkin_INCLUDE_DIRS} ${GTEST_INCLUDE_DIRS})
+  target_link_libraries(surf_integration_graph_run_test ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
+  add_dependencies(surf_integration_graph_run_test ${catkin_EXPORTED_TARGETS} surf_run agent_node reward_node sim_node
+                   scripted_teacher_node)
+  add_dependencies(tests surf_integration_graph_run_test)
+  foreach(method sac pebble surf)
+    add_rostest(launch/graph_${method}.test DEPENDENCIES surf_integration_graph_run_test)
+  endforeach()
 endif()

@@ -11,5 +11,9 @@
   <depend>surf_msgs</depend>
   <depend>surf_core</depend>
   <depend>surf_sim</depend>
+  <depend>surf_agent</depend>
+  <depend>surf_reward</depend>
+  <depend>surf_teacher</depend>
+  <depend>rosbag</depend>
   <test_depend>rostest</test_depend>
 </package>

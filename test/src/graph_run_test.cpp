@@ -1,0 +1,146 @@
+// A smoke experiment through the split ROS graph (experiment.launch graph:=true): it ends by itself, its bag holds
+// every topic of the run with counts that agree with what the run did, and - the determinism test - the same
+// configuration run in one process (surf_run) ends with byte-identical agent and reward-model checkpoints and
+// the same evaluation returns.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <surf_msgs/ExperimentStatus.h>
+#include <surf_msgs/PreferenceLabel.h>
+#include <surf_msgs/RewardLearnerStatus.h>
+#include <surf_msgs/Transition.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+std::string param(const std::string& name) {
+  std::string value;
+  ros::NodeHandle p("~");
+  if (!p.getParam(name, value)) ADD_FAILURE() << "missing test parameter ~" << name;
+  return value;
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// The mean_return column of an eval.csv, as written (same formatting on both sides).
+std::vector<std::string> eval_returns(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> out;
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::string step, mean;
+    std::getline(row, step, ',');
+    std::getline(row, mean, ',');
+    out.push_back(step + ":" + mean);
+  }
+  return out;
+}
+
+TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
+  const std::string folder = param("run_folder"), method = param("method");
+  const bool preferences = method != "sac";
+  ros::NodeHandle nh;
+  std::mutex mutex;
+  surf_msgs::ExperimentStatus last;
+  auto status_sub = nh.subscribe<surf_msgs::ExperimentStatus>("/surf/status", 100, [&](const auto& m) {
+    std::lock_guard<std::mutex> l(mutex);
+    last = *m;
+  });
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(400.0);
+  while (ros::WallTime::now() < deadline) {
+    {
+      std::lock_guard<std::mutex> l(mutex);
+      if (last.finished) break;
+    }
+    ros::WallDuration(0.1).sleep();
+  }
+  surf_msgs::ExperimentStatus status;
+  {
+    std::lock_guard<std::mutex> l(mutex);
+    status = last;
+  }
+  ASSERT_TRUE(status.finished) << "the graph run did not finish in time";
+  EXPECT_EQ(status.method, method);
+  EXPECT_EQ(status.step, status.total_steps);
+
+  // The bag is complete once the agent has stopped its recorder (right after the final status).
+  namespace fs = std::filesystem;
+  std::map<std::string, int> counts;
+  std::vector<uint64_t> steps;
+  std::vector<surf_msgs::PreferenceLabel> labels;
+  while (ros::WallTime::now() < deadline) {
+    counts.clear();
+    steps.clear();
+    labels.clear();
+    if (fs::exists(folder + "/run.bag") && !fs::exists(folder + "/run.bag.active")) {
+      try {
+        rosbag::Bag bag(folder + "/run.bag", rosbag::bagmode::Read);
+        for (const auto& m : rosbag::View(bag)) {
+          ++counts[m.getTopic()];
+          if (auto t = m.instantiate<surf_msgs::Transition>()) steps.push_back(t->step);
+          if (auto l = m.instantiate<surf_msgs::PreferenceLabel>()) labels.push_back(*l);
+        }
+        break;
+      } catch (const rosbag::BagException&) {
+      }
+    }
+    ros::WallDuration(0.2).sleep();
+  }
+  EXPECT_EQ(counts["/surf/config"], 1);
+  EXPECT_EQ(counts["/surf/evaluation"], 3);
+  EXPECT_GE(counts["/surf/status"], 2);
+  EXPECT_GT(counts["/tf"], 100);
+  EXPECT_GT(counts["/clock"], 3000);
+  ASSERT_EQ(steps.size(), status.total_steps) << "every transition once, in order";
+  for (size_t i = 0; i < steps.size(); ++i) ASSERT_EQ(steps[i], i);
+  if (preferences) {
+    EXPECT_EQ(counts["/surf/queries"], 2);                       // rounds at 1000 and 2000
+    EXPECT_EQ(counts["/surf/feedback_round"], 2);
+    EXPECT_EQ(counts["/surf/reward_model"], 3);                  // the untrained one and one per round
+    EXPECT_EQ(int(labels.size()), int(status.labelled_feedback));  // the oracle labels all: no skips
+    EXPECT_EQ(status.labelled_feedback, 20u);
+    EXPECT_GE(counts["/surf/learner_status"], 2);
+    for (const auto& l : labels) EXPECT_EQ(l.teacher_kind, surf_msgs::PreferenceLabel::TEACHER_SCRIPTED);
+  } else {
+    for (const char* t : {"/surf/queries", "/surf/labels", "/surf/reward_model"}) EXPECT_EQ(counts[t], 0) << t;
+  }
+
+  // Determinism: the same configuration in one process.
+  const std::string reference = folder + "_inprocess";
+  const std::string command = std::string(SURF_RUN_EXE) + " " + param("inprocess_args") + " --out " + reference +
+                              " --progress-every 0 > " + reference + ".log 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  EXPECT_EQ(eval_returns(folder + "/eval.csv"), eval_returns(reference + "/eval.csv"));
+  EXPECT_EQ(eval_returns(folder + "/eval.csv").size(), 3u);
+  EXPECT_TRUE(read_file(folder + "/checkpoint/agent.ckpt") == read_file(reference + "/checkpoint/agent.ckpt"))
+      << "the SAC agents differ after the run";
+  if (preferences) {
+    EXPECT_TRUE(read_file(folder + "/checkpoint/reward.ckpt") == read_file(reference + "/checkpoint/reward.ckpt"))
+        << "the reward models differ after the run";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "graph_run_test");
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}
