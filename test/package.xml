@@ -16,4 +16,5 @@
   <depend>surf_teacher</depend>
   <depend>rosbag</depend>
   <test_depend>rostest</test_depend>
+  <test_depend>rospy</test_depend>
 </package>

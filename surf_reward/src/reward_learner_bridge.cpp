@@ -123,14 +123,16 @@ void RewardLearnerBridge::refuse(const std::string& reason, bool label) {
 bool RewardLearnerBridge::add_transitions(surf_msgs::AddTransitions::Request& req,
                                           surf_msgs::AddTransitions::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
-  // Skip what is already stored (a resend), then the rest must follow on without a gap and be valid.
+  // Every transition must be well-formed; those already stored (a resend) are skipped, the rest must follow
+  // on without a gap.
   size_t first = 0;
   while (first < req.transitions.size() && req.transitions[first].step < next_step_) ++first;
   std::string error;
   try {
-    for (size_t i = first; i < req.transitions.size(); ++i) {
+    for (size_t i = 0; i < req.transitions.size(); ++i) {
       const auto& t = req.transitions[i];
       validate_transition(t, obs_dim_, action_dim_);
+      if (i < first) continue;
       const uint64_t expected = next_step_ + (i - first);
       surf::require(t.step == expected, surf::str("transition of step ", t.step, " where step ", expected,
                                                   " was expected (a gap or a reordering)"));
