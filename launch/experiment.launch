@@ -70,7 +70,7 @@
     <!-- The teacher. The scripted one takes preset and seed from /surf/config and draws round r's labels from
          teacher_round_seed(seed, r), as in process. -->
     <node if="$(eval method != 'sac' and teacher == 'scripted')" pkg="surf_teacher" type="scripted_teacher_node"
-          name="scripted_teacher" output="screen">
+          name="scripted_teacher" output="screen" respawn="true" respawn_delay="1">
       <rosparam command="load" file="$(find surf_teacher)/config/scripted_teacher.yaml" />
     </node>
     <include if="$(eval method != 'sac' and teacher == 'human')" file="$(dirname)/human_teacher.launch">

@@ -12,3 +12,5 @@ seed: 12345                    # (from_run_config false) the run seed: round r d
 resend_period: 0.5             # [s] between resends of labels that were not acknowledged
 queries_topic: /surf/queries   # QueryRound messages from the reward learner
 submit_service: /surf/submit_labels
+fault_exit_after_labels: 0     # tests only: > 0 delivers that many labels of a round and exits as if killed,
+fault_marker: ""               #   once (this file is created then); the restart rostest uses it with respawn

@@ -4,6 +4,9 @@
 #include <std_msgs/String.h>
 #include <surf_msgs/SubmitLabels.h>
 
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <vector>
 
@@ -70,6 +73,8 @@ ScriptedTeacherBridge::ScriptedTeacherBridge(ros::NodeHandle& nh, ros::NodeHandl
   const auto service = required_param<std::string>(p, "submit_service");
   const double resend = required_param<double>(p, "resend_period");
   if (!(resend > 0)) throw std::invalid_argument("~resend_period must be > 0");
+  fault_after_ = required_param<int>(p, "fault_exit_after_labels");
+  fault_marker_ = required_param<std::string>(p, "fault_marker");
   ROS_INFO("scripted_teacher: preset %s, seed %lu, threshold quirk %d, id %s, queries %s, labels -> %s, resend every "
            "%.2f s", s.preset.c_str(), static_cast<unsigned long>(s.seed), int(s.double_multiplication),
            teacher_id_.c_str(), topic.c_str(), service.c_str(), resend);
@@ -127,12 +132,20 @@ void ScriptedTeacherBridge::deliver() {
   if (unacknowledged_.empty()) return;
   surf_msgs::SubmitLabels srv;
   for (const auto& [id, label] : unacknowledged_) srv.request.labels.push_back(label);
+  // Fault injection for the restart test: deliver part of a round, then die as if killed (once per marker file).
+  const bool crash = fault_after_ > 0 && !std::filesystem::exists(fault_marker_);
+  if (crash && srv.request.labels.size() > size_t(fault_after_)) srv.request.labels.resize(fault_after_);
   if (!submit_.call(srv)) {
     ROS_WARN_THROTTLE(5.0, "scripted_teacher: %zu labels not delivered yet (learner not reachable); will resend",
                       unacknowledged_.size());
     return;
   }
   for (uint64_t id : srv.response.accepted_query_ids) unacknowledged_.erase(id);
+  if (crash) {
+    std::ofstream(fault_marker_) << "scripted_teacher crashed on purpose after " << fault_after_ << " labels\n";
+    ROS_ERROR("scripted_teacher: fault injection: exiting after %d acknowledged labels", fault_after_);
+    std::_Exit(3);
+  }
   for (size_t i = 0; i < srv.response.refused_query_ids.size(); ++i) {
     const uint64_t id = srv.response.refused_query_ids[i];
     ROS_WARN("scripted_teacher: label for query %lu refused: %s", static_cast<unsigned long>(id),

@@ -45,6 +45,8 @@ class ScriptedTeacherBridge {
   ros::Subscriber queries_sub_;
   ros::ServiceClient submit_;
   ros::Timer resend_timer_;
+  int fault_after_ = 0;       // tests: > 0 exits after that many labels are acknowledged (once)
+  std::string fault_marker_;
 };
 
 }  // namespace surf_teacher

@@ -120,6 +120,13 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     for (const char* t : {"/surf/queries", "/surf/labels", "/surf/reward_model"}) EXPECT_EQ(counts[t], 0) << t;
   }
 
+  // The restart test: the teacher really died once (its marker), and still nothing was lost or refused.
+  std::string marker;
+  if (ros::NodeHandle("~").getParam("crash_marker", marker)) {
+    EXPECT_TRUE(fs::exists(marker)) << "the teacher never crashed: the restart was not tested";
+    EXPECT_EQ(status.labelled_feedback, 20u);
+  }
+
   // Determinism: the same configuration in one process.
   const std::string reference = folder + "_inprocess";
   const std::string command = std::string(SURF_RUN_EXE) + " " + param("inprocess_args") + " --out " + reference +
