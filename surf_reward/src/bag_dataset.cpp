@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <iomanip>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -96,8 +97,9 @@ class Progress {
     printed_ = true;
     const double elapsed = std::chrono::duration<double>(now - start_).count();
     const double eta = done > 0 ? elapsed * double(total_ - done) / double(done) : 0.0;
-    std::fprintf(stderr, "train_offline: %s: %llu/%llu messages (%.0f%%), %.0f s, ETA %.0f s\n", what_.c_str(),
-                 static_cast<unsigned long long>(done), static_cast<unsigned long long>(total_),
+    std::fprintf(stderr, "train_offline: %s: %llu/%llu messages (%.0f%%), %.0f s, ETA %.0f s\n",
+                 what_.c_str(), static_cast<unsigned long long>(done),
+                 static_cast<unsigned long long>(total_),
                  total_ > 0 ? 100.0 * double(done) / double(total_) : 100.0, elapsed, eta);
   }
   void finish() {
@@ -130,10 +132,13 @@ void open_bag(rosbag::Bag& bag, const std::string& path) {
   try {
     bag.open(path, rosbag::bagmode::Read);
   } catch (const rosbag::BagUnindexedException&) {
-    fail(str("bag ", path, " has no index (a recording that never finished, e.g. a .bag.active left by a killed "
-             "recorder). ", reindex_hint(path)));
+    fail(str("bag ", path,
+             " has no index (a recording that never finished, e.g. a .bag.active left by a killed "
+             "recorder). ",
+             reindex_hint(path)));
   } catch (const rosbag::BagException& e) {
-    fail(str("cannot read bag ", path, " (", e.what(), "): it may be truncated or damaged. ", reindex_hint(path)));
+    fail(str("cannot read bag ", path, " (", e.what(), "): it may be truncated or damaged. ",
+             reindex_hint(path)));
   }
 }
 
@@ -143,11 +148,13 @@ RunData& run_of_bag(rosbag::Bag& bag, const std::string& path, std::vector<RunDa
   std::string text;
   for (const auto& m : view) {
     const std::string t = instantiate<std_msgs::String>(m, path)->data;
-    if (!text.empty() && t != text) fail(str("bag ", path, " holds two different ", kConfigTopic, " messages"));
+    if (!text.empty() && t != text)
+      fail(str("bag ", path, " holds two different ", kConfigTopic, " messages"));
     text = t;
   }
   if (text.empty())
-    fail(str("bag ", path, " has no ", kConfigTopic, " message (the run's resolved configuration, latched by the "
+    fail(str("bag ", path, " has no ", kConfigTopic,
+             " message (the run's resolved configuration, latched by the "
              "nodes): record that topic with the others"));
   for (auto& run : runs)
     if (run.config_text == text) {
@@ -164,8 +171,8 @@ RunData& run_of_bag(rosbag::Bag& bag, const std::string& path, std::vector<RunDa
     fail(str("bag ", path, ": ", e.what()));
   }
   if (!runs.empty() && run.config.task != runs.front().config.task)
-    fail(str("bags of different tasks: ", runs.front().bag_list(), " (", runs.front().config.task, ") and ", path,
-             " (", run.config.task, "); train each task separately"));
+    fail(str("bags of different tasks: ", runs.front().bag_list(), " (", runs.front().config.task, ") and ",
+             path, " (", run.config.task, "); train each task separately"));
   run.bags.push_back(path);
   runs.push_back(std::move(run));
   return runs.back();
@@ -174,9 +181,11 @@ RunData& run_of_bag(rosbag::Bag& bag, const std::string& path, std::vector<RunDa
 void add_queries(const surf_msgs::QueryRound& round, RunData& run, const std::string& bag) {
   for (const auto& q : round.queries) {
     if (q.task != run.config.task)
-      fail(str("bag ", bag, ": query ", q.query_id, " is of task '", q.task, "', the run's is ", run.config.task));
+      fail(str("bag ", bag, ": query ", q.query_id, " is of task '", q.task, "', the run's is ",
+               run.config.task));
     auto [it, inserted] = run.queries.emplace(q.query_id, QueryEntry{q, bag});
-    if (!inserted && !(same_segment(it->second.query.first, q.first) && same_segment(it->second.query.second, q.second)))
+    if (!inserted &&
+        !(same_segment(it->second.query.first, q.first) && same_segment(it->second.query.second, q.second)))
       fail(str("bag ", bag, ": query id ", q.query_id, " appears twice with different segments (also in ",
                it->second.bag, ")"));
   }
@@ -261,8 +270,10 @@ std::vector<Episode> rebuild_episodes(const RunData& run, int& incomplete) {
     previous_step = step;
     current.steps.push_back(&s);
     if (s.done) {
-      if (valid) complete.push_back(std::move(current));
-      else ++incomplete;
+      if (valid)
+        complete.push_back(std::move(current));
+      else
+        ++incomplete;
       current = Episode{};
       valid = false;
     }
@@ -271,7 +282,8 @@ std::vector<Episode> rebuild_episodes(const RunData& run, int& incomplete) {
   return complete;
 }
 
-// Human-teacher queries carry no true rewards: take them from the rebuilt episode, else zeros (diagnostics only).
+// Human-teacher queries carry no true rewards: take them from the rebuilt episode, else zeros (diagnostics
+// only).
 bool fill_true_rewards(surf_msgs::Segment& segment, const std::map<uint32_t, const Episode*>& episodes) {
   if (!segment.true_reward.empty()) return true;
   segment.true_reward.assign(segment.steps, 0.0f);
@@ -285,8 +297,7 @@ bool fill_true_rewards(surf_msgs::Segment& segment, const std::map<uint32_t, con
 }  // namespace
 
 std::string reindex_hint(const std::string& bag) {
-  return str("Repair it with `rosbag reindex ", bag, "` (a .bag.active file: reindex it, then rename it to .bag) "
-             "and run again");
+  return str("Repair it with `rosbag reindex ", bag, "` (it keeps the original as *.orig.*) and run again");
 }
 
 BagDataset::BagDataset(int obs_dim, int action_dim, int max_episodes)
@@ -294,6 +305,7 @@ BagDataset::BagDataset(int obs_dim, int action_dim, int max_episodes)
 
 BagDataset BagDataset::read(const std::vector<std::string>& bags, const BagDatasetOptions& options) {
   if (bags.empty()) fail("no bag given");
+  const auto start = std::chrono::steady_clock::now();
   std::vector<RunData> runs;
   runs.reserve(bags.size());
   int obs_dim = 0, action_dim = 0;
@@ -371,16 +383,18 @@ BagDataset BagDataset::read(const std::vector<std::string>& bags, const BagDatas
         ++counts.skipped;
         continue;
       }
-      const int start = static_cast<int>(q.label_window_start), steps = static_cast<int>(q.label_window_steps);
+      const int start = static_cast<int>(q.label_window_start),
+                steps = static_cast<int>(q.label_window_steps);
       if (labelled.empty()) {
         data.label_window_start_ = start;
         data.label_window_steps_ = steps;
       }
       if (!labelled.empty() && (start != data.label_window_start_ || steps != data.label_window_steps_ ||
                                 q.first.steps != labelled.front().first.steps))
-        fail(str("query ", id, " (", entry.bag, ") has ", q.first.steps, "-step segments judged on steps ", start,
-                 "+", steps, "; earlier queries: ", labelled.front().first.steps, "-step segments judged on ",
-                 data.label_window_start_, "+", data.label_window_steps_, " (runs of different methods?)"));
+        fail(str("query ", id, " (", entry.bag, ") has ", q.first.steps, "-step segments judged on steps ",
+                 start, "+", steps, "; earlier queries: ", labelled.front().first.steps,
+                 "-step segments judged on ", data.label_window_start_, "+", data.label_window_steps_,
+                 " (runs of different methods?)"));
       if (steps <= 0 || start + steps > int(q.first.steps))
         fail(str("query ", id, " (", entry.bag, "): label window ", start, "+", steps, " outside its ",
                  q.first.steps, "-step segments"));
@@ -391,26 +405,29 @@ BagDataset BagDataset::read(const std::vector<std::string>& bags, const BagDatas
   }
   if (counts.queries == 0)
     fail(str("no ", kQueriesTopic, " messages in ", runs.front().bag_list(), ": nothing to train on"));
-  if (counts.labels == 0) fail(str("no ", kLabelsTopic, " messages in ", runs.front().bag_list(), ": no labels"));
+  if (counts.labels == 0)
+    fail(str("no ", kLabelsTopic, " messages in ", runs.front().bag_list(), ": no labels"));
   if (labelled.empty()) fail(str("all ", counts.labels, " labels are SKIP: nothing to train on"));
   data.pairs_ = from_query_msgs(labelled);
   data.counts_ = counts;
   data.bag_lines_ = std::move(lines);
+  data.read_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return data;
 }
 
 std::string BagDataset::summary() const {
   std::ostringstream out;
-  out << "read " << counts_.bags << " bag(s), " << counts_.runs << " run(s), task " << task() << " (obs "
-      << obs_dim_ << ", action " << action_dim_ << "), commit " << (commit_.empty() ? "?" : commit_) << ":\n";
+  out << "read " << counts_.bags << " bag(s) in " << std::fixed << std::setprecision(1) << read_seconds_
+      << " s, " << counts_.runs << " run(s), task " << task() << " (obs " << obs_dim_ << ", action "
+      << action_dim_ << "), commit " << (commit_.empty() ? "?" : commit_) << ":\n";
   for (const auto& line : bag_lines_) out << line << "\n";
   out << "  queries " << counts_.queries << ", labels " << counts_.labels << " (" << counts_.skipped
       << " SKIP dropped, " << counts_.duplicate_labels << " repeated ignored), unanswered queries "
       << counts_.unanswered_queries << ", labelled pairs " << pairs_.size() << " of " << pairs_.length
       << " steps (judged on steps " << label_window_start_ << "+" << label_window_steps_ << ")\n";
   if (counts_.queries_without_true_rewards > 0)
-    out << "  queries without true rewards (not from their episodes either): " << counts_.queries_without_true_rewards
-        << "\n";
+    out << "  queries without true rewards (not from their episodes either): "
+        << counts_.queries_without_true_rewards << "\n";
   out << "  transitions " << counts_.transitions << ", complete episodes " << counts_.episodes
       << ", incomplete episodes dropped " << counts_.incomplete_episodes << "\n";
   return out.str();

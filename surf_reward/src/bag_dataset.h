@@ -1,6 +1,6 @@
-// The reward-learning data of recorded runs, rebuilt from their bags (rosbag C++ API, no master): the labelled
-// segment pairs (queries + labels) and the training episodes (transitions). Every message is checked; bad data
-// is an exception whose message names the bag and the problem.
+// The reward-learning data of recorded runs, rebuilt from their bags (rosbag C++ API, no master): the
+// labelled segment pairs (queries + labels) and the training episodes (transitions). Every message is
+// checked; bad data is an exception whose message names the bag and the problem.
 #pragma once
 
 #include <cstdint>
@@ -21,23 +21,23 @@ constexpr const char* kLabelsTopic = "/surf/labels";
 constexpr const char* kTransitionsTopic = "/surf/transitions";
 
 struct BagDatasetOptions {
-  bool progress = true;            // progress lines with an ETA on stderr while reading big bags
-  double progress_every_s = 2.0;   // at most one line per this many seconds
+  bool progress = true;           // progress lines with an ETA on stderr while reading big bags
+  double progress_every_s = 2.0;  // at most one line per this many seconds
 };
 
 // What was read, for the report (counts over all bags).
 struct BagDatasetCounts {
   int bags = 0;
-  int runs = 0;                 // distinct recorded runs (bags of one run share its /surf/config)
-  int64_t messages = 0;         // messages read on the contract's topics
-  int queries = 0;              // distinct queries
-  int labels = 0;               // distinct labels, SKIP included
-  int skipped = 0;              // SKIP labels (dropped)
-  int duplicate_labels = 0;     // repeated labels with the same choice (resends; ignored)
-  int unanswered_queries = 0;   // queries without a label (not used)
+  int runs = 0;                          // distinct recorded runs (bags of one run share its /surf/config)
+  int64_t messages = 0;                  // messages read on the contract's topics
+  int queries = 0;                       // distinct queries
+  int labels = 0;                        // distinct labels, SKIP included
+  int skipped = 0;                       // SKIP labels (dropped)
+  int duplicate_labels = 0;              // repeated labels with the same choice (resends; ignored)
+  int unanswered_queries = 0;            // queries without a label (not used)
   int queries_without_true_rewards = 0;  // human-teacher queries: true rewards filled from the episodes or 0
-  int64_t transitions = 0;      // distinct transitions
-  int episodes = 0;             // complete episodes rebuilt
+  int64_t transitions = 0;               // distinct transitions
+  int episodes = 0;                      // complete episodes rebuilt
   int incomplete_episodes = 0;  // episodes with missing steps or no end (e.g. cut by the recording); dropped
 };
 
@@ -73,6 +73,7 @@ class BagDataset {
   bool has_transitions() const { return counts_.transitions > 0; }
 
   const BagDatasetCounts& counts() const { return counts_; }
+  double read_seconds() const { return read_seconds_; }
   // One line per bag and the totals, for the report.
   std::string summary() const;
 
@@ -88,6 +89,7 @@ class BagDataset {
   int label_window_start_ = 0, label_window_steps_ = 0;
   surf::reward::EpisodeStore episodes_;
   BagDatasetCounts counts_;
+  double read_seconds_ = 0.0;
   std::vector<std::string> bag_lines_;
 };
 

@@ -46,8 +46,8 @@ SegmentPairs window_of(const SegmentPairs& pairs, int start, int steps) {
 }
 
 // Per-pair sums of the ensemble-mean reward over whole segments.
-void predicted_returns(surf::reward::RewardEnsemble& ensemble, const SegmentPairs& pairs, Eigen::VectorXd& first,
-                       Eigen::VectorXd& second) {
+void predicted_returns(surf::reward::RewardEnsemble& ensemble, const SegmentPairs& pairs,
+                       Eigen::VectorXd& first, Eigen::VectorXd& second) {
   const Eigen::VectorXf r0 = ensemble.predict(pairs.first), r1 = ensemble.predict(pairs.second);
   first.setZero(pairs.size());
   second.setZero(pairs.size());
@@ -96,16 +96,19 @@ OfflineMethod parse_offline_method(const std::string& name) {
 
 std::string to_string(OfflineMethod method) {
   switch (method) {
-    case OfflineMethod::kSurf: return "surf";
-    case OfflineMethod::kPebble: return "pebble";
-    case OfflineMethod::kSupervised: return "supervised";
+    case OfflineMethod::kSurf:
+      return "surf";
+    case OfflineMethod::kPebble:
+      return "pebble";
+    case OfflineMethod::kSupervised:
+      return "supervised";
   }
   return "?";
 }
 
 surf::ExperimentConfig training_config(const surf::ExperimentConfig& recorded, OfflineMethod method,
-                                       const std::vector<std::string>& overrides, const std::string& precision,
-                                       std::optional<uint64_t> seed) {
+                                       const std::vector<std::string>& overrides,
+                                       const std::string& precision, std::optional<uint64_t> seed) {
   for (const auto& o : overrides) {
     require(o.rfind("task=", 0) != 0, str("--set ", o, ": the task is the bags' (", recorded.task, ")"));
     require(o.rfind("method=", 0) != 0, str("--set ", o, ": use --method"));
@@ -119,7 +122,8 @@ surf::ExperimentConfig training_config(const surf::ExperimentConfig& recorded, O
     if (line.rfind("preset:", 0) != 0 && !line.empty()) file << "  " << line << "\n";
   file << "tasks:\n  " << recorded.task << ": {}\npresets:\n  recorded: {}\n";
   static int counter = 0;
-  const fs::path path = fs::temp_directory_path() / str("surf_train_offline_", ::getpid(), "_", counter++, ".yaml");
+  const fs::path path =
+      fs::temp_directory_path() / str("surf_train_offline_", ::getpid(), "_", counter++, ".yaml");
   {
     std::ofstream out(path);
     out << file.str();
@@ -160,15 +164,18 @@ double label_accuracy(surf::reward::RewardEnsemble& ensemble, const SegmentPairs
   return judged > 0 ? double(correct) / judged : kNaN;
 }
 
-OfflineTrainer::OfflineTrainer(const BagDataset& data, surf::ExperimentConfig config, OfflineTrainerOptions options)
+OfflineTrainer::OfflineTrainer(const BagDataset& data, surf::ExperimentConfig config,
+                               OfflineTrainerOptions options)
     : data_(data), config_(std::move(config)), options_(options) {
   require(config_.task == data.task(), str("config task ", config_.task, " but the bags are ", data.task()));
-  require(options_.folds == 0 || options_.folds >= 2, str("--folds must be 0 (none) or >= 2, got ", options_.folds));
+  require(options_.folds == 0 || options_.folds >= 2,
+          str("--folds must be 0 (none) or >= 2, got ", options_.folds));
   require(options_.folds <= data.pairs().size(),
-          str(options_.folds, "-fold cross-validation needs at least ", options_.folds, " labelled pairs; the bags have ",
-              data.pairs().size()));
+          str(options_.folds, "-fold cross-validation needs at least ", options_.folds,
+              " labelled pairs; the bags have ", data.pairs().size()));
   require(options_.agreement_pairs >= 0, "agreement pairs must be >= 0");
-  const int start = data.label_window_start(), steps = data.label_window_steps(), length = data.segment_length();
+  const int start = data.label_window_start(), steps = data.label_window_steps(),
+            length = data.segment_length();
   judged_pairs_ = window_of(data.pairs(), start, steps);
   for (auto p : data.preferences()) labels_.push_back(surf::teacher::label_value(p));
   if (options_.method != OfflineMethod::kSurf) {
@@ -177,19 +184,23 @@ OfflineTrainer::OfflineTrainer(const BagDataset& data, surf::ExperimentConfig co
   }
   require(length - steps == 2 * start && start >= config_.surf.crop && start > 0,
           str("method surf needs segments with a margin of at least surf.crop = ", config_.surf.crop,
-              " steps on both sides of the judged window; the bags' ", length, "-step segments are judged on steps ",
-              start, "+", steps, " (a PEBBLE run: use --method pebble or supervised)"));
+              " steps on both sides of the judged window; the bags' ", length,
+              "-step segments are judged on steps ", start, "+", steps,
+              " (a PEBBLE run: use --method pebble or supervised)"));
   training_pairs_ = data.pairs();
   if (config_.surf.ssl && config_.surf.unlabelled_ratio > 0) {
     require(data.episodes().num_episodes() > 0,
-            str("method surf with surf.ssl cuts its unlabelled pairs from the training episodes, but the bags have no "
-                "complete episode on ", kTransitionsTopic, " (use --method supervised or --set surf.ssl=false)"));
+            str("method surf with surf.ssl cuts its unlabelled pairs from the training episodes, but the "
+                "bags have no "
+                "complete episode on ",
+                kTransitionsTopic, " (use --method supervised or --set surf.ssl=false)"));
     surf::Rng streams(config_.seed);  // the third stream of run()'s order: folds, agreement, unlabelled pool
     streams.split();
     streams.split();
     surf::Rng rng(streams.split());
     const int n = data.labels_received() * config_.surf.unlabelled_ratio;
-    unlabelled_ = std::make_unique<surf::reward::PairStore>(length, data.pairs().feature_dim, std::max(1, n), false);
+    unlabelled_ =
+        std::make_unique<surf::reward::PairStore>(length, data.pairs().feature_dim, std::max(1, n), false);
     unlabelled_->add(data.episodes().sample_pairs(n, length, rng));
   }
 }
@@ -279,10 +290,11 @@ OfflineReport OfflineTrainer::run() {
       ++counted;
     }
     if (options_.verbose)
-      std::printf("fold %d/%d: trained on %d pairs (%lld Adam steps, %.1f s); held-out accuracy %.3f on %d "
-                  "FIRST/SECOND labels of %d\n",
-                  f + 1, k, r.train_pairs, static_cast<long long>(r.steps), r.seconds, r.accuracy, r.judged,
-                  r.test_pairs);
+      std::printf(
+          "fold %d/%d: trained on %d pairs (%lld Adam steps, %.1f s); held-out accuracy %.3f on %d "
+          "FIRST/SECOND labels of %d\n",
+          f + 1, k, r.train_pairs, static_cast<long long>(r.steps), r.seconds, r.accuracy, r.judged,
+          r.test_pairs);
     std::fflush(stdout);
     report.folds.push_back(r);
   }
@@ -333,19 +345,21 @@ void OfflineTrainer::check_output_folder(const std::string& dir) {
   require(!dir.empty(), "--out: empty folder name");
   if (!fs::exists(dir)) return;
   require(fs::is_directory(dir), str("--out ", dir, " exists and is not a folder"));
-  require(fs::is_empty(dir), str("--out ", dir, " is not empty (it may hold a run or an earlier result): choose a "
+  require(fs::is_empty(dir), str("--out ", dir,
+                                 " is not empty (it may hold a run or an earlier result): choose a "
                                  "new folder"));
 }
 
-void OfflineTrainer::write(const std::string& dir, const OfflineReport& r, const std::vector<std::string>& bags) const {
+void OfflineTrainer::write(const std::string& dir, const OfflineReport& r,
+                           const std::vector<std::string>& bags) const {
   if (!final_) throw std::logic_error("OfflineTrainer::write() before run()");
   check_output_folder(dir);
   fs::create_directories(fs::path(dir) / "checkpoint");
   {
     std::ofstream config(fs::path(dir) / "config.yaml");
     config << "# resolved configuration of an offline reward training (train_offline, method " << r.method
-           << "); commit: the recording run's\ncommit: " << (data_.commit().empty() ? "unknown" : data_.commit())
-           << "\n"
+           << "); commit: the recording run's\ncommit: "
+           << (data_.commit().empty() ? "unknown" : data_.commit()) << "\n"
            << config_.to_yaml();
     require(config.good(), str("cannot write ", dir, "/config.yaml"));
   }
@@ -359,11 +373,12 @@ void OfflineTrainer::write(const std::string& dir, const OfflineReport& r, const
   for (size_t i = 0; i < bags.size(); ++i) j << (i ? ", " : "") << json_string(bags[i]);
   j << "],\n  \"seed\": " << config_.seed << ",\n  \"precision\": " << json_string(config_.precision)
     << ",\n  \"model_precision\": " << json_string(surf::nn::to_string(final_->precision()))
-    << ",\n  \"queries\": " << c.queries << ",\n  \"labels\": " << c.labels << ",\n  \"skipped_labels\": "
-    << c.skipped << ",\n  \"labelled_pairs\": " << r.labelled_pairs << ",\n  \"equal_labels\": " << r.equal_labels
-    << ",\n  \"unlabelled_pairs\": " << r.unlabelled_pairs << ",\n  \"transitions\": " << c.transitions
-    << ",\n  \"episodes\": " << c.episodes << ",\n  \"segment_length\": " << training_pairs_.length
-    << ",\n  \"label_window\": [" << data_.label_window_start() << ", " << data_.label_window_steps() << "]"
+    << ",\n  \"queries\": " << c.queries << ",\n  \"labels\": " << c.labels
+    << ",\n  \"skipped_labels\": " << c.skipped << ",\n  \"labelled_pairs\": " << r.labelled_pairs
+    << ",\n  \"equal_labels\": " << r.equal_labels << ",\n  \"unlabelled_pairs\": " << r.unlabelled_pairs
+    << ",\n  \"transitions\": " << c.transitions << ",\n  \"episodes\": " << c.episodes
+    << ",\n  \"segment_length\": " << training_pairs_.length << ",\n  \"label_window\": ["
+    << data_.label_window_start() << ", " << data_.label_window_steps() << "]"
     << ",\n  \"folds\": " << r.folds.size() << ",\n  \"fold_accuracy\": [";
   for (size_t i = 0; i < r.folds.size(); ++i) j << (i ? ", " : "") << json_number(r.folds[i].accuracy);
   j << "],\n  \"fold_judged\": [";
@@ -376,8 +391,8 @@ void OfflineTrainer::write(const std::string& dir, const OfflineReport& r, const
     << ",\n  \"final_train_accuracy\": " << json_number(r.final_update.accuracy)
     << ",\n  \"final_seconds\": " << json_number(r.final_seconds)
     << ",\n  \"true_return_agreement\": " << json_number(r.agreement)
-    << ",\n  \"agreement_pairs\": " << r.agreement_pairs << ",\n  \"total_seconds\": " << json_number(r.total_seconds)
-    << "\n}\n";
+    << ",\n  \"agreement_pairs\": " << r.agreement_pairs
+    << ",\n  \"total_seconds\": " << json_number(r.total_seconds) << "\n}\n";
   std::ofstream json(fs::path(dir) / "train_offline.json");
   json << j.str();
   require(json.good(), str("cannot write ", dir, "/train_offline.json"));

@@ -1,5 +1,5 @@
-// Reward-model training from recorded data (BagDataset): k-fold held-out label accuracy, then one model trained
-// on every label, its agreement with the true returns on random segment pairs, and a folder that
+// Reward-model training from recorded data (BagDataset): k-fold held-out label accuracy, then one model
+// trained on every label, its agreement with the true returns on random segment pairs, and a folder that
 // reward_model_server / agent_node load (config.yaml, checkpoint/reward.ckpt) plus the figures (JSON).
 #pragma once
 
@@ -25,12 +25,12 @@ OfflineMethod parse_offline_method(const std::string& name);  // throws std::inv
 std::string to_string(OfflineMethod method);
 
 // The configuration to train with: the recorded one, then each "dotted.key=value" override (the experiment
-// config's keys and checks; the task cannot change), then the precision (empty: keep) and the seed (none: keep).
-// For `supervised` the result has method surf with ssl and tda off, so the written folder says what was trained.
-// Throws std::invalid_argument naming a bad key or value.
+// config's keys and checks; the task cannot change), then the precision (empty: keep) and the seed (none:
+// keep). For `supervised` the result has method surf with ssl and tda off, so the written folder says what
+// was trained. Throws std::invalid_argument naming a bad key or value.
 surf::ExperimentConfig training_config(const surf::ExperimentConfig& recorded, OfflineMethod method,
-                                       const std::vector<std::string>& overrides, const std::string& precision,
-                                       std::optional<uint64_t> seed);
+                                       const std::vector<std::string>& overrides,
+                                       const std::string& precision, std::optional<uint64_t> seed);
 
 struct OfflineTrainerOptions {
   OfflineMethod method = OfflineMethod::kSurf;
@@ -42,9 +42,9 @@ struct OfflineTrainerOptions {
 struct FoldResult {
   int fold = 0;
   int train_pairs = 0, test_pairs = 0;
-  int judged = 0;          // held-out FIRST / SECOND labels (EQUAL is excluded from accuracy)
-  double accuracy = 0.0;   // fraction of `judged` whose predicted order matches the label
-  int64_t steps = 0;       // Adam steps
+  int judged = 0;         // held-out FIRST / SECOND labels (EQUAL is excluded from accuracy)
+  double accuracy = 0.0;  // fraction of `judged` whose predicted order matches the label
+  int64_t steps = 0;      // Adam steps
   double seconds = 0.0;
 };
 
@@ -76,21 +76,23 @@ class OfflineTrainer {
 
   // Throws unless `dir` is absent or an empty folder (a run's or an earlier output is never overwritten).
   static void check_output_folder(const std::string& dir);
-  // DIR/config.yaml (loadable with surf::load_resolved_config), DIR/checkpoint/reward.ckpt, DIR/train_offline.json.
+  // DIR/config.yaml (loadable with surf::load_resolved_config), DIR/checkpoint/reward.ckpt,
+  // DIR/train_offline.json.
   void write(const std::string& dir, const OfflineReport& report, const std::vector<std::string>& bags) const;
 
  private:
   // A fresh ensemble from `seed`, trained on the pairs at `indices`; returns the update's figures.
-  surf::reward::RewardUpdateStats train(surf::reward::RewardEnsemble& ensemble, const std::vector<int>& indices,
-                                        uint64_t seed) const;
+  surf::reward::RewardUpdateStats train(surf::reward::RewardEnsemble& ensemble,
+                                        const std::vector<int>& indices, uint64_t seed) const;
   std::unique_ptr<surf::reward::RewardEnsemble> new_ensemble(uint64_t seed) const;
 
   const BagDataset& data_;
   const surf::ExperimentConfig config_;
   const OfflineTrainerOptions options_;
-  surf::reward::SegmentPairs training_pairs_;  // what the method trains on (recorded or judged-window segments)
-  surf::reward::SegmentPairs judged_pairs_;    // the judged window of every pair (evaluation)
-  std::vector<int> labels_;                    // y: 0, 1 or -1
+  surf::reward::SegmentPairs
+      training_pairs_;                       // what the method trains on (recorded or judged-window segments)
+  surf::reward::SegmentPairs judged_pairs_;  // the judged window of every pair (evaluation)
+  std::vector<int> labels_;                  // y: 0, 1 or -1
   std::unique_ptr<surf::reward::PairStore> unlabelled_;
   std::unique_ptr<surf::reward::RewardEnsemble> final_;
 };

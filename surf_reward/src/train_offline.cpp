@@ -17,10 +17,10 @@ constexpr const char* kUsage =
     "usage: train_offline --bag FILE [--bag FILE ...] --method surf|pebble|supervised --out DIR\n"
     "                     [--folds K] [--seed N] [--precision auto|fp32|bf16] [--set key=value ...]\n"
     "                     [--agreement-pairs N] [--quiet] [--help]\n"
-    "  --bag FILE        a bag of a run (topics /surf/config, /surf/queries, /surf/labels, /surf/transitions);\n"
+    "  --bag FILE        a bag of a run (/surf/config, /surf/queries, /surf/labels, /surf/transitions);\n"
     "                    several bags of one task are combined\n"
-    "  --method M        surf (SSL + TDA as configured), pebble (epochs, early stop), supervised (labels only,\n"
-    "                    judged window, SURF's step schedule)\n"
+    "  --method M        surf (SSL + TDA as configured), pebble (epochs, early stop),\n"
+    "                    supervised (labels only, judged window, SURF's step schedule)\n"
     "  --out DIR         new or empty folder: config.yaml, checkpoint/reward.ckpt, train_offline.json\n"
     "  --folds K         k-fold cross-validation of the label accuracy (default 5; 0: none)\n"
     "  --seed N          seed of folds, initialisation and training (default: the recorded run's)\n"
@@ -63,15 +63,24 @@ Arguments parse_arguments(int argc, char** argv) {
     }
     if (i + 1 >= argc) throw UsageError("unknown option or missing value: " + flag);
     const std::string value = argv[++i];
-    if (flag == "--bag") a.bags.push_back(value);
-    else if (flag == "--method") a.method = value;
-    else if (flag == "--out") a.out = value;
-    else if (flag == "--folds") a.folds = static_cast<int>(parse_integer(flag, value, 0));
-    else if (flag == "--seed") a.seed = static_cast<uint64_t>(parse_integer(flag, value, 0));
-    else if (flag == "--precision") a.precision = value;
-    else if (flag == "--set") a.overrides.push_back(value);
-    else if (flag == "--agreement-pairs") a.agreement_pairs = static_cast<int>(parse_integer(flag, value, 0));
-    else throw UsageError("unknown option " + flag);
+    if (flag == "--bag")
+      a.bags.push_back(value);
+    else if (flag == "--method")
+      a.method = value;
+    else if (flag == "--out")
+      a.out = value;
+    else if (flag == "--folds")
+      a.folds = static_cast<int>(parse_integer(flag, value, 0));
+    else if (flag == "--seed")
+      a.seed = static_cast<uint64_t>(parse_integer(flag, value, 0));
+    else if (flag == "--precision")
+      a.precision = value;
+    else if (flag == "--set")
+      a.overrides.push_back(value);
+    else if (flag == "--agreement-pairs")
+      a.agreement_pairs = static_cast<int>(parse_integer(flag, value, 0));
+    else
+      throw UsageError("unknown option " + flag);
   }
   if (a.help) return a;
   if (a.bags.empty()) throw UsageError("at least one --bag is required");
@@ -115,10 +124,11 @@ int main(int argc, char** argv) {
     OfflineTrainer trainer(data, config, options);
     const OfflineReport report = trainer.run();
     trainer.write(args.out, report, args.bags);
-    std::printf("held-out label accuracy %.3f +- %.3f (%zu folds); agreement with true returns %.3f (%d pairs); "
-                "%.1f s; wrote %s\n",
-                report.accuracy_mean, report.accuracy_std, report.folds.size(), report.agreement,
-                report.agreement_pairs, report.total_seconds, args.out.c_str());
+    std::printf(
+        "held-out label accuracy %.3f +- %.3f (%zu folds); agreement with true returns %.3f (%d pairs); "
+        "%.1f s; wrote %s\n",
+        report.accuracy_mean, report.accuracy_std, report.folds.size(), report.agreement,
+        report.agreement_pairs, report.total_seconds, args.out.c_str());
     return 0;
   } catch (const UsageError& e) {
     std::fprintf(stderr, "train_offline: %s (see --help)\n", e.what());

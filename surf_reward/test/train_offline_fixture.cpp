@@ -21,8 +21,9 @@ using surf::teacher::Preference;
 
 Fixture make_fixture(const FixtureOptions& o) {
   Fixture f;
-  f.config = surf::load_experiment_config(SURF_CONFIG_DEFAULT, "smoke",
-                                          {"method=" + o.method, "precision=fp32", "seed=" + std::to_string(o.seed)});
+  f.config = surf::load_experiment_config(
+      SURF_CONFIG_DEFAULT, "smoke",
+      {"method=" + o.method, "precision=fp32", "seed=" + std::to_string(o.seed)});
   f.config_text = "commit: fixture\nrun_folder: /tmp/fixture-run\n" + f.config.to_yaml();
   auto task = surf::make_task(f.config.task);
   const auto spec = task->spec();
@@ -92,7 +93,8 @@ void write_bag(const std::string& path, const Fixture& f, const BagContents& c) 
     bag.write(kConfigTopic, t0, s);
   }
   if (c.transitions)
-    for (const auto& t : f.transitions) bag.write(kTransitionsTopic, t0 + ros::Duration(1e-3 * (t.step + 1)), t);
+    for (const auto& t : f.transitions)
+      bag.write(kTransitionsTopic, t0 + ros::Duration(1e-3 * (t.step + 1)), t);
   const ros::Time later = t0 + ros::Duration(1e-3 * (f.transitions.size() + 10));
   if (c.queries) {
     std::map<uint32_t, surf_msgs::QueryRound> rounds;
@@ -107,7 +109,8 @@ void write_bag(const std::string& path, const Fixture& f, const BagContents& c) 
   }
   if (c.labels)
     for (size_t i = 0; i < f.labels.size(); ++i)
-      bag.write(kLabelsTopic, later + ros::Duration(f.labels[i].feedback_round + 0.5 + 1e-3 * i), f.labels[i]);
+      bag.write(kLabelsTopic, later + ros::Duration(f.labels[i].feedback_round + 0.5 + 1e-3 * i),
+                f.labels[i]);
   bag.close();
 }
 

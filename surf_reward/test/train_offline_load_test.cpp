@@ -5,6 +5,8 @@
 #include <surf_msgs/LoadRewardModel.h>
 #include <surf_msgs/PredictReward.h>
 
+#include <filesystem>
+
 #include "bag_dataset.h"
 #include "offline_trainer.h"
 #include "train_offline_fixture.h"
@@ -54,6 +56,7 @@ TEST(TrainOfflineLoad, RewardModelServerLoadsTheOutputFolder) {
   std::vector<float> local(10);
   trainer.model().predict(p.request.obs.data(), p.request.action.data(), 10, local.data());
   for (int r = 0; r < 10; ++r) EXPECT_EQ(p.response.reward[r], local[r]) << r;
+  std::filesystem::remove_all(std::filesystem::path(dir).parent_path());
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <std_msgs/String.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -35,9 +36,14 @@ class TrainOffline : public ::testing::Test {
   }
   static void TearDownTestSuite() {
     delete fixture_;
-    fs::remove_all(fs::path(dir_).parent_path());
+    if (std::getenv("SURF_KEEP_TEST_FILES"))  // e.g. to run the tool on the fixture bag by hand
+      std::printf("kept %s\n", dir_.c_str());
+    else
+      fs::remove_all(fs::path(dir_).parent_path());
   }
-  static BagDataset read(const std::vector<std::string>& bags) { return BagDataset::read(bags, {false, 2.0}); }
+  static BagDataset read(const std::vector<std::string>& bags) {
+    return BagDataset::read(bags, {false, 2.0});
+  }
   // The message of the exception `f` throws ("" if none).
   template <typename F>
   static std::string error_of(F&& f) {
@@ -75,7 +81,7 @@ TEST_F(TrainOffline, RebuildsWhatWasWritten) {
   EXPECT_EQ(c.duplicate_labels, 1);
   EXPECT_EQ(c.transitions, int64_t(f.transitions.size()));
   EXPECT_EQ(c.episodes, 3);
-  EXPECT_EQ(c.incomplete_episodes, 1);  // the unfinished last one
+  EXPECT_EQ(c.incomplete_episodes, 1);           // the unfinished last one
   EXPECT_EQ(c.queries_without_true_rewards, 0);  // query 6's come from its episode
   EXPECT_EQ(data.task(), "walker-walk");
   EXPECT_EQ(data.obs_dim(), 24);
@@ -114,6 +120,18 @@ TEST_F(TrainOffline, RebuildsWhatWasWritten) {
   EXPECT_NE(data.summary().find("labelled pairs 195"), std::string::npos) << data.summary();
 }
 
+TEST_F(TrainOffline, ReportsProgressWithAnEta) {
+  testing::internal::CaptureStderr();
+  BagDataset::read({bag_}, {true, 0.0});  // a line per message
+  const std::string progress = testing::internal::GetCapturedStderr();
+  EXPECT_NE(progress.find("train_offline: reading " + bag_ + ": 1000/"), std::string::npos)
+      << progress.substr(0, 300);
+  EXPECT_NE(progress.find("ETA"), std::string::npos);
+  testing::internal::CaptureStderr();
+  read({bag_});
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+}
+
 TEST_F(TrainOffline, CombinesBagsOfOneRunAndOfSeveralRuns) {
   // One run split over two bags (both carry the latched config).
   BagContents steps_only{true, false, false, true}, labels_only{true, true, true, false};
@@ -139,26 +157,28 @@ TEST_F(TrainOffline, CombinesBagsOfOneRunAndOfSeveralRuns) {
 
 TEST_F(TrainOffline, SurfBeatsChanceOnHeldOutFoldsAndAgreesWithTrueReturns) {
   const BagDataset data = read({bag_});
-  const auto config = training_config(data.config(), OfflineMethod::kSurf, {"reward.surf_update=150"}, "", {});
-  OfflineTrainer trainer(data, config, quiet_options(OfflineMethod::kSurf, 5));
+  // Fewer Adam steps and a 128-pair unlabelled batch (mu 1) keep this test short.
+  const auto config =
+      training_config(data.config(), OfflineMethod::kSurf, {"reward.surf_update=100", "surf.mu=1"}, "", {});
+  OfflineTrainer trainer(data, config, quiet_options(OfflineMethod::kSurf, 3));
   const OfflineReport r = trainer.run();
   EXPECT_EQ(r.labelled_pairs, 195);
   EXPECT_EQ(r.equal_labels, 2);
   EXPECT_EQ(r.unlabelled_pairs, 198 * config.surf.unlabelled_ratio);
-  ASSERT_EQ(r.folds.size(), 5u);
+  ASSERT_EQ(r.folds.size(), 3u);
   int judged = 0, tested = 0;
   for (const auto& fold : r.folds) {
     judged += fold.judged;
     tested += fold.test_pairs;
     EXPECT_EQ(fold.train_pairs + fold.test_pairs, 195);
-    EXPECT_EQ(fold.steps, surf::reward::surf_iterations(150, fold.train_pairs, config.reward.batch));
+    EXPECT_EQ(fold.steps, surf::reward::surf_iterations(100, fold.train_pairs, config.reward.batch));
     EXPECT_GT(fold.accuracy, 0.5) << fold.fold;
   }
   EXPECT_EQ(tested, 195);
   EXPECT_EQ(judged, 193);  // EQUAL labels are not judged
   EXPECT_GT(r.accuracy_mean, 0.6);
   EXPECT_TRUE(std::isfinite(r.accuracy_std));
-  EXPECT_EQ(r.final_update.steps, surf::reward::surf_iterations(150, 195, config.reward.batch));
+  EXPECT_EQ(r.final_update.steps, surf::reward::surf_iterations(100, 195, config.reward.batch));
   EXPECT_GT(r.agreement_pairs, 900);
   EXPECT_GT(r.agreement, 0.6);
   std::printf("surf on the fixture: held-out %.3f +- %.3f, agreement %.3f, %.1f s\n", r.accuracy_mean,
@@ -183,9 +203,10 @@ TEST_F(TrainOffline, PebbleAndSupervisedAreDeterministicPerSeed) {
     }
     const auto features = data.pairs().first.topRows(120);
     EXPECT_EQ(a.model().predict(features), b.model().predict(features));
-    OfflineTrainer c(data, training_config(data.config(), method, {"reward.pebble_epochs=3",
-                                                                     "reward.surf_update=20"}, "", 99),
-                     quiet_options(method, 0));
+    OfflineTrainer c(
+        data,
+        training_config(data.config(), method, {"reward.pebble_epochs=3", "reward.surf_update=20"}, "", 99),
+        quiet_options(method, 0));
     const auto rc = c.run();
     EXPECT_TRUE(rc.folds.empty());
     EXPECT_NE(a.model().predict(features), c.model().predict(features));
@@ -194,8 +215,8 @@ TEST_F(TrainOffline, PebbleAndSupervisedAreDeterministicPerSeed) {
 
 TEST_F(TrainOffline, OutputFolderLoadsAsARunFolder) {
   const BagDataset data = read({bag_});
-  const auto config = training_config(data.config(), OfflineMethod::kSupervised, {"reward.surf_update=20"},
-                                      "fp32", 5);
+  const auto config =
+      training_config(data.config(), OfflineMethod::kSupervised, {"reward.surf_update=20"}, "fp32", 5);
   OfflineTrainer trainer(data, config, quiet_options(OfflineMethod::kSupervised, 2));
   const auto report = trainer.run();
   const std::string out = dir_ + "/out_supervised";
@@ -211,7 +232,8 @@ TEST_F(TrainOffline, OutputFolderLoadsAsARunFolder) {
   EXPECT_EQ(loaded.precision, "fp32");
   const auto spec = surf::make_task(loaded.task)->spec();
   surf::Rng rng(0);
-  surf::reward::RewardEnsemble ensemble(surf::reward_ensemble_config(loaded, spec.obs_dim, spec.action_dim), rng);
+  surf::reward::RewardEnsemble ensemble(surf::reward_ensemble_config(loaded, spec.obs_dim, spec.action_dim),
+                                        rng);
   ensemble.load(out + "/checkpoint/reward.ckpt");
   const auto features = data.pairs().second.topRows(300);
   EXPECT_EQ(ensemble.predict(features), trainer.model().predict(features));
@@ -246,7 +268,8 @@ TEST_F(TrainOffline, MissingFilesAndTopicsAreNamed) {
     bag.write(kLabelsTopic, ros::Time(2.0), s);
   }
   const std::string wrong = error_of([&] { read({dir_ + "/wrong_type.bag"}); });
-  EXPECT_NE(wrong.find("carries std_msgs/String, expected surf_msgs/PreferenceLabel"), std::string::npos) << wrong;
+  EXPECT_NE(wrong.find("carries std_msgs/String, expected surf_msgs/PreferenceLabel"), std::string::npos)
+      << wrong;
 }
 
 TEST_F(TrainOffline, TruncatedAndUnindexedBagsSayToReindex) {
@@ -262,7 +285,8 @@ TEST_F(TrainOffline, TruncatedAndUnindexedBagsSayToReindex) {
   ASSERT_GE(child, 0);
   if (child == 0) {
     rosbag::Bag bag(active, rosbag::bagmode::Write);
-    for (const auto& t : fixture_->transitions) bag.write(kTransitionsTopic, ros::Time(1.0 + 1e-3 * t.step), t);
+    for (const auto& t : fixture_->transitions)
+      bag.write(kTransitionsTopic, ros::Time(1.0 + 1e-3 * t.step), t);
     ::_exit(0);  // no close(): no index
   }
   int status = 0;
@@ -288,7 +312,7 @@ TEST_F(TrainOffline, BadLabelsAndMessagesAreRefused) {
   f = *fixture_;
   surf_msgs::PreferenceLabel flip = f.labels[20];
   flip.choice = flip.choice == surf_msgs::PreferenceLabel::FIRST ? surf_msgs::PreferenceLabel::SECOND
-                                                                  : surf_msgs::PreferenceLabel::FIRST;
+                                                                 : surf_msgs::PreferenceLabel::FIRST;
   f.labels.push_back(flip);
   write_bag(dir_ + "/conflict.bag", f);
   const std::string conflict = error_of([&] { read({dir_ + "/conflict.bag"}); });
@@ -342,7 +366,8 @@ TEST_F(TrainOffline, MethodsCheckTheirData) {
                    quiet_options(OfflineMethod::kSurf, 2));
   });
   EXPECT_NE(surf_error.find("method surf needs segments with a margin"), std::string::npos) << surf_error;
-  OfflineTrainer ok(p, training_config(p.config(), OfflineMethod::kPebble, {"reward.pebble_epochs=2"}, "", {}),
+  OfflineTrainer ok(p,
+                    training_config(p.config(), OfflineMethod::kPebble, {"reward.pebble_epochs=2"}, "", {}),
                     quiet_options(OfflineMethod::kPebble, 2));
   EXPECT_EQ(ok.run().folds.size(), 2u);
 
@@ -356,17 +381,20 @@ TEST_F(TrainOffline, MethodsCheckTheirData) {
                    quiet_options(OfflineMethod::kSurf, 2));
   });
   EXPECT_NE(ssl.find("no complete episode on /surf/transitions"), std::string::npos) << ssl;
-  OfflineTrainer sup(d, training_config(d.config(), OfflineMethod::kSupervised, {"reward.surf_update=10"}, "", {}),
-                     quiet_options(OfflineMethod::kSupervised, 0));
+  OfflineTrainer sup(
+      d, training_config(d.config(), OfflineMethod::kSupervised, {"reward.surf_update=10"}, "", {}),
+      quiet_options(OfflineMethod::kSupervised, 0));
   EXPECT_TRUE(std::isnan(sup.run().agreement));
 
   // Bad options.
   const BagDataset data = read({bag_});
-  EXPECT_NE(error_of([&] { training_config(data.config(), OfflineMethod::kSurf, {"reward.nope=1"}, "", {}); })
-                .find("nope"),
+  EXPECT_NE(error_of([&] {
+              training_config(data.config(), OfflineMethod::kSurf, {"reward.nope=1"}, "", {});
+            }).find("nope"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { training_config(data.config(), OfflineMethod::kSurf, {"task=cheetah-run"}, "", {}); })
-                .find("the task is the bags'"),
+  EXPECT_NE(error_of([&] {
+              training_config(data.config(), OfflineMethod::kSurf, {"task=cheetah-run"}, "", {});
+            }).find("the task is the bags'"),
             std::string::npos);
   EXPECT_THROW(training_config(data.config(), OfflineMethod::kSurf, {}, "fp16", {}), std::invalid_argument);
   EXPECT_THROW(parse_offline_method("sac"), std::invalid_argument);
@@ -379,7 +407,8 @@ TEST_F(TrainOffline, MethodsCheckTheirData) {
 
 // Runs the tool; returns its exit code and puts stdout + stderr in `output`.
 int run_tool(const std::string& arguments, std::string& output, const std::string& log) {
-  const int status = std::system((std::string(TRAIN_OFFLINE_BIN) + " " + arguments + " > " + log + " 2>&1").c_str());
+  const int status =
+      std::system((std::string(TRAIN_OFFLINE_BIN) + " " + arguments + " > " + log + " 2>&1").c_str());
   std::ifstream in(log);
   std::stringstream text;
   text << in.rdbuf();
@@ -397,7 +426,8 @@ TEST_F(TrainOffline, CommandLine) {
   EXPECT_EQ(run_tool("--bag " + bag_ + " --method sac --out " + out, text, log), 2);
   EXPECT_NE(text.find("method 'sac'"), std::string::npos) << text;
   EXPECT_EQ(run_tool("--bag " + bag_ + " --method surf --out " + out + " --folds x", text, log), 2);
-  EXPECT_EQ(run_tool("--bag " + bag_ + " --method surf --out " + out + " --set reward.bogus=1", text, log), 2);
+  EXPECT_EQ(run_tool("--bag " + bag_ + " --method surf --out " + out + " --set reward.bogus=1", text, log),
+            2);
   EXPECT_NE(text.find("bogus"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(out + "/config.yaml"));
 
