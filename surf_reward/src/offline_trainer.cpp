@@ -258,12 +258,13 @@ OfflineReport OfflineTrainer::run() {
   report.labelled_pairs = judged_pairs_.size();
   for (int y : labels_) report.equal_labels += y == -1 ? 1 : 0;
   report.unlabelled_pairs = unlabelled_ ? static_cast<int>(unlabelled_->size()) : 0;
-  // Streams in this order: folds, agreement pairs, the unlabelled pool (constructor), then per training the
-  // ensemble's initialisation and its update.
+  // Streams in this order: folds, agreement pairs, the unlabelled pool (constructor), the final model's
+  // initialisation and update, then the same two per fold. So the final model does not depend on --folds.
   surf::Rng seeds(config_.seed);
   surf::Rng fold_rng(seeds.split());
   surf::Rng agreement_rng(seeds.split());
   seeds.split();
+  const uint64_t final_init = seeds.split(), final_update = seeds.split();
 
   const int n = judged_pairs_.size(), k = options_.folds;
   const std::vector<int> order = permutation(n, fold_rng);
@@ -307,13 +308,18 @@ OfflineReport OfflineTrainer::run() {
   const auto t0 = Clock::now();
   std::vector<int> all(n);
   for (int i = 0; i < n; ++i) all[i] = i;
-  final_ = new_ensemble(seeds.split());
-  report.final_update = train(*final_, all, seeds.split());
+  final_ = new_ensemble(final_init);
+  report.final_update = train(*final_, all, final_update);
   report.final_seconds = seconds_since(t0);
-  if (options_.verbose)
-    std::printf("all %d labels: %lld Adam steps, %.1f s, training accuracy %.3f\n", n,
+  if (options_.verbose) {
+    std::printf("all %d labels: %lld Adam steps, %.1f s, training accuracy %.3f", n,
                 static_cast<long long>(report.final_update.steps), report.final_seconds,
                 report.final_update.accuracy);
+    if (unlabelled_)
+      std::printf(", confident unlabelled fraction %.3f, unlabelled loss %.4f",
+                  report.final_update.confident_fraction, report.final_update.unlabelled_loss);
+    std::printf("\n");
+  }
 
   report.agreement = kNaN;
   if (data_.episodes().num_episodes() > 0 && options_.agreement_pairs > 0) {
@@ -389,6 +395,9 @@ void OfflineTrainer::write(const std::string& dir, const OfflineReport& r,
     << ",\n  \"heldout_accuracy_std\": " << json_number(r.accuracy_std)
     << ",\n  \"final_steps\": " << r.final_update.steps << ",\n  \"final_epochs\": " << r.final_update.epochs
     << ",\n  \"final_train_accuracy\": " << json_number(r.final_update.accuracy)
+    << ",\n  \"final_labelled_loss\": " << json_number(r.final_update.labelled_loss)
+    << ",\n  \"final_unlabelled_loss\": " << json_number(r.final_update.unlabelled_loss)
+    << ",\n  \"final_confident_fraction\": " << json_number(r.final_update.confident_fraction)
     << ",\n  \"final_seconds\": " << json_number(r.final_seconds)
     << ",\n  \"true_return_agreement\": " << json_number(r.agreement)
     << ",\n  \"agreement_pairs\": " << r.agreement_pairs

@@ -210,6 +210,10 @@ TEST_F(TrainOffline, PebbleAndSupervisedAreDeterministicPerSeed) {
     const auto rc = c.run();
     EXPECT_TRUE(rc.folds.empty());
     EXPECT_NE(a.model().predict(features), c.model().predict(features));
+    // The final model does not depend on the number of folds.
+    OfflineTrainer d(data, config, quiet_options(method, 0));
+    d.run();
+    EXPECT_EQ(a.model().predict(features), d.model().predict(features));
   }
 }
 
