@@ -62,7 +62,8 @@
     </node>
 
     <!-- The reward learner (pebble / surf only); its settings come from /surf/config. -->
-    <node if="$(eval method != 'sac')" pkg="surf_reward" type="reward_node" name="reward_node" output="screen">
+    <node if="$(eval method != 'sac')" pkg="surf_reward" type="reward_node" name="reward_node" output="screen"
+          respawn="true" respawn_delay="1">
       <rosparam command="load" file="$(find surf_reward)/config/reward_node.yaml" />
       <param name="send_true_rewards" value="$(eval teacher == 'scripted')" />
     </node>

@@ -142,6 +142,7 @@ int ExperimentDriver::run() {
   experiment_->finish(this);
   recorder_->checkpoint();
   publish_status(true);
+  ros::WallDuration(1.0).sleep();  // ROS 1 drops what is queued when a node exits: let the last status go out
   ROS_INFO("agent: finished %ld steps in %s; results in %s",
            static_cast<long>(experiment_->step_count()), surf::format_duration(experiment_->wall_seconds()).c_str(),
            recorder_->folder().c_str());

@@ -14,5 +14,9 @@ send_true_rewards: true             # put the true per-step rewards into queries
                                     #   the launch sets false for a human teacher, who must not see them)
 send_states: true                   # put the simulator states into queries (a human teacher renders them)
 status_period: 1.0                  # [s] between status messages
-journal: labels.journal             # stored labels, appended and flushed to disk before each acknowledgement;
-                                    #   relative paths are inside the run folder
+journal: reward_node.journal        # write-ahead journal: transitions, round requests and labels are appended
+                                    #   and fsync'ed before they are acknowledged; a restarted node replays it
+                                    #   and continues where it was. Relative paths are inside the run folder;
+                                    #   "" = no journal (a restart then starts from nothing)
+fault_exit_after_labels: 0          # tests only: > 0 exits (as if killed) after storing that many labels,
+fault_marker: ""                    #   before answering, once (this file is created then)

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 #include "surf/common/check.h"
@@ -78,20 +79,24 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
   episode_length_ = task->spec().episode_length;
   learner_ = std::make_unique<surf::PreferenceLearner>(config_, obs_dim_, action_dim_, episode_length_,
                                                        surf::learner_stream_seed(config_.seed));
-  if (!journal.empty()) {
-    const std::string path = journal.front() == '/' || run_folder_.empty() ? journal : run_folder_ + "/" + journal;
-    if (!run_folder_.empty()) std::filesystem::create_directories(run_folder_);
-    journal_ = std::fopen(path.c_str(), "a");
-    if (!journal_) throw std::runtime_error("cannot open the label journal " + path);
-  }
-
   queries_pub_ = nh.advertise<surf_msgs::QueryRound>(required_param<std::string>(p, "queries_topic"), 1, true);
   labels_pub_ = nh.advertise<surf_msgs::PreferenceLabel>(required_param<std::string>(p, "labels_topic"), 1000);
   model_pub_ = nh.advertise<surf_msgs::RewardModel>(required_param<std::string>(p, "model_topic"), 1, true);
   status_pub_ = nh.advertise<surf_msgs::RewardLearnerStatus>(required_param<std::string>(p, "status_topic"), 10);
+  fault_after_ = required_param<int>(p, "fault_exit_after_labels");
+  fault_marker_ = required_param<std::string>(p, "fault_marker");
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    const std::string path =
+        journal.empty() ? "" : journal.front() == '/' || run_folder_.empty() ? journal : run_folder_ + "/" + journal;
+    if (!path.empty()) {
+      if (!run_folder_.empty()) std::filesystem::create_directories(run_folder_);
+      replay(path, text->data);
+      journal_ = std::make_unique<LearnerJournal>(path);
+      if (!replayed_) journal_->append_run(text->data);
+    }
     publish_model();
+    if (learner_->round_open()) queries_pub_.publish(open_round_msg_);  // teachers see the open round again
   }
   transitions_srv_ = nh.advertiseService(required_param<std::string>(p, "transitions_service"),
                                          &RewardLearnerBridge::add_transitions, this);
@@ -108,9 +113,36 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
                                   << ", states: " << send_states_ << ", run folder '" << run_folder_ << "'");
 }
 
-RewardLearnerBridge::~RewardLearnerBridge() {
-  round_done_.notify_all();
-  if (journal_) std::fclose(journal_);
+RewardLearnerBridge::~RewardLearnerBridge() { round_done_.notify_all(); }
+
+void RewardLearnerBridge::replay(const std::string& path, const std::string& run_config) {
+  std::string warning;
+  const auto records = LearnerJournal::read(path, &warning);
+  if (!warning.empty()) ROS_WARN("reward_node: %s", warning.c_str());
+  if (records.empty()) return;
+  if (records.front().kind != JournalRecord::kRun || records.front().run != run_config)
+    throw std::runtime_error("the journal " + path + " belongs to another run (other configuration or run folder): "
+                             "move it away or choose another run_name");
+  ROS_INFO("reward_node: restarting: replaying %zu journal records of %s", records.size() - 1, path.c_str());
+  const ros::WallTime start = ros::WallTime::now();
+  for (size_t i = 1; i < records.size(); ++i) {
+    const auto& r = records[i];
+    std::string error;
+    if (r.kind == JournalRecord::kTransitions) {
+      error = store_transitions(r.transitions, false);
+    } else if (r.kind == JournalRecord::kRound) {
+      error = open_round(r.round, false);
+    } else if (r.kind == JournalRecord::kLabel) {
+      error = check_label(r.label);
+      if (error.empty()) accept_label(r.label, false);
+    }
+    if (!error.empty())
+      throw std::runtime_error(surf::str("journal ", path, ": record ", i, " does not replay: ", error));
+  }
+  replayed_ = true;
+  ROS_INFO("reward_node: replayed in %.1f s: step %lu, %d rounds done%s, model version %u",
+           (ros::WallTime::now() - start).toSec(), static_cast<unsigned long>(next_step_), learner_->rounds(),
+           learner_->round_open() ? " and one open" : "", model_version_);
 }
 
 void RewardLearnerBridge::refuse(const std::string& reason, bool label) {
@@ -123,11 +155,19 @@ void RewardLearnerBridge::refuse(const std::string& reason, bool label) {
 bool RewardLearnerBridge::add_transitions(surf_msgs::AddTransitions::Request& req,
                                           surf_msgs::AddTransitions::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
+  const std::string error = store_transitions(req, true);
+  if (!error.empty()) refuse(error, false);
+  res.ok = error.empty();
+  res.error = error;
+  res.next_step = next_step_;
+  return true;
+}
+
+std::string RewardLearnerBridge::store_transitions(const surf_msgs::AddTransitions::Request& req, bool live) {
   // Every transition must be well-formed; those already stored (a resend) are skipped, the rest must follow
   // on without a gap.
   size_t first = 0;
   while (first < req.transitions.size() && req.transitions[first].step < next_step_) ++first;
-  std::string error;
   try {
     for (size_t i = 0; i < req.transitions.size(); ++i) {
       const auto& t = req.transitions[i];
@@ -138,15 +178,10 @@ bool RewardLearnerBridge::add_transitions(surf_msgs::AddTransitions::Request& re
                                                   " was expected (a gap or a reordering)"));
     }
   } catch (const std::exception& e) {
-    error = e.what();
+    return e.what();
   }
-  if (!error.empty()) {
-    refuse(error, false);
-    res.ok = false;
-    res.error = error;
-    res.next_step = next_step_;
-    return true;
-  }
+  if (first == req.transitions.size()) return "";
+  if (live && journal_) journal_->append(req);  // on disk before the answer
   for (size_t i = first; i < req.transitions.size(); ++i) {
     const auto& t = req.transitions[i];
     const Eigen::Map<const Eigen::VectorXf> obs(t.obs.data(), obs_dim_), action(t.action.data(), action_dim_);
@@ -163,9 +198,7 @@ bool RewardLearnerBridge::add_transitions(surf_msgs::AddTransitions::Request& re
     }
     ++next_step_;
   }
-  res.ok = true;
-  res.next_step = next_step_;
-  return true;
+  return "";
 }
 
 bool RewardLearnerBridge::feedback_round(surf_msgs::RunFeedbackRound::Request& req,
@@ -194,48 +227,59 @@ bool RewardLearnerBridge::feedback_round(surf_msgs::RunFeedbackRound::Request& r
     if (!std::isfinite(r)) return fail("recent_true_returns contains NaN or infinity");
 
   if (!learner_->round_open()) {
-    try {
-      const surf::reward::SegmentPairs& pairs = learner_->begin_round(int(req.max_queries));
-      open_step_ = req.step;
-      surf_msgs::QueryRound round;
-      round.header.stamp = ros::Time::now();
-      round.feedback_round = learner_->rounds();
-      round.first_round = learner_->rounds() == 0;
-      round.recent_true_returns = req.recent_true_returns;
-      round.episode_length = episode_length_;
-      round.budget_left = budget_left - pairs.size();
-      open_ids_.clear();
-      for (int i = 0; i < pairs.size(); ++i) {
-        surf_msgs::SegmentPairQuery q = to_query_msg(pairs, i, obs_dim_, send_true_rewards_);
-        q.header.stamp = round.header.stamp;
-        q.query_id = next_query_id_++;
-        q.feedback_round = round.feedback_round;
-        q.task = config_.task;
-        q.label_window_start = learner_->label_window_start();
-        q.label_window_steps = learner_->label_window_steps();
-        if (send_states_) {
-          for (auto* s : {&q.first, &q.second}) {
-            const auto& states = episode_states_.at(size_t(int64_t(s->episode) - states_evicted_));
-            s->states.assign(states.begin() + s->start_step, states.begin() + s->start_step + s->steps);
-          }
-        }
-        issued_[q.query_id] = Issued{round.feedback_round, i};
-        open_ids_.push_back(q.query_id);
-        round.queries.push_back(std::move(q));
-      }
-      queries_pub_.publish(round);
-      ROS_INFO("reward_node: round %u at step %lu: %zu queries out", round.feedback_round,
-               static_cast<unsigned long>(req.step), open_ids_.size());
-      publish_status();
-    } catch (const std::exception& e) {
-      return fail(e.what());
-    }
+    const std::string error = open_round(req, true);
+    if (!error.empty()) return fail(error);
   }
   const int round = learner_->rounds();
   while (ros::ok() && learner_->rounds() <= round) round_done_.wait_for(lock, std::chrono::seconds(1));
   if (learner_->rounds() <= round) return fail("shutting down");
   res = last_result_;
   return true;
+}
+
+std::string RewardLearnerBridge::open_round(const surf_msgs::RunFeedbackRound::Request& req, bool live) {
+  try {
+    if (live && journal_) journal_->append(req);
+    const int budget_left = config_.feedback.budget - learner_->total_feedback();
+    const surf::reward::SegmentPairs& pairs = learner_->begin_round(int(req.max_queries));
+    open_step_ = req.step;
+    surf_msgs::QueryRound round;
+    round.header.stamp = ros::Time::now();
+    round.feedback_round = learner_->rounds();
+    round.first_round = learner_->rounds() == 0;
+    round.recent_true_returns = req.recent_true_returns;
+    round.episode_length = episode_length_;
+    round.budget_left = budget_left - pairs.size();
+    open_ids_.clear();
+    for (int i = 0; i < pairs.size(); ++i) {
+      surf_msgs::SegmentPairQuery q = to_query_msg(pairs, i, obs_dim_, send_true_rewards_);
+      q.header.stamp = round.header.stamp;
+      q.query_id = next_query_id_++;
+      q.feedback_round = round.feedback_round;
+      q.task = config_.task;
+      q.label_window_start = learner_->label_window_start();
+      q.label_window_steps = learner_->label_window_steps();
+      if (send_states_) {
+        for (auto* s : {&q.first, &q.second}) {
+          const auto& states = episode_states_.at(size_t(int64_t(s->episode) - states_evicted_));
+          s->states.assign(states.begin() + s->start_step, states.begin() + s->start_step + s->steps);
+        }
+      }
+      issued_[q.query_id] = Issued{round.feedback_round, i};
+      open_ids_.push_back(q.query_id);
+      round.queries.push_back(std::move(q));
+    }
+    open_round_msg_ = round;
+    if (live) {
+      queries_pub_.publish(round);
+      ROS_INFO("reward_node: round %u at step %lu: %zu queries out", round.feedback_round,
+               static_cast<unsigned long>(req.step), open_ids_.size());
+      publish_status();
+    }
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
 }
 
 std::string RewardLearnerBridge::check_label(const surf_msgs::PreferenceLabel& label) const {
@@ -258,16 +302,23 @@ std::string RewardLearnerBridge::check_label(const surf_msgs::PreferenceLabel& l
   return "";
 }
 
-void RewardLearnerBridge::store_label(const surf_msgs::PreferenceLabel& label) {
-  if (stored_.count(label.query_id)) return;
-  if (journal_) {
-    std::fprintf(journal_, "%lu %u %u %u %s\n", static_cast<unsigned long>(label.query_id), label.feedback_round,
-                 unsigned(label.choice), unsigned(label.teacher_kind), label.teacher_id.c_str());
-    if (std::fflush(journal_) != 0 || ::fsync(fileno(journal_)) != 0)
-      throw std::runtime_error("cannot write the label journal (disk full?)");
-  }
+void RewardLearnerBridge::accept_label(const surf_msgs::PreferenceLabel& label, bool live) {
+  ++labels_accepted_;
+  if (stored_.count(label.query_id)) return;  // a resend of a stored label
+  if (live && journal_) journal_->append(label);  // on disk before the answer
   stored_[label.query_id] = label;
-  labels_pub_.publish(label);
+  if (live) {
+    labels_pub_.publish(label);
+    // Fault injection for the restart test: die after storing, before answering (once per marker file).
+    if (fault_after_ > 0 && ++fault_count_ >= fault_after_ && !std::filesystem::exists(fault_marker_)) {
+      std::ofstream(fault_marker_) << "reward_node crashed on purpose after " << fault_after_ << " labels\n";
+      ROS_ERROR("reward_node: fault injection: exiting after %d stored labels", fault_after_);
+      std::_Exit(3);
+    }
+  }
+  const bool complete = learner_->round_open() &&
+                        std::all_of(open_ids_.begin(), open_ids_.end(), [&](uint64_t id) { return stored_.count(id); });
+  if (complete) complete_open_round(live);
 }
 
 bool RewardLearnerBridge::submit_labels(surf_msgs::SubmitLabels::Request& req, surf_msgs::SubmitLabels::Response& res) {
@@ -281,28 +332,24 @@ bool RewardLearnerBridge::submit_labels(surf_msgs::SubmitLabels::Request& req, s
       continue;
     }
     try {
-      store_label(label);
+      accept_label(label, true);
     } catch (const std::exception& e) {  // not stored: not acknowledged, the teacher resends
       ROS_ERROR("reward_node: %s", e.what());
       continue;
     }
-    ++labels_accepted_;
     res.accepted_query_ids.push_back(label.query_id);
   }
-  const bool complete = learner_->round_open() &&
-                        std::all_of(open_ids_.begin(), open_ids_.end(), [&](uint64_t id) { return stored_.count(id); });
-  if (complete) complete_open_round();
   publish_status();
   return true;
 }
 
-void RewardLearnerBridge::complete_open_round() {
+void RewardLearnerBridge::complete_open_round(bool live) {
   std::vector<surf::teacher::Preference> answers;
   for (uint64_t id : open_ids_) answers.push_back(from_choice(stored_.at(id).choice));
   const surf::FeedbackRoundStats stats = learner_->complete_round(answers);
   model_step_ = open_step_;
   ++model_version_;
-  publish_model();
+  if (live) publish_model();
   last_result_ = surf_msgs::RunFeedbackRound::Response();
   last_result_.ok = true;
   last_result_.result = to_result_msg(stats, open_step_);
@@ -310,11 +357,11 @@ void RewardLearnerBridge::complete_open_round() {
   have_result_ = true;
   result_step_ = open_step_;
   open_ids_.clear();
-  if (!run_folder_.empty()) {
+  if (live && !run_folder_.empty()) {
     std::filesystem::create_directories(run_folder_ + "/checkpoint");
     learner_->save(run_folder_ + "/checkpoint/");
   }
-  ROS_INFO("reward_node: round %d complete: %d labelled of %d, model version %u (%.2f s)", stats.round,
+  if (live) ROS_INFO("reward_node: round %d complete: %d labelled of %d, model version %u (%.2f s)", stats.round,
            stats.labelled, stats.asked, model_version_, stats.seconds);
   round_done_.notify_all();
 }

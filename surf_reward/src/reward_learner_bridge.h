@@ -7,6 +7,7 @@
 #include <std_msgs/String.h>
 #include <surf_msgs/AddTransitions.h>
 #include <surf_msgs/PreferenceLabel.h>
+#include <surf_msgs/QueryRound.h>
 #include <surf_msgs/RunFeedbackRound.h>
 #include <surf_msgs/SimState.h>
 #include <surf_msgs/SubmitLabels.h>
@@ -22,6 +23,7 @@
 
 #include "surf/loop/experiment_config.h"
 #include "surf/loop/preference_learner.h"
+#include "learner_journal.h"
 
 namespace surf_reward {
 
@@ -43,10 +45,13 @@ class RewardLearnerBridge {
     uint32_t round = 0;
     int index = 0;  // position in its round
   };
-  // All under mutex_.
-  std::string check_label(const surf_msgs::PreferenceLabel& label) const;  // "" = storable
-  void store_label(const surf_msgs::PreferenceLabel& label);
-  void complete_open_round();
+  // All under mutex_. `live` false: replaying the journal (nothing journaled, published or acknowledged).
+  void replay(const std::string& path, const std::string& run_config);
+  std::string store_transitions(const surf_msgs::AddTransitions::Request& req, bool live);  // "" = stored
+  std::string open_round(const surf_msgs::RunFeedbackRound::Request& req, bool live);       // "" = opened
+  std::string check_label(const surf_msgs::PreferenceLabel& label) const;                  // "" = storable
+  void accept_label(const surf_msgs::PreferenceLabel& label, bool live);
+  void complete_open_round(bool live);
   void publish_model();
   void publish_status();
   void refuse(const std::string& reason, bool label);
@@ -82,7 +87,11 @@ class RewardLearnerBridge {
 
   uint32_t labels_accepted_ = 0, labels_refused_ = 0, transitions_refused_ = 0;
   std::string last_refusal_;
-  std::FILE* journal_ = nullptr;
+  std::unique_ptr<LearnerJournal> journal_;
+  bool replayed_ = false;
+  surf_msgs::QueryRound open_round_msg_;
+  int fault_after_ = 0, fault_count_ = 0;  // tests: exit after that many stored labels (once per marker)
+  std::string fault_marker_;
 
   ros::Publisher queries_pub_, labels_pub_, model_pub_, status_pub_;
   ros::ServiceServer transitions_srv_, feedback_srv_, submit_srv_;

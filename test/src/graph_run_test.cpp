@@ -8,6 +8,8 @@
 #include <rosbag/view.h>
 #include <surf_msgs/ExperimentStatus.h>
 #include <surf_msgs/PreferenceLabel.h>
+#include <surf_msgs/QueryRound.h>
+#include <surf_msgs/RewardModel.h>
 #include <surf_msgs/RewardLearnerStatus.h>
 #include <surf_msgs/Transition.h>
 
@@ -17,6 +19,7 @@
 #include <iterator>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -83,10 +86,13 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   std::map<std::string, int> counts;
   std::vector<uint64_t> steps;
   std::vector<surf_msgs::PreferenceLabel> labels;
+  std::set<uint32_t> rounds, versions;  // a restarted reward node publishes its latched round and model again
   while (ros::WallTime::now() < deadline) {
     counts.clear();
     steps.clear();
     labels.clear();
+    rounds.clear();
+    versions.clear();
     if (fs::exists(folder + "/run.bag") && !fs::exists(folder + "/run.bag.active")) {
       try {
         rosbag::Bag bag(folder + "/run.bag", rosbag::bagmode::Read);
@@ -94,6 +100,8 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
           ++counts[m.getTopic()];
           if (auto t = m.instantiate<surf_msgs::Transition>()) steps.push_back(t->step);
           if (auto l = m.instantiate<surf_msgs::PreferenceLabel>()) labels.push_back(*l);
+          if (auto q = m.instantiate<surf_msgs::QueryRound>()) rounds.insert(q->feedback_round);
+          if (auto r = m.instantiate<surf_msgs::RewardModel>()) versions.insert(r->version);
         }
         break;
       } catch (const rosbag::BagException&) {
@@ -109,9 +117,9 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   ASSERT_EQ(steps.size(), status.total_steps) << "every transition once, in order";
   for (size_t i = 0; i < steps.size(); ++i) ASSERT_EQ(steps[i], i);
   if (preferences) {
-    EXPECT_EQ(counts["/surf/queries"], 2);                       // rounds at 1000 and 2000
+    EXPECT_EQ(rounds, (std::set<uint32_t>{0, 1}));                // rounds at 1000 and 2000
     EXPECT_EQ(counts["/surf/feedback_round"], 2);
-    EXPECT_EQ(counts["/surf/reward_model"], 3);                  // the untrained one and one per round
+    EXPECT_EQ(versions, (std::set<uint32_t>{0, 1, 2}));           // the untrained one and one per round
     EXPECT_EQ(int(labels.size()), int(status.labelled_feedback));  // the oracle labels all: no skips
     EXPECT_EQ(status.labelled_feedback, 20u);
     EXPECT_GE(counts["/surf/learner_status"], 2);
