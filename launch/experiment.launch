@@ -28,6 +28,7 @@
   <arg name="commit" default="unknown" doc="source commit recorded with the run (scripts/experiment passes git's)" />
   <arg name="required" default="true" doc="end the whole launch when the agent ends (tests set false)" />
   <arg name="rviz" default="false" doc="open rviz on the tf frames of the simulated bodies" />
+  <arg name="sim" default="true" doc="start sim_node here; false: it runs elsewhere (launch/sim_node.launch on another machine)" />
 
   <!-- oneDNN's OpenMP threads: passive waiting is up to 1.6x faster on a shared machine (docs/nn.md). -->
   <env name="OMP_WAIT_POLICY" value="passive" />
@@ -56,10 +57,7 @@
 
   <group if="$(arg graph)">
     <!-- The simulator serves the task of /surf/config (task ""). -->
-    <node pkg="surf_sim" type="sim_node" name="sim_node" output="screen">
-      <rosparam command="load" file="$(find surf_sim)/config/sim_node.yaml" />
-      <param name="task" type="str" value="" />
-    </node>
+    <include if="$(arg sim)" file="$(dirname)/sim_node.launch" />
 
     <!-- The reward learner (pebble / surf only); its settings come from /surf/config. -->
     <node if="$(eval method != 'sac')" pkg="surf_reward" type="reward_node" name="reward_node" output="screen"

@@ -1,0 +1,13 @@
+<!--
+  The simulator node alone, e.g. on another machine than the rest of the graph:
+    machine B:  export ROS_MASTER_URI=http://A:11311 ROS_IP=<B>; roslaunch launch/sim_node.launch
+    machine A:  export ROS_MASTER_URI=http://A:11311 ROS_IP=<A>; roslaunch launch/experiment.launch sim:=false
+  With task empty it serves the task of the run's /surf/config (published by agent_node).
+-->
+<launch>
+  <arg name="task" default="" doc="task to serve; empty: the run's (from /surf/config)" />
+  <node pkg="surf_sim" type="sim_node" name="sim_node" output="screen">
+    <rosparam command="load" file="$(find surf_sim)/config/sim_node.yaml" />
+    <param name="task" type="str" value="$(arg task)" />
+  </node>
+</launch>
