@@ -17,4 +17,5 @@
   <depend>rosbag</depend>
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>
+  <test_depend>xvfb</test_depend>
 </package>

@@ -1,7 +1,8 @@
 # Parameters of surf_teacher/human_teacher (private namespace ~). This file is the only source of defaults.
 teacher_id: human              # written into every label (launch: teacher_id:=<your name>)
-journal_path: human_labels.journal   # append-only JSON lines; relative paths are relative to the node's working
-                               #   directory (ROS_HOME under roslaunch); the experiment passes <run>/human_labels.journal
+journal_path: ""               # append-only JSON lines; "" = <run folder>/human_labels.journal (the run folder
+                               #   named in the agent's latched /surf/config); relative paths are relative to
+                               #   the node's working directory (ROS_HOME under roslaunch)
 queries_topic: /surf/queries   # latched QueryRound messages from the reward learner
 learner_status_topic: /surf/learner_status   # RewardLearnerStatus (budget, open round, model version)
 submit_service: /surf/submit_labels          # SubmitLabels: labels go here and are resent until acknowledged

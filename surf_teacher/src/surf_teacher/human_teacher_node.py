@@ -43,8 +43,22 @@ def load_params():
             raise ValueError("parameter ~%s must be >= 0, got %r" % (name, params[name]))
     if float(params["resend_period"]) <= 0:
         raise ValueError("parameter ~resend_period must be > 0")
+    if not params["journal_path"]:
+        params["journal_path"] = os.path.join(run_folder(), "human_labels.journal")
     params["journal_path"] = os.path.abspath(os.path.expanduser(params["journal_path"]))
     return params
+
+
+def run_folder(topic="/surf/config", timeout=120.0):
+    """The run folder named in the agent's latched resolved configuration (journal_path "")."""
+    from std_msgs.msg import String as ConfigText
+    import yaml
+    rospy.loginfo("human_teacher: journal_path is empty: waiting for the run folder on %s", topic)
+    text = rospy.wait_for_message(topic, ConfigText, timeout=timeout)
+    folder = (yaml.safe_load(text.data) or {}).get("run_folder")
+    if not folder:
+        raise KeyError("%s names no run_folder: set ~journal_path" % topic)
+    return folder
 
 
 class HumanTeacherNode(QObject):

@@ -1,0 +1,97 @@
+#!/usr/bin/python3
+"""teacher:=human end to end: a SURF smoke run through the real graph (agent_node, sim_node, reward_node) answered
+by the real GUI (surf_teacher/human_teacher) under its own Xvfb, with key presses through the GUI's test hook.
+The run must end with every query answered by the GUI (teacher kind HUMAN, its id), no true reward in the
+queries, and the GUI's journal in the run folder."""
+import json
+import os
+import subprocess
+import tempfile
+import threading
+import time
+import unittest
+
+import rospkg
+import rospy
+import rostest
+from std_msgs.msg import String
+from surf_msgs.msg import ExperimentStatus, PreferenceLabel, QueryRound
+
+
+class Xvfb:
+    def __init__(self):
+        read_fd, write_fd = os.pipe()
+        self.proc = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1280x1024x24",
+                                      "-nolisten", "tcp"], pass_fds=(write_fd,), stderr=subprocess.DEVNULL)
+        os.close(write_fd)
+        with os.fdopen(read_fd) as f:
+            self.display = ":" + f.readline().strip()
+
+    def stop(self):
+        self.proc.terminate()
+        self.proc.wait(timeout=10)
+
+
+class HumanTeacherRun(unittest.TestCase):
+    def test_gui_answers_a_whole_run(self):
+        lock = threading.Lock()
+        seen = {"finished": False, "labels": [], "rewards_in_queries": 0}
+
+        def on_status(m):
+            with lock:
+                seen["finished"] |= m.finished
+
+        def on_label(m):
+            with lock:
+                seen["labels"].append(m)
+
+        def on_round(m):
+            with lock:
+                seen["rewards_in_queries"] += sum(len(q.first.true_reward) + len(q.second.true_reward)
+                                                  for q in m.queries)
+
+        rospy.Subscriber("/surf/status", ExperimentStatus, on_status, queue_size=10)
+        rospy.Subscriber("/surf/labels", PreferenceLabel, on_label, queue_size=100)
+        rospy.Subscriber("/surf/queries", QueryRound, on_round, queue_size=10)
+        keys = rospy.Publisher("/human_teacher/test/key", String, queue_size=10)
+
+        xvfb = Xvfb()
+        tmp = tempfile.mkdtemp(prefix="surf_human_run_")
+        script = os.path.join(rospkg.RosPack().get_path("surf_teacher"), "scripts", "human_teacher")
+        env = dict(os.environ, DISPLAY=xvfb.display, XDG_RUNTIME_DIR=tmp, QT_QPA_PLATFORM="xcb")
+        gui = subprocess.Popen(["/usr/bin/python3", script, "__name:=human_teacher"], env=env)
+        try:
+            deadline = time.time() + 300
+            presses = 0
+            while time.time() < deadline:
+                with lock:
+                    if seen["finished"]:
+                        break
+                self.assertIsNone(gui.poll(), "the GUI died")
+                keys.publish(String("1" if presses % 3 else "Right"))  # mostly FIRST, sometimes SECOND
+                presses += 1
+                time.sleep(0.5)
+            time.sleep(1.0)
+        finally:
+            gui.terminate()
+            gui.wait(timeout=20)
+            xvfb.stop()
+        with lock:
+            self.assertTrue(seen["finished"], "the run did not finish")
+            labels = list(seen["labels"])
+            self.assertEqual(seen["rewards_in_queries"], 0, "a human teacher must not get true rewards")
+        self.assertEqual(len(labels), 20)
+        for m in labels:
+            self.assertEqual(m.teacher_kind, PreferenceLabel.TEACHER_HUMAN)
+            self.assertEqual(m.teacher_id, "tester")
+            self.assertIn(m.choice, (PreferenceLabel.FIRST, PreferenceLabel.SECOND))
+            self.assertLessEqual(m.shown_stamp, m.answered_stamp)
+        folder = rospy.get_param("~run_folder")
+        with open(os.path.join(folder, "human_labels.journal")) as f:
+            answers = [json.loads(line) for line in f if '"answer"' in line]
+        self.assertGreaterEqual(len({a["query_id"] for a in answers}), 20)
+
+
+if __name__ == "__main__":
+    rospy.init_node("human_teacher_run_test")
+    rostest.rosrun("surf_integration_tests", "human_teacher_run", HumanTeacherRun)
