@@ -339,6 +339,10 @@ BagDataset BagDataset::read(const std::vector<std::string>& bags, const BagDatas
                            static_cast<float>(s->true_reward), s == episode.steps.back());
   counts.episodes = total_episodes;
 
+  size_t total_queries = 0;
+  for (const auto& run : runs) total_queries += run.queries.size();
+  if (total_queries == 0)
+    fail(str("no ", kQueriesTopic, " messages in ", runs.front().bag_list(), ": nothing to train on"));
   std::vector<surf_msgs::SegmentPairQuery> labelled;
   for (size_t r = 0; r < runs.size(); ++r) {
     const RunData& run = runs[r];
@@ -403,8 +407,6 @@ BagDataset BagDataset::read(const std::vector<std::string>& bags, const BagDatas
       data.query_ids_.push_back(id);
     }
   }
-  if (counts.queries == 0)
-    fail(str("no ", kQueriesTopic, " messages in ", runs.front().bag_list(), ": nothing to train on"));
   if (counts.labels == 0)
     fail(str("no ", kLabelsTopic, " messages in ", runs.front().bag_list(), ": no labels"));
   if (labelled.empty()) fail(str("all ", counts.labels, " labels are SKIP: nothing to train on"));

@@ -258,11 +258,14 @@ TEST_F(TrainOffline, MissingFilesAndTopicsAreNamed) {
   EXPECT_NE(error_of([&] { read({dir_ + "/no_config.bag"}); }).find("no /surf/config"), std::string::npos);
   write_bag(dir_ + "/no_queries.bag", *fixture_, {true, false, true, true});
   const std::string no_queries = error_of([&] { read({dir_ + "/no_queries.bag"}); });
-  EXPECT_NE(no_queries.find("not in the bags"), std::string::npos) << no_queries;  // labels without queries
+  EXPECT_NE(no_queries.find("no /surf/queries"), std::string::npos) << no_queries;
   write_bag(dir_ + "/no_labels.bag", *fixture_, {true, true, false, true});
   EXPECT_NE(error_of([&] { read({dir_ + "/no_labels.bag"}); }).find("no /surf/labels"), std::string::npos);
-  write_bag(dir_ + "/nothing.bag", *fixture_, {true, false, false, true});
-  EXPECT_NE(error_of([&] { read({dir_ + "/nothing.bag"}); }).find("no /surf/queries"), std::string::npos);
+  Fixture skipped = *fixture_;
+  for (auto& l : skipped.labels) l.choice = surf_msgs::PreferenceLabel::SKIP;
+  write_bag(dir_ + "/all_skip.bag", skipped);
+  EXPECT_NE(error_of([&] { read({dir_ + "/all_skip.bag"}); }).find("all 198 labels are SKIP"),
+            std::string::npos);
   // A wrong type on a contract topic.
   {
     rosbag::Bag bag(dir_ + "/wrong_type.bag", rosbag::bagmode::Write);
