@@ -294,6 +294,18 @@ bool fill_true_rewards(surf_msgs::Segment& segment, const std::map<uint32_t, con
   return true;
 }
 
+// Steps [start, start + steps) of a checked segment.
+surf_msgs::Segment judged_window(const surf_msgs::Segment& s, uint32_t start, uint32_t steps) {
+  surf_msgs::Segment w = s;
+  w.start_step += start;
+  w.steps = steps;
+  w.obs.assign(s.obs.begin() + start * s.obs_dim, s.obs.begin() + (start + steps) * s.obs_dim);
+  w.action.assign(s.action.begin() + start * s.action_dim, s.action.begin() + (start + steps) * s.action_dim);
+  w.true_reward.assign(s.true_reward.begin() + start, s.true_reward.begin() + start + steps);
+  if (s.states.size() == s.steps) w.states.assign(s.states.begin() + start, s.states.begin() + start + steps);
+  return w;
+}
+
 }  // namespace
 
 std::string reindex_hint(const std::string& bag) {
@@ -343,7 +355,7 @@ BagDataset BagDataset::read(const std::vector<std::string>& bags, const BagDatas
   for (const auto& run : runs) total_queries += run.queries.size();
   if (total_queries == 0)
     fail(str("no ", kQueriesTopic, " messages in ", runs.front().bag_list(), ": nothing to train on"));
-  std::vector<surf_msgs::SegmentPairQuery> labelled;
+  std::vector<surf_msgs::SegmentPairQuery> labelled, judged;
   for (size_t r = 0; r < runs.size(); ++r) {
     const RunData& run = runs[r];
     std::vector<uint64_t> unknown;
@@ -389,20 +401,22 @@ BagDataset BagDataset::read(const std::vector<std::string>& bags, const BagDatas
       }
       const int start = static_cast<int>(q.label_window_start),
                 steps = static_cast<int>(q.label_window_steps);
-      if (labelled.empty()) {
-        data.label_window_start_ = start;
-        data.label_window_steps_ = steps;
-      }
-      if (!labelled.empty() && (start != data.label_window_start_ || steps != data.label_window_steps_ ||
-                                q.first.steps != labelled.front().first.steps))
-        fail(str("query ", id, " (", entry.bag, ") has ", q.first.steps, "-step segments judged on steps ",
-                 start, "+", steps, "; earlier queries: ", labelled.front().first.steps,
-                 "-step segments judged on ", data.label_window_start_, "+", data.label_window_steps_,
-                 " (runs of different methods?)"));
       if (steps <= 0 || start + steps > int(q.first.steps))
         fail(str("query ", id, " (", entry.bag, "): label window ", start, "+", steps, " outside its ",
                  q.first.steps, "-step segments"));
+      if (labelled.empty()) {
+        data.label_window_start_ = start;
+        data.label_window_steps_ = steps;
+      } else if (steps != data.label_window_steps_) {
+        fail(str("query ", id, " (", entry.bag, ") was judged on ", steps, " steps, earlier queries on ",
+                 data.label_window_steps_, ": labels of different window lengths cannot be combined"));
+      } else if (start != data.label_window_start_ || q.first.steps != labelled.front().first.steps) {
+        data.whole_segments_ = false;  // e.g. PEBBLE (50 steps) and SURF (60) runs: judged windows only
+      }
       labelled.push_back(q);
+      judged.push_back(q);
+      judged.back().first = judged_window(q.first, start, steps);
+      judged.back().second = judged_window(q.second, start, steps);
       data.preferences_.push_back(p);
       data.query_ids_.push_back(id);
     }
@@ -410,7 +424,8 @@ BagDataset BagDataset::read(const std::vector<std::string>& bags, const BagDatas
   if (counts.labels == 0)
     fail(str("no ", kLabelsTopic, " messages in ", runs.front().bag_list(), ": no labels"));
   if (labelled.empty()) fail(str("all ", counts.labels, " labels are SKIP: nothing to train on"));
-  data.pairs_ = from_query_msgs(labelled);
+  data.judged_pairs_ = from_query_msgs(judged);
+  if (data.whole_segments_) data.pairs_ = from_query_msgs(labelled);
   data.counts_ = counts;
   data.bag_lines_ = std::move(lines);
   data.read_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -425,8 +440,12 @@ std::string BagDataset::summary() const {
   for (const auto& line : bag_lines_) out << line << "\n";
   out << "  queries " << counts_.queries << ", labels " << counts_.labels << " (" << counts_.skipped
       << " SKIP dropped, " << counts_.duplicate_labels << " repeated ignored), unanswered queries "
-      << counts_.unanswered_queries << ", labelled pairs " << pairs_.size() << " of " << pairs_.length
-      << " steps (judged on steps " << label_window_start_ << "+" << label_window_steps_ << ")\n";
+      << counts_.unanswered_queries << ", labelled pairs " << judged_pairs_.size();
+  if (whole_segments_)
+    out << " of " << pairs_.length << " steps (judged on steps " << label_window_start_ << "+"
+        << label_window_steps_ << ")\n";
+  else
+    out << " (segments of several shapes; judged windows of " << label_window_steps_ << " steps)\n";
   if (counts_.queries_without_true_rewards > 0)
     out << "  queries without true rewards (not from their episodes either): "
         << counts_.queries_without_true_rewards << "\n";

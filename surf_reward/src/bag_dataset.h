@@ -56,15 +56,19 @@ class BagDataset {
   int obs_dim() const { return obs_dim_; }
   int action_dim() const { return action_dim_; }
 
-  // The labelled pairs (SKIP dropped) in (run, query_id) order, as stored by the run: whole recorded segments
-  // (60 steps for SURF runs, 50 for PEBBLE), with their labels.
-  const surf::reward::SegmentPairs& pairs() const { return pairs_; }
+  // The labelled pairs (SKIP dropped) in (run, query_id) order with their labels, as the teacher judged them:
+  // steps [label_window_start, + label_window_steps) of each recorded segment.
+  const surf::reward::SegmentPairs& judged_pairs() const { return judged_pairs_; }
   const std::vector<surf::teacher::Preference>& preferences() const { return preferences_; }
   const std::vector<uint64_t>& query_ids() const { return query_ids_; }
-  // Steps [label_window_start, + label_window_steps) of each segment are what the teacher judged.
-  int label_window_start() const { return label_window_start_; }
   int label_window_steps() const { return label_window_steps_; }
+  // The same pairs as stored by the run: whole recorded segments (60 steps for SURF runs, 50 for PEBBLE).
+  // Only when every labelled query has the same shape; bags of PEBBLE and SURF runs together have judged
+  // pairs only.
+  bool has_whole_segments() const { return whole_segments_; }
+  const surf::reward::SegmentPairs& pairs() const { return pairs_; }
   int segment_length() const { return pairs_.length; }
+  int label_window_start() const { return label_window_start_; }  // within pairs()'s segments
   // Labels received, SKIP included (SURF's unlabelled pool is unlabelled_ratio times this, as in a run).
   int labels_received() const { return counts_.labels; }
 
@@ -83,7 +87,8 @@ class BagDataset {
   surf::ExperimentConfig config_;
   std::string commit_;
   int obs_dim_ = 0, action_dim_ = 0;
-  surf::reward::SegmentPairs pairs_;
+  surf::reward::SegmentPairs pairs_, judged_pairs_;
+  bool whole_segments_ = true;
   std::vector<surf::teacher::Preference> preferences_;
   std::vector<uint64_t> query_ids_;
   int label_window_start_ = 0, label_window_steps_ = 0;

@@ -31,20 +31,6 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// Steps [start, start + steps) of every segment of `pairs`.
-SegmentPairs window_of(const SegmentPairs& pairs, int start, int steps) {
-  SegmentPairs out(pairs.size(), steps, pairs.feature_dim);
-  for (int i = 0; i < pairs.size(); ++i) {
-    const int64_t from = int64_t(i) * pairs.length + start, to = int64_t(i) * steps;
-    out.first.middleRows(to, steps) = pairs.first.middleRows(from, steps);
-    out.second.middleRows(to, steps) = pairs.second.middleRows(from, steps);
-    out.reward_first.row(i) = pairs.reward_first.row(i).segment(start, steps);
-    out.reward_second.row(i) = pairs.reward_second.row(i).segment(start, steps);
-  }
-  out.origins = pairs.origins;
-  return out;
-}
-
 // Per-pair sums of the ensemble-mean reward over whole segments.
 void predicted_returns(surf::reward::RewardEnsemble& ensemble, const SegmentPairs& pairs,
                        Eigen::VectorXd& first, Eigen::VectorXd& second) {
@@ -170,18 +156,21 @@ OfflineTrainer::OfflineTrainer(const BagDataset& data, surf::ExperimentConfig co
   require(config_.task == data.task(), str("config task ", config_.task, " but the bags are ", data.task()));
   require(options_.folds == 0 || options_.folds >= 2,
           str("--folds must be 0 (none) or >= 2, got ", options_.folds));
-  require(options_.folds <= data.pairs().size(),
+  require(options_.folds <= data.judged_pairs().size(),
           str(options_.folds, "-fold cross-validation needs at least ", options_.folds,
-              " labelled pairs; the bags have ", data.pairs().size()));
+              " labelled pairs; the bags have ", data.judged_pairs().size()));
   require(options_.agreement_pairs >= 0, "agreement pairs must be >= 0");
   const int start = data.label_window_start(), steps = data.label_window_steps(),
             length = data.segment_length();
-  judged_pairs_ = window_of(data.pairs(), start, steps);
+  judged_pairs_ = data.judged_pairs();
   for (auto p : data.preferences()) labels_.push_back(surf::teacher::label_value(p));
   if (options_.method != OfflineMethod::kSurf) {
     training_pairs_ = judged_pairs_;
     return;
   }
+  require(data.has_whole_segments(),
+          "method surf needs the recorded segments, but the bags mix segment shapes (PEBBLE and SURF runs): "
+          "use --method pebble or supervised, or the bags of one method");
   require(length - steps == 2 * start && start >= config_.surf.crop && start > 0,
           str("method surf needs segments with a margin of at least surf.crop = ", config_.surf.crop,
               " steps on both sides of the judged window; the bags' ", length,
@@ -189,11 +178,11 @@ OfflineTrainer::OfflineTrainer(const BagDataset& data, surf::ExperimentConfig co
               " (a PEBBLE run: use --method pebble or supervised)"));
   training_pairs_ = data.pairs();
   if (config_.surf.ssl && config_.surf.unlabelled_ratio > 0) {
-    require(data.episodes().num_episodes() > 0,
-            str("method surf with surf.ssl cuts its unlabelled pairs from the training episodes, but the "
-                "bags have no "
-                "complete episode on ",
-                kTransitionsTopic, " (use --method supervised or --set surf.ssl=false)"));
+    require(
+        data.episodes().num_episodes() > 0,
+        str("method surf with surf.ssl cuts its unlabelled pairs from the training episodes, but the bags "
+            "have no complete episode on ",
+            kTransitionsTopic, " (use --method supervised or --set surf.ssl=false)"));
     surf::Rng streams(config_.seed);  // the third stream of run()'s order: folds, agreement, unlabelled pool
     streams.split();
     streams.split();

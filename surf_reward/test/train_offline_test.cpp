@@ -106,6 +106,13 @@ TEST_F(TrainOffline, RebuildsWhatWasWritten) {
     EXPECT_EQ(data.pairs().origins[j], f.pairs.origins[q]) << j;
     EXPECT_EQ(data.preferences()[j], q < 5 ? Preference::kEqual : f.oracle[q]) << j;
   }
+  // The judged pairs are steps 5..54 of the recorded ones.
+  EXPECT_TRUE(data.has_whole_segments());
+  ASSERT_EQ(data.judged_pairs().size(), 195);
+  EXPECT_EQ(data.judged_pairs().length, 50);
+  EXPECT_EQ(data.judged_pairs().second.middleRows(47 * 50, 50), f.pairs.second.middleRows(50 * 60 + 5, 50));
+  EXPECT_EQ(data.judged_pairs().reward_first.row(47), f.pairs.reward_first.row(50).segment(5, 50));
+  EXPECT_EQ(data.judged_pairs().origins[47].start_first, f.pairs.origins[50].start_first + 5);
   // The human-teacher query's true rewards were rebuilt from the transitions.
   EXPECT_EQ(data.pairs().reward_second.row(3), f.pairs.reward_second.row(6));
   // The episodes are the recorded steps.
@@ -377,6 +384,23 @@ TEST_F(TrainOffline, MethodsCheckTheirData) {
                     training_config(p.config(), OfflineMethod::kPebble, {"reward.pebble_epochs=2"}, "", {}),
                     quiet_options(OfflineMethod::kPebble, 2));
   EXPECT_EQ(ok.run().folds.size(), 2u);
+
+  // PEBBLE and SURF runs together: judged windows only, so pebble / supervised train and surf refuses.
+  const BagDataset mixed = read({bag_, dir_ + "/pebble.bag"});
+  EXPECT_FALSE(mixed.has_whole_segments());
+  EXPECT_EQ(mixed.judged_pairs().size(), 195 + p.judged_pairs().size());
+  EXPECT_EQ(mixed.judged_pairs().length, 50);
+  EXPECT_EQ(mixed.judged_pairs().first.bottomRows(50), p.judged_pairs().first.bottomRows(50));
+  EXPECT_NE(mixed.summary().find("segments of several shapes"), std::string::npos) << mixed.summary();
+  const std::string mixed_error = error_of([&] {
+    OfflineTrainer(mixed, training_config(mixed.config(), OfflineMethod::kSurf, {}, "", {}),
+                   quiet_options(OfflineMethod::kSurf, 2));
+  });
+  EXPECT_NE(mixed_error.find("mix segment shapes"), std::string::npos) << mixed_error;
+  OfflineTrainer mixed_supervised(
+      mixed, training_config(mixed.config(), OfflineMethod::kSupervised, {"reward.surf_update=10"}, "", {}),
+      quiet_options(OfflineMethod::kSupervised, 2));
+  EXPECT_EQ(mixed_supervised.run().labelled_pairs, mixed.judged_pairs().size());
 
   // Without transitions: no unlabelled pairs for SSL, no agreement; supervised still trains.
   write_bag(dir_ + "/no_steps.bag", *fixture_, {true, true, true, false});
