@@ -21,6 +21,7 @@
   <arg name="graph" default="true" doc="true: separate simulator / agent / reward / teacher nodes; false: one process" />
   <arg name="teacher" default="scripted" doc="scripted (B-Pref node) | human (GUI, needs a display) | external (no teacher node: any node speaking SubmitLabels answers)" />
   <arg name="teacher_preset" default="" doc="oracle|noisy|myopic|mistake|skip|equal (yaml: oracle)" />
+  <arg name="feedback" default="sync" doc="sync (the agent waits for each round, as the paper) | async (keeps training while the teacher labels; for humans)" />
   <arg name="teacher_id" default="human" doc="teacher:=human: your name, written into every label" />
   <arg name="record" default="true" doc="record every topic into the run's run.bag" />
   <arg name="results_dir" default="" doc="parent folder of the run folder (yaml: results, relative to the working directory)" />
@@ -48,6 +49,7 @@
     <param name="teacher" type="str" value="$(arg teacher)" />
     <param name="teacher_preset" type="str" value="$(arg teacher_preset)" />
     <param name="commit" type="str" value="$(arg commit)" />
+    <param if="$(arg graph)" name="feedback" type="str" value="$(arg feedback)" />
     <!-- in process the driver writes run.bag; in the graph the agent runs `rosbag record` of every topic into it -->
     <param name="record_bag" value="$(arg record)" />
     <param if="$(eval preset != '')" name="preset" type="str" value="$(arg preset)" />

@@ -138,6 +138,7 @@ void Experiment::learning_block(ExperimentObserver* observer) {
     return;
   }
   const int64_t first_round_step = seed_steps + config_.schedule.unsup_steps;
+  if (learner_->take_new_model()) learner_->relabel(*replay_);  // an asynchronous round has finished
   const int budget_left = config_.feedback.budget - learner_->total_feedback();
   if (step_ == first_round_step) {
     if (budget_left > 0) {

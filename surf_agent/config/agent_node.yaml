@@ -17,6 +17,11 @@ transitions_service: /surf/add_transitions  # reward_node's AddTransitions
 feedback_service: /surf/feedback_round      # reward_node's RunFeedbackRound
 model_topic: /surf/reward_model             # reward_node's latched RewardModel
 transition_batch: 1000       # transitions per acknowledged batch (also sent at every episode end)
+feedback: sync               # sync: the agent waits for each round's model (the paper; a seeded run equals the
+                             #   in-process one); async: after the first round (always waited for) the agent
+                             #   keeps training while the teacher labels, rounds queue in reward_node, and each
+                             #   model is installed (and the buffer relabelled) when it arrives - for humans
+learner_status_topic: /surf/learner_status  # async: labelled-feedback counts
 record_topics: [/surf/config, /surf/status, /surf/evaluation, /surf/feedback_round, /surf/transitions,
                 /surf/queries, /surf/labels, /surf/reward_model, /surf/learner_status, /tf, /clock]
                              # what `rosbag record` writes into <run folder>/run.bag (record_bag: true)

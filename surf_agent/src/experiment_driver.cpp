@@ -104,6 +104,11 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
       o.model_topic = required_param<std::string>(p, "model_topic");
       o.timeout = timeout;
       o.batch_steps = static_cast<size_t>(required_param<int>(p, "transition_batch"));
+      const auto feedback = required_param<std::string>(p, "feedback");
+      if (feedback != "sync" && feedback != "async")
+        throw std::invalid_argument("~feedback must be sync or async, got '" + feedback + "'");
+      o.asynchronous = feedback == "async";
+      o.status_topic = required_param<std::string>(p, "learner_status_topic");
       auto learner = std::make_unique<RemoteLearner>(nh, config, parts.task->spec(), o);
       remote_learner_ = learner.get();
       parts.learner = std::move(learner);

@@ -30,6 +30,21 @@ RemoteLearner::RemoteLearner(ros::NodeHandle& nh, const surf::ExperimentConfig& 
   if (initial->version != 0)
     throw std::runtime_error(surf::str("reward node already at model version ", initial->version,
                                        ": it belongs to a run in progress (restart it for a new run)"));
+  if (options_.asynchronous) {
+    model_sub_ = nh_.subscribe<surf_msgs::RewardModel>(options_.model_topic, 2,
+                                                       [this](const surf_msgs::RewardModel::ConstPtr& m) { latest_ = m; });
+    status_sub_ = nh_.subscribe<surf_msgs::RewardLearnerStatus>(
+        options_.status_topic, 10, [this](const surf_msgs::RewardLearnerStatus::ConstPtr& m) {
+          labelled_feedback_ = static_cast<int>(m->labelled_feedback);
+        });
+  }
+}
+
+bool RemoteLearner::take_new_model() {
+  if (!latest_ || latest_->version <= model_version_) return false;
+  load(*latest_);
+  ROS_INFO("agent: reward model version %u installed (asynchronous); relabelling", model_version_);
+  return true;
 }
 
 void RemoteLearner::load(const surf_msgs::RewardModel& model) {
@@ -74,9 +89,18 @@ surf::FeedbackRoundStats RemoteLearner::feedback_round(int max_queries, const st
   srv.request.step = sent_steps_;
   srv.request.max_queries = static_cast<uint32_t>(max_queries);
   srv.request.recent_true_returns.assign(recent_true_returns.begin(), recent_true_returns.end());
-  srv.request.wait = true;
+  srv.request.wait = !options_.asynchronous || rounds_ == 0;
   call_until_answered(options_.feedback_service, srv);
   if (!srv.response.ok) throw std::runtime_error("reward node: feedback round failed: " + srv.response.error);
+  if (!srv.request.wait) {  // asked; the model comes later on the topic
+    surf::FeedbackRoundStats s;
+    s.round = rounds_++;
+    s.asked = static_cast<int>(srv.response.result.asked);
+    total_feedback_ += s.asked;
+    s.total_feedback = total_feedback_;
+    s.labelled_feedback = labelled_feedback_;
+    return s;
+  }
   load(srv.response.model);
   const auto& r = srv.response.result;
   surf::FeedbackRoundStats s;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <ros/ros.h>
+#include <surf_msgs/RewardLearnerStatus.h>
 #include <surf_msgs/RewardModel.h>
 #include <surf_msgs/Transition.h>
 
@@ -24,6 +25,10 @@ struct RemoteLearnerOptions {
   std::string model_topic = "/surf/reward_model";
   double timeout = 120.0;   // [s] to wait for the learner at start and after a lost connection (0: forever)
   size_t batch_steps = 1000;  // transitions per AddTransitions call (and at every episode end)
+  // After the first round (always synchronous: PEBBLE's critic reset needs its model), ask for rounds without
+  // waiting; each model is installed when it arrives and the loop relabels then.
+  bool asynchronous = false;
+  std::string status_topic = "/surf/learner_status";
 };
 
 class RemoteLearner : public surf::RewardLearning {
@@ -39,6 +44,7 @@ class RemoteLearner : public surf::RewardLearning {
   surf::FeedbackRoundStats feedback_round(int max_queries, const std::deque<double>& recent_true_returns) override;
   float predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) override;
   void relabel(surf::rl::ReplayBuffer& buffer) override;
+  bool take_new_model() override;
   int rounds() const override { return rounds_; }
   int total_feedback() const override { return total_feedback_; }
   int labelled_feedback() const override { return labelled_feedback_; }
@@ -54,6 +60,8 @@ class RemoteLearner : public surf::RewardLearning {
   void call_until_answered(const std::string& name, Service& srv);
 
   ros::NodeHandle nh_;
+  ros::Subscriber model_sub_, status_sub_;
+  surf_msgs::RewardModel::ConstPtr latest_;  // asynchronous: the newest model received (installed by take_new_model)
   surf::ExperimentConfig config_;
   RemoteLearnerOptions options_;
   int obs_dim_ = 0, action_dim_ = 0;

@@ -131,7 +131,7 @@ void RewardLearnerBridge::replay(const std::string& path, const std::string& run
     if (r.kind == JournalRecord::kTransitions) {
       error = store_transitions(r.transitions, false);
     } else if (r.kind == JournalRecord::kRound) {
-      error = open_round(r.round, false);
+      error = request_round(r.round, false);
     } else if (r.kind == JournalRecord::kLabel) {
       error = check_label(r.label);
       if (error.empty()) accept_label(r.label, false);
@@ -204,7 +204,7 @@ std::string RewardLearnerBridge::store_transitions(const surf_msgs::AddTransitio
 bool RewardLearnerBridge::feedback_round(surf_msgs::RunFeedbackRound::Request& req,
                                          surf_msgs::RunFeedbackRound::Response& res) {
   std::unique_lock<std::mutex> lock(mutex_);
-  if (have_result_ && req.step == result_step_ && !learner_->round_open()) {
+  if (req.wait && have_result_ && req.step == result_step_ && !learner_->round_open()) {
     res = last_result_;  // a resend of a completed round
     return true;
   }
@@ -214,21 +214,32 @@ bool RewardLearnerBridge::feedback_round(surf_msgs::RunFeedbackRound::Request& r
     ROS_WARN("reward_node: feedback round at step %lu refused: %s", static_cast<unsigned long>(req.step), why.c_str());
     return true;
   };
-  if (!req.wait) return fail("the asynchronous schedule (wait=false) is not implemented yet");
-  if (learner_->round_open() && req.step != open_step_)
+  const bool known = requested_steps_.count(req.step) > 0;
+  if (!req.wait && known) {  // a resend of an asynchronous request: already queued, open or done
+    res.ok = true;
+    res.result.asked = req.max_queries;
+    return true;
+  }
+  if (req.wait && !queued_rounds_.empty())
+    return fail("asynchronous rounds are still queued: a synchronous round cannot overtake them");
+  if (req.wait && learner_->round_open() && req.step != open_step_)
     return fail(surf::str("round ", learner_->rounds(), " asked at step ", open_step_, " is still open"));
-  if (req.step != next_step_)
-    return fail(surf::str("asked at step ", req.step, " but the learner has transitions up to step ", next_step_,
-                          " (send them first)"));
-  const int budget_left = config_.feedback.budget - learner_->total_feedback();
-  if (req.max_queries == 0 || int(req.max_queries) > budget_left)
-    return fail(surf::str(req.max_queries, " queries asked, ", budget_left, " left in the budget"));
-  for (double r : req.recent_true_returns)
-    if (!std::isfinite(r)) return fail("recent_true_returns contains NaN or infinity");
-
-  if (!learner_->round_open()) {
-    const std::string error = open_round(req, true);
+  if (!known) {
+    if (req.step != next_step_)
+      return fail(surf::str("asked at step ", req.step, " but the learner has transitions up to step ",
+                            next_step_, " (send them first)"));
+    if (req.max_queries == 0 || int(req.max_queries) > budget_left())
+      return fail(surf::str(req.max_queries, " queries asked, ", budget_left(), " left in the budget"));
+    for (double r : req.recent_true_returns)
+      if (!std::isfinite(r)) return fail("recent_true_returns contains NaN or infinity");
+    if (journal_) journal_->append(req);  // on disk before anything happens
+    const std::string error = request_round(req, true);
     if (!error.empty()) return fail(error);
+  }
+  if (!req.wait) {
+    res.ok = true;
+    res.result.asked = req.max_queries;
+    return true;
   }
   const int round = learner_->rounds();
   while (ros::ok() && learner_->rounds() <= round) round_done_.wait_for(lock, std::chrono::seconds(1));
@@ -237,9 +248,26 @@ bool RewardLearnerBridge::feedback_round(surf_msgs::RunFeedbackRound::Request& r
   return true;
 }
 
+int RewardLearnerBridge::budget_left() const {
+  int asked = learner_->total_feedback() + (learner_->round_open() ? int(open_ids_.size()) : 0);
+  for (const auto& q : queued_rounds_) asked += int(q.max_queries);
+  return config_.feedback.budget - asked;
+}
+
+std::string RewardLearnerBridge::request_round(const surf_msgs::RunFeedbackRound::Request& req, bool live) {
+  requested_steps_.insert(req.step);
+  if (learner_->round_open()) {  // asynchronous: it opens when the open one is complete
+    queued_rounds_.push_back(req);
+    if (live)
+      ROS_INFO("reward_node: round request at step %lu queued behind the open round",
+               static_cast<unsigned long>(req.step));
+    return "";
+  }
+  return open_round(req, live);
+}
+
 std::string RewardLearnerBridge::open_round(const surf_msgs::RunFeedbackRound::Request& req, bool live) {
   try {
-    if (live && journal_) journal_->append(req);
     const int budget_left = config_.feedback.budget - learner_->total_feedback();
     const surf::reward::SegmentPairs& pairs = learner_->begin_round(int(req.max_queries));
     open_step_ = req.step;
@@ -361,8 +389,17 @@ void RewardLearnerBridge::complete_open_round(bool live) {
     std::filesystem::create_directories(run_folder_ + "/checkpoint");
     learner_->save(run_folder_ + "/checkpoint/");
   }
-  if (live) ROS_INFO("reward_node: round %d complete: %d labelled of %d, model version %u (%.2f s)", stats.round,
-           stats.labelled, stats.asked, model_version_, stats.seconds);
+  if (!queued_rounds_.empty()) {  // the next asynchronous round
+    const auto next = queued_rounds_.front();
+    queued_rounds_.pop_front();
+    const std::string error = open_round(next, live);
+    if (!error.empty())
+      ROS_ERROR("reward_node: the queued round of step %lu cannot open: %s",
+                static_cast<unsigned long>(next.step), error.c_str());
+  }
+  if (live)
+    ROS_INFO("reward_node: round %d complete: %d labelled of %d, model version %u (%.2f s)", stats.round,
+             stats.labelled, stats.asked, model_version_, stats.seconds);
   round_done_.notify_all();
 }
 

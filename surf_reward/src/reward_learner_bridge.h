@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -48,7 +49,9 @@ class RewardLearnerBridge {
   // All under mutex_. `live` false: replaying the journal (nothing journaled, published or acknowledged).
   void replay(const std::string& path, const std::string& run_config);
   std::string store_transitions(const surf_msgs::AddTransitions::Request& req, bool live);  // "" = stored
+  std::string request_round(const surf_msgs::RunFeedbackRound::Request& req, bool live);    // open or queue
   std::string open_round(const surf_msgs::RunFeedbackRound::Request& req, bool live);       // "" = opened
+  int budget_left() const;  // queries not yet asked, open or queued
   std::string check_label(const surf_msgs::PreferenceLabel& label) const;                  // "" = storable
   void accept_label(const surf_msgs::PreferenceLabel& label, bool live);
   void complete_open_round(bool live);
@@ -90,6 +93,8 @@ class RewardLearnerBridge {
   std::unique_ptr<LearnerJournal> journal_;
   bool replayed_ = false;
   surf_msgs::QueryRound open_round_msg_;
+  std::deque<surf_msgs::RunFeedbackRound::Request> queued_rounds_;  // asynchronous requests behind the open one
+  std::set<uint64_t> requested_steps_;
   int fault_after_ = 0, fault_count_ = 0;  // tests: exit after that many stored labels (once per marker)
   std::string fault_marker_;
 

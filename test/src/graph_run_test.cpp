@@ -135,9 +135,11 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     EXPECT_EQ(status.labelled_feedback, 20u);
   }
 
-  // Determinism: the same configuration in one process.
+  // Determinism: the same configuration in one process (not for the asynchronous schedule, which depends on timing).
+  std::string inprocess_args;
+  if (!ros::NodeHandle("~").getParam("inprocess_args", inprocess_args)) return;
   const std::string reference = folder + "_inprocess";
-  const std::string command = std::string(SURF_RUN_EXE) + " " + param("inprocess_args") + " --out " + reference +
+  const std::string command = std::string(SURF_RUN_EXE) + " " + inprocess_args + " --out " + reference +
                               " --progress-every 0 > " + reference + ".log 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
   EXPECT_EQ(eval_returns(folder + "/eval.csv"), eval_returns(reference + "/eval.csv"));

@@ -37,6 +37,9 @@ class RewardLearning {
   virtual float predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) = 0;
   // Rewrites every reward in the replay buffer with the ensemble mean.
   virtual void relabel(rl::ReplayBuffer& buffer) = 0;
+  // Asynchronous learners: true once when a model trained since the last call has been installed (the loop then
+  // relabels the replay buffer). In process and synchronous: always false.
+  virtual bool take_new_model() { return false; }
   virtual int rounds() const = 0;
   virtual int total_feedback() const = 0;
   virtual int labelled_feedback() const = 0;
