@@ -306,6 +306,73 @@ surf_msgs::Segment judged_window(const surf_msgs::Segment& s, uint32_t start, ui
   return w;
 }
 
+// Labels of query ids no bag of the run holds are an error that lists them.
+void check_label_ids(const RunData& run) {
+  std::vector<uint64_t> unknown;
+  for (const auto& [id, label] : run.labels)
+    if (!run.queries.count(id)) unknown.push_back(id);
+  if (unknown.empty()) return;
+  std::string ids;
+  for (size_t i = 0; i < unknown.size() && i < 10; ++i) ids += str(i ? ", " : "", unknown[i]);
+  if (unknown.size() > 10) ids += str(", ... (", unknown.size(), " in all)");
+  fail(str("labels for queries that are not in the bags: ids ", ids, " (run of ", run.bag_list(),
+           "): record ", kQueriesTopic, " from the start of the run, or add the bag that has them"));
+}
+
+// Every query of a run in id order, true rewards filled in where a human teacher left them out, checked
+// (sizes, NaN, one shape). `without_true_rewards` counts those whose episode is not in the bags either.
+std::vector<surf_msgs::SegmentPairQuery> checked_queries(const RunData& run,
+                                                         const std::vector<Episode>& episodes,
+                                                         int& without_true_rewards) {
+  std::map<uint32_t, const Episode*> by_number;
+  for (const auto& e : episodes) by_number[e.number] = &e;
+  std::vector<surf_msgs::SegmentPairQuery> all;
+  for (const auto& [id, entry] : run.queries) {
+    all.push_back(entry.query);
+    const bool known_first = fill_true_rewards(all.back().first, by_number);
+    const bool known_second = fill_true_rewards(all.back().second, by_number);
+    if (!known_first || !known_second) ++without_true_rewards;
+  }
+  if (all.empty()) return all;
+  try {
+    from_query_msgs(all);
+  } catch (const std::exception& e) {
+    fail(str("run of ", run.bag_list(), ": ", e.what()));
+  }
+  return all;
+}
+
+// The labelled queries as recorded and as judged (their label windows), with one label window length.
+struct LabelledQueries {
+  std::vector<surf_msgs::SegmentPairQuery> whole, judged;
+  std::vector<Preference> preferences;
+  std::vector<uint64_t> ids;
+  int window_start = 0, window_steps = 0;
+  bool one_shape = true;  // false e.g. for PEBBLE (50 steps) and SURF (60) runs together: judged windows only
+
+  void add(const surf_msgs::SegmentPairQuery& q, Preference p, const std::string& bag) {
+    const int start = static_cast<int>(q.label_window_start), steps = static_cast<int>(q.label_window_steps);
+    if (steps <= 0 || start + steps > int(q.first.steps))
+      fail(str("query ", q.query_id, " (", bag, "): label window ", start, "+", steps, " outside its ",
+               q.first.steps, "-step segments"));
+    if (whole.empty()) {
+      window_start = start;
+      window_steps = steps;
+    } else if (steps != window_steps) {
+      fail(str("query ", q.query_id, " (", bag, ") was judged on ", steps, " steps, earlier queries on ",
+               window_steps, ": labels of different window lengths cannot be combined"));
+    } else if (start != window_start || q.first.steps != whole.front().first.steps) {
+      one_shape = false;
+    }
+    whole.push_back(q);
+    judged.push_back(q);
+    judged.back().first = judged_window(q.first, start, steps);
+    judged.back().second = judged_window(q.second, start, steps);
+    preferences.push_back(p);
+    ids.push_back(q.query_id);
+  }
+};
+
 }  // namespace
 
 std::string reindex_hint(const std::string& bag) {
@@ -355,77 +422,35 @@ BagDataset BagDataset::read(const std::vector<std::string>& bags, const BagDatas
   for (const auto& run : runs) total_queries += run.queries.size();
   if (total_queries == 0)
     fail(str("no ", kQueriesTopic, " messages in ", runs.front().bag_list(), ": nothing to train on"));
-  std::vector<surf_msgs::SegmentPairQuery> labelled, judged;
+  LabelledQueries labelled;
   for (size_t r = 0; r < runs.size(); ++r) {
     const RunData& run = runs[r];
-    std::vector<uint64_t> unknown;
-    for (const auto& [id, label] : run.labels)
-      if (!run.queries.count(id)) unknown.push_back(id);
-    if (!unknown.empty()) {
-      std::string ids;
-      for (size_t i = 0; i < unknown.size() && i < 10; ++i) ids += str(i ? ", " : "", unknown[i]);
-      if (unknown.size() > 10) ids += str(", ... (", unknown.size(), " in all)");
-      fail(str("labels for queries that are not in the bags: ids ", ids, " (run of ", run.bag_list(),
-               "): record ", kQueriesTopic, " from the start of the run, or add the bag that has them"));
-    }
-    std::map<uint32_t, const Episode*> by_number;
-    for (const auto& e : run_episodes[r]) by_number[e.number] = &e;
-    std::vector<surf_msgs::SegmentPairQuery> all;
-    for (const auto& [id, entry] : run.queries) {
-      all.push_back(entry.query);
-      auto& q = all.back();
-      const bool known_first = fill_true_rewards(q.first, by_number);
-      const bool known_second = fill_true_rewards(q.second, by_number);
-      if (!known_first || !known_second) ++counts.queries_without_true_rewards;
-    }
-    if (!all.empty()) {
-      try {
-        from_query_msgs(all);  // every query of the run checked (sizes, NaN, one shape)
-      } catch (const std::exception& e) {
-        fail(str("run of ", run.bag_list(), ": ", e.what()));
-      }
-    }
+    check_label_ids(run);
+    const auto queries = checked_queries(run, run_episodes[r], counts.queries_without_true_rewards);
     counts.queries += static_cast<int>(run.queries.size());
     counts.labels += static_cast<int>(run.labels.size());
     counts.duplicate_labels += run.duplicate_labels;
     counts.unanswered_queries += static_cast<int>(run.queries.size() - run.labels.size());
-    size_t next = 0;
-    for (const auto& [id, entry] : run.queries) {
-      const auto& q = all[next++];
-      const auto label = run.labels.find(id);
+    for (const auto& q : queries) {
+      const auto label = run.labels.find(q.query_id);
       if (label == run.labels.end()) continue;
       const Preference p = from_choice(label->second.choice);
-      if (p == Preference::kSkip) {
+      if (p == Preference::kSkip)
         ++counts.skipped;
-        continue;
-      }
-      const int start = static_cast<int>(q.label_window_start),
-                steps = static_cast<int>(q.label_window_steps);
-      if (steps <= 0 || start + steps > int(q.first.steps))
-        fail(str("query ", id, " (", entry.bag, "): label window ", start, "+", steps, " outside its ",
-                 q.first.steps, "-step segments"));
-      if (labelled.empty()) {
-        data.label_window_start_ = start;
-        data.label_window_steps_ = steps;
-      } else if (steps != data.label_window_steps_) {
-        fail(str("query ", id, " (", entry.bag, ") was judged on ", steps, " steps, earlier queries on ",
-                 data.label_window_steps_, ": labels of different window lengths cannot be combined"));
-      } else if (start != data.label_window_start_ || q.first.steps != labelled.front().first.steps) {
-        data.whole_segments_ = false;  // e.g. PEBBLE (50 steps) and SURF (60) runs: judged windows only
-      }
-      labelled.push_back(q);
-      judged.push_back(q);
-      judged.back().first = judged_window(q.first, start, steps);
-      judged.back().second = judged_window(q.second, start, steps);
-      data.preferences_.push_back(p);
-      data.query_ids_.push_back(id);
+      else
+        labelled.add(q, p, run.queries.at(q.query_id).bag);
     }
   }
   if (counts.labels == 0)
     fail(str("no ", kLabelsTopic, " messages in ", runs.front().bag_list(), ": no labels"));
-  if (labelled.empty()) fail(str("all ", counts.labels, " labels are SKIP: nothing to train on"));
-  data.judged_pairs_ = from_query_msgs(judged);
-  if (data.whole_segments_) data.pairs_ = from_query_msgs(labelled);
+  if (labelled.whole.empty()) fail(str("all ", counts.labels, " labels are SKIP: nothing to train on"));
+  data.judged_pairs_ = from_query_msgs(labelled.judged);
+  data.whole_segments_ = labelled.one_shape;
+  if (data.whole_segments_) data.pairs_ = from_query_msgs(labelled.whole);
+  data.preferences_ = std::move(labelled.preferences);
+  data.query_ids_ = std::move(labelled.ids);
+  data.label_window_start_ = labelled.window_start;
+  data.label_window_steps_ = labelled.window_steps;
   data.counts_ = counts;
   data.bag_lines_ = std::move(lines);
   data.read_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
