@@ -329,7 +329,11 @@ OfflineReport OfflineTrainer::run() {
       std::printf("agreement with true returns: %.3f on %d random pairs of %d steps\n", report.agreement,
                   report.agreement_pairs, data_.label_window_steps());
   } else if (options_.verbose) {
-    std::printf("agreement with true returns: not measured (no complete episode on %s)\n", kTransitionsTopic);
+    if (options_.agreement_pairs == 0)
+      std::printf("agreement with true returns: not measured (--agreement-pairs 0)\n");
+    else
+      std::printf("agreement with true returns: not measured (no complete episode on %s)\n",
+                  kTransitionsTopic);
   }
   report.total_seconds = seconds_since(start);
   std::fflush(stdout);
