@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "surf/common/check.h"
-#include "surf/rl/state_entropy.h"
+#include "loop/experiment_state.h"
 
 namespace surf {
 namespace {
@@ -54,9 +54,6 @@ const char* to_string(Phase phase) {
   return "?";
 }
 
-struct Experiment::EntropyState {
-  std::unique_ptr<rl::StateEntropyReward> reward;
-};
 
 Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
     : config_(config), rng_(config.seed), entropy_(std::make_unique<EntropyState>()) {
@@ -213,6 +210,7 @@ void Experiment::step(ExperimentObserver* observer) {
   obs_ = next_obs;
   ++step_;
   ++interact_count_;
+  if (observer) observer->on_step_end(step_);
 }
 
 void Experiment::run(ExperimentObserver* observer) {
@@ -258,12 +256,6 @@ EvaluationSummary Experiment::evaluate() {
   s.labelled_feedback = labelled_feedback();
   s.wall_seconds = wall_seconds();
   return s;
-}
-
-void Experiment::save_checkpoint(const std::string& folder) const {
-  std::filesystem::create_directories(folder);
-  agent_->save(folder + "/agent.ckpt");
-  if (learner_) learner_->save(folder + "/");
 }
 
 }  // namespace surf

@@ -2,14 +2,18 @@
 
 #include <chrono>
 #include <numeric>
+#include <sstream>
+#include <stdexcept>
 
 #include "surf/common/check.h"
+#include "surf/nn/serialize.h"
 #include "surf/reward/query_sampler.h"
 
 namespace surf {
-namespace {
 
-}  // namespace
+void RewardLearning::load(const std::string& prefix) {
+  throw std::runtime_error(str("this reward learner cannot be restored from a checkpoint (", prefix, ")"));
+}
 
 reward::RewardEnsembleConfig reward_ensemble_config(const ExperimentConfig& c, int obs_dim, int action_dim) {
   reward::RewardEnsembleConfig e;
@@ -35,6 +39,8 @@ teacher::TeacherConfig teacher_config(const ExperimentConfig& c, bool surf, int 
 }
 
 constexpr int64_t kPairCapacity = 500000;  // the reference's ring size (never reached)
+
+constexpr uint32_t kLearnerStateVersion = 1;
 
 }  // namespace
 
@@ -170,10 +176,53 @@ FeedbackRoundStats PreferenceLearner::complete_round(const std::vector<teacher::
 }
 
 void PreferenceLearner::save(const std::string& prefix) const {
+  require(!round_open_, str("PreferenceLearner: cannot save while feedback round ", rounds_, " is open"));
   ensemble_->save(prefix + "reward.ckpt");
   labelled_.save(prefix + "labelled_pairs.ckpt");
   if (surf_) unlabelled_.save(prefix + "unlabelled_pairs.ckpt");
   episodes_.save(prefix + "episodes.ckpt");
+  nn::BinaryWriter out;
+  out.text("method", config_.method);
+  out.i64("obs_dim", obs_dim_);
+  out.i64("action_dim", action_dim_);
+  out.i64("segment_length", segment_length_);
+  std::ostringstream rng_state;
+  Rng copy = rng_;  // engine() is non-const; streaming a copy writes the same state
+  rng_state << copy.engine();
+  out.text("rng", rng_state.str());
+  out.i64("rounds", rounds_);
+  out.i64("total_feedback", total_feedback_);
+  out.i64("labelled_feedback", labelled_feedback_);
+  out.save(prefix + "learner.ckpt", "preference_learner", kLearnerStateVersion);
+}
+
+void PreferenceLearner::load(const std::string& prefix) {
+  require(!round_open_, "PreferenceLearner: cannot load while a feedback round is open");
+  const std::string state_path = prefix + "learner.ckpt";
+  nn::BinaryReader in(state_path, "preference_learner", kLearnerStateVersion);
+  const std::string method = in.text("method");
+  const int64_t obs_dim = in.i64("obs_dim"), action_dim = in.i64("action_dim"), length = in.i64("segment_length");
+  if (method != config_.method || obs_dim != obs_dim_ || action_dim != action_dim_ || length != segment_length_)
+    throw std::runtime_error(str("learner checkpoint '", state_path, "' is of method ", method, " (obs ", obs_dim,
+                                 ", action ", action_dim, ", segments ", length, "), this learner ", config_.method,
+                                 " (obs ", obs_dim_, ", action ", action_dim_, ", segments ", segment_length_, ")"));
+  std::istringstream rng_state(in.text("rng"));
+  std::mt19937_64 engine;
+  rng_state >> engine;
+  if (rng_state.fail()) throw std::runtime_error(str("learner checkpoint '", state_path, "': unreadable RNG state"));
+  const int64_t rounds = in.i64("rounds"), total = in.i64("total_feedback"), labelled = in.i64("labelled_feedback");
+  in.expect_end();
+  require(rounds >= 0 && total >= 0 && labelled >= 0 && labelled <= total,
+          str("learner checkpoint '", state_path, "': inconsistent counters"));
+  // The big parts may throw (each file is checked); the counters are set only when all of them loaded.
+  ensemble_->load(prefix + "reward.ckpt");
+  labelled_.load(prefix + "labelled_pairs.ckpt");
+  if (surf_) unlabelled_.load(prefix + "unlabelled_pairs.ckpt");
+  episodes_.load(prefix + "episodes.ckpt");
+  rng_.engine() = engine;
+  rounds_ = static_cast<int>(rounds);
+  total_feedback_ = static_cast<int>(total);
+  labelled_feedback_ = static_cast<int>(labelled);
 }
 
 }  // namespace surf

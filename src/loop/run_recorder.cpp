@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -36,9 +37,32 @@ std::string default_run_folder(const ExperimentConfig& c) {
   return name.str();
 }
 
+namespace {
+
+const char* const kCsvFiles[] = {"eval.csv", "train.csv", "feedback.csv"};
+
+// The recorder's part of a checkpoint note: "key value" lines.
+std::map<std::string, std::string> parse_note(const std::string& note) {
+  std::map<std::string, std::string> values;
+  std::istringstream lines(note);
+  std::string key, value;
+  while (lines >> key >> value) values[key] = value;
+  return values;
+}
+
+}  // namespace
+
 RunRecorder::RunRecorder(Experiment& experiment, RunRecorderOptions options)
     : experiment_(experiment), options_(std::move(options)) {
   require(!options_.folder.empty(), "run recorder: empty results folder");
+  if (options_.resume) {
+    open_resumed();
+  } else {
+    open_new();
+  }
+}
+
+void RunRecorder::open_new() {
   fs::create_directories(options_.folder);
   if (fs::exists(options_.folder + "/eval.csv"))
     throw std::runtime_error(str("results folder ", options_.folder, " already holds a run (eval.csv); choose another"));
@@ -48,15 +72,40 @@ RunRecorder::RunRecorder(Experiment& experiment, RunRecorderOptions options)
            << experiment_.config().to_yaml();
     require(config.good(), str("cannot write ", options_.folder, "/config.yaml"));
   }
-  eval_.open(options_.folder + "/eval.csv");
-  train_.open(options_.folder + "/train.csv");
-  feedback_.open(options_.folder + "/feedback.csv");
+  eval_.open(csv_path("eval.csv"));
+  train_.open(csv_path("train.csv"));
+  feedback_.open(csv_path("feedback.csv"));
   require(eval_.good() && train_.good() && feedback_.good(), str("cannot write CSV files in ", options_.folder));
   eval_ << "step,mean_return,std_return,success_rate,total_feedback,labelled_feedback,wall_s\n" << std::flush;
   train_ << "episode,step,true_return,model_return,success,diverged,critic_loss,alpha,wall_s\n" << std::flush;
   feedback_ << "round,step,asked,labelled,total_feedback,labelled_feedback,unlabelled_pairs,teacher_agreement,"
                "reward_steps,reward_epochs,train_accuracy,labelled_loss,unlabelled_loss,confident_fraction,seconds\n"
             << std::flush;
+}
+
+void RunRecorder::open_resumed() {
+  require(fs::exists(options_.folder + "/config.yaml"),
+          str("cannot resume ", options_.folder, ": no config.yaml (not a run folder)"));
+  const auto note = parse_note(experiment_.checkpoint_note());
+  for (const char* name : kCsvFiles) {
+    const std::string path = csv_path(name);
+    const auto it = note.find(name);
+    require(it != note.end(), str("cannot resume ", options_.folder, ": the checkpoint does not record the length of ",
+                                  name, " (not saved by a RunRecorder)"));
+    const uintmax_t length = std::stoull(it->second);
+    require(fs::exists(path) && fs::file_size(path) >= length,
+            str("cannot resume ", options_.folder, ": ", name, " is missing or shorter (",
+                fs::exists(path) ? fs::file_size(path) : 0, " bytes) than at the checkpoint (", length, " bytes)"));
+    fs::resize_file(path, length);  // rows written after the checkpoint are redone
+  }
+  eval_.open(csv_path("eval.csv"), std::ios::app);
+  train_.open(csv_path("train.csv"), std::ios::app);
+  feedback_.open(csv_path("feedback.csv"), std::ios::app);
+  require(eval_.good() && train_.good() && feedback_.good(), str("cannot append to CSV files in ", options_.folder));
+  // train.csv rows carry the last update's critic loss and alpha: continue them exactly.
+  if (note.count("critic_loss")) critic_loss_ = std::stod(note.at("critic_loss"));
+  if (note.count("alpha")) alpha_ = std::stod(note.at("alpha"));
+  last_checkpoint_step_ = experiment_.step_count();
 }
 
 void RunRecorder::on_episode(const EpisodeSummary& e) {
@@ -87,15 +136,10 @@ void RunRecorder::on_feedback_round(int64_t step, const FeedbackRoundStats& r) {
       << r.update.accuracy << std::defaultfloat << " (" << format_duration(r.seconds) << ")" << std::endl;
 }
 
-void RunRecorder::on_step(int64_t step, const rl::SacUpdateStats* update) {
+void RunRecorder::on_step(int64_t /*step*/, const rl::SacUpdateStats* update) {
   if (update) {
     critic_loss_ = update->critic_loss;
     alpha_ = update->alpha;
-  }
-  const int64_t every = experiment_.config().schedule.checkpoint_every;
-  if (every > 0 && step > 0 && step % every == 0 && step != last_checkpoint_step_) {
-    last_checkpoint_step_ = step;
-    checkpoint();
   }
   if (options_.progress_every_s > 0) {
     const double now = experiment_.wall_seconds();
@@ -103,6 +147,15 @@ void RunRecorder::on_step(int64_t step, const rl::SacUpdateStats* update) {
       last_progress_ = now;
       progress_line();
     }
+  }
+}
+
+void RunRecorder::on_step_end(int64_t steps_done) {
+  const int64_t every = experiment_.config().schedule.checkpoint_every;
+  // Not at the last step: the run's final checkpoint follows finish() (surf_run, the agent node).
+  if (every > 0 && steps_done % every == 0 && steps_done != last_checkpoint_step_ && !experiment_.finished()) {
+    last_checkpoint_step_ = steps_done;
+    checkpoint();
   }
 }
 
@@ -124,9 +177,16 @@ void RunRecorder::progress_line() {
 
 void RunRecorder::checkpoint() {
   const std::string dir = options_.folder + "/checkpoint";
-  experiment_.save_checkpoint(dir);
+  const double start = experiment_.wall_seconds();
+  std::ostringstream note;
+  note << std::setprecision(17);
+  for (std::ofstream* file : {&eval_, &train_, &feedback_}) file->flush();
+  for (const char* name : kCsvFiles) note << name << " " << fs::file_size(csv_path(name)) << "\n";
+  note << "critic_loss " << critic_loss_ << "\nalpha " << alpha_ << "\n";
+  experiment_.save_checkpoint(dir, note.str());
   std::ostream& out = options_.progress ? *options_.progress : std::cout;
-  out << "checkpoint @ " << experiment_.step_count() << " -> " << dir << std::endl;
+  out << "checkpoint @ " << experiment_.step_count() << " -> " << dir << " (" << std::fixed << std::setprecision(1)
+      << experiment_.wall_seconds() - start << " s)" << std::defaultfloat << std::endl;
 }
 
 }  // namespace surf

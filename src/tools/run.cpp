@@ -1,6 +1,8 @@
 // surf_run: the in-process experiment runner (simulator, agent, reward learner, scripted teacher in one process).
 #include <cstring>
 #include <exception>
+#include <filesystem>
+#include <stdexcept>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -32,9 +34,37 @@ learning_curve.png. Defaults come from launch/config/experiment.yaml.
   --out DIR           results folder (default: <results_dir>/<task>-<method>-s<seed>-<time>)
   --commit HASH       recorded in config.yaml (scripts/run passes git's)
   --progress-every S  seconds between progress lines (default 10; 0 = none)
+  --resume DIR        continue the run in DIR from DIR/checkpoint with DIR/config.yaml (no other options
+                      but --progress-every); the CSV files continue from the checkpoint's rows
   --print-config      print the resolved configuration and exit
   -h, --help
 )";
+
+// surf_run --resume DIR: the run of DIR/config.yaml, continued from DIR/checkpoint.
+int resume_run(const std::string& folder, double progress_every) {
+  const std::string config_file = folder + "/config.yaml";
+  if (!std::filesystem::exists(config_file))
+    throw std::runtime_error("cannot resume " + folder + ": no config.yaml (not a run folder)");
+  const surf::ExperimentConfig config = surf::load_resolved_config(config_file);
+  surf::Experiment experiment(config);
+  experiment.load_checkpoint(folder + "/checkpoint");
+  if (experiment.finished())
+    throw std::runtime_error("run " + folder + " has already finished (its checkpoint is at the last step, " +
+                             std::to_string(config.steps) + ")");
+  surf::RunRecorderOptions options;
+  options.folder = folder;
+  options.progress_every_s = progress_every;
+  options.resume = true;
+  surf::RunRecorder recorder(experiment, options);
+  std::cout << "surf_run: resuming " << config.task << " " << config.method << " seed " << config.seed << " at step "
+            << experiment.step_count() << " of " << config.steps << " -> " << folder << std::endl;
+  experiment.run(&recorder);
+  recorder.checkpoint();
+  std::cout << "surf_run: done in " << surf::format_duration(experiment.wall_seconds()) << " (run time, resumed); "
+            << "results in " << folder << std::endl;
+  std::cout << "RESULTS_DIR " << folder << std::endl;
+  return 0;
+}
 
 }  // namespace
 
@@ -42,7 +72,8 @@ int main(int argc, char** argv) {
   std::string preset = "paper", config_path = surf::default_experiment_config_path(), out, commit = "unknown";
   std::vector<std::string> overrides;
   double progress_every = 10.0;
-  bool print_config = false;
+  bool print_config = false, other_options = false;
+  std::string resume;
   const std::vector<std::pair<const char*, const char*>> flag_keys = {
       {"--task", "task"},           {"--method", "method"},       {"--budget", "feedback.budget"},
       {"--per-round", "feedback.per_round"}, {"--interval", "feedback.interval"}, {"--steps", "steps"},
@@ -60,20 +91,28 @@ int main(int argc, char** argv) {
           overrides.push_back(std::string(key) + "=" + value());
           mapped = true;
         }
+      other_options |= mapped;
       if (mapped) continue;
       if (arg == "-h" || arg == "--help") {
         std::cout << kUsage;
         return 0;
+      } else if (arg == "--resume") {
+        resume = value();
       } else if (arg == "--preset") {
         preset = value();
+        other_options = true;
       } else if (arg == "--set") {
         overrides.push_back(value());
+        other_options = true;
       } else if (arg == "--config") {
         config_path = value();
+        other_options = true;
       } else if (arg == "--out") {
         out = value();
+        other_options = true;
       } else if (arg == "--commit") {
         commit = value();
+        other_options = true;
       } else if (arg == "--progress-every") {
         progress_every = std::stod(value());
       } else if (arg == "--print-config") {
@@ -81,6 +120,12 @@ int main(int argc, char** argv) {
       } else {
         throw std::invalid_argument("unknown argument '" + arg + "' (see --help)");
       }
+    }
+    if (!resume.empty()) {
+      if (other_options || print_config)
+        throw std::invalid_argument("--resume takes its configuration from the run folder: only --progress-every "
+                                    "may be given with it");
+      return resume_run(resume, progress_every);
     }
     const surf::ExperimentConfig config = surf::load_experiment_config(config_path, preset, overrides);
     if (print_config) {

@@ -61,6 +61,9 @@ class ExperimentObserver {
   virtual void on_feedback_round(int64_t /*step*/, const FeedbackRoundStats&) {}
   virtual void on_step(int64_t /*step*/, const rl::SacUpdateStats* /*update, null when none*/) {}
   virtual void on_transition(const TransitionRecord&) {}
+  // After a whole step (`steps_done` = step_count()): the one point where the state is complete, so
+  // checkpoints are taken here.
+  virtual void on_step_end(int64_t /*steps_done*/) {}
 };
 
 // What an Experiment runs on instead of its in-process parts (the ROS agent node passes remote ones).
@@ -97,8 +100,22 @@ class Experiment {
   // `episodes` deterministic episodes (action = tanh(mean)) on a separate task object.
   EvaluationSummary evaluate();
 
-  // Agent, reward model, labels and episode store under `folder` (file names fixed, see README).
-  void save_checkpoint(const std::string& folder) const;
+  // The complete state of the run under `folder` (docs/loop.md, "Resuming"): agent.ckpt, replay.ckpt, the
+  // learner's files (reward.ckpt, ...) and experiment.ckpt (counters, RNG, current observation and episode,
+  // training task state, state-entropy statistics, `note`), written last. Everything goes into
+  // `folder`.tmp first, which then replaces `folder`, so a kill while saving leaves the previous checkpoint
+  // (as `folder` or, between the two renames, `folder`.old) usable. Call it between steps (on_step_end).
+  void save_checkpoint(const std::string& folder) const { save_checkpoint(folder, ""); }
+  void save_checkpoint(const std::string& folder, const std::string& note) const;
+  // Continues from a checkpoint of a run of the same configuration, on an Experiment just constructed from
+  // it (no step taken). Throws std::runtime_error naming the problem when the checkpoint is missing,
+  // corrupt, incomplete or of another configuration; the Experiment must not be used after a failed load.
+  void load_checkpoint(const std::string& folder);
+  // The `note` saved with the checkpoint load_checkpoint() read (e.g. RunRecorder's CSV sizes).
+  const std::string& checkpoint_note() const { return loaded_note_; }
+  // The folder a checkpoint saved to `folder` is in now: `folder`, or `folder`.old when a save was killed
+  // between its renames; throws if neither holds a complete checkpoint.
+  static std::string checkpoint_location(const std::string& folder);
 
   rl::Sac& agent() { return *agent_; }
   RewardLearning* learner() { return learner_.get(); }
@@ -128,6 +145,7 @@ class Experiment {
   EpisodeSummary current_;
   std::deque<double> recent_true_returns_;  // maxlen 10; a 0 is pushed at the very first reset (reference)
   double start_time_ = 0.0;
+  std::string loaded_note_;
 };
 
 }  // namespace surf

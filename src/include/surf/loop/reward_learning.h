@@ -45,6 +45,8 @@ class RewardLearning {
   virtual int labelled_feedback() const = 0;
   // Whatever the learner can save for a checkpoint, under `prefix` (prefix + "reward.ckpt", ...).
   virtual void save(const std::string& prefix) const = 0;
+  // Restores what save() wrote (to resume a run). Learners that cannot resume throw (this default).
+  virtual void load(const std::string& prefix);
 };
 
 // The seed of the learner's random stream in a run of `run_seed`: the second split of Rng(run_seed), exactly

@@ -15,24 +15,37 @@ struct RunRecorderOptions {
   std::string commit = "unknown";   // the source commit, written into config.yaml
   double progress_every_s = 10.0;   // seconds between progress lines (0: none)
   std::ostream* progress = nullptr; // where progress goes (null: std::cout)
+  // Continue the run in `folder` whose checkpoint the experiment was just loaded from: config.yaml is kept,
+  // the CSV files are cut back to their length at that checkpoint (rows written after it are redone) and
+  // appended to.
+  bool resume = false;
 };
 
 class RunRecorder : public ExperimentObserver {
  public:
   // Creates the folder and writes config.yaml; throws std::runtime_error if the folder holds a previous run.
+  // In resume mode, throws if the folder lacks config.yaml or a CSV file shorter than the checkpoint says.
+  // wall_s columns count the run's time up to the checkpoint plus the time since the resume (the time lost
+  // after the last checkpoint and while the run was down is not counted).
   RunRecorder(Experiment& experiment, RunRecorderOptions options);
 
   void on_episode(const EpisodeSummary& e) override;
   void on_evaluation(const EvaluationSummary& e) override;
   void on_feedback_round(int64_t step, const FeedbackRoundStats& r) override;
   void on_step(int64_t step, const rl::SacUpdateStats* update) override;
+  // Saves a checkpoint every schedule.checkpoint_every steps.
+  void on_step_end(int64_t steps_done) override;
 
-  // Saves a checkpoint into <folder>/checkpoint (overwritten each time) and prints where.
+  // Saves a checkpoint into <folder>/checkpoint (replacing the previous one; with the CSV lengths, so a resume
+  // continues the files from there) and prints where and how long it took. Call it between steps.
   void checkpoint();
   const std::string& folder() const { return options_.folder; }
 
  private:
   void progress_line();
+  void open_new();
+  void open_resumed();
+  std::string csv_path(const char* name) const { return options_.folder + "/" + name; }
 
   Experiment& experiment_;
   RunRecorderOptions options_;
