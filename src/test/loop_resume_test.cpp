@@ -1,0 +1,224 @@
+// Resuming an in-process run from its checkpoint: a run interrupted after checkpoint step K (and some steps
+// beyond it, which are lost) and continued from the checkpoint ends byte-identical to the uninterrupted run
+// (agent, reward model, replay buffer, stores) with the same CSV rows; bad checkpoints give named errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "surf/loop/experiment.h"
+#include "surf/loop/run_recorder.h"
+
+namespace surf {
+namespace {
+namespace fs = std::filesystem;
+
+ExperimentConfig smoke_config(const std::string& method, int64_t checkpoint_every,
+                              std::vector<std::string> extra = {}) {
+  std::vector<std::string> overrides = {"method=" + method, "precision=fp32",
+                                        "schedule.checkpoint_every=" + std::to_string(checkpoint_every)};
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
+  return load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", overrides);
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  EXPECT_TRUE(in.good()) << path;
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// The CSV rows without the columns that are wall-clock times (wall_s, a round's seconds).
+std::vector<std::string> rows_without_times(const std::string& path, int drop_last_columns) {
+  std::istringstream lines(read_bytes(path));
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(lines, line);) {
+    for (int i = 0; i < drop_last_columns; ++i) line = line.substr(0, line.rfind(','));
+    rows.push_back(line);
+  }
+  return rows;
+}
+
+std::string fresh_folder(const std::string& name) {
+  const std::string folder = (fs::temp_directory_path() / ("surf_resume_test_" + name)).string();
+  fs::remove_all(folder);
+  return folder;
+}
+
+RunRecorderOptions quiet(const std::string& folder, bool resume = false) {
+  static std::ostringstream sink;
+  RunRecorderOptions options;
+  options.folder = folder;
+  options.progress_every_s = 0;
+  options.progress = &sink;
+  options.resume = resume;
+  return options;
+}
+
+// A RunRecorder that also keeps the evaluation means as computed (the CSV has 6 digits).
+struct EvalMeans : RunRecorder {
+  using RunRecorder::RunRecorder;
+  std::vector<double> means;
+  void on_evaluation(const EvaluationSummary& e) override {
+    means.push_back(e.mean_return);
+    RunRecorder::on_evaluation(e);
+  }
+};
+
+std::vector<double> run_whole(const ExperimentConfig& config, const std::string& folder) {
+  Experiment experiment(config);
+  EvalMeans recorder(experiment, quiet(folder));
+  experiment.run(&recorder);
+  recorder.checkpoint();
+  return recorder.means;
+}
+
+// Runs to `kill_step` (past the checkpoint at config.schedule.checkpoint_every) and drops the experiment,
+// as a killed process would; then continues from the checkpoint to the end.
+std::vector<double> run_interrupted(const ExperimentConfig& config, const std::string& folder, int64_t kill_step) {
+  {
+    Experiment experiment(config);
+    RunRecorder recorder(experiment, quiet(folder));
+    while (experiment.step_count() < kill_step) experiment.step(&recorder);
+  }
+  Experiment experiment(config);
+  experiment.load_checkpoint(folder + "/checkpoint");
+  EXPECT_EQ(experiment.step_count(), config.schedule.checkpoint_every);
+  EvalMeans recorder(experiment, quiet(folder, /*resume=*/true));
+  experiment.run(&recorder);
+  recorder.checkpoint();
+  return recorder.means;
+}
+
+void expect_identical_runs(const std::string& whole, const std::string& resumed) {
+  for (const auto& entry : fs::directory_iterator(whole + "/checkpoint")) {
+    const std::string name = entry.path().filename().string();
+    if (name == "experiment.ckpt") continue;  // holds the wall time
+    EXPECT_TRUE(read_bytes(entry.path().string()) == read_bytes(resumed + "/checkpoint/" + name))
+        << name << " differs after the resume";
+  }
+  EXPECT_EQ(rows_without_times(whole + "/eval.csv", 1), rows_without_times(resumed + "/eval.csv", 1));
+  EXPECT_EQ(rows_without_times(whole + "/train.csv", 1), rows_without_times(resumed + "/train.csv", 1));
+  EXPECT_EQ(rows_without_times(whole + "/feedback.csv", 1), rows_without_times(resumed + "/feedback.csv", 1));
+}
+
+struct ResumeCase {
+  std::string method;
+  int64_t checkpoint, kill;  // smoke: rounds at 1000 and 2000, evaluations at 1000, 2000, 3000
+};
+void PrintTo(const ResumeCase& c, std::ostream* out) {
+  *out << c.method << " checkpoint " << c.checkpoint << " kill " << c.kill;
+}
+
+class ResumeTest : public ::testing::TestWithParam<ResumeCase> {};
+
+TEST_P(ResumeTest, ResumedRunEqualsTheUninterruptedOne) {
+  const ResumeCase c = GetParam();
+  const ExperimentConfig config = smoke_config(c.method, c.checkpoint);
+  const std::string whole = fresh_folder(c.method + "_whole"), resumed = fresh_folder(c.method + "_resumed");
+  const std::vector<double> all = run_whole(config, whole);
+  const std::vector<double> resumed_means = run_interrupted(config, resumed, c.kill);
+  expect_identical_runs(whole, resumed);
+  // The evaluations after the checkpoint, as the resumed run saw them, are the uninterrupted run's last ones.
+  ASSERT_GE(all.size(), resumed_means.size());
+  ASSERT_FALSE(resumed_means.empty());
+  const std::vector<double> tail(all.end() - static_cast<std::ptrdiff_t>(resumed_means.size()), all.end());
+  EXPECT_EQ(tail, resumed_means);
+  fs::remove_all(whole);
+  fs::remove_all(resumed);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Methods, ResumeTest,
+    ::testing::Values(ResumeCase{"sac", 2000, 2400},      // at an episode end: evaluation right after the resume
+                      ResumeCase{"pebble", 1500, 1900},   // between the two feedback rounds
+                      ResumeCase{"surf", 1500, 2300},     // killed after the second round: it is redone
+                      ResumeCase{"pebble", 600, 1100}),   // in the state-entropy pre-training
+    [](const ::testing::TestParamInfo<ResumeCase>& info) {
+      return info.param.method + "_at_" + std::to_string(info.param.checkpoint);
+    });
+
+// A short pebble run with a checkpoint at 300 (pre-training), for the error cases.
+std::string folder_with_checkpoint(const std::string& name, const ExperimentConfig& config) {
+  const std::string folder = fresh_folder(name);
+  Experiment experiment(config);
+  RunRecorder recorder(experiment, quiet(folder));
+  while (experiment.step_count() < 300) experiment.step(&recorder);
+  return folder;
+}
+
+std::string load_error(const ExperimentConfig& config, const std::string& folder) {
+  Experiment experiment(config);
+  try {
+    experiment.load_checkpoint(folder);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Resume, BadCheckpointsAreNamedErrors) {
+  const ExperimentConfig config = smoke_config("pebble", 300);
+  const std::string folder = folder_with_checkpoint("errors", config);
+  const std::string checkpoint = folder + "/checkpoint";
+  EXPECT_EQ(load_error(config, checkpoint), "");  // the intact checkpoint loads
+
+  // Another configuration (seed) is refused and the differing key is named.
+  const std::string mismatch = load_error(smoke_config("pebble", 300, {"seed=7"}), checkpoint);
+  EXPECT_NE(mismatch.find("another configuration"), std::string::npos) << mismatch;
+  EXPECT_NE(mismatch.find("seed"), std::string::npos) << mismatch;
+
+  // No checkpoint at all.
+  const std::string missing = load_error(config, folder + "/nowhere");
+  EXPECT_NE(missing.find("no checkpoint"), std::string::npos) << missing;
+
+  // One flipped byte inside the agent's file: its checksum fails, the file is named.
+  {
+    std::fstream agent(checkpoint + "/agent.ckpt", std::ios::in | std::ios::out | std::ios::binary);
+    agent.seekg(-10, std::ios::end);
+    const char byte = static_cast<char>(agent.get());
+    agent.seekp(-10, std::ios::end);
+    agent.put(static_cast<char>(byte ^ 0x5a));
+  }
+  const std::string corrupt = load_error(config, checkpoint);
+  EXPECT_NE(corrupt.find("agent.ckpt"), std::string::npos) << corrupt;
+
+  // A truncated replay buffer no longer matches the manifest's file list.
+  fs::resize_file(checkpoint + "/replay.ckpt", fs::file_size(checkpoint + "/replay.ckpt") / 2);
+  const std::string truncated = load_error(config, checkpoint);
+  EXPECT_NE(truncated.find("differ from what experiment.ckpt lists"), std::string::npos) << truncated;
+  fs::remove_all(folder);
+}
+
+TEST(Resume, AKillBetweenTheRenamesLeavesThePreviousCheckpoint) {
+  const ExperimentConfig config = smoke_config("sac", 300);
+  const std::string folder = folder_with_checkpoint("renames", config);
+  // The state after the first rename of a later save: only checkpoint.old (and a complete .tmp) exist.
+  fs::rename(folder + "/checkpoint", folder + "/checkpoint.old");
+  EXPECT_EQ(Experiment::checkpoint_location(folder + "/checkpoint"), folder + "/checkpoint.old");
+  Experiment experiment(config);
+  experiment.load_checkpoint(folder + "/checkpoint");
+  EXPECT_EQ(experiment.step_count(), 300);
+  fs::remove_all(folder);
+}
+
+TEST(Resume, RecorderRefusesAFolderWithoutTheCheckpointsRows) {
+  const ExperimentConfig config = smoke_config("sac", 300);
+  const std::string folder = folder_with_checkpoint("csv", config);
+  Experiment experiment(config);
+  experiment.load_checkpoint(folder + "/checkpoint");
+  fs::resize_file(folder + "/train.csv", 10);  // shorter than at the checkpoint
+  try {
+    RunRecorder recorder(experiment, quiet(folder, /*resume=*/true));
+    FAIL() << "a shortened train.csv was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("train.csv"), std::string::npos) << e.what();
+  }
+  fs::remove_all(folder);
+}
+
+}  // namespace
+}  // namespace surf
