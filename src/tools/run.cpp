@@ -2,6 +2,7 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <iostream>
 #include <string>
@@ -35,22 +36,38 @@ learning_curve.png. Defaults come from launch/config/experiment.yaml.
   --commit HASH       recorded in config.yaml (scripts/run passes git's)
   --progress-every S  seconds between progress lines (default 10; 0 = none)
   --resume DIR        continue the run in DIR from DIR/checkpoint with DIR/config.yaml (no other options
-                      but --progress-every); the CSV files continue from the checkpoint's rows
+                      but --progress-every and --commit); the CSV files continue from the checkpoint's rows;
+                      a run whose checkpoint is at its last step is left as it is
   --print-config      print the resolved configuration and exit
   -h, --help
 )";
 
 // surf_run --resume DIR: the run of DIR/config.yaml, continued from DIR/checkpoint.
-int resume_run(const std::string& folder, double progress_every) {
+// The commit config.yaml records (the run's first start), "" if none.
+std::string recorded_commit(const std::string& config_file) {
+  std::ifstream in(config_file);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("commit: ", 0) == 0) return line.substr(8);
+  return "";
+}
+
+int resume_run(const std::string& folder, const std::string& commit, double progress_every) {
   const std::string config_file = folder + "/config.yaml";
   if (!std::filesystem::exists(config_file))
     throw std::runtime_error("cannot resume " + folder + ": no config.yaml (not a run folder)");
   const surf::ExperimentConfig config = surf::load_resolved_config(config_file);
+  const std::string started_with = recorded_commit(config_file);
+  if (commit != "unknown" && commit != started_with)
+    std::cout << "surf_run: warning: the run started at commit " << started_with << ", resumed at " << commit
+              << " (config.yaml keeps the first)" << std::endl;
   surf::Experiment experiment(config);
   experiment.load_checkpoint(folder + "/checkpoint");
-  if (experiment.finished())
-    throw std::runtime_error("run " + folder + " has already finished (its checkpoint is at the last step, " +
-                             std::to_string(config.steps) + ")");
+  if (experiment.finished()) {
+    std::cout << "surf_run: " << folder << " has finished already (its checkpoint is at the last step, "
+              << config.steps << "); nothing to do" << std::endl;
+    std::cout << "RESULTS_DIR " << folder << std::endl;
+    return 0;
+  }
   surf::RunRecorderOptions options;
   options.folder = folder;
   options.progress_every_s = progress_every;
@@ -112,7 +129,6 @@ int main(int argc, char** argv) {
         other_options = true;
       } else if (arg == "--commit") {
         commit = value();
-        other_options = true;
       } else if (arg == "--progress-every") {
         progress_every = std::stod(value());
       } else if (arg == "--print-config") {
@@ -124,8 +140,8 @@ int main(int argc, char** argv) {
     if (!resume.empty()) {
       if (other_options || print_config)
         throw std::invalid_argument("--resume takes its configuration from the run folder: only --progress-every "
-                                    "may be given with it");
-      return resume_run(resume, progress_every);
+                                    "and --commit may be given with it");
+      return resume_run(resume, commit, progress_every);
     }
     const surf::ExperimentConfig config = surf::load_experiment_config(config_path, preset, overrides);
     if (print_config) {
