@@ -16,7 +16,7 @@ defaults:
     unsup_steps: 9000        # PEBBLE state-entropy pre-training steps after the seed steps (num_unsup_steps)
     eval_every: 10000        # evaluate every N steps (eval_frequency)
     eval_episodes: 10        # deterministic episodes (action = tanh(mean)) per evaluation
-    checkpoint_every: 100000 # save agent + reward model + labels every N steps (0: only at the end)
+    checkpoint_every: 20000  # full checkpoint every N steps for --resume (0: only at the end); docs/loop.md
 
   feedback:
     budget: 100              # max_feedback: total queries asked over the run
