@@ -28,6 +28,7 @@
   <arg name="run_name" default="" doc="run folder name (default: task-method-sSEED-UTCtime)" />
   <arg name="commit" default="unknown" doc="source commit recorded with the run (scripts/experiment passes git's)" />
   <arg name="required" default="true" doc="end the whole launch when the agent ends (tests set false)" />
+  <arg name="reward_model" default="" doc="a run or train_offline folder: its reward model is the learner's initial one (e.g. with budget:=0 the agent learns from it alone)" />
   <arg name="rviz" default="false" doc="open rviz on the tf frames of the simulated bodies" />
   <arg name="sim" default="true" doc="start sim_node here; false: it runs elsewhere (launch/sim_node.launch on another machine)" />
 
@@ -66,6 +67,7 @@
           respawn="true" respawn_delay="1">
       <rosparam command="load" file="$(find surf_reward)/config/reward_node.yaml" />
       <param name="send_true_rewards" value="$(eval teacher == 'scripted')" />
+      <param name="initial_model" type="str" value="$(arg reward_model)" />
     </node>
 
     <!-- The teacher. The scripted one takes preset and seed from /surf/config and draws round r's labels from

@@ -10,6 +10,8 @@ status_topic: /surf/learner_status  # RewardLearnerStatus out
 submit_service: /surf/submit_labels # SubmitLabels in (teachers)
 transitions_service: /surf/add_transitions  # AddTransitions in (the agent)
 feedback_service: /surf/feedback_round      # RunFeedbackRound in (the agent)
+initial_model: ""                   # a run or train_offline folder (config.yaml + checkpoint/reward.ckpt) whose
+                                    #   reward model replaces the random initial one (same architecture); "" = none
 send_true_rewards: true             # put the true per-step rewards into queries (scripted teachers need them;
                                     #   the launch sets false for a human teacher, who must not see them)
 send_states: true                   # put the simulator states into queries (a human teacher renders them)

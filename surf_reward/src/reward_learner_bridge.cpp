@@ -79,6 +79,15 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
   episode_length_ = task->spec().episode_length;
   learner_ = std::make_unique<surf::PreferenceLearner>(config_, obs_dim_, action_dim_, episode_length_,
                                                        surf::learner_stream_seed(config_.seed));
+  const auto initial = required_param<std::string>(p, "initial_model");
+  if (!initial.empty()) {  // e.g. a train_offline folder: version 0 is that model instead of a random one
+    const surf::ExperimentConfig trained = surf::load_resolved_config(initial + "/config.yaml");
+    if (trained.task != config_.task)
+      throw std::invalid_argument("initial model " + initial + " was trained on " + trained.task + ", the run is " +
+                                  config_.task);
+    learner_->ensemble().load(initial + "/checkpoint/reward.ckpt");
+    ROS_INFO("reward_node: initial reward model from %s", initial.c_str());
+  }
   queries_pub_ = nh.advertise<surf_msgs::QueryRound>(required_param<std::string>(p, "queries_topic"), 1, true);
   labels_pub_ = nh.advertise<surf_msgs::PreferenceLabel>(required_param<std::string>(p, "labels_topic"), 1000);
   model_pub_ = nh.advertise<surf_msgs::RewardModel>(required_param<std::string>(p, "model_topic"), 1, true);
