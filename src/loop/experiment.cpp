@@ -4,8 +4,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include "surf/common/check.h"
 #include "loop/experiment_state.h"
+#include "surf/common/check.h"
 
 namespace surf {
 namespace {
@@ -53,7 +53,6 @@ const char* to_string(Phase phase) {
   }
   return "?";
 }
-
 
 Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
     : config_(config), rng_(config.seed), entropy_(std::make_unique<EntropyState>()) {

@@ -8,6 +8,7 @@
 #include "loop/experiment_state.h"
 #include "surf/common/check.h"
 #include "surf/loop/experiment.h"
+#include "surf/loop/preference_learner.h"
 #include "surf/nn/serialize.h"
 
 namespace surf {
@@ -24,7 +25,8 @@ void write_doubles(nn::BinaryWriter& out, const std::string& tag, const std::vec
 std::vector<double> read_doubles(nn::BinaryReader& in, const std::string& tag, const std::string& path) {
   const std::string raw = in.bytes(tag);
   if (raw.size() % sizeof(double) != 0)
-    throw std::runtime_error(str("checkpoint '", path, "': field ", tag, " is not a whole number of doubles"));
+    throw std::runtime_error(
+        str("checkpoint '", path, "': field ", tag, " is not a whole number of doubles"));
   std::vector<double> values(raw.size() / sizeof(double));
   std::copy(raw.begin(), raw.end(), reinterpret_cast<char*>(values.data()));
   return values;
@@ -80,7 +82,8 @@ std::string first_difference(const std::string& saved, const std::string& curren
   }
 }
 
-// Regular files of `folder` except the manifest, sorted, with their sizes.
+// Regular files of `folder` except the manifest, sorted, with their sizes (what one save wrote into a fresh
+// folder).
 std::vector<std::pair<std::string, uint64_t>> checkpoint_files(const std::string& folder) {
   std::vector<std::pair<std::string, uint64_t>> files;
   for (const auto& entry : fs::directory_iterator(folder))
@@ -96,19 +99,28 @@ std::string Experiment::checkpoint_location(const std::string& folder) {
   if (fs::exists(fs::path(folder) / kManifest)) return folder;
   const std::string old = folder + ".old";
   if (fs::exists(fs::path(old) / kManifest)) return old;
-  throw std::runtime_error(str("no checkpoint in ", folder, " (", kManifest, " missing: the run never saved one, ",
-                               "or the folder is not a checkpoint)"));
+  throw std::runtime_error(str("no checkpoint in ", folder, " (", kManifest,
+                               " missing: the run never saved one, ", "or the folder is not a checkpoint)"));
 }
 
 void Experiment::save_checkpoint(const std::string& folder, const std::string& note) const {
   require(!folder.empty(), "save_checkpoint: empty folder");
+  // A learner in another process (the ROS reward node) writes its files into `folder` itself, at any time:
+  // then this process's files are written in place (each atomically), and such a checkpoint cannot be
+  // resumed.
+  const bool swap = !learner_ || dynamic_cast<const PreferenceLearner*>(learner_.get()) != nullptr;
   const std::string tmp = folder + ".tmp", old = folder + ".old";
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  const std::string prefix = tmp + "/";
+  const std::string target = swap ? tmp : folder;
+  if (swap) fs::remove_all(tmp);
+  fs::create_directories(target);
+  const std::string prefix = target + "/";
   agent_->save(prefix + "agent.ckpt");
   replay_->save(prefix + "replay.ckpt");
   if (learner_) learner_->save(prefix);
+  const auto files = swap ? checkpoint_files(tmp)
+                          : std::vector<std::pair<std::string, uint64_t>>{
+                                {"agent.ckpt", fs::file_size(prefix + "agent.ckpt")},
+                                {"replay.ckpt", fs::file_size(prefix + "replay.ckpt")}};
 
   nn::BinaryWriter out;
   out.text("config", config_.to_yaml());
@@ -136,7 +148,6 @@ void Experiment::save_checkpoint(const std::string& folder, const std::string& n
   out.u32("has_entropy", entropy_->reward ? 1 : 0);
   if (entropy_->reward) entropy_->reward->write(out);
   out.u32("has_learner", learner_ ? 1 : 0);
-  const auto files = checkpoint_files(tmp);
   out.u64("files", files.size());
   for (const auto& [name, size] : files) {
     out.text("file", name);
@@ -144,6 +155,7 @@ void Experiment::save_checkpoint(const std::string& folder, const std::string& n
   }
   out.text("note", note);
   out.save(prefix + kManifest, "experiment", kExperimentStateVersion);
+  if (!swap) return;
 
   // Swap: a kill between the two renames leaves the previous checkpoint as `old` (checkpoint_location).
   fs::remove_all(old);
@@ -198,15 +210,18 @@ void Experiment::load_checkpoint(const std::string& requested) {
   if (step < 0 || step > config_.steps || episode < 0 || eval_round < 0 || interact_count < 0 ||
       (step > 0) != has_task_state || (step > 0 && obs.size() != static_cast<size_t>(task_->spec().obs_dim)))
     throw std::runtime_error(str("checkpoint '", path, "': inconsistent counters or observation"));
-  const auto found = checkpoint_files(folder);
-  if (found != listed)
-    throw std::runtime_error(str("checkpoint ", folder, ": its files differ from what ", kManifest,
-                                 " lists (a file is missing, extra or of another size)"));
+  for (const auto& [name, size] : listed) {
+    const fs::path file = fs::path(folder) / name;
+    if (!fs::exists(file) || fs::file_size(file) != size)
+      throw std::runtime_error(str("checkpoint ", folder, ": ", name, " is missing or not the file ",
+                                   kManifest, " lists (", size, " bytes)"));
+  }
 
   agent_->load(folder + "/agent.ckpt");
   replay_->load(folder + "/replay.ckpt");
-  require(replay_->size() == std::min(step, replay_->capacity()),
-          str("checkpoint ", folder, ": replay buffer holds ", replay_->size(), " transitions at step ", step));
+  require(
+      replay_->size() == std::min(step, replay_->capacity()),
+      str("checkpoint ", folder, ": replay buffer holds ", replay_->size(), " transitions at step ", step));
   if (learner_) learner_->load(folder + "/");
   if (has_task_state) task_->restore_state(task_state);
 

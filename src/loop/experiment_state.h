@@ -1,4 +1,5 @@
-// Private to the loop module: the parts of Experiment that experiment.cpp and experiment_checkpoint.cpp share.
+// Private to the loop module: the parts of Experiment that experiment.cpp and experiment_checkpoint.cpp
+// share.
 #pragma once
 
 #include <memory>

@@ -201,16 +201,21 @@ void PreferenceLearner::load(const std::string& prefix) {
   const std::string state_path = prefix + "learner.ckpt";
   nn::BinaryReader in(state_path, "preference_learner", kLearnerStateVersion);
   const std::string method = in.text("method");
-  const int64_t obs_dim = in.i64("obs_dim"), action_dim = in.i64("action_dim"), length = in.i64("segment_length");
-  if (method != config_.method || obs_dim != obs_dim_ || action_dim != action_dim_ || length != segment_length_)
-    throw std::runtime_error(str("learner checkpoint '", state_path, "' is of method ", method, " (obs ", obs_dim,
-                                 ", action ", action_dim, ", segments ", length, "), this learner ", config_.method,
-                                 " (obs ", obs_dim_, ", action ", action_dim_, ", segments ", segment_length_, ")"));
+  const int64_t obs_dim = in.i64("obs_dim"), action_dim = in.i64("action_dim"),
+                length = in.i64("segment_length");
+  if (method != config_.method || obs_dim != obs_dim_ || action_dim != action_dim_ ||
+      length != segment_length_)
+    throw std::runtime_error(str("learner checkpoint '", state_path, "' is of method ", method, " (obs ",
+                                 obs_dim, ", action ", action_dim, ", segments ", length, "), this learner ",
+                                 config_.method, " (obs ", obs_dim_, ", action ", action_dim_, ", segments ",
+                                 segment_length_, ")"));
   std::istringstream rng_state(in.text("rng"));
   std::mt19937_64 engine;
   rng_state >> engine;
-  if (rng_state.fail()) throw std::runtime_error(str("learner checkpoint '", state_path, "': unreadable RNG state"));
-  const int64_t rounds = in.i64("rounds"), total = in.i64("total_feedback"), labelled = in.i64("labelled_feedback");
+  if (rng_state.fail())
+    throw std::runtime_error(str("learner checkpoint '", state_path, "': unreadable RNG state"));
+  const int64_t rounds = in.i64("rounds"), total = in.i64("total_feedback"),
+                labelled = in.i64("labelled_feedback");
   in.expect_end();
   require(rounds >= 0 && total >= 0 && labelled >= 0 && labelled <= total,
           str("learner checkpoint '", state_path, "': inconsistent counters"));

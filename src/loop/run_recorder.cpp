@@ -90,18 +90,21 @@ void RunRecorder::open_resumed() {
   for (const char* name : kCsvFiles) {
     const std::string path = csv_path(name);
     const auto it = note.find(name);
-    require(it != note.end(), str("cannot resume ", options_.folder, ": the checkpoint does not record the length of ",
-                                  name, " (not saved by a RunRecorder)"));
+    require(it != note.end(),
+            str("cannot resume ", options_.folder, ": the checkpoint does not record the length of ", name,
+                " (not saved by a RunRecorder)"));
     const uintmax_t length = std::stoull(it->second);
     require(fs::exists(path) && fs::file_size(path) >= length,
             str("cannot resume ", options_.folder, ": ", name, " is missing or shorter (",
-                fs::exists(path) ? fs::file_size(path) : 0, " bytes) than at the checkpoint (", length, " bytes)"));
+                fs::exists(path) ? fs::file_size(path) : 0, " bytes) than at the checkpoint (", length,
+                " bytes)"));
     fs::resize_file(path, length);  // rows written after the checkpoint are redone
   }
   eval_.open(csv_path("eval.csv"), std::ios::app);
   train_.open(csv_path("train.csv"), std::ios::app);
   feedback_.open(csv_path("feedback.csv"), std::ios::app);
-  require(eval_.good() && train_.good() && feedback_.good(), str("cannot append to CSV files in ", options_.folder));
+  require(eval_.good() && train_.good() && feedback_.good(),
+          str("cannot append to CSV files in ", options_.folder));
   // train.csv rows carry the last update's critic loss and alpha: continue them exactly.
   if (note.count("critic_loss")) critic_loss_ = std::stod(note.at("critic_loss"));
   if (note.count("alpha")) alpha_ = std::stod(note.at("alpha"));
@@ -153,7 +156,8 @@ void RunRecorder::on_step(int64_t /*step*/, const rl::SacUpdateStats* update) {
 void RunRecorder::on_step_end(int64_t steps_done) {
   const int64_t every = experiment_.config().schedule.checkpoint_every;
   // Not at the last step: the run's final checkpoint follows finish() (surf_run, the agent node).
-  if (every > 0 && steps_done % every == 0 && steps_done != last_checkpoint_step_ && !experiment_.finished()) {
+  if (every > 0 && steps_done % every == 0 && steps_done != last_checkpoint_step_ &&
+      !experiment_.finished()) {
     last_checkpoint_step_ = steps_done;
     checkpoint();
   }
@@ -185,8 +189,9 @@ void RunRecorder::checkpoint() {
   note << "critic_loss " << critic_loss_ << "\nalpha " << alpha_ << "\n";
   experiment_.save_checkpoint(dir, note.str());
   std::ostream& out = options_.progress ? *options_.progress : std::cout;
-  out << "checkpoint @ " << experiment_.step_count() << " -> " << dir << " (" << std::fixed << std::setprecision(1)
-      << experiment_.wall_seconds() - start << " s)" << std::defaultfloat << std::endl;
+  out << "checkpoint @ " << experiment_.step_count() << " -> " << dir << " (" << std::fixed
+      << std::setprecision(1) << experiment_.wall_seconds() - start << " s)" << std::defaultfloat
+      << std::endl;
 }
 
 }  // namespace surf

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -78,7 +79,8 @@ std::vector<double> run_whole(const ExperimentConfig& config, const std::string&
 
 // Runs to `kill_step` (past the checkpoint at config.schedule.checkpoint_every) and drops the experiment,
 // as a killed process would; then continues from the checkpoint to the end.
-std::vector<double> run_interrupted(const ExperimentConfig& config, const std::string& folder, int64_t kill_step) {
+std::vector<double> run_interrupted(const ExperimentConfig& config, const std::string& folder,
+                                    int64_t kill_step) {
   {
     Experiment experiment(config);
     RunRecorder recorder(experiment, quiet(folder));
@@ -133,10 +135,10 @@ TEST_P(ResumeTest, ResumedRunEqualsTheUninterruptedOne) {
 
 INSTANTIATE_TEST_SUITE_P(
     Methods, ResumeTest,
-    ::testing::Values(ResumeCase{"sac", 2000, 2400},      // at an episode end: evaluation right after the resume
-                      ResumeCase{"pebble", 1500, 1900},   // between the two feedback rounds
-                      ResumeCase{"surf", 1500, 2300},     // killed after the second round: it is redone
-                      ResumeCase{"pebble", 600, 1100}),   // in the state-entropy pre-training
+    ::testing::Values(ResumeCase{"sac", 2000, 2400},  // at an episode end: evaluation right after the resume
+                      ResumeCase{"pebble", 1500, 1900},  // between the two feedback rounds
+                      ResumeCase{"surf", 1500, 2300},    // killed after the second round: it is redone
+                      ResumeCase{"pebble", 600, 1100}),  // in the state-entropy pre-training
     [](const ::testing::TestParamInfo<ResumeCase>& info) {
       return info.param.method + "_at_" + std::to_string(info.param.checkpoint);
     });
@@ -189,7 +191,12 @@ TEST(Resume, BadCheckpointsAreNamedErrors) {
   // A truncated replay buffer no longer matches the manifest's file list.
   fs::resize_file(checkpoint + "/replay.ckpt", fs::file_size(checkpoint + "/replay.ckpt") / 2);
   const std::string truncated = load_error(config, checkpoint);
-  EXPECT_NE(truncated.find("differ from what experiment.ckpt lists"), std::string::npos) << truncated;
+  EXPECT_NE(truncated.find("replay.ckpt is missing or not the file experiment.ckpt lists"), std::string::npos)
+      << truncated;
+  // A missing learner file, likewise.
+  fs::remove(checkpoint + "/episodes.ckpt");
+  const std::string removed = load_error(config, checkpoint);
+  EXPECT_NE(removed.find("episodes.ckpt is missing"), std::string::npos) << removed;
   fs::remove_all(folder);
 }
 
@@ -216,6 +223,43 @@ TEST(Resume, RecorderRefusesAFolderWithoutTheCheckpointsRows) {
     FAIL() << "a shortened train.csv was accepted";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("train.csv"), std::string::npos) << e.what();
+  }
+  fs::remove_all(folder);
+}
+
+// A learner in "another process": it keeps nothing here and saves nothing (as the ROS agent's RemoteLearner).
+struct ElsewhereLearner : RewardLearning {
+  void add_step(const Eigen::VectorXf&, const Eigen::VectorXf&, float, bool) override {}
+  FeedbackRoundStats feedback_round(int, const std::deque<double>&) override { return {}; }
+  float predict(const Eigen::VectorXf&, const Eigen::VectorXf&) override { return 0.0f; }
+  void relabel(rl::ReplayBuffer&) override {}
+  int rounds() const override { return 0; }
+  int total_feedback() const override { return 0; }
+  int labelled_feedback() const override { return 0; }
+  void save(const std::string&) const override {}
+};
+
+TEST(Resume, ALearnerElsewhereKeepsItsFilesAndCannotResume) {
+  const ExperimentConfig config = smoke_config("pebble", 0);
+  const std::string folder = fresh_folder("elsewhere");
+  fs::create_directories(folder);
+  std::ofstream(folder + "/reward.ckpt") << "the reward node's file";
+  ExperimentParts parts;
+  parts.learner = std::make_unique<ElsewhereLearner>();
+  Experiment experiment(config, std::move(parts));
+  for (int i = 0; i < 250; ++i) experiment.step();
+  experiment.save_checkpoint(folder);
+  EXPECT_EQ(read_bytes(folder + "/reward.ckpt"), "the reward node's file");  // written in place, not swapped
+  EXPECT_TRUE(fs::exists(folder + "/agent.ckpt"));
+  EXPECT_FALSE(fs::exists(folder + ".tmp"));
+  ExperimentParts again;
+  again.learner = std::make_unique<ElsewhereLearner>();
+  Experiment resumed(config, std::move(again));
+  try {
+    resumed.load_checkpoint(folder);
+    FAIL() << "a learner without load() was resumed";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot be restored"), std::string::npos) << e.what();
   }
   fs::remove_all(folder);
 }

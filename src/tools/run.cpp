@@ -3,8 +3,8 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
-#include <stdexcept>
 #include <iostream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -73,11 +73,13 @@ int resume_run(const std::string& folder, const std::string& commit, double prog
   options.progress_every_s = progress_every;
   options.resume = true;
   surf::RunRecorder recorder(experiment, options);
-  std::cout << "surf_run: resuming " << config.task << " " << config.method << " seed " << config.seed << " at step "
-            << experiment.step_count() << " of " << config.steps << " -> " << folder << std::endl;
+  std::cout << "surf_run: resuming " << config.task << " " << config.method << " seed " << config.seed
+            << " at step " << experiment.step_count() << " of " << config.steps << " -> " << folder
+            << std::endl;
   experiment.run(&recorder);
   recorder.checkpoint();
-  std::cout << "surf_run: done in " << surf::format_duration(experiment.wall_seconds()) << " (run time, resumed); "
+  std::cout << "surf_run: done in " << surf::format_duration(experiment.wall_seconds())
+            << " (run time, resumed); "
             << "results in " << folder << std::endl;
   std::cout << "RESULTS_DIR " << folder << std::endl;
   return 0;
@@ -139,8 +141,9 @@ int main(int argc, char** argv) {
     }
     if (!resume.empty()) {
       if (other_options || print_config)
-        throw std::invalid_argument("--resume takes its configuration from the run folder: only --progress-every "
-                                    "and --commit may be given with it");
+        throw std::invalid_argument(
+            "--resume takes its configuration from the run folder: only --progress-every "
+            "and --commit may be given with it");
       return resume_run(resume, commit, progress_every);
     }
     const surf::ExperimentConfig config = surf::load_experiment_config(config_path, preset, overrides);

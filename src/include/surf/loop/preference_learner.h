@@ -64,8 +64,8 @@ class PreferenceLearner : public RewardLearning {
   reward::RewardEnsemble& ensemble() { return *ensemble_; }
   const reward::PairStore& labelled() const { return labelled_; }
 
-  // Reward model + labelled / unlabelled pairs + episode store + learner.ckpt (random stream, counters), under
-  // `prefix` (prefix + "reward.ckpt", ...). Not while a round is open.
+  // Reward model + labelled / unlabelled pairs + episode store + learner.ckpt (random stream, counters),
+  // under `prefix` (prefix + "reward.ckpt", ...). Not while a round is open.
   void save(const std::string& prefix) const override;
   // Restores all of it from a learner of the same method and dimensions (named error otherwise).
   void load(const std::string& prefix) override;

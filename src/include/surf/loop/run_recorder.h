@@ -36,8 +36,8 @@ class RunRecorder : public ExperimentObserver {
   // Saves a checkpoint every schedule.checkpoint_every steps.
   void on_step_end(int64_t steps_done) override;
 
-  // Saves a checkpoint into <folder>/checkpoint (replacing the previous one; with the CSV lengths, so a resume
-  // continues the files from there) and prints where and how long it took. Call it between steps.
+  // Saves a checkpoint into <folder>/checkpoint (replacing the previous one; with the CSV lengths, so a
+  // resume continues the files from there) and prints where and how long it took. Call it between steps.
   void checkpoint();
   const std::string& folder() const { return options_.folder; }
 
