@@ -18,11 +18,12 @@ if(CATKIN_ENABLE_TESTING)
   # Smoke runs through the split graph: bag contents and determinism against surf_run (one binary, three launches).
   add_executable(surf_integration_graph_run_test EXCLUDE_FROM_ALL src/graph_run_test.cpp)
   target_compile_options(surf_integration_graph_run_test PRIVATE -Wall -Wextra)
-  target_compile_definitions(surf_integration_graph_run_test PRIVATE SURF_RUN_EXE="$<TARGET_FILE:surf_run>")
+  target_compile_definitions(surf_integration_graph_run_test PRIVATE SURF_RUN_EXE="$<TARGET_FILE:surf_run>"
+                             TRAIN_OFFLINE_EXE="$<TARGET_FILE:train_offline>")
   target_include_directories(surf_integration_graph_run_test PRIVATE ${catkin_INCLUDE_DIRS} ${GTEST_INCLUDE_DIRS})
   target_link_libraries(surf_integration_graph_run_test ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
   add_dependencies(surf_integration_graph_run_test ${catkin_EXPORTED_TARGETS} surf_run agent_node reward_node sim_node
-                   scripted_teacher_node)
+                   scripted_teacher_node train_offline)
   add_dependencies(tests surf_integration_graph_run_test)
   add_rostest(launch/graph_external_teacher.test DEPENDENCIES agent_node reward_node sim_node)
   add_rostest(launch/graph_human_teacher.test DEPENDENCIES agent_node reward_node sim_node)

@@ -48,8 +48,9 @@ class RemoteLearner : public surf::RewardLearning {
   int rounds() const override { return rounds_; }
   int total_feedback() const override { return total_feedback_; }
   int labelled_feedback() const override { return labelled_feedback_; }
-  // The reward node saves the learner's checkpoint into the run folder; nothing to add here.
-  void save(const std::string&) const override {}
+  // The model the agent uses (prefix + "reward.ckpt"); the reward node saves the learner's own state into
+  // <run>/reward_node/ (and can rebuild it from its journal).
+  void save(const std::string& prefix) const override { ensemble_->save(prefix + "reward.ckpt"); }
 
   uint32_t model_version() const { return model_version_; }
 

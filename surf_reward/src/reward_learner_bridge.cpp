@@ -394,9 +394,9 @@ void RewardLearnerBridge::complete_open_round(bool live) {
   have_result_ = true;
   result_step_ = open_step_;
   open_ids_.clear();
-  if (live && !run_folder_.empty()) {
-    std::filesystem::create_directories(run_folder_ + "/checkpoint");
-    learner_->save(run_folder_ + "/checkpoint/");
+  if (live && !run_folder_.empty()) {  // its own folder: the agent's checkpoint/ is replaced as a whole
+    std::filesystem::create_directories(run_folder_ + "/reward_node");
+    learner_->save(run_folder_ + "/reward_node/");
   }
   if (!queued_rounds_.empty()) {  // the next asynchronous round
     const auto next = queued_rounds_.front();

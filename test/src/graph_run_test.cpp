@@ -135,6 +135,16 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     EXPECT_EQ(status.labelled_feedback, 20u);
   }
 
+  // The offline trainer on this run's bag: it rebuilds the labels and trains a model a run folder can serve.
+  if (preferences) {
+    const std::string offline = folder + "_offline";
+    const std::string train = std::string(TRAIN_OFFLINE_EXE) + " --bag " + folder + "/run.bag --method " + method +
+                              " --folds 2 --quiet --out " + offline + " > " + offline + ".log 2>&1";
+    EXPECT_EQ(std::system(train.c_str()), 0) << train;
+    EXPECT_TRUE(fs::exists(offline + "/checkpoint/reward.ckpt"));
+    EXPECT_NE(read_file(offline + "/train_offline.json").find("\"labels\": 20"), std::string::npos);
+  }
+
   // Determinism: the same configuration in one process (not for the asynchronous schedule, which depends on timing).
   std::string inprocess_args;
   if (!ros::NodeHandle("~").getParam("inprocess_args", inprocess_args)) return;
