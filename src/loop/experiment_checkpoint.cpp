@@ -111,6 +111,12 @@ void Experiment::save_checkpoint(const std::string& folder, const std::string& n
   const bool swap = !learner_ || dynamic_cast<const PreferenceLearner*>(learner_.get()) != nullptr;
   const std::string tmp = folder + ".tmp", old = folder + ".old";
   const std::string target = swap ? tmp : folder;
+  // After a save killed between its renames, `old` holds the only complete checkpoint: put it back first, so
+  // that the sequence below never deletes the last complete one.
+  if (swap && !fs::exists(fs::path(folder) / kManifest) && fs::exists(fs::path(old) / kManifest)) {
+    fs::remove_all(folder);
+    fs::rename(old, folder);
+  }
   if (swap) fs::remove_all(tmp);
   fs::create_directories(target);
   const std::string prefix = target + "/";

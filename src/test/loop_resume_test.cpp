@@ -209,6 +209,14 @@ TEST(Resume, AKillBetweenTheRenamesLeavesThePreviousCheckpoint) {
   Experiment experiment(config);
   experiment.load_checkpoint(folder + "/checkpoint");
   EXPECT_EQ(experiment.step_count(), 300);
+  // The next save puts the old one back before replacing it, and leaves only the new one.
+  for (int i = 0; i < 10; ++i) experiment.step();
+  experiment.save_checkpoint(folder + "/checkpoint");
+  EXPECT_FALSE(fs::exists(folder + "/checkpoint.old"));
+  EXPECT_FALSE(fs::exists(folder + "/checkpoint.tmp"));
+  Experiment again(config);
+  again.load_checkpoint(folder + "/checkpoint");
+  EXPECT_EQ(again.step_count(), 310);
   fs::remove_all(folder);
 }
 
