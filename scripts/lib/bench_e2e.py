@@ -4,7 +4,7 @@ sac / pebble / surf, several seeds, preset fast; reports the true return (mean +
 the wall time per run, next to the reference code's published figures at 500k (PEBBLE 453 +- 159, SURF 661 +- 92).
 
 Runs go through scripts/multiseed into --out (default results/e2e); finished runs are kept, so an interrupted
-campaign continues where it stopped (an interrupted run restarts from its beginning). This takes hours per run on
+campaign continues where it stopped (an interrupted run resumes from its last checkpoint, every 20k steps; "wall per run" is then the compute time). This takes hours per run on
 a 2-core machine: start it in the background, e.g.
     nohup scripts/bench e2e --json results/e2e/e2e.json > results/e2e.log 2>&1 &
 --report-only summarises whatever runs exist without starting any.

@@ -105,9 +105,8 @@ std::string Experiment::checkpoint_location(const std::string& folder) {
 
 void Experiment::save_checkpoint(const std::string& folder, const std::string& note) const {
   require(!folder.empty(), "save_checkpoint: empty folder");
-  // A learner in another process (the ROS reward node) writes its files into `folder` itself, at any time:
-  // then this process's files are written in place (each atomically), and such a checkpoint cannot be
-  // resumed.
+  // With a learner in another process (the ROS reward node, which keeps its own state in <run>/reward_node/)
+  // this process's files are written in place (each atomically): resuming a graph run is not supported.
   const bool swap = !learner_ || dynamic_cast<const PreferenceLearner*>(learner_.get()) != nullptr;
   const std::string tmp = folder + ".tmp", old = folder + ".old";
   const std::string target = swap ? tmp : folder;

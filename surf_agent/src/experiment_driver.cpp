@@ -6,6 +6,8 @@
 #include <surf_msgs/FeedbackRoundResult.h>
 #include <surf_msgs/Transition.h>
 
+#include "surf_reward/message_conversion.h"
+
 #include <filesystem>
 
 #include <cmath>
@@ -175,23 +177,8 @@ void ExperimentDriver::on_evaluation(const surf::EvaluationSummary& e) {
 
 void ExperimentDriver::on_feedback_round(int64_t step, const surf::FeedbackRoundStats& r) {
   recorder_->on_feedback_round(step, r);
-  surf_msgs::FeedbackRoundResult msg;
+  surf_msgs::FeedbackRoundResult msg = surf_reward::to_result_msg(r, static_cast<uint64_t>(step));
   msg.header.stamp = ros::Time::now();
-  msg.feedback_round = r.round;
-  msg.step = step;
-  msg.asked = r.asked;
-  msg.labelled = r.labelled;
-  msg.total_feedback = r.total_feedback;
-  msg.labelled_feedback = r.labelled_feedback;
-  msg.unlabelled_pairs = r.unlabelled_pairs;
-  msg.teacher_agreement = r.teacher_agreement;
-  msg.reward_steps = r.update.steps;
-  msg.reward_epochs = r.update.epochs;
-  msg.train_accuracy = r.update.accuracy;
-  msg.labelled_loss = r.update.labelled_loss;
-  msg.unlabelled_loss = r.update.unlabelled_loss;
-  msg.confident_fraction = r.update.confident_fraction;
-  msg.seconds = r.seconds;
   publish(round_pub_, "/surf/feedback_round", msg);
 }
 
@@ -213,6 +200,8 @@ void ExperimentDriver::on_transition(const surf::TransitionRecord& t) {
   publish(transition_pub_, "/surf/transitions", m);
   if (remote_learner_) remote_learner_->queue(m);
 }
+
+void ExperimentDriver::on_step_end(int64_t steps_done) { recorder_->on_step_end(steps_done); }
 
 void ExperimentDriver::on_step(int64_t step, const surf::rl::SacUpdateStats* update) {
   recorder_->on_step(step, update);

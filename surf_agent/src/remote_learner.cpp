@@ -102,22 +102,7 @@ surf::FeedbackRoundStats RemoteLearner::feedback_round(int max_queries, const st
     return s;
   }
   load(srv.response.model);
-  const auto& r = srv.response.result;
-  surf::FeedbackRoundStats s;
-  s.round = static_cast<int>(r.feedback_round);
-  s.asked = static_cast<int>(r.asked);
-  s.labelled = static_cast<int>(r.labelled);
-  s.total_feedback = static_cast<int>(r.total_feedback);
-  s.labelled_feedback = static_cast<int>(r.labelled_feedback);
-  s.unlabelled_pairs = static_cast<int>(r.unlabelled_pairs);
-  s.teacher_agreement = r.teacher_agreement;
-  s.update.steps = static_cast<int64_t>(r.reward_steps);
-  s.update.epochs = static_cast<int>(r.reward_epochs);
-  s.update.accuracy = r.train_accuracy;
-  s.update.labelled_loss = r.labelled_loss;
-  s.update.unlabelled_loss = r.unlabelled_loss;
-  s.update.confident_fraction = r.confident_fraction;
-  s.seconds = r.seconds;
+  const surf::FeedbackRoundStats s = surf_reward::from_result_msg(srv.response.result);
   rounds_ = s.round + 1;
   total_feedback_ = s.total_feedback;
   labelled_feedback_ = s.labelled_feedback;

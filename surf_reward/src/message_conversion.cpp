@@ -181,4 +181,43 @@ void load_model_msg(const surf_msgs::RewardModel& model, const std::string& task
   std::filesystem::remove(path);
 }
 
+surf_msgs::FeedbackRoundResult to_result_msg(const surf::FeedbackRoundStats& r, uint64_t step) {
+  surf_msgs::FeedbackRoundResult m;  // the caller stamps it
+  m.feedback_round = r.round;
+  m.step = step;
+  m.asked = r.asked;
+  m.labelled = r.labelled;
+  m.total_feedback = r.total_feedback;
+  m.labelled_feedback = r.labelled_feedback;
+  m.unlabelled_pairs = r.unlabelled_pairs;
+  m.teacher_agreement = r.teacher_agreement;
+  m.reward_steps = r.update.steps;
+  m.reward_epochs = r.update.epochs;
+  m.train_accuracy = r.update.accuracy;
+  m.labelled_loss = r.update.labelled_loss;
+  m.unlabelled_loss = r.update.unlabelled_loss;
+  m.confident_fraction = r.update.confident_fraction;
+  m.seconds = r.seconds;
+  return m;
+}
+
+surf::FeedbackRoundStats from_result_msg(const surf_msgs::FeedbackRoundResult& r) {
+  surf::FeedbackRoundStats s;
+  s.round = static_cast<int>(r.feedback_round);
+  s.asked = static_cast<int>(r.asked);
+  s.labelled = static_cast<int>(r.labelled);
+  s.total_feedback = static_cast<int>(r.total_feedback);
+  s.labelled_feedback = static_cast<int>(r.labelled_feedback);
+  s.unlabelled_pairs = static_cast<int>(r.unlabelled_pairs);
+  s.teacher_agreement = r.teacher_agreement;
+  s.update.steps = static_cast<int64_t>(r.reward_steps);
+  s.update.epochs = static_cast<int>(r.reward_epochs);
+  s.update.accuracy = r.train_accuracy;
+  s.update.labelled_loss = r.labelled_loss;
+  s.update.unlabelled_loss = r.unlabelled_loss;
+  s.update.confident_fraction = r.confident_fraction;
+  s.seconds = r.seconds;
+  return s;
+}
+
 }  // namespace surf_reward

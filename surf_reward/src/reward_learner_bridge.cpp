@@ -29,26 +29,6 @@ T required_param(ros::NodeHandle& nh, const std::string& name) {
   return value;
 }
 
-surf_msgs::FeedbackRoundResult to_result_msg(const surf::FeedbackRoundStats& r, uint64_t step) {
-  surf_msgs::FeedbackRoundResult m;
-  m.header.stamp = ros::Time::now();
-  m.feedback_round = r.round;
-  m.step = step;
-  m.asked = r.asked;
-  m.labelled = r.labelled;
-  m.total_feedback = r.total_feedback;
-  m.labelled_feedback = r.labelled_feedback;
-  m.unlabelled_pairs = r.unlabelled_pairs;
-  m.teacher_agreement = r.teacher_agreement;
-  m.reward_steps = r.update.steps;
-  m.reward_epochs = r.update.epochs;
-  m.train_accuracy = r.update.accuracy;
-  m.labelled_loss = r.update.labelled_loss;
-  m.unlabelled_loss = r.update.unlabelled_loss;
-  m.confident_fraction = r.update.confident_fraction;
-  m.seconds = r.seconds;
-  return m;
-}
 
 }  // namespace
 
@@ -390,6 +370,7 @@ void RewardLearnerBridge::complete_open_round(bool live) {
   last_result_ = surf_msgs::RunFeedbackRound::Response();
   last_result_.ok = true;
   last_result_.result = to_result_msg(stats, open_step_);
+  last_result_.result.header.stamp = ros::Time::now();
   last_result_.model = to_model_msg(learner_->ensemble(), model_version_, stats.round, open_step_, config_.task);
   have_result_ = true;
   result_step_ = open_step_;

@@ -103,5 +103,40 @@ TEST(MessageConversion, ModelSnapshotsReproduceTheEnsemble) {
   EXPECT_THROW(load_model_msg(wrong_dims, "walker-walk", b), std::invalid_argument);
 }
 
+TEST(MessageConversion, FeedbackRoundFiguresRoundTrip) {
+  surf::FeedbackRoundStats s;
+  s.round = 3;
+  s.asked = 10;
+  s.labelled = 9;
+  s.total_feedback = 40;
+  s.labelled_feedback = 37;
+  s.unlabelled_pairs = 400;
+  s.teacher_agreement = 0.875;
+  s.update.steps = 123;
+  s.update.epochs = 7;
+  s.update.accuracy = 0.5;
+  s.update.labelled_loss = 0.25;
+  s.update.unlabelled_loss = 0.125;
+  s.update.confident_fraction = 0.0625;
+  s.seconds = 1.5;
+  const surf_msgs::FeedbackRoundResult m = to_result_msg(s, 20000);
+  EXPECT_EQ(m.step, 20000u);
+  const surf::FeedbackRoundStats back = from_result_msg(m);
+  EXPECT_EQ(back.round, 3);
+  EXPECT_EQ(back.asked, 10);
+  EXPECT_EQ(back.labelled, 9);
+  EXPECT_EQ(back.total_feedback, 40);
+  EXPECT_EQ(back.labelled_feedback, 37);
+  EXPECT_EQ(back.unlabelled_pairs, 400);
+  EXPECT_EQ(back.teacher_agreement, 0.875);
+  EXPECT_EQ(back.update.steps, 123);
+  EXPECT_EQ(back.update.epochs, 7);
+  EXPECT_EQ(back.update.accuracy, 0.5);
+  EXPECT_EQ(back.update.labelled_loss, 0.25);
+  EXPECT_EQ(back.update.unlabelled_loss, 0.125);
+  EXPECT_EQ(back.update.confident_fraction, 0.0625);
+  EXPECT_EQ(back.seconds, 1.5);
+}
+
 }  // namespace
 }  // namespace surf_reward

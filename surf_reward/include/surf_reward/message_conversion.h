@@ -3,6 +3,7 @@
 // and throws std::invalid_argument naming the problem (a malformed message never reaches the core).
 #pragma once
 
+#include <surf_msgs/FeedbackRoundResult.h>
 #include <surf_msgs/PreferenceLabel.h>
 #include <surf_msgs/RewardModel.h>
 #include <surf_msgs/SegmentPairQuery.h>
@@ -12,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "surf/loop/reward_learning.h"
 #include "surf/reward/reward_ensemble.h"
 #include "surf/reward/segment_pairs.h"
 #include "surf/teacher/preference.h"
@@ -41,6 +43,10 @@ surf_msgs::RewardModel to_model_msg(const surf::reward::RewardEnsemble& ensemble
 // task or dimensions, or corrupt data.
 void load_model_msg(const surf_msgs::RewardModel& model, const std::string& task,
                     surf::reward::RewardEnsemble& ensemble);
+
+// A feedback round's figures <-> FeedbackRoundResult (the header is left to the caller).
+surf_msgs::FeedbackRoundResult to_result_msg(const surf::FeedbackRoundStats& stats, uint64_t step);
+surf::FeedbackRoundStats from_result_msg(const surf_msgs::FeedbackRoundResult& result);
 
 constexpr const char* kRewardModelFormat = "surf_core/reward_ensemble";
 
