@@ -3,7 +3,7 @@
   graph:=true (default): the split ROS graph - sim_node (MuJoCo, /clock, tf, render service), agent_node (schedule,
   SAC, replay buffer, evaluation; required, so the launch ends with the run), reward_node (pebble / surf: episode
   store, queries, training, reward models) and a teacher node (scripted B-Pref, the human GUI, or none for an
-  external teacher), and rosbag record of every topic into <run folder>/run.bag.
+  external teacher), and agent_node writes every topic into <run folder>/run.bag.
   graph:=false: everything in the experiment_driver process (scripted teacher only; the driver writes the bag).
   Results: <results_dir>/<run>/ holds config.yaml, eval.csv, train.csv, feedback.csv, run.bag and checkpoint/.
   Every empty argument means "the default of launch/config/experiment.yaml" (the single source of defaults).
@@ -51,7 +51,7 @@
     <param name="teacher_preset" type="str" value="$(arg teacher_preset)" />
     <param name="commit" type="str" value="$(arg commit)" />
     <param if="$(arg graph)" name="feedback" type="str" value="$(arg feedback)" />
-    <!-- in process the driver writes run.bag; in the graph the agent runs `rosbag record` of every topic into it -->
+    <!-- in process the driver writes run.bag; in the graph the agent also records the other nodes' topics into it -->
     <param name="record_bag" value="$(arg record)" />
     <param if="$(eval preset != '')" name="preset" type="str" value="$(arg preset)" />
     <param if="$(eval results_dir != '')" name="results_dir" type="str" value="$(arg results_dir)" />

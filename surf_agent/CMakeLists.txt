@@ -1,13 +1,12 @@
 cmake_minimum_required(VERSION 3.10)
 project(surf_agent)
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs surf_msgs surf_core surf_sim surf_reward)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag topic_tools std_msgs surf_msgs surf_core surf_sim surf_reward)
 find_package(Eigen3 REQUIRED NO_MODULE)
-catkin_package(CATKIN_DEPENDS roscpp rosbag std_msgs surf_msgs surf_core surf_sim surf_reward)
+catkin_package(CATKIN_DEPENDS roscpp rosbag topic_tools std_msgs surf_msgs surf_core surf_sim surf_reward)
 
 # The translating class (in process or split graph) and the clients of sim_node / reward_node.
-add_library(surf_agent_driver STATIC src/experiment_driver.cpp src/remote_task.cpp src/remote_learner.cpp
-            src/bag_recorder.cpp)
+add_library(surf_agent_driver STATIC src/experiment_driver.cpp src/remote_task.cpp src/remote_learner.cpp)
 target_compile_options(surf_agent_driver PRIVATE -Wall -Wextra)
 target_include_directories(surf_agent_driver PUBLIC src ${catkin_INCLUDE_DIRS})
 target_link_libraries(surf_agent_driver ${catkin_LIBRARIES} Eigen3::Eigen)

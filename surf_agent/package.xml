@@ -9,6 +9,7 @@
   <buildtool_depend>catkin</buildtool_depend>
   <depend>roscpp</depend>
   <depend>rosbag</depend>
+  <depend>topic_tools</depend>
   <depend>std_msgs</depend>
   <depend>surf_msgs</depend>
   <depend>surf_core</depend>

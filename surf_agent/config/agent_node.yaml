@@ -6,7 +6,8 @@ preset: fast                 # paper | fast | smoke (see launch/config/experimen
 overrides: []                # extra "key=value" settings, e.g. ["surf.tda=false"]
 results_dir: ""              # parent folder of the run folder ("" = the yaml's results_dir, relative to ROS's cwd)
 run_name: ""                 # run folder name ("" = <task>-<method>-s<seed>-<UTC time>)
-record_bag: true             # run `rosbag record` of record_topics into <run folder>/run.bag (the whole graph)
+record_bag: true             # write <run folder>/run.bag: this node's messages as published, and record_topics
+                             #   of the other nodes (subscribed with deep queues)
 status_period: 1.0           # [s] between ExperimentStatus messages
 commit: unknown              # source commit recorded with the run (scripts/experiment passes git's)
 graph: true                  # the experiment's task is sim_node, its reward learner reward_node
@@ -24,4 +25,4 @@ feedback: sync               # sync: the agent waits for each round's model (the
 learner_status_topic: /surf/learner_status  # async: labelled-feedback counts
 record_topics: [/surf/config, /surf/status, /surf/evaluation, /surf/feedback_round, /surf/transitions,
                 /surf/queries, /surf/labels, /surf/reward_model, /surf/learner_status, /tf, /clock]
-                             # what `rosbag record` writes into <run folder>/run.bag (record_bag: true)
+                             # what run.bag holds (record_bag: true)

@@ -8,7 +8,10 @@
 
 #include "surf_reward/message_conversion.h"
 
+#include <topic_tools/shape_shifter.h>
+
 #include <filesystem>
+#include <set>
 
 #include <cmath>
 #include <stdexcept>
@@ -72,16 +75,21 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
   transition_pub_ = nh.advertise<surf_msgs::Transition>("/surf/transitions", 2000);
   const bool record = required_param<bool>(p, "record_bag");
   std::filesystem::create_directories(options.folder);
-  if (record && !graph) bag_ = std::make_unique<rosbag::Bag>(options.folder + "/run.bag", rosbag::bagmode::Write);
-  if (record && graph) {
-    recorder_process_ = std::make_unique<BagRecorder>(options.folder + "/run.bag",
-                                                      required_param<std::vector<std::string>>(p, "record_topics"));
-    // Start only once the recorder listens, so the bag holds every transition from step 0.
-    const ros::WallTime start = ros::WallTime::now();
-    while (transition_pub_.getNumSubscribers() == 0 || status_pub_.getNumSubscribers() == 0) {
-      if ((ros::WallTime::now() - start).toSec() > 30.0)
-        throw std::runtime_error("rosbag record did not subscribe within 30 s");
-      ros::WallDuration(0.05).sleep();
+  if (record) {
+    // One writer, in this thread: this node's messages are written as they are published (nothing can be
+    // dropped), the other nodes' topics through subscriptions with deep queues (their rates are low; the
+    // recorder-as-a-process lost transitions under load because rosbag record's queues overflowed).
+    bag_ = std::make_unique<rosbag::Bag>(options.folder + "/run.bag", rosbag::bagmode::Write);
+    const std::set<std::string> own = {"/surf/config", "/surf/status", "/surf/evaluation", "/surf/feedback_round",
+                                       "/surf/transitions"};
+    if (graph) {
+      for (const auto& topic : required_param<std::vector<std::string>>(p, "record_topics")) {
+        if (own.count(topic)) continue;
+        record_subs_.push_back(nh.subscribe<topic_tools::ShapeShifter>(
+            topic, 100000, [this, topic](const topic_tools::ShapeShifter::ConstPtr& msg) {
+              if (bag_) bag_->write(topic, ros::Time::now(), *msg);
+            }));
+      }
     }
   }
   // The resolved configuration first: the reward node builds its learner from it.
@@ -121,11 +129,10 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
 }
 
 ExperimentDriver::~ExperimentDriver() {
-  if (bag_) bag_->close();
-  if (recorder_process_) {
-    ros::WallDuration(0.5).sleep();  // the last messages reach the recorder
-    recorder_process_->stop();
-  }
+  if (!bag_) return;
+  ros::spinOnce();  // what the other nodes sent last
+  record_subs_.clear();
+  bag_->close();
 }
 
 template <typename M>

@@ -9,10 +9,10 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "surf/loop/experiment.h"
 #include "surf/loop/run_recorder.h"
-#include "bag_recorder.h"
 #include "remote_learner.h"
 #include "remote_task.h"
 
@@ -41,8 +41,8 @@ class ExperimentDriver : public surf::ExperimentObserver {
 
   std::unique_ptr<surf::Experiment> experiment_;
   std::unique_ptr<surf::RunRecorder> recorder_;
-  std::unique_ptr<rosbag::Bag> bag_;                  // in process: this node's messages
-  std::unique_ptr<BagRecorder> recorder_process_;     // graph: rosbag record of every topic
+  std::unique_ptr<rosbag::Bag> bag_;      // run.bag: this node's messages and (graph) the other nodes' topics
+  std::vector<ros::Subscriber> record_subs_;
   ros::Publisher status_pub_, eval_pub_, round_pub_, config_pub_, transition_pub_;
   RemoteTask* train_task_ = nullptr;          // graph mode: the simulator behind the experiment's task
   RemoteLearner* remote_learner_ = nullptr;   // graph mode, pebble / surf

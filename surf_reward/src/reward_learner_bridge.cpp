@@ -86,6 +86,13 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
     }
     publish_model();
     if (learner_->round_open()) queries_pub_.publish(open_round_msg_);  // teachers see the open round again
+    if (replayed_) {
+      // The labels stored just before a crash may not have reached the bag: publish the latest round's again
+      // (a bag reader drops identical resends).
+      const int latest = learner_->round_open() ? learner_->rounds() : learner_->rounds() - 1;
+      for (const auto& [id, label] : stored_)
+        if (int(issued_.at(id).round) == latest) labels_pub_.publish(label);
+    }
   }
   transitions_srv_ = nh.advertiseService(required_param<std::string>(p, "transitions_service"),
                                          &RewardLearnerBridge::add_transitions, this);

@@ -120,7 +120,9 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     EXPECT_EQ(rounds, (std::set<uint32_t>{0, 1}));                // rounds at 1000 and 2000
     EXPECT_EQ(counts["/surf/feedback_round"], 2);
     EXPECT_EQ(versions, (std::set<uint32_t>{0, 1, 2}));           // the untrained one and one per round
-    EXPECT_EQ(int(labels.size()), int(status.labelled_feedback));  // the oracle labels all: no skips
+    std::set<uint64_t> labelled_ids;  // a restarted reward node publishes its latest round's labels again
+    for (const auto& l : labels) labelled_ids.insert(l.query_id);
+    EXPECT_EQ(int(labelled_ids.size()), int(status.labelled_feedback));  // the oracle labels all: no skips
     EXPECT_EQ(status.labelled_feedback, 20u);
     EXPECT_GE(counts["/surf/learner_status"], 2);
     for (const auto& l : labels) EXPECT_EQ(l.teacher_kind, surf_msgs::PreferenceLabel::TEACHER_SCRIPTED);
