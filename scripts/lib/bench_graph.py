@@ -87,7 +87,7 @@ def main():
     print("\n| %s %s, %d steps | steps/s (best of %d) |" % (args.method, args.preset, args.steps, args.repeats))
     print("|---|---|")
     print("| in process (surf_run) | %.1f |" % best(inproc))
-    print("| ROS graph, rosbag record on | %.1f |" % best(graph))
+    print("| ROS graph, bag on | %.1f |" % best(graph))
     print("| ROS graph, no bag | %.1f |" % best(graph_nobag))
     print("| graph / in-process | %.3f (target >= 0.90: %s) |" % (ratio, "met" if ratio >= 0.9 else "NOT met"))
     if args.json:
