@@ -17,6 +17,7 @@
 #include "surf/common/rng.h"
 #include "surf/render/image.h"
 #include "surf/tasks/task.h"
+#include "fake_task.h"
 
 namespace surf {
 namespace {
@@ -189,20 +190,9 @@ TEST(RenderAllTasks, EveryTaskRendersFromItsSideCamera) {
 }
 
 // A task that is not a MuJoCo task (the renderer needs a model).
-class NotMujoco : public Task {
+class NotMujoco : public EmptyTask {
  public:
-  NotMujoco() { spec_.name = "not-mujoco"; }
-  const TaskSpec& spec() const override { return spec_; }
-  Eigen::VectorXd reset(uint64_t) override { return {}; }
-  StepResult step(const Eigen::Ref<const Eigen::VectorXd>&) override { return {}; }
-  Eigen::VectorXd observation() const override { return {}; }
-  SimState save_state() const override { return {}; }
-  void restore_state(const SimState&) override {}
-  int episode_step() const override { return 0; }
-  bool episode_over() const override { return false; }
-
- private:
-  TaskSpec spec_;
+  NotMujoco() : EmptyTask("not-mujoco") {}
 };
 
 TEST_F(RenderQuadruped, BadInputIsAClearError) {

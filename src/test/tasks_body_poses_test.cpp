@@ -11,6 +11,7 @@
 #include "surf/common/rng.h"
 #include "surf/tasks/task.h"
 #include "tasks/mujoco_task.h"
+#include "fake_task.h"
 
 namespace surf {
 namespace {
@@ -108,20 +109,9 @@ TEST(BodyPoses, BeforeResetIsAnError) {
 }
 
 // A task without a simulation behind it: the interface's default says so instead of returning nothing.
-class NoBodies : public Task {
+class NoBodies : public EmptyTask {
  public:
-  NoBodies() { spec_.name = "no-bodies"; }
-  const TaskSpec& spec() const override { return spec_; }
-  Eigen::VectorXd reset(uint64_t) override { return {}; }
-  StepResult step(const Eigen::Ref<const Eigen::VectorXd>&) override { return {}; }
-  Eigen::VectorXd observation() const override { return {}; }
-  SimState save_state() const override { return {}; }
-  void restore_state(const SimState&) override {}
-  int episode_step() const override { return 0; }
-  bool episode_over() const override { return false; }
-
- private:
-  TaskSpec spec_;
+  NoBodies() : EmptyTask("no-bodies") {}
 };
 
 TEST(BodyPoses, TaskWithoutBodiesSaysSo) {
