@@ -6,8 +6,10 @@
 -->
 <launch>
   <arg name="task" default="" doc="task to serve; empty: the run's (from /surf/config)" />
+  <arg name="publish_clock" default="true" doc="false when another node owns /clock (a bag replay)" />
   <node pkg="surf_sim" type="sim_node" name="sim_node" output="screen">
     <rosparam command="load" file="$(find surf_sim)/config/sim_node.yaml" />
     <param name="task" type="str" value="$(arg task)" />
+    <param name="publish_clock" value="$(arg publish_clock)" />
   </node>
 </launch>

@@ -7,7 +7,9 @@ add_message_files(FILES SimState.msg Segment.msg SegmentPairQuery.msg Preference
 add_service_files(FILES EnvInfo.srv EnvReset.srv EnvStep.srv SubmitLabels.srv PredictReward.srv LoadRewardModel.srv AddTransitions.srv RunFeedbackRound.srv RenderSegment.srv)
 generate_messages(DEPENDENCIES std_msgs sensor_msgs)
 
-catkin_package(CATKIN_DEPENDS message_runtime std_msgs sensor_msgs)
+# include/: the header-only helpers every node shares (parameters, the run's configuration).
+catkin_package(INCLUDE_DIRS include CATKIN_DEPENDS message_runtime std_msgs sensor_msgs roscpp)
+install(DIRECTORY include/surf_msgs/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   # roscpp <-> rospy round trip of a query and a label (test/round_trip.test).

@@ -11,7 +11,7 @@
   <exec_depend>message_runtime</exec_depend>
   <depend>std_msgs</depend>
   <depend>sensor_msgs</depend>
-  <test_depend>roscpp</test_depend>
+  <depend>roscpp</depend>  <!-- include/surf_msgs/node_support.h -->
   <test_depend>rospy</test_depend>
   <test_depend>rostest</test_depend>
 </package>

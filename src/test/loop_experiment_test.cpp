@@ -1,6 +1,7 @@
 // The in-process experiment: the schedule of spec §1 (rounds, budget truncation, update counts, evaluations),
 // a smoke run of each method, and fixed-seed determinism in fp32.
 #include "surf/loop/experiment.h"
+#include "surf/loop/feedback_plan.h"
 
 #include <gtest/gtest.h>
 
@@ -51,6 +52,15 @@ TEST(Experiment, ScheduleFollowsTheReference) {
   experiment.run(&r);
   EXPECT_EQ(r.round_steps, (std::vector<int64_t>{1000, 1500, 2000}));
   EXPECT_EQ(r.asked, (std::vector<int>{10, 10, 5}));  // the last round is truncated to the budget
+  // The plan a replaying reward_node follows is the same schedule.
+  std::vector<int64_t> planned_steps;
+  std::vector<int> planned_queries;
+  for (const PlannedRound& p : planned_feedback_rounds(experiment.config())) {
+    planned_steps.push_back(p.step);
+    planned_queries.push_back(p.max_queries);
+  }
+  EXPECT_EQ(planned_steps, r.round_steps);
+  EXPECT_EQ(planned_queries, r.asked);
   EXPECT_EQ(r.labelled, (std::vector<int>{10, 10, 5}));  // the oracle labels everything
   EXPECT_EQ(experiment.total_feedback(), 25);
   EXPECT_EQ(experiment.next_feedback_step(), -1);
@@ -61,11 +71,26 @@ TEST(Experiment, ScheduleFollowsTheReference) {
   EXPECT_EQ(experiment.replay().size(), 3000);
 }
 
+TEST(FeedbackPlan, StopsAtTheEndOfTheStepsOrOfTheBudget) {
+  auto steps_of = [](const ExperimentConfig& c) {
+    std::vector<int64_t> steps;
+    for (const PlannedRound& p : planned_feedback_rounds(c)) steps.push_back(p.step);
+    return steps;
+  };
+  // Budget for 10 rounds, but the run ends first: no round at step 2000 of a 2000-step run.
+  EXPECT_EQ(steps_of(small_config("surf", {"feedback.budget=100", "feedback.interval=500", "steps=2000"})),
+            (std::vector<int64_t>{1000, 1500}));
+  // Budget exactly 2 rounds.
+  EXPECT_EQ(steps_of(small_config("surf", {"feedback.budget=20", "feedback.interval=500", "steps=9000"})),
+            (std::vector<int64_t>{1000, 1500}));
+}
+
 TEST(Experiment, PlainSacUsesTheTrueRewardAndNoFeedback) {
   Experiment experiment(small_config("sac", {"steps=1500"}));
   Recorder r;
   experiment.run(&r);
   EXPECT_TRUE(r.round_steps.empty());
+  EXPECT_TRUE(planned_feedback_rounds(experiment.config()).empty());
   EXPECT_EQ(experiment.learner(), nullptr);
   EXPECT_EQ(experiment.agent().updates(), 1500 - 200);  // from the end of the seed steps, as train_SAC.py
   // The buffer holds the task's reward (walker rewards lie in [0, 1]).

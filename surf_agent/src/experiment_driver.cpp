@@ -1,5 +1,6 @@
 #include "experiment_driver.h"
 
+#include <surf_msgs/node_support.h>
 #include <std_msgs/String.h>
 #include <surf_msgs/EvaluationResult.h>
 #include <surf_msgs/ExperimentStatus.h>
@@ -21,11 +22,8 @@ namespace surf_agent {
 namespace {
 
 template <typename T>
-T required_param(ros::NodeHandle& nh, const std::string& name) {
-  T value;
-  if (!nh.getParam(name, value))
-    throw std::invalid_argument("parameter ~" + name + " is required (load config/experiment_driver.yaml)");
-  return value;
+T required_param(const ros::NodeHandle& nh, const std::string& name) {
+  return surf_msgs::required_param<T>(nh, name, "config/experiment_driver.yaml");
 }
 
 // Launch arguments that override the yaml when non-empty: ~task, ~method, ~budget, ...
@@ -85,10 +83,14 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
     if (graph) {
       for (const auto& topic : required_param<std::vector<std::string>>(p, "record_topics")) {
         if (own.count(topic)) continue;
-        record_subs_.push_back(nh.subscribe<topic_tools::ShapeShifter>(
-            topic, 100000, [this, topic](const topic_tools::ShapeShifter::ConstPtr& msg) {
-              if (bag_) bag_->write(topic, ros::Time::now(), *msg);
-            }));
+        // With the publisher's connection header (type, latching, callerid), as rosbag record stores it.
+        boost::function<void(const ros::MessageEvent<topic_tools::ShapeShifter const>&)> write =
+            [this, topic](const ros::MessageEvent<topic_tools::ShapeShifter const>& event) {
+              if (bag_) bag_->write(topic, event);
+            };
+        record_subs_.push_back(
+            nh.subscribe<topic_tools::ShapeShifter, const ros::MessageEvent<topic_tools::ShapeShifter const>&>(
+                topic, 100000, write));
       }
     }
   }
@@ -138,7 +140,19 @@ ExperimentDriver::~ExperimentDriver() {
 template <typename M>
 void ExperimentDriver::publish(ros::Publisher& pub, const std::string& topic, const M& msg) {
   pub.publish(msg);
-  if (bag_) bag_->write(topic, ros::Time::now(), msg);
+  if (!bag_) return;
+  // The connection header a subscriber would see, so that `rosbag play` latches the latched topics again
+  // (a bag written without one plays everything unlatched).
+  auto& header = bag_headers_[topic];
+  if (!header) {
+    header = boost::make_shared<ros::M_string>();
+    (*header)["type"] = ros::message_traits::datatype(msg);
+    (*header)["md5sum"] = ros::message_traits::md5sum(msg);
+    (*header)["message_definition"] = ros::message_traits::definition(msg);
+    (*header)["callerid"] = ros::this_node::getName();
+    (*header)["latching"] = pub.isLatched() ? "1" : "0";
+  }
+  bag_->write(topic, ros::Time::now(), msg, header);
 }
 
 int ExperimentDriver::run() {

@@ -7,6 +7,7 @@
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,6 +44,7 @@ class ExperimentDriver : public surf::ExperimentObserver {
   std::unique_ptr<surf::RunRecorder> recorder_;
   std::unique_ptr<rosbag::Bag> bag_;      // run.bag: this node's messages and (graph) the other nodes' topics
   std::vector<ros::Subscriber> record_subs_;
+  std::map<std::string, boost::shared_ptr<ros::M_string>> bag_headers_;  // per own topic (latching flag)
   ros::Publisher status_pub_, eval_pub_, round_pub_, config_pub_, transition_pub_;
   RemoteTask* train_task_ = nullptr;          // graph mode: the simulator behind the experiment's task
   RemoteLearner* remote_learner_ = nullptr;   // graph mode, pebble / surf

@@ -20,5 +20,13 @@ journal: reward_node.journal        # write-ahead journal: transitions, round re
                                     #   and fsync'ed before they are acknowledged; a restarted node replays it
                                     #   and continues where it was. Relative paths are inside the run folder;
                                     #   "" = no journal (a restart then starts from nothing)
+run_folder: ""                      # "" = the run folder named in /surf/config; a replay writes to its own folder
+replay_transitions_topic: ""        # "" = transitions from the agent (transitions_service). A topic (e.g.
+                                    #   /surf/transitions) = replay mode: a bag played with `rosbag play --clock`
+                                    #   feeds the learner, rounds run at the run's planned steps (needs run_folder
+                                    #   and journal ""); see launch/replay.launch
+replay_queue: 1000000               # [messages] subscription depth: the bag keeps playing while a round trains
+replay_batch: 1000                  # transitions per batch into the learner (also at every episode end)
+replay_idle_timeout: 30.0           # [s, wall] without a transition and no round open: the bag is over
 fault_exit_after_labels: 0          # tests only: > 0 exits (as if killed) after storing that many labels,
 fault_marker: ""                    #   before answering, once (this file is created then)

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "surf/common/check.h"
+#include "surf/common/json.h"
 #include "surf/common/rng.h"
 #include "surf/loop/preference_learner.h"
 #include "surf/nn/precision.h"
@@ -19,6 +20,8 @@
 namespace surf_reward {
 namespace {
 
+using surf::json_number;
+using surf::json_string;
 using surf::require;
 using surf::str;
 using surf::reward::SegmentPairs;
@@ -48,27 +51,6 @@ std::vector<int> permutation(int n, surf::Rng& rng) {
   for (int i = 0; i < n; ++i) p[i] = i;
   for (int i = n - 1; i > 0; --i) std::swap(p[i], p[rng.integer(0, i)]);
   return p;
-}
-
-std::string json_number(double x) {
-  if (!std::isfinite(x)) return "null";
-  std::ostringstream out;
-  out.precision(6);
-  out << x;
-  return out.str();
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      out += str("\\u00", "0123456789abcdef"[(c >> 4) & 0xf], "0123456789abcdef"[c & 0xf]);
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
 }
 
 }  // namespace

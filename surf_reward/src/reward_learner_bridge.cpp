@@ -1,5 +1,6 @@
 #include "reward_learner_bridge.h"
 
+#include <surf_msgs/node_support.h>
 #include <ros/topic.h>
 #include <surf_msgs/QueryRound.h>
 #include <surf_msgs/RewardLearnerStatus.h>
@@ -22,11 +23,8 @@ namespace surf_reward {
 namespace {
 
 template <typename T>
-T required_param(ros::NodeHandle& nh, const std::string& name) {
-  T value;
-  if (!nh.getParam(name, value))
-    throw std::invalid_argument("parameter ~" + name + " is required (load config/reward_node.yaml)");
-  return value;
+T required_param(const ros::NodeHandle& nh, const std::string& name) {
+  return surf_msgs::required_param<T>(nh, name, "config/reward_node.yaml");
 }
 
 
@@ -41,13 +39,14 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
   const auto journal = required_param<std::string>(p, "journal");
 
   ROS_INFO("reward_node: waiting for the run's configuration on %s", config_topic.c_str());
-  const auto text = ros::topic::waitForMessage<std_msgs::String>(config_topic, nh,
-                                                                 timeout > 0 ? ros::Duration(timeout) : ros::Duration());
-  if (!text) throw std::runtime_error("no configuration on " + config_topic + " (is agent_node running?)");
-  const YAML::Node meta = YAML::Load(text->data);
+  const std::string config_text = surf_msgs::wait_for_run_config(nh, config_topic, timeout, "reward_node");
+  const YAML::Node meta = YAML::Load(config_text);
   commit_ = meta["commit"] ? meta["commit"].as<std::string>() : "unknown";
   run_folder_ = meta["run_folder"] ? meta["run_folder"].as<std::string>() : "";
-  config_ = surf::parse_resolved_config_text(text->data, config_topic);
+  const auto own_folder = required_param<std::string>(p, "run_folder");
+  if (!own_folder.empty())  // e.g. a replay of a recorded run: its folder stays untouched
+    run_folder_ = std::filesystem::absolute(own_folder).lexically_normal().string();
+  config_ = surf::parse_resolved_config_text(config_text, config_topic);
   if (config_.method != "pebble" && config_.method != "surf") {
     ROS_INFO("reward_node: method %s learns no reward; nothing to do", config_.method.c_str());
     return;
@@ -80,9 +79,9 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
         journal.empty() ? "" : journal.front() == '/' || run_folder_.empty() ? journal : run_folder_ + "/" + journal;
     if (!path.empty()) {
       if (!run_folder_.empty()) std::filesystem::create_directories(run_folder_);
-      replay(path, text->data);
+      replay(path, config_text);
       journal_ = std::make_unique<LearnerJournal>(path);
-      if (!replayed_) journal_->append_run(text->data);
+      if (!replayed_) journal_->append_run(config_text);
     }
     publish_model();
     if (learner_->round_open()) queries_pub_.publish(open_round_msg_);  // teachers see the open round again
@@ -398,6 +397,18 @@ void RewardLearnerBridge::complete_open_round(bool live) {
     ROS_INFO("reward_node: round %d complete: %d labelled of %d, model version %u (%.2f s)", stats.round,
              stats.labelled, stats.asked, model_version_, stats.seconds);
   round_done_.notify_all();
+}
+
+void RewardLearnerBridge::save_model_folder(const std::string& folder) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::filesystem::create_directories(folder + "/checkpoint");
+  {
+    std::ofstream config(folder + "/config.yaml");
+    config << "# resolved configuration of the run whose reward model this is (reward_node)\ncommit: " << commit_
+           << "\n" << config_.to_yaml();
+    if (!config.good()) throw std::runtime_error("cannot write " + folder + "/config.yaml");
+  }
+  learner_->ensemble().save(folder + "/checkpoint/reward.ckpt");
 }
 
 void RewardLearnerBridge::publish_model() {

@@ -36,6 +36,10 @@ class RewardLearnerBridge {
   ~RewardLearnerBridge();
   // False when the run's method learns no reward (sac): the node has nothing to do.
   bool active() const { return active_; }
+  const surf::ExperimentConfig& config() const { return config_; }
+  // Writes <folder>/config.yaml and <folder>/checkpoint/reward.ckpt: a folder that ~initial_model (and
+  // reward_model_server) loads.
+  void save_model_folder(const std::string& folder);
 
   bool add_transitions(surf_msgs::AddTransitions::Request& req, surf_msgs::AddTransitions::Response& res);
   bool feedback_round(surf_msgs::RunFeedbackRound::Request& req, surf_msgs::RunFeedbackRound::Response& res);

@@ -1,7 +1,6 @@
 #include "sim_server.h"
 
-#include <ros/topic.h>
-#include <std_msgs/String.h>
+#include <surf_msgs/node_support.h>
 
 #include "surf/loop/experiment_config.h"
 
@@ -17,11 +16,7 @@ namespace {
 
 template <typename T>
 T required(const ros::NodeHandle& nh, const std::string& name) {
-  T value;
-  if (!nh.getParam(name, value))
-    throw std::invalid_argument("parameter ~" + name +
-                                " is missing or of the wrong type (load config/sim_node.yaml)");
-  return value;
+  return surf_msgs::required_param<T>(nh, name, "config/sim_node.yaml");
 }
 
 size_t non_negative(int value, const std::string& name) {
@@ -46,10 +41,7 @@ std::string task_of_run(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   const auto topic = required<std::string>(private_nh, "config_topic");
   const double timeout = required<double>(private_nh, "config_timeout");
   ROS_INFO("sim_node: ~task is empty: waiting for the run's configuration on %s", topic.c_str());
-  const auto text =
-      ros::topic::waitForMessage<std_msgs::String>(topic, nh, timeout > 0 ? ros::Duration(timeout) : ros::Duration());
-  if (!text) throw std::runtime_error("no configuration on " + topic + " (is agent_node running?) and ~task is empty");
-  return surf::parse_resolved_config_text(text->data, topic).task;
+  return surf::parse_resolved_config_text(surf_msgs::wait_for_run_config(nh, topic, timeout, "sim_node"), topic).task;
 }
 
 }  // namespace

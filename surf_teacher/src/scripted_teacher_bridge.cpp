@@ -1,7 +1,6 @@
 #include "scripted_teacher_bridge.h"
 
-#include <ros/topic.h>
-#include <std_msgs/String.h>
+#include <surf_msgs/node_support.h>
 #include <surf_msgs/SubmitLabels.h>
 
 #include <cstdlib>
@@ -16,11 +15,8 @@ namespace surf_teacher {
 namespace {
 
 template <typename T>
-T required_param(ros::NodeHandle& nh, const std::string& name) {
-  T value;
-  if (!nh.getParam(name, value))
-    throw std::invalid_argument("parameter ~" + name + " is required (load config/scripted_teacher.yaml)");
-  return value;
+T required_param(const ros::NodeHandle& nh, const std::string& name) {
+  return surf_msgs::required_param<T>(nh, name, "config/scripted_teacher.yaml");
 }
 
 TeacherSettings settings_from_params(ros::NodeHandle& nh, ros::NodeHandle& p) {
@@ -29,10 +25,8 @@ TeacherSettings settings_from_params(ros::NodeHandle& nh, ros::NodeHandle& p) {
     const auto topic = required_param<std::string>(p, "config_topic");
     const double timeout = required_param<double>(p, "config_timeout");
     ROS_INFO("scripted_teacher: waiting for the run's configuration on %s", topic.c_str());
-    const auto text = ros::topic::waitForMessage<std_msgs::String>(
-        topic, nh, timeout > 0 ? ros::Duration(timeout) : ros::Duration());
-    if (!text) throw std::runtime_error("no configuration on " + topic + " (is agent_node running?)");
-    const surf::ExperimentConfig run = surf::parse_resolved_config_text(text->data, topic);
+    const surf::ExperimentConfig run = surf::parse_resolved_config_text(
+        surf_msgs::wait_for_run_config(nh, topic, timeout, "scripted_teacher"), topic);
     s.preset = run.feedback.teacher;
     s.seed = run.seed;
     s.double_multiplication = run.feedback.teacher_threshold_quirk;

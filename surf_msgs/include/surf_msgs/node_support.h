@@ -1,0 +1,48 @@
+// What every node of the graph does the same way with its parameters and the run's configuration (header
+// only; here because every node package depends on surf_msgs).
+#pragma once
+
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <std_msgs/String.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace surf_msgs {
+
+// Each node loads its commented yaml (the single source of defaults), so a missing parameter is an error
+// naming that file, never a silent built-in default.
+template <typename T>
+T required_param(const ros::NodeHandle& nh, const std::string& name, const std::string& yaml) {
+  T value;
+  if (!nh.getParam(name, value))
+    throw std::invalid_argument("parameter ~" + name + " is required (load " + yaml + ")");
+  return value;
+}
+
+// The text of the run's latched configuration topic (agent_node's, or a replayed bag's). The timeout is in
+// wall seconds (0: forever): under simulated time the clock may not run yet, or jump to the bag's start.
+inline std::string wait_for_run_config(ros::NodeHandle& nh, const std::string& topic, double timeout_s,
+                                       const std::string& node) {
+  ros::CallbackQueue queue;
+  std::string text;
+  bool received = false;
+  ros::SubscribeOptions options = ros::SubscribeOptions::create<std_msgs::String>(
+      topic, 1,
+      [&](const std_msgs::String::ConstPtr& m) {
+        text = m->data;
+        received = true;
+      },
+      ros::VoidPtr(), &queue);
+  ros::Subscriber sub = nh.subscribe(options);
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout_s);
+  while (ros::ok() && !received && (timeout_s <= 0 || ros::WallTime::now() < deadline))
+    queue.callAvailable(ros::WallDuration(0.1));
+  if (!received)
+    throw std::runtime_error(node + ": no configuration on " + topic + " (is agent_node running? for a replay: " +
+                             "is rosbag play running?)");
+  return text;
+}
+
+}  // namespace surf_msgs

@@ -1,0 +1,117 @@
+// A recorded run replayed into a live reward_node (launch/replay.launch: rosbag play with its clock, reward_node
+// in replay mode, the scripted teacher): the replay trains the recorded run's reward model again, byte for byte
+// (fp32, same teacher), and a bag with a missing transition or a bag that ends early is reported, not trained
+// on silently. Both launches run against this test's master, as a user would type them.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <surf_msgs/Transition.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string param(const std::string& name) {
+  std::string value;
+  if (!ros::NodeHandle("~").getParam(name, value)) ADD_FAILURE() << "missing test parameter ~" << name;
+  return value;
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+int run(const std::string& command, const std::string& log) {
+  const std::string line = command + " > " + log + " 2>&1";
+  return std::system(line.c_str());
+}
+
+// A copy of the recorded bag's configuration and transitions, without the transitions `drop` says.
+template <typename Drop>
+void copy_bag(const std::string& from, const std::string& to, Drop drop) {
+  rosbag::Bag in(from, rosbag::bagmode::Read), out(to, rosbag::bagmode::Write);
+  for (const auto& m : rosbag::View(in)) {
+    if (m.getTopic() != "/surf/config" && m.getTopic() != "/surf/transitions") continue;
+    if (auto t = m.instantiate<surf_msgs::Transition>(); t && drop(t->step)) continue;
+    out.write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
+  }
+}
+
+class Replay : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    folder_ = param("folder");
+    fs::create_directories(folder_);
+    // The recorded run: SURF smoke, in one process (experiment_driver writes its bag).
+    const std::string record = "roslaunch " + param("experiment_launch") +
+                               " graph:=false preset:=smoke method:=surf precision:=fp32 seed:=5 commit:=test"
+                               " results_dir:=" + folder_ + " run_name:=recorded";
+    ASSERT_EQ(run(record, folder_ + "/recorded.log"), 0) << record;
+    ASSERT_TRUE(fs::exists(folder_ + "/recorded/run.bag"));
+  }
+  // Replays `bag` into a fresh output folder and returns its replay.json.
+  static std::string replay(const std::string& bag, const std::string& name, const std::string& extra = "") {
+    const std::string out = folder_ + "/" + name;
+    const std::string command = "roslaunch " + param("replay_launch") + " bag:=" + bag + " out:=" + out + " " + extra;
+    run(command, out + ".log");  // roslaunch says 0 however its required node ended: replay.json tells
+    return read_file(out + "/replay.json");
+  }
+  static std::string folder_;
+};
+std::string Replay::folder_;
+
+TEST_F(Replay, TrainsTheRecordedRunsRewardModelAgain) {
+  const std::string json = replay(folder_ + "/recorded/run.bag", "replay");
+  EXPECT_NE(json.find("\"outcome\": \"complete\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"steps_replayed\": 3000"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"step\": 1000"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"step\": 2000"), std::string::npos) << json;
+  const std::string replayed = read_file(folder_ + "/replay/checkpoint/reward.ckpt");
+  ASSERT_FALSE(replayed.empty());
+  EXPECT_TRUE(replayed == read_file(folder_ + "/recorded/checkpoint/reward.ckpt"))
+      << "the replayed reward model differs from the recorded run's";
+  // The folder serves as an initial model: its config names the run's task.
+  EXPECT_NE(read_file(folder_ + "/replay/config.yaml").find("walker-walk"), std::string::npos);
+  // A second replay into the same folder is refused (nothing overwritten).
+  const std::string again = "roslaunch " + param("replay_launch") + " bag:=" + folder_ + "/recorded/run.bag out:=" +
+                            folder_ + "/replay";
+  run(again, folder_ + "/replay_again.log");
+  EXPECT_NE(read_file(folder_ + "/replay_again.log").find("already holds a replay"), std::string::npos);
+  EXPECT_TRUE(read_file(folder_ + "/replay/checkpoint/reward.ckpt") == replayed);
+}
+
+TEST_F(Replay, AMissingTransitionStopsTheReplayWithItsStep) {
+  const std::string bag = folder_ + "/gap.bag";
+  copy_bag(folder_ + "/recorded/run.bag", bag, [](uint64_t step) { return step == 1500; });
+  const std::string json = replay(bag, "replay_gap");
+  EXPECT_NE(json.find("\"outcome\": \"failed\""), std::string::npos) << json;
+  EXPECT_NE(json.find("steps 1500..1500 never arrived"), std::string::npos) << json;
+  EXPECT_FALSE(fs::exists(folder_ + "/replay_gap/checkpoint/reward.ckpt")) << "a failed replay leaves no model";
+}
+
+TEST_F(Replay, ABagThatEndsEarlyKeepsTheRoundsItHad) {
+  const std::string bag = folder_ + "/short.bag";
+  copy_bag(folder_ + "/recorded/run.bag", bag, [](uint64_t step) { return step >= 1500; });
+  const std::string json = replay(bag, "replay_short", "idle_timeout:=3");
+  EXPECT_NE(json.find("\"outcome\": \"the bag ended early\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"steps_replayed\": 1500"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"step\": 1000"), std::string::npos) << json;
+  EXPECT_EQ(json.find("\"step\": 2000"), std::string::npos) << json;
+  EXPECT_TRUE(fs::exists(folder_ + "/replay_short/checkpoint/reward.ckpt"));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "replay_test");
+  return RUN_ALL_TESTS();
+}
