@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Graph benchmark (issue 6): environment steps per second of the same run through the split ROS graph
-(roslaunch launch/experiment.launch: sim_node, agent_node, reward_node, scripted teacher, rosbag record) and in one
+(roslaunch launch/experiment.launch: sim_node, agent_node writing run.bag, reward_node, scripted teacher) and in one
 process (surf_run), measured in the same invocation on the same configuration. Steps/s = last episode's step /
 its wall time since the experiment started (start-up and connection excluded on both sides; evaluation episodes
 and feedback rounds included). Target: the graph within 10 % of in-process.
@@ -11,6 +11,7 @@ import argparse
 import csv
 import json
 import os
+import re
 import shutil
 import socket
 import subprocess
@@ -56,7 +57,15 @@ def run_graph(args, results, name, record):
     with open(os.path.join(results, name + ".log"), "w") as log:
         subprocess.run(cmd, check=True, env=env, stdout=log, stderr=subprocess.STDOUT)
     shutil.rmtree(env["ROS_HOME"], ignore_errors=True)
-    return steps_per_second(os.path.join(results, name))
+    return steps_per_second(os.path.join(results, name)), simulator_waits(os.path.join(results, name + ".log"))
+
+
+def simulator_waits(log):
+    """agent_node's closing line: mean ms it waited for sim_node per training / evaluation step."""
+    with open(log, errors="replace") as f:
+        m = re.search(r"waited for the simulator ([0-9.]+) ms per training step \((\d+)\), ([0-9.]+) ms per "
+                      r"evaluation step \((\d+)\)", f.read())
+    return (float(m.group(1)), float(m.group(3))) if m else (float("nan"), float("nan"))
 
 
 def main():
@@ -78,10 +87,12 @@ def main():
     for r in range(args.repeats):
         t = time.time()
         inproc.append(run_inprocess(args, os.path.join(results, "inprocess-%d" % r)))
-        graph.append(run_graph(args, results, "graph-%d" % r, True))
-        graph_nobag.append(run_graph(args, results, "graph-nobag-%d" % r, False))
-        print("pair %d: in-process %.1f steps/s, graph %.1f (without bag %.1f) steps/s (%.0f s)"
-              % (r, inproc[-1], graph[-1], graph_nobag[-1], time.time() - t), flush=True)
+        speed, waits = run_graph(args, results, "graph-%d" % r, True)
+        graph.append(speed)
+        graph_nobag.append(run_graph(args, results, "graph-nobag-%d" % r, False)[0])
+        print("pair %d: in-process %.1f steps/s, graph %.1f (without bag %.1f) steps/s (%.0f s); the agent waited "
+              "%.3f ms per training step and %.3f ms per evaluation step for sim_node"
+              % (r, inproc[-1], graph[-1], graph_nobag[-1], time.time() - t, waits[0], waits[1]), flush=True)
     best = lambda v: max(v)  # the least disturbed run of each kind (the machine is shared)
     ratio = best(graph) / best(inproc)
     print("\n| %s %s, %d steps | steps/s (best of %d) |" % (args.method, args.preset, args.steps, args.repeats))

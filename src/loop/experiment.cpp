@@ -176,9 +176,12 @@ void Experiment::step(ExperimentObserver* observer) {
     action = agent_->act(obs_, /*sample=*/true);
   }
 
+  // The step is started before the learning block and collected after it: a remote simulator computes it
+  // while the agent updates (same results: the update does not use the step, and in-process tasks step in
+  // finish_step()).
+  task_->start_step(action.cast<double>());
   learning_block(observer);
-
-  const StepResult result = task_->step(action.cast<double>());
+  const StepResult result = task_->finish_step();
   const Eigen::VectorXf next_obs = result.observation.cast<float>();
   const float true_reward = static_cast<float>(result.reward);
   const float reward = learner_ ? learner_->predict(obs_, action) : true_reward;

@@ -235,6 +235,25 @@ TEST(TaskModelFiles, MissingAndBrokenFilesNameThePathAndTheReason) {
   EXPECT_NO_THROW(make_task("walker-walk"));
 }
 
+
+TEST(TaskUse, StartAndFinishStepIsStep) {
+  const auto split = make_task("walker-walk"), whole = make_task("walker-walk");
+  split->reset(3);
+  whole->reset(3);
+  const Eigen::VectorXd action = Eigen::VectorXd::Constant(split->spec().action_dim, 0.3);
+  for (int i = 0; i < 5; ++i) {
+    split->start_step(action);
+    const StepResult a = split->finish_step();
+    const StepResult b = whole->step(action);
+    EXPECT_EQ(a.observation, b.observation);  // bit for bit: the default computes the step in finish_step()
+    EXPECT_EQ(a.reward, b.reward);
+    EXPECT_EQ(a.episode_step, b.episode_step);
+  }
+  expect_throw_with<std::logic_error>([&] { split->finish_step(); }, "without start_step");
+  split->start_step(action);
+  expect_throw_with<std::logic_error>([&] { split->start_step(action); }, "twice");
+}
+
 }  // namespace
 }  // namespace test
 }  // namespace surf

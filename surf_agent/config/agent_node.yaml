@@ -24,5 +24,5 @@ feedback: sync               # sync: the agent waits for each round's model (the
                              #   model is installed (and the buffer relabelled) when it arrives - for humans
 learner_status_topic: /surf/learner_status  # async: labelled-feedback counts
 record_topics: [/surf/config, /surf/status, /surf/evaluation, /surf/feedback_round, /surf/transitions,
-                /surf/queries, /surf/labels, /surf/reward_model, /surf/learner_status, /tf, /clock]
+                /surf/queries, /surf/labels, /surf/reward_model, /surf/learner_status, /tf]
                              # what run.bag holds (record_bag: true)

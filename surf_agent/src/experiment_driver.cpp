@@ -108,7 +108,9 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
     auto task = std::make_unique<RemoteTask>(nh, sim, timeout);
     train_task_ = task.get();
     parts.task = std::move(task);
-    parts.eval_task = std::make_unique<RemoteTask>(nh, sim, timeout);
+    auto eval_task = std::make_unique<RemoteTask>(nh, sim, timeout);
+    eval_task_ = eval_task.get();
+    parts.eval_task = std::move(eval_task);
     if (config.method != "sac") {
       RemoteLearnerOptions o;
       o.transitions_service = required_param<std::string>(p, "transitions_service");
@@ -171,6 +173,10 @@ int ExperimentDriver::run() {
   recorder_->checkpoint();
   publish_status(true);
   ros::WallDuration(1.0).sleep();  // ROS 1 drops what is queued when a node exits: let the last status go out
+  if (train_task_)  // what the split graph costs per step (training steps overlap the SAC update)
+    ROS_INFO("agent: waited for the simulator %.3f ms per training step (%ld), %.3f ms per evaluation step (%ld)",
+             train_task_->mean_wait_ms(), static_cast<long>(train_task_->steps_called()), eval_task_->mean_wait_ms(),
+             static_cast<long>(eval_task_->steps_called()));
   ROS_INFO("agent: finished %ld steps in %s; results in %s",
            static_cast<long>(experiment_->step_count()), surf::format_duration(experiment_->wall_seconds()).c_str(),
            recorder_->folder().c_str());

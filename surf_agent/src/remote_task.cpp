@@ -60,11 +60,28 @@ Eigen::VectorXd RemoteTask::reset(uint64_t seed) {
 }
 
 surf::StepResult RemoteTask::step(const Eigen::Ref<const Eigen::VectorXd>& action) {
+  start_step(action);
+  return finish_step();
+}
+
+void RemoteTask::start_step(const Eigen::Ref<const Eigen::VectorXd>& action) {
   if (!started_ || episode_over_) throw std::logic_error("remote task: step before reset or after the episode's end");
-  surf_msgs::EnvStep srv;
-  srv.request.action.assign(action.data(), action.data() + action.size());
-  call(step_, srv, "step");
-  const auto& r = srv.response;
+  if (in_flight_.valid()) throw std::logic_error("remote task: start_step() twice without finish_step()");
+  pending_ = surf_msgs::EnvStep();
+  pending_.request.action.assign(action.data(), action.data() + action.size());
+  in_flight_ = std::async(std::launch::async, [this] { return step_.call(pending_); });
+}
+
+surf::StepResult RemoteTask::finish_step() {
+  if (!in_flight_.valid()) throw std::logic_error("remote task: finish_step() without start_step()");
+  const ros::WallTime start = ros::WallTime::now();
+  const bool called = in_flight_.get();
+  wait_s_ += (ros::WallTime::now() - start).toSec();
+  ++steps_;
+  // A lock-step call is not repeated blindly (the simulator may have stepped): a lost connection is an error.
+  if (!called) throw std::runtime_error(surf::str("simulator ", namespace_, ": step call failed (sim_node gone?)"));
+  if (!pending_.response.ok) throw std::invalid_argument(surf::str("simulator ", namespace_, ": ", pending_.response.error));
+  const auto& r = pending_.response;
   surf::StepResult result;
   result.observation = Eigen::Map<const Eigen::VectorXd>(r.observation.data(), r.observation.size());
   result.reward = r.reward;

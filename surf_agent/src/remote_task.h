@@ -5,6 +5,9 @@
 #include <ros/ros.h>
 #include <surf_msgs/SimState.h>
 
+#include <surf_msgs/EnvStep.h>
+
+#include <future>
 #include <string>
 
 #include "surf/tasks/task.h"
@@ -19,6 +22,9 @@ class RemoteTask : public surf::Task {
   const surf::TaskSpec& spec() const override { return spec_; }
   Eigen::VectorXd reset(uint64_t seed) override;
   surf::StepResult step(const Eigen::Ref<const Eigen::VectorXd>& action) override;
+  // The step's service call runs on a background thread until finish_step() (the agent updates meanwhile).
+  void start_step(const Eigen::Ref<const Eigen::VectorXd>& action) override;
+  surf::StepResult finish_step() override;
   Eigen::VectorXd observation() const override;
   // The state the simulator returned last (exact: sim_node sends the full state with every answer).
   surf::SimState save_state() const override;
@@ -30,11 +36,19 @@ class RemoteTask : public surf::Task {
   // The simulator state before the last step (at the observation the action was taken in).
   const surf_msgs::SimState& state_before_last_step() const { return previous_state_; }
 
+  // Step calls so far and the mean wall time the caller waited for each in finish_step() / step() [ms].
+  int64_t steps_called() const { return steps_; }
+  double mean_wait_ms() const { return steps_ ? 1e3 * wait_s_ / steps_ : 0.0; }
+
  private:
   template <typename Service>
   void call(ros::ServiceClient& client, Service& srv, const char* what);
 
   std::string namespace_;
+  surf_msgs::EnvStep pending_;
+  std::future<bool> in_flight_;  // the started step's call
+  int64_t steps_ = 0;
+  double wait_s_ = 0.0;
   ros::ServiceClient reset_, step_;
   surf::TaskSpec spec_;
   Eigen::VectorXd observation_;

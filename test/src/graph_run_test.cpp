@@ -113,7 +113,7 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   EXPECT_EQ(counts["/surf/evaluation"], 3);
   EXPECT_GE(counts["/surf/status"], 2);
   EXPECT_GT(counts["/tf"], 100);
-  EXPECT_GT(counts["/clock"], 3000);
+  EXPECT_EQ(counts["/clock"], 0);  // not recorded: rosbag play makes its own clock, and each one woke the agent
   ASSERT_EQ(steps.size(), status.total_steps) << "every transition once, in order";
   for (size_t i = 0; i < steps.size(); ++i) ASSERT_EQ(steps[i], i);
   if (preferences) {

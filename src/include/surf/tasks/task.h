@@ -93,6 +93,14 @@ class Task {
   // done()) and the task is usable again after reset().
   virtual StepResult step(const Eigen::Ref<const Eigen::VectorXd>& action) = 0;
 
+  // step(action) in two halves, so that the caller can work while the step is computed elsewhere (a simulator
+  // in another process: the agent's SAC update overlaps the round trip). start_step() then finish_step() gives
+  // exactly step(action); nothing else may be called in between. This default computes the whole step in
+  // finish_step(), so in-process tasks do what they always did (its errors are thrown there); a second
+  // start_step() before finish_step(), or finish_step() alone, is a std::logic_error.
+  virtual void start_step(const Eigen::Ref<const Eigen::VectorXd>& action);
+  virtual StepResult finish_step();
+
   // The observation of the current state (after reset/step/restore_state); throws std::logic_error before
   // reset.
   virtual Eigen::VectorXd observation() const = 0;
@@ -112,6 +120,10 @@ class Task {
   // without the fixed world body. Throws std::logic_error before reset, and for a task without bodies (this
   // default, for tasks that are not MuJoCo simulations).
   virtual std::vector<BodyPose> body_poses() const;
+
+ private:
+  Eigen::VectorXd started_action_;  // the default start_step()'s action
+  bool step_started_ = false;
 };
 
 // The known task names: "walker-stand", "walker-walk", "walker-run", "cheetah-run", and whichever others are
