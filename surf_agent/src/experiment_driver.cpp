@@ -46,6 +46,7 @@ std::vector<std::string> argument_overrides(ros::NodeHandle& p) {
 }  // namespace
 
 ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
+  surf_msgs::log_effective_params(p, "agent");
   const auto config_path = required_param<std::string>(p, "config");
   const bool graph = required_param<bool>(p, "graph");
   const auto teacher = required_param<std::string>(p, "teacher");

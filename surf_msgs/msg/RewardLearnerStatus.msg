@@ -13,4 +13,5 @@ uint32 complete_episodes      # in the episode store (at most 100)
 uint32 labels_accepted        # stored labels, duplicates of stored labels included
 uint32 labels_refused         # unknown or closed-round query ids, a different answer to a stored label, bad fields
 uint32 transitions_refused    # batches refused: wrong sizes, NaN / Inf, a gap in the step order
+uint32 rounds_refused         # RunFeedbackRound requests refused: wrong step, over the budget, NaN returns, ...
 string last_refusal           # the reason of the last refusal (empty when none)

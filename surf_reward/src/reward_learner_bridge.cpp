@@ -31,6 +31,7 @@ T required_param(const ros::NodeHandle& nh, const std::string& name) {
 }  // namespace
 
 RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p) : nh_(nh) {
+  surf_msgs::log_effective_params(p, "reward_node");
   const auto config_topic = required_param<std::string>(p, "config_topic");
   const double timeout = required_param<double>(p, "config_timeout");
   send_true_rewards_ = required_param<bool>(p, "send_true_rewards");
@@ -140,8 +141,8 @@ void RewardLearnerBridge::replay(const std::string& path, const std::string& run
            learner_->round_open() ? " and one open" : "", model_version_);
 }
 
-void RewardLearnerBridge::refuse(const std::string& reason, bool label) {
-  (label ? labels_refused_ : transitions_refused_) += 1;
+void RewardLearnerBridge::refuse(const std::string& reason, Refused what) {
+  (what == Refused::kLabel ? labels_refused_ : what == Refused::kTransitions ? transitions_refused_ : rounds_refused_) += 1;
   last_refusal_ = reason;
   ROS_WARN("reward_node: refused: %s", reason.c_str());
   publish_status();
@@ -151,7 +152,7 @@ bool RewardLearnerBridge::add_transitions(surf_msgs::AddTransitions::Request& re
                                           surf_msgs::AddTransitions::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
   const std::string error = store_transitions(req, true);
-  if (!error.empty()) refuse(error, false);
+  if (!error.empty()) refuse(error, Refused::kTransitions);
   res.ok = error.empty();
   res.error = error;
   res.next_step = next_step_;
@@ -206,7 +207,7 @@ bool RewardLearnerBridge::feedback_round(surf_msgs::RunFeedbackRound::Request& r
   auto fail = [&](const std::string& why) {
     res.ok = false;
     res.error = why;
-    ROS_WARN("reward_node: feedback round at step %lu refused: %s", static_cast<unsigned long>(req.step), why.c_str());
+    refuse(surf::str("feedback round at step ", req.step, ": ", why), Refused::kRound);
     return true;
   };
   const bool known = requested_steps_.count(req.step) > 0;
@@ -351,7 +352,7 @@ bool RewardLearnerBridge::submit_labels(surf_msgs::SubmitLabels::Request& req, s
     if (!why.empty()) {
       res.refused_query_ids.push_back(label.query_id);
       res.refused_reasons.push_back(why);
-      refuse(why, true);
+      refuse(why, Refused::kLabel);
       continue;
     }
     try {
@@ -435,6 +436,7 @@ void RewardLearnerBridge::publish_status() {
   s.labels_accepted = labels_accepted_;
   s.labels_refused = labels_refused_;
   s.transitions_refused = transitions_refused_;
+  s.rounds_refused = rounds_refused_;
   s.last_refusal = last_refusal_;
   status_pub_.publish(s);
 }

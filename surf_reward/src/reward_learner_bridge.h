@@ -61,7 +61,8 @@ class RewardLearnerBridge {
   void complete_open_round(bool live);
   void publish_model();
   void publish_status();
-  void refuse(const std::string& reason, bool label);
+  enum class Refused { kLabel, kTransitions, kRound };
+  void refuse(const std::string& reason, Refused what);
 
   ros::NodeHandle nh_;
   bool active_ = false;
@@ -92,7 +93,7 @@ class RewardLearnerBridge {
   uint32_t model_version_ = 0;
   uint64_t model_step_ = 0;
 
-  uint32_t labels_accepted_ = 0, labels_refused_ = 0, transitions_refused_ = 0;
+  uint32_t labels_accepted_ = 0, labels_refused_ = 0, transitions_refused_ = 0, rounds_refused_ = 0;
   std::string last_refusal_;
   std::unique_ptr<LearnerJournal> journal_;
   bool replayed_ = false;

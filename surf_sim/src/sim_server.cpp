@@ -47,6 +47,7 @@ std::string task_of_run(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
 }  // namespace
 
 SimServer::SimServer(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
+  surf_msgs::log_effective_params(private_nh, "sim_node");
   // No defaults in code: config/sim_node.yaml is the single source (loaded by the launch files).
   std::string task_name = required<std::string>(private_nh, "task");
   if (task_name.empty()) task_name = task_of_run(nh, private_nh);

@@ -62,6 +62,7 @@ ScriptedTeacherBridge::ScriptedTeacherBridge(ros::NodeHandle& nh, ros::NodeHandl
 
 ScriptedTeacherBridge::ScriptedTeacherBridge(ros::NodeHandle& nh, ros::NodeHandle& p, const TeacherSettings& s)
     : teacher_(config_from(s, p)), teacher_id_(required_param<std::string>(p, "teacher_id")), seed_(s.seed) {
+  surf_msgs::log_effective_params(p, "scripted_teacher");
   if (teacher_id_.empty()) teacher_id_ = s.preset;
   const auto topic = required_param<std::string>(p, "queries_topic");
   const auto service = required_param<std::string>(p, "submit_service");

@@ -117,6 +117,7 @@ class ExternalTeacher(unittest.TestCase):
             self.assertEqual(m.teacher_id, "test-script")
         self.assertEqual(status.labels_refused, refused_expected)
         self.assertEqual(status.transitions_refused, 2)
+        self.assertEqual(status.rounds_refused, 1)
         self.assertEqual(status.labelled_feedback, 20)
         self.assertEqual(status.pending_queries, 0)
 

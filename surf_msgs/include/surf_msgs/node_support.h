@@ -6,8 +6,11 @@
 #include <ros/ros.h>
 #include <std_msgs/String.h>
 
+#include <algorithm>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace surf_msgs {
 
@@ -19,6 +22,24 @@ T required_param(const ros::NodeHandle& nh, const std::string& name, const std::
   if (!nh.getParam(name, value))
     throw std::invalid_argument("parameter ~" + name + " is required (load " + yaml + ")");
   return value;
+}
+
+// Logs every parameter of the node's private namespace (what the yaml and the launch resolved to), sorted.
+inline void log_effective_params(const ros::NodeHandle& private_nh, const std::string& node) {
+  std::vector<std::string> names;
+  ros::param::getParamNames(names);
+  std::sort(names.begin(), names.end());
+  const std::string prefix = private_nh.getNamespace() + "/";
+  std::ostringstream out;
+  out << node << ": effective parameters of " << private_nh.getNamespace() << ":";
+  for (const auto& name : names) {
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    XmlRpc::XmlRpcValue value;
+    if (!ros::param::get(name, value)) continue;
+    out << "\n  " << name.substr(prefix.size()) << ": ";
+    value.write(out);
+  }
+  ROS_INFO_STREAM(out.str());
 }
 
 // The text of the run's latched configuration topic (agent_node's, or a replayed bag's). The timeout is in
