@@ -23,6 +23,8 @@ feedback: sync               # sync: the agent waits for each round's model (the
                              #   keeps training while the teacher labels, rounds queue in reward_node, and each
                              #   model is installed (and the buffer relabelled) when it arrives - for humans
 learner_status_topic: /surf/learner_status  # async: labelled-feedback counts
+open_rounds_timeout: 0.0     # async: [s] the agent, its steps done, waits for rounds still being answered, so
+                             #   that their labels train the final reward model (0: as long as it takes)
 record_topics: [/surf/config, /surf/status, /surf/evaluation, /surf/feedback_round, /surf/transitions,
                 /surf/queries, /surf/labels, /surf/reward_model, /surf/learner_status, /tf]
                              # what run.bag holds (record_bag: true)

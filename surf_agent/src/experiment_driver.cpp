@@ -123,6 +123,7 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
       if (feedback != "sync" && feedback != "async")
         throw std::invalid_argument("~feedback must be sync or async, got '" + feedback + "'");
       o.asynchronous = feedback == "async";
+      open_rounds_timeout_ = required_param<double>(p, "open_rounds_timeout");
       o.status_topic = required_param<std::string>(p, "learner_status_topic");
       auto learner = std::make_unique<RemoteLearner>(nh, config, parts.task->spec(), o);
       remote_learner_ = learner.get();
@@ -170,6 +171,8 @@ int ExperimentDriver::run() {
     publish_status(false);
     return 1;
   }
+  if (remote_learner_ && !remote_learner_->wait_for_open_rounds(open_rounds_timeout_))
+    ROS_WARN("agent: asynchronous feedback still open after %.0f s; finishing without it", open_rounds_timeout_);
   experiment_->finish(this);
   recorder_->checkpoint();
   publish_status(true);

@@ -47,6 +47,7 @@ class ExperimentDriver : public surf::ExperimentObserver {
   std::map<std::string, boost::shared_ptr<ros::M_string>> bag_headers_;  // per own topic (latching flag)
   ros::Publisher status_pub_, eval_pub_, round_pub_, config_pub_, transition_pub_;
   RemoteTask* train_task_ = nullptr;          // graph mode: the simulator behind the experiment's task
+  double open_rounds_timeout_ = 0.0;          // async: how long the finished agent waits for open rounds
   RemoteTask* eval_task_ = nullptr;           //   and behind its evaluation episodes
   RemoteLearner* remote_learner_ = nullptr;   // graph mode, pebble / surf
   double status_period_ = 1.0;

@@ -36,6 +36,7 @@ RemoteLearner::RemoteLearner(ros::NodeHandle& nh, const surf::ExperimentConfig& 
     status_sub_ = nh_.subscribe<surf_msgs::RewardLearnerStatus>(
         options_.status_topic, 10, [this](const surf_msgs::RewardLearnerStatus::ConstPtr& m) {
           labelled_feedback_ = static_cast<int>(m->labelled_feedback);
+          status_ = m;
         });
   }
 }
@@ -45,6 +46,30 @@ bool RemoteLearner::take_new_model() {
   load(*latest_);
   ROS_INFO("agent: reward model version %u installed (asynchronous); relabelling", model_version_);
   return true;
+}
+
+bool RemoteLearner::wait_for_open_rounds(double timeout) {
+  if (!options_.asynchronous) return true;
+  // Model version v is the one trained by round v - 1: all rounds are done at version rounds_. The learner's
+  // status at that version brings the final labelled count (it is published every status_period).
+  const ros::WallTime start = ros::WallTime::now();
+  ros::WallTime last_log;
+  auto done = [this] {
+    return latest_ && latest_->version >= uint32_t(rounds_) && status_ && status_->model_version >= uint32_t(rounds_);
+  };
+  while (ros::ok() && !done()) {
+    if (timeout > 0 && (ros::WallTime::now() - start).toSec() > timeout) return false;
+    if ((ros::WallTime::now() - last_log).toSec() >= 10.0) {
+      last_log = ros::WallTime::now();
+      ROS_INFO("agent: steps done; waiting for the asynchronous feedback round(s): model version %u of %d, %u "
+               "queries of the open round unanswered", latest_ ? latest_->version : 0u, rounds_,
+               status_ ? status_->pending_queries : 0u);
+    }
+    ros::spinOnce();
+    ros::WallDuration(0.05).sleep();
+  }
+  take_new_model();
+  return done();
 }
 
 void RemoteLearner::load(const surf_msgs::RewardModel& model) {

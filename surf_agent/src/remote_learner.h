@@ -53,6 +53,9 @@ class RemoteLearner : public surf::RewardLearning {
   void save(const std::string& prefix) const override { ensemble_->save(prefix + "reward.ckpt"); }
 
   uint32_t model_version() const { return model_version_; }
+  // Asynchronous schedule, at the end of the run: waits until every asked round is answered and trained (its
+  // model installed), logging what is pending every 10 s; `timeout` [s] (0: forever). False on timeout.
+  bool wait_for_open_rounds(double timeout);
 
  private:
   void flush();
@@ -62,7 +65,8 @@ class RemoteLearner : public surf::RewardLearning {
 
   ros::NodeHandle nh_;
   ros::Subscriber model_sub_, status_sub_;
-  surf_msgs::RewardModel::ConstPtr latest_;  // asynchronous: the newest model received (installed by take_new_model)
+  surf_msgs::RewardModel::ConstPtr latest_;
+  surf_msgs::RewardLearnerStatus::ConstPtr status_;  // asynchronous: the latest learner status  // asynchronous: the newest model received (installed by take_new_model)
   surf::ExperimentConfig config_;
   RemoteLearnerOptions options_;
   int obs_dim_ = 0, action_dim_ = 0;

@@ -14,3 +14,4 @@ queries_topic: /surf/queries   # QueryRound messages from the reward learner
 submit_service: /surf/submit_labels
 fault_exit_after_labels: 0     # tests only: > 0 delivers that many labels of a round and exits as if killed,
 fault_marker: ""               #   once (this file is created then); the restart rostest uses it with respawn
+answer_delay: 0.0              # tests only: [s, wall] each round's labels are held this long (a slow teacher)

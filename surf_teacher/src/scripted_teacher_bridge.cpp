@@ -70,6 +70,7 @@ ScriptedTeacherBridge::ScriptedTeacherBridge(ros::NodeHandle& nh, ros::NodeHandl
   if (!(resend > 0)) throw std::invalid_argument("~resend_period must be > 0");
   fault_after_ = required_param<int>(p, "fault_exit_after_labels");
   fault_marker_ = required_param<std::string>(p, "fault_marker");
+  answer_delay_ = required_param<double>(p, "answer_delay");
   ROS_INFO("scripted_teacher: preset %s, seed %lu, threshold quirk %d, id %s, queries %s, labels -> %s, resend every "
            "%.2f s", s.preset.c_str(), static_cast<unsigned long>(s.seed), int(s.double_multiplication),
            teacher_id_.c_str(), topic.c_str(), service.c_str(), resend);
@@ -120,11 +121,12 @@ void ScriptedTeacherBridge::on_round(const surf_msgs::QueryRound::ConstPtr& roun
     unacknowledged_[label.query_id] = label;
   }
   ROS_INFO("scripted_teacher: round %u: %zu labels", round->feedback_round, n);
+  hold_until_ = ros::WallTime::now() + ros::WallDuration(answer_delay_);
   deliver();
 }
 
 void ScriptedTeacherBridge::deliver() {
-  if (unacknowledged_.empty()) return;
+  if (unacknowledged_.empty() || ros::WallTime::now() < hold_until_) return;
   surf_msgs::SubmitLabels srv;
   for (const auto& [id, label] : unacknowledged_) srv.request.labels.push_back(label);
   // Fault injection for the restart test: deliver part of a round, then die as if killed (once per marker file).

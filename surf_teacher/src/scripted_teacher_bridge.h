@@ -46,6 +46,8 @@ class ScriptedTeacherBridge {
   ros::ServiceClient submit_;
   ros::Timer resend_timer_;
   int fault_after_ = 0;       // tests: > 0 exits after that many labels are acknowledged (once)
+  double answer_delay_ = 0.0;  // tests: [s] a round waits this long before its labels are delivered
+  ros::WallTime hold_until_;
   std::string fault_marker_;
 };
 

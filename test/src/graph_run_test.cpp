@@ -137,6 +137,15 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     EXPECT_EQ(status.labelled_feedback, 20u);
   }
 
+  // The agent's final reward model is the learner's last one (asynchronous: it waited for the open round).
+  bool final_check = false;
+  if (ros::NodeHandle("~").getParam("final_model_is_the_learners", final_check) && final_check) {
+    const std::string agent = read_file(folder + "/checkpoint/reward.ckpt");
+    EXPECT_FALSE(agent.empty());
+    EXPECT_TRUE(agent == read_file(folder + "/reward_node/reward.ckpt"))
+        << "the agent ended with another reward model than reward_node's last";
+  }
+
   // The offline trainer on this run's bag: it rebuilds the labels and trains a model a run folder can serve.
   if (preferences) {
     const std::string offline = folder + "_offline";
