@@ -104,7 +104,7 @@ void EpisodeStore::load(const std::string& path) {
           str("episode store file ", path, " has obs/action dims ", obs_dim, "/", action_dim, ", this store ",
               obs_dim_, "/", action_dim_));
   in.i64("max_episodes");
-  int64_t evicted = in.i64("evicted");
+  int64_t evicted = in.kind_version() >= 2 ? in.i64("evicted") : 0;  // version 1 did not count evictions
   const uint64_t count = in.u64("episodes");
   require(count >= 1, str("episode store file ", path, ": no in-progress episode record"));
   std::deque<Episode> episodes;

@@ -8,6 +8,7 @@
 
 #include "surf/reward/episode_store.h"
 #include "surf/reward/pair_store.h"
+#include "surf/nn/serialize.h"
 
 namespace surf::reward {
 namespace {
@@ -101,6 +102,28 @@ TEST(EpisodeStore, ErrorsAndDeterminism) {
   SegmentPairs x = store.sample_pairs(7, 4, a), y = store.sample_pairs(7, 4, b);
   EXPECT_EQ(x.first, y.first);
   EXPECT_EQ(x.second, y.second);
+}
+
+TEST(EpisodeStore, LoadsVersionOneFilesWithoutTheEvictionCount) {
+  // Version 1 (before the evicted count; e.g. the label-efficiency dataset cache) is still read.
+  nn::BinaryWriter out;
+  out.i64("obs_dim", 2);
+  out.i64("action_dim", 1);
+  out.i64("max_episodes", 4);
+  out.u64("episodes", 2);
+  const std::vector<float> features = {1, 2, 3, 4, 5, 6}, rewards = {0.5f, 0.25f};  // 2 steps of 3 features
+  for (int k = 0; k < 2; ++k) {
+    out.floats("features", features.data(), k == 0 ? features.size() : 0);
+    out.floats("rewards", rewards.data(), k == 0 ? rewards.size() : 0);
+  }
+  const std::string path = ::testing::TempDir() + "/episodes_v1.ckpt";
+  out.save(path, "episode_store", 1);
+  EpisodeStore loaded(2, 1, 4);
+  loaded.load(path);
+  EXPECT_EQ(loaded.num_episodes(), 1);
+  EXPECT_EQ(loaded.evicted(), 0);
+  EXPECT_EQ(loaded.in_progress_steps(), 0);
+  std::remove(path.c_str());
 }
 
 TEST(EpisodeStore, SaveLoadRoundTrip) {
