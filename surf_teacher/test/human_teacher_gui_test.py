@@ -20,6 +20,7 @@ import rospy
 from PyQt5.QtGui import QImage
 from std_msgs.msg import String
 from surf_msgs.msg import PreferenceLabel
+from surf_teacher.virtual_display import VirtualDisplay
 
 GUI = "/human_teacher"
 TEACHER_ID = "rostest-human"
@@ -36,18 +37,6 @@ def load_rgb(path):
     return rows[:, :image.width() * 3].reshape(image.height(), image.width(), 3).astype(np.int16)
 
 
-class Xvfb:
-    def __init__(self):
-        read_fd, write_fd = os.pipe()
-        self.proc = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1280x1024x24",
-                                      "-nolisten", "tcp"], pass_fds=(write_fd,), stderr=subprocess.DEVNULL)
-        os.close(write_fd)
-        with os.fdopen(read_fd) as f:
-            self.display = ":" + f.readline().strip()
-
-    def stop(self):
-        self.proc.terminate()
-        self.proc.wait(timeout=10)
 
 
 class HumanTeacherGuiTest(unittest.TestCase):
@@ -56,7 +45,7 @@ class HumanTeacherGuiTest(unittest.TestCase):
         rospy.init_node("human_teacher_gui_test")
         cls.tmp = tempfile.mkdtemp(prefix="surf_human_teacher_")
         rospy.set_param(GUI + "/teacher_id", TEACHER_ID)
-        cls.xvfb = Xvfb()
+        cls.xvfb = VirtualDisplay()
         cls.state, cls.stored, cls.screenshot = None, None, None
         rospy.Subscriber(GUI + "/state", String, lambda m: setattr(cls, "state", json.loads(m.data)))
         rospy.Subscriber("/fake_learner/stored", String, lambda m: setattr(cls, "stored", json.loads(m.data)))

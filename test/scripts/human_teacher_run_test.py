@@ -16,20 +16,9 @@ import rospy
 import rostest
 from std_msgs.msg import String
 from surf_msgs.msg import ExperimentStatus, PreferenceLabel, QueryRound
+from surf_teacher.virtual_display import VirtualDisplay
 
 
-class Xvfb:
-    def __init__(self):
-        read_fd, write_fd = os.pipe()
-        self.proc = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1280x1024x24",
-                                      "-nolisten", "tcp"], pass_fds=(write_fd,), stderr=subprocess.DEVNULL)
-        os.close(write_fd)
-        with os.fdopen(read_fd) as f:
-            self.display = ":" + f.readline().strip()
-
-    def stop(self):
-        self.proc.terminate()
-        self.proc.wait(timeout=10)
 
 
 class HumanTeacherRun(unittest.TestCase):
@@ -55,7 +44,7 @@ class HumanTeacherRun(unittest.TestCase):
         rospy.Subscriber("/surf/queries", QueryRound, on_round, queue_size=10)
         keys = rospy.Publisher("/human_teacher/test/key", String, queue_size=10)
 
-        xvfb = Xvfb()
+        xvfb = VirtualDisplay()
         tmp = tempfile.mkdtemp(prefix="surf_human_run_")
         script = os.path.join(rospkg.RosPack().get_path("surf_teacher"), "scripts", "human_teacher")
         env = dict(os.environ, DISPLAY=xvfb.display, XDG_RUNTIME_DIR=tmp, QT_QPA_PLATFORM="xcb")
