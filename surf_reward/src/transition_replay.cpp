@@ -11,6 +11,7 @@
 #include "reward_learner_bridge.h"
 #include "surf/common/check.h"
 #include "surf/common/json.h"
+#include "surf/loop/run_recorder.h"
 
 namespace surf_reward {
 namespace {
@@ -67,6 +68,7 @@ void TransitionReplay::start(RewardLearnerBridge& bridge) {
 void TransitionReplay::on_transition(const surf_msgs::Transition::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (done_ || failed_) return;
+  if (!started_) first_message_ = last_progress_ = ros::WallTime::now();
   started_ = true;
   if (msg->step < expected_step_) return;  // a repeated message (another publisher, a latched resend)
   if (msg->step > expected_step_) {
@@ -132,6 +134,17 @@ bool TransitionReplay::finished() {
   std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
   if (!lock) return false;  // a transition or a round is being handled: not idle
   if (done_ || failed_) return true;
+  const ros::WallTime now = ros::WallTime::now();
+  if (started_ && (now - last_progress_).toSec() >= 10.0) {  // progress with an ETA at the bag's pace so far
+    last_progress_ = now;
+    const double elapsed = (now - first_message_).toSec();
+    const double rate = elapsed > 0 ? expected_step_ / elapsed : 0.0;
+    const double eta = rate > 0 ? (run_steps_ - int64_t(expected_step_)) / rate : -1.0;
+    ROS_INFO("reward_node: replay: step %lu of %ld (%.1f %%), %zu of %zu rounds, %.0f steps/s, ETA %s",
+             static_cast<unsigned long>(expected_step_), static_cast<long>(run_steps_),
+             100.0 * expected_step_ / std::max<int64_t>(1, run_steps_), next_round_, plan_.size(), rate,
+             eta < 0 ? "?" : surf::format_duration(eta).c_str());
+  }
   if (bridge_ && (ros::WallTime::now() - last_message_).toSec() > idle_timeout_) {
     if (!started_) {
       fail(surf::str("no transition arrived in ", idle_timeout_, " s (is rosbag play running, on this topic?)"));

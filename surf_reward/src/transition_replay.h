@@ -61,7 +61,7 @@ class TransitionReplay {
   std::deque<double> recent_true_returns_{0.0};  // as Experiment: a 0 at the very first reset, then 10 at most
   double episode_return_ = 0.0;
   std::vector<surf_msgs::FeedbackRoundResult> rounds_;
-  ros::WallTime last_message_;
+  ros::WallTime last_message_, first_message_, last_progress_;
   bool started_ = false, done_ = false;
   std::atomic<bool> failed_{false};
   std::string error_;
