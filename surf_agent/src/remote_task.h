@@ -45,8 +45,6 @@ class RemoteTask : public surf::Task {
   void call(ros::ServiceClient& client, Service& srv, const char* what);
 
   std::string namespace_;
-  surf_msgs::EnvStep pending_;
-  std::future<bool> in_flight_;  // the started step's call
   int64_t steps_ = 0;
   double wait_s_ = 0.0;
   ros::ServiceClient reset_, step_;
@@ -55,6 +53,9 @@ class RemoteTask : public surf::Task {
   surf_msgs::SimState state_, previous_state_;
   bool started_ = false, episode_over_ = false;
   int episode_step_ = 0;
+  // Last, so destroyed first: a call still in flight finishes before the client and the request go.
+  surf_msgs::EnvStep pending_;
+  std::future<bool> in_flight_;  // the started step's call
 };
 
 }  // namespace surf_agent
