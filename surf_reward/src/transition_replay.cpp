@@ -68,7 +68,12 @@ void TransitionReplay::start(RewardLearnerBridge& bridge) {
 void TransitionReplay::on_transition(const surf_msgs::Transition::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (done_ || failed_) return;
-  if (!started_) first_message_ = last_progress_ = ros::WallTime::now();
+  if (!started_) {
+    first_message_ = last_progress_ = ros::WallTime::now();
+    if (msg->state.qpos.empty())  // graph:=false runs record none
+      ROS_WARN("reward_node: replay: the bag's transitions carry no simulator states: queries can be judged from "
+               "true rewards (scripted teachers) but not rendered for a human teacher");
+  }
   started_ = true;
   if (msg->step < expected_step_) return;  // a repeated message (another publisher, a latched resend)
   if (msg->step > expected_step_) {
