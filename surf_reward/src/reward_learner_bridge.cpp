@@ -1,4 +1,5 @@
 #include "reward_learner_bridge.h"
+#include "reward_node_params.h"
 
 #include <surf_msgs/node_support.h>
 #include <ros/topic.h>
@@ -20,31 +21,22 @@
 #include "surf_reward/message_conversion.h"
 
 namespace surf_reward {
-namespace {
-
-template <typename T>
-T required_param(const ros::NodeHandle& nh, const std::string& name) {
-  return surf_msgs::required_param<T>(nh, name, "config/reward_node.yaml");
-}
-
-
-}  // namespace
 
 RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p) : nh_(nh) {
   surf_msgs::log_effective_params(p, "reward_node");
-  const auto config_topic = required_param<std::string>(p, "config_topic");
-  const double timeout = required_param<double>(p, "config_timeout");
-  send_true_rewards_ = required_param<bool>(p, "send_true_rewards");
-  send_states_ = required_param<bool>(p, "send_states");
-  const double status_period = required_param<double>(p, "status_period");
-  const auto journal = required_param<std::string>(p, "journal");
+  const auto config_topic = reward_node_param<std::string>(p, "config_topic");
+  const double timeout = reward_node_param<double>(p, "config_timeout");
+  send_true_rewards_ = reward_node_param<bool>(p, "send_true_rewards");
+  send_states_ = reward_node_param<bool>(p, "send_states");
+  const double status_period = reward_node_param<double>(p, "status_period");
+  const auto journal = reward_node_param<std::string>(p, "journal");
 
   ROS_INFO("reward_node: waiting for the run's configuration on %s", config_topic.c_str());
   const std::string config_text = surf_msgs::wait_for_run_config(nh, config_topic, timeout, "reward_node");
   const YAML::Node meta = YAML::Load(config_text);
   commit_ = meta["commit"] ? meta["commit"].as<std::string>() : "unknown";
   run_folder_ = meta["run_folder"] ? meta["run_folder"].as<std::string>() : "";
-  const auto own_folder = required_param<std::string>(p, "run_folder");
+  const auto own_folder = reward_node_param<std::string>(p, "run_folder");
   if (!own_folder.empty())  // e.g. a replay of a recorded run: its folder stays untouched
     run_folder_ = std::filesystem::absolute(own_folder).lexically_normal().string();
   config_ = surf::parse_resolved_config_text(config_text, config_topic);
@@ -59,7 +51,7 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
   episode_length_ = task->spec().episode_length;
   learner_ = std::make_unique<surf::PreferenceLearner>(config_, obs_dim_, action_dim_, episode_length_,
                                                        surf::learner_stream_seed(config_.seed));
-  const auto initial = required_param<std::string>(p, "initial_model");
+  const auto initial = reward_node_param<std::string>(p, "initial_model");
   if (!initial.empty()) {  // e.g. a train_offline folder: version 0 is that model instead of a random one
     const surf::ExperimentConfig trained = surf::load_resolved_config(initial + "/config.yaml");
     if (trained.task != config_.task)
@@ -68,12 +60,12 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
     learner_->ensemble().load(initial + "/checkpoint/reward.ckpt");
     ROS_INFO("reward_node: initial reward model from %s", initial.c_str());
   }
-  queries_pub_ = nh.advertise<surf_msgs::QueryRound>(required_param<std::string>(p, "queries_topic"), 1, true);
-  labels_pub_ = nh.advertise<surf_msgs::PreferenceLabel>(required_param<std::string>(p, "labels_topic"), 1000);
-  model_pub_ = nh.advertise<surf_msgs::RewardModel>(required_param<std::string>(p, "model_topic"), 1, true);
-  status_pub_ = nh.advertise<surf_msgs::RewardLearnerStatus>(required_param<std::string>(p, "status_topic"), 10);
-  fault_after_ = required_param<int>(p, "fault_exit_after_labels");
-  fault_marker_ = required_param<std::string>(p, "fault_marker");
+  queries_pub_ = nh.advertise<surf_msgs::QueryRound>(reward_node_param<std::string>(p, "queries_topic"), 1, true);
+  labels_pub_ = nh.advertise<surf_msgs::PreferenceLabel>(reward_node_param<std::string>(p, "labels_topic"), 1000);
+  model_pub_ = nh.advertise<surf_msgs::RewardModel>(reward_node_param<std::string>(p, "model_topic"), 1, true);
+  status_pub_ = nh.advertise<surf_msgs::RewardLearnerStatus>(reward_node_param<std::string>(p, "status_topic"), 10);
+  fault_after_ = reward_node_param<int>(p, "fault_exit_after_labels");
+  fault_marker_ = reward_node_param<std::string>(p, "fault_marker");
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::string path =
@@ -94,11 +86,11 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
         if (int(issued_.at(id).round) == latest) labels_pub_.publish(label);
     }
   }
-  transitions_srv_ = nh.advertiseService(required_param<std::string>(p, "transitions_service"),
+  transitions_srv_ = nh.advertiseService(reward_node_param<std::string>(p, "transitions_service"),
                                          &RewardLearnerBridge::add_transitions, this);
-  feedback_srv_ = nh.advertiseService(required_param<std::string>(p, "feedback_service"),
+  feedback_srv_ = nh.advertiseService(reward_node_param<std::string>(p, "feedback_service"),
                                       &RewardLearnerBridge::feedback_round, this);
-  submit_srv_ = nh.advertiseService(required_param<std::string>(p, "submit_service"),
+  submit_srv_ = nh.advertiseService(reward_node_param<std::string>(p, "submit_service"),
                                     &RewardLearnerBridge::submit_labels, this);
   status_timer_ = nh.createWallTimer(ros::WallDuration(status_period), [this](const ros::WallTimerEvent&) {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "reward_learner_bridge.h"
+#include "reward_node_params.h"
 #include "transition_replay.h"
 
 int main(int argc, char** argv) {
@@ -17,7 +18,7 @@ int main(int argc, char** argv) {
     ros::AsyncSpinner spinner(4);  // a feedback round waits for labels while other calls go on
     spinner.start();
     std::unique_ptr<surf_reward::TransitionReplay> replay;  // subscribed before the configuration arrives
-    if (!surf_msgs::required_param<std::string>(private_nh, "replay_transitions_topic", "config/reward_node.yaml")
+    if (!surf_reward::reward_node_param<std::string>(private_nh, "replay_transitions_topic")
              .empty())
       replay = std::make_unique<surf_reward::TransitionReplay>(nh, private_nh);
     surf_reward::RewardLearnerBridge bridge(nh, private_nh);

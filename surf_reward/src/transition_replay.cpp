@@ -1,4 +1,5 @@
 #include "transition_replay.h"
+#include "reward_node_params.h"
 
 #include <surf_msgs/node_support.h>
 #include <surf_msgs/RunFeedbackRound.h>
@@ -14,30 +15,22 @@
 #include "surf/loop/run_recorder.h"
 
 namespace surf_reward {
-namespace {
-
-template <typename T>
-T required_param(const ros::NodeHandle& nh, const std::string& name) {
-  return surf_msgs::required_param<T>(nh, name, "config/reward_node.yaml");
-}
-
-}  // namespace
 
 TransitionReplay::TransitionReplay(ros::NodeHandle& nh, ros::NodeHandle& p) {
-  output_ = required_param<std::string>(p, "run_folder");
+  output_ = reward_node_param<std::string>(p, "run_folder");
   if (output_.empty())
     throw std::invalid_argument("a replay needs ~run_folder (its output folder; the recorded run's folder stays "
                                 "untouched)");
-  if (!required_param<std::string>(p, "journal").empty())
+  if (!reward_node_param<std::string>(p, "journal").empty())
     throw std::invalid_argument("a replay runs without a journal (set ~journal to \"\"): it restarts from the bag");
   if (std::filesystem::exists(output_ + "/replay.json"))
     throw std::invalid_argument("the output folder " + output_ + " already holds a replay: choose another one");
-  idle_timeout_ = required_param<double>(p, "replay_idle_timeout");
-  batch_steps_ = static_cast<size_t>(std::max(1, required_param<int>(p, "replay_batch")));
-  const auto topic = required_param<std::string>(p, "replay_transitions_topic");
+  idle_timeout_ = reward_node_param<double>(p, "replay_idle_timeout");
+  batch_steps_ = static_cast<size_t>(std::max(1, reward_node_param<int>(p, "replay_batch")));
+  const auto topic = reward_node_param<std::string>(p, "replay_transitions_topic");
   // A deep queue: while a round is being answered and trained, the bag keeps playing.
   ros::SubscribeOptions options = ros::SubscribeOptions::create<surf_msgs::Transition>(
-      topic, static_cast<uint32_t>(required_param<int>(p, "replay_queue")),
+      topic, static_cast<uint32_t>(reward_node_param<int>(p, "replay_queue")),
       [this](const surf_msgs::Transition::ConstPtr& m) { on_transition(m); }, ros::VoidPtr(), &queue_);
   sub_ = nh.subscribe(options);
   last_message_ = ros::WallTime::now();
