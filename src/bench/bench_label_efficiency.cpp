@@ -3,6 +3,7 @@
 // of walker-walk episodes that the project's own SAC produced with the true reward. Usage: see usage()
 // (--help).
 #include "bench_report.h"
+#include "training_journal.h"
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -38,6 +40,7 @@ constexpr int kPoolEpisodes = 100;  // EpisodeStore's maximum, as the reference'
 
 struct Options {
   std::string json_path;
+  std::string journal_path;
   bool quick = false;
   int seeds = 5;
   std::vector<int> labels = {25, 50, 100, 200, 400};
@@ -94,6 +97,11 @@ void usage() {
       "label_acc_std/<variant>/<N>\n"
       "                       (fraction; std over seeds, n-1), label_acc{,_std}/surf_{fp32,bf16}/100, "
       "train_s/...\n"
+      "  --journal FILE       append every finished training to FILE (tab-separated) and skip the "
+      "trainings\n"
+      "                       already in it: an interrupted run resumes, and a larger grid reuses a "
+      "smaller\n"
+      "                       one's cells (a journal written with other settings is refused)\n"
       "  --quick              N in {25,100}, 2 seeds, 10 iterations, 1000 held-out pairs, a 6000-step "
       "dataset\n"
       "                       (its own cache file): a check that everything works\n"
@@ -161,6 +169,8 @@ Options parse_options(int argc, char** argv, bool& help) {
       help = true;
     } else if (arg == "--json") {
       o.json_path = value();
+    } else if (arg == "--journal") {
+      o.journal_path = value();
     } else if (arg == "--quick") {
       o.quick = true;
     } else if (arg == "--seeds") {
@@ -487,6 +497,36 @@ Outcome train_and_score(const Job& job, const Options& o, const SurfUpdateConfig
   return out;
 }
 
+// FNV-1a of the dataset files: a journal's results are only valid for the same episodes.
+std::string dataset_hash(const std::string& path) {
+  uint64_t h = 1469598103934665603ull;
+  for (const std::string& p : {path, heldout_path(path)}) {
+    std::ifstream in(p, std::ios::binary);
+    require(bool(in), str("cannot read dataset '", p, "'"));
+    char buf[1 << 16];
+    while (in.read(buf, sizeof(buf)) || in.gcount() > 0) {
+      for (std::streamsize i = 0; i < in.gcount(); ++i) {
+        h ^= static_cast<unsigned char>(buf[i]);
+        h *= 1099511628211ull;
+      }
+    }
+  }
+  char text[17];
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+// The settings that change a training's result (the grid's extent -- seeds, N, variants -- does not).
+std::string journal_fingerprint(const Options& o) {
+  return str("seed=", o.seed, " iterations=", o.iterations, " unlabelled_ratio=", o.unlabelled_ratio,
+             " heldout=", o.heldout_pairs, " dataset=", dataset_hash(o.dataset));
+}
+
+std::string journal_key(const Job& job) {
+  return str("seed_index=", job.seed_index, " labels=", job.labels, " variant=", job.variant.name,
+             " precision=", nn::to_string(job.precision));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -569,6 +609,18 @@ int main(int argc, char** argv) {
         static_cast<long long>(o.iterations), base.batch_size, base.mu, base.tau, base.lambda,
         o.unlabelled_ratio, nn::to_string(main_precision).c_str(), o.seeds);
 
+    std::unique_ptr<bench::TrainingJournal> journal;
+    if (!o.journal_path.empty()) {
+      journal = std::make_unique<bench::TrainingJournal>(o.journal_path, journal_fingerprint(o));
+      size_t reused = 0;
+      for (const Job& job : jobs) reused += job.cell.back() != '=' && journal->find(journal_key(job));
+      std::printf("journal: %s holds %zu trainings, %zu of this run's are reused\n", o.journal_path.c_str(),
+                  journal->size(), reused);
+    }
+    auto journaled = [&](const Job& job) -> const bench::JournalEntry* {
+      return journal ? journal->find(journal_key(job)) : nullptr;
+    };
+
     Results results;
     std::map<bool, std::pair<double, int64_t>> cost;                // ssl -> (seconds, iterations) so far
     std::map<std::string, std::pair<double, double>> cell_of_seed;  // "<seed>|<cell>" -> (accuracy, s)
@@ -595,11 +647,20 @@ int main(int argc, char** argv) {
         write_partial_if_seed_done(j);
         continue;
       }
+      if (const bench::JournalEntry* done = journaled(job)) {
+        results.add(cell, done->accuracy, done->seconds);
+        cell_of_seed[std::to_string(job.seed_index) + "|" + cell] = {done->accuracy, done->seconds};
+        std::fprintf(stderr, "[%zu/%zu] seed %d %-22s acc %.3f (from the journal)\n", j + 1, jobs.size(),
+                     job.seed_index, (cell + " " + nn::to_string(job.precision)).c_str(), done->accuracy);
+        write_partial_if_seed_done(j);
+        continue;
+      }
       const Outcome outcome = train_and_score(job, o, base, data.pool, heldout, obs_dim, action_dim);
       const double seconds = outcome.seconds, accuracy = outcome.accuracy;
       const RewardUpdateStats& stats = outcome.stats;
       results.add(cell, accuracy, seconds);
       cell_of_seed[std::to_string(job.seed_index) + "|" + cell] = {accuracy, seconds};
+      if (journal) journal->add(journal_key(job), {accuracy, seconds});
       auto& c = cost[job.variant.ssl];
       c.first += seconds;
       c.second += o.iterations;
@@ -607,7 +668,7 @@ int main(int argc, char** argv) {
 
       double remaining = 0.0;
       for (size_t k = j + 1; k < jobs.size(); ++k)
-        if (jobs[k].cell.back() != '=') remaining += estimated_seconds(jobs[k], o.iterations, cost);
+        if (jobs[k].cell.back() != '=' && !journaled(jobs[k])) remaining += estimated_seconds(jobs[k], o.iterations, cost);
       std::fprintf(
           stderr,
           "[%zu/%zu] seed %d %-22s acc %.3f (train acc %.3f, confident %.2f) %.1f s, load %s, ETA %s\n",
