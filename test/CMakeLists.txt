@@ -29,7 +29,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(surf_integration_replay_test launch/graph_replay.test src/replay_test.cpp)
   target_compile_options(surf_integration_replay_test PRIVATE -Wall -Wextra)
   target_include_directories(surf_integration_replay_test PRIVATE ${catkin_INCLUDE_DIRS})
-  target_link_libraries(surf_integration_replay_test ${catkin_LIBRARIES})
+  target_link_libraries(surf_integration_replay_test ${catkin_LIBRARIES} Eigen3::Eigen)
   add_dependencies(surf_integration_replay_test ${catkin_EXPORTED_TARGETS} experiment_driver reward_node
                    scripted_teacher_node)
   add_rostest(launch/graph_external_teacher.test DEPENDENCIES agent_node reward_node sim_node)

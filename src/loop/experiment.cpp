@@ -179,6 +179,9 @@ void Experiment::step(ExperimentObserver* observer) {
   // The step is started before the learning block and collected after it: a remote simulator computes it
   // while the agent updates (same results: the update does not use the step, and in-process tasks step in
   // finish_step()).
+  SimState state_before;
+  const bool with_state = observer && observer->wants_sim_states();
+  if (with_state) state_before = task_->save_state();
   task_->start_step(action.cast<double>());
   learning_block(observer);
   const StepResult result = task_->finish_step();
@@ -202,6 +205,7 @@ void Experiment::step(ExperimentObserver* observer) {
     t.success = result.success;
     t.time_limit = result.time_limit;
     t.done = done_;
+    t.state_before = with_state ? &state_before : nullptr;
     observer->on_transition(t);
   }
 

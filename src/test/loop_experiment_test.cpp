@@ -1,5 +1,5 @@
 // The in-process experiment: the schedule of spec §1 (rounds, budget truncation, update counts, evaluations),
-// a smoke run of each method, and fixed-seed determinism in fp32.
+// a smoke run of each method, fixed-seed determinism in fp32, and the states transitions carry.
 #include "surf/loop/experiment.h"
 #include "surf/loop/feedback_plan.h"
 
@@ -125,6 +125,65 @@ TEST(Experiment, SameSeedSameRunInFp32) {
   ASSERT_EQ(a.size(), 2u);
   EXPECT_EQ(a, b);  // bit-identical evaluation returns
   EXPECT_NE(a, c);
+}
+
+// Keeps every transition with the state it was taken in.
+struct StateRecorder : ExperimentObserver {
+  bool want = true;
+  struct Kept {
+    SimState state;
+    Eigen::VectorXf action, next_obs;
+    double reward = 0.0;
+    int episode_step = 0;
+  };
+  std::vector<Kept> kept;
+  int without_state = 0;
+  std::vector<double> eval_means;
+  bool wants_sim_states() const override { return want; }
+  void on_evaluation(const EvaluationSummary& e) override { eval_means.push_back(e.mean_return); }
+  void on_transition(const TransitionRecord& t) override {
+    if (!t.state_before) {
+      ++without_state;
+      return;
+    }
+    kept.push_back({*t.state_before, *t.action, *t.next_obs, t.true_reward, t.episode_step});
+  }
+};
+
+TEST(Experiment, TransitionsCarryTheStateTheActionWasTakenIn) {
+  const ExperimentConfig config = small_config("sac", {"steps=1300"});
+  Experiment experiment(config);
+  StateRecorder r;
+  experiment.run(&r);
+  ASSERT_EQ(r.without_state, 0);
+  ASSERT_EQ(r.kept.size(), 1300u);
+  // Restoring the state and applying the action gives the recorded step again, bit for bit: at the first
+  // step of both episodes, inside them (seed-step and policy actions) and at the time limit.
+  auto task = make_task(config.task);
+  int checked = 0;
+  for (size_t i = 0; i < r.kept.size(); ++i) {
+    const auto& k = r.kept[i];
+    if (!(i % 97 == 0 || k.episode_step == 0 || i + 1 == r.kept.size() || (i + 1 < r.kept.size() &&
+                                                                            r.kept[i + 1].episode_step == 0)))
+      continue;
+    task->restore_state(k.state);
+    EXPECT_EQ(k.state.episode_step, k.episode_step) << "step " << i;
+    const StepResult result = task->step(k.action.cast<double>());
+    ASSERT_EQ(result.observation.cast<float>(), k.next_obs) << "step " << i;
+    ASSERT_EQ(result.reward, k.reward) << "step " << i;
+    ++checked;
+  }
+  EXPECT_GE(checked, 16);
+
+  // Saving the states does not change the run; an observer that does not ask gets none.
+  Experiment plain(config);
+  StateRecorder none;
+  none.want = false;
+  plain.run(&none);
+  EXPECT_EQ(none.without_state, 1300);
+  EXPECT_TRUE(none.kept.empty());
+  ASSERT_FALSE(r.eval_means.empty());
+  EXPECT_EQ(none.eval_means, r.eval_means);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <surf_msgs/Transition.h>
 
 #include "surf_reward/message_conversion.h"
+#include "surf_sim/sim_state_conversion.h"
 
 #include <topic_tools/shape_shifter.h>
 
@@ -227,7 +228,13 @@ void ExperimentDriver::on_transition(const surf::TransitionRecord& t) {
   m.success = t.success;
   m.time_limit = t.time_limit;
   m.done = t.done;
-  if (train_task_) m.state = train_task_->state_before_last_step();
+  // The state the action was taken in: from sim_node's answer in the graph, from the in-process task here
+  // (so that a human teacher can be shown segments of either kind of run, e.g. by replaying its bag).
+  if (train_task_) {
+    m.state = train_task_->state_before_last_step();
+  } else if (t.state_before) {
+    m.state = surf_sim::to_msg(*t.state_before);
+  }
   publish(transition_pub_, "/surf/transitions", m);
   if (remote_learner_) remote_learner_->queue(m);
 }

@@ -34,6 +34,8 @@ class ExperimentDriver : public surf::ExperimentObserver {
   void on_step(int64_t step, const surf::rl::SacUpdateStats* update) override;
   void on_step_end(int64_t steps_done) override;
   void on_transition(const surf::TransitionRecord& t) override;
+  // In process: the task's state before every step goes into /surf/transitions, as sim_node's does in the graph.
+  bool wants_sim_states() const override { return train_task_ == nullptr; }
 
  private:
   template <typename M>

@@ -8,6 +8,9 @@
 #include <rosbag/view.h>
 #include <surf_msgs/Transition.h>
 
+#include "surf/tasks/task.h"
+#include "surf_sim/sim_state_conversion.h"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -86,6 +89,31 @@ TEST_F(Replay, TrainsTheRecordedRunsRewardModelAgain) {
   run(again, folder_ + "/replay_again.log");
   EXPECT_NE(read_file(folder_ + "/replay_again.log").find("already holds a replay"), std::string::npos);
   EXPECT_TRUE(read_file(folder_ + "/replay/checkpoint/reward.ckpt") == replayed);
+}
+
+// An in-process run's transitions carry the simulator state each action was taken in, as the graph's do, so a
+// human teacher can be shown its segments on replay: restoring a state and applying the action gives the
+// recorded next observation again.
+TEST_F(Replay, TheInProcessBagCarriesTheSimulatorStates) {
+  rosbag::Bag bag(folder_ + "/recorded/run.bag", rosbag::bagmode::Read);
+  auto task = surf::make_task("walker-walk");
+  int transitions = 0, checked = 0;
+  for (const auto& m : rosbag::View(bag, rosbag::TopicQuery("/surf/transitions"))) {
+    const auto t = m.instantiate<surf_msgs::Transition>();
+    ASSERT_TRUE(t);
+    ++transitions;
+    ASSERT_EQ(t->state.task, "walker-walk") << "step " << t->step;
+    ASSERT_FALSE(t->state.qpos.empty()) << "step " << t->step;
+    if (t->step % 250 != 0 && t->step != 2999) continue;
+    task->restore_state(surf_sim::from_msg(t->state));
+    Eigen::VectorXd action(t->action.size());
+    for (size_t i = 0; i < t->action.size(); ++i) action[i] = t->action[i];
+    const Eigen::VectorXf next = task->step(action).observation.cast<float>();
+    ASSERT_EQ(std::vector<float>(next.data(), next.data() + next.size()), t->next_obs) << "step " << t->step;
+    ++checked;
+  }
+  EXPECT_EQ(transitions, 3000);
+  EXPECT_EQ(checked, 13);
 }
 
 TEST_F(Replay, AMissingTransitionStopsTheReplayWithItsStep) {

@@ -47,6 +47,9 @@ struct TransitionRecord {
   double true_reward = 0.0;
   float model_reward = 0.0f;  // what the replay buffer stored (r_hat, or the true reward for sac)
   bool success = false, time_limit = false, done = false;
+  // The simulator state the action was taken in (restore it, apply `action`: `next_obs` and `true_reward`
+  // again, bit for bit); null unless the observer's wants_sim_states() is true.
+  const SimState* state_before = nullptr;
 };
 
 enum class Phase { kSeed, kPretrain, kTrain };
@@ -61,6 +64,9 @@ class ExperimentObserver {
   virtual void on_feedback_round(int64_t /*step*/, const FeedbackRoundStats&) {}
   virtual void on_step(int64_t /*step*/, const rl::SacUpdateStats* /*update, null when none*/) {}
   virtual void on_transition(const TransitionRecord&) {}
+  // True: every TransitionRecord carries the training task's state before the step (a save_state() per step,
+  // a few microseconds; for bags from which a human teacher can later be shown the segments).
+  virtual bool wants_sim_states() const { return false; }
   // After a whole step (`steps_done` = step_count()): the one point where the state is complete, so
   // checkpoints are taken here.
   virtual void on_step_end(int64_t /*steps_done*/) {}
