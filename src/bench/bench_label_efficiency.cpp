@@ -23,6 +23,7 @@
 #include "surf/loop/experiment_config.h"
 #include "surf/reward/episode_store.h"
 #include "surf/reward/pair_store.h"
+#include "surf/reward/preference_score.h"
 #include "surf/reward/reward_ensemble.h"
 #include "surf/reward/reward_update.h"
 #include "surf/teacher/scripted_teacher.h"
@@ -297,48 +298,6 @@ void build_dataset(const Options& o, Dataset& data, std::vector<Record>& records
 // ---- pairs and evaluation
 // -----------------------------------------------------------------------------------
 
-double sum_row_block(const Eigen::VectorXf& per_step, int pair, int length) {
-  return per_step.segment(static_cast<int64_t>(pair) * length, length).cast<double>().sum();
-}
-
-// Held-out pairs of kSegment steps with their true order; tied true returns are redrawn.
-struct HeldOut {
-  SegmentPairs pairs;
-  std::vector<int> second_better;  // 1 iff the second segment's true return is larger
-};
-
-HeldOut make_heldout(const EpisodeStore& episodes, int count, Rng& rng) {
-  HeldOut out;
-  out.pairs = SegmentPairs(0, kSegment, episodes.feature_dim());
-  while (out.pairs.size() < count) {
-    const SegmentPairs batch = episodes.sample_pairs(count, kSegment, rng);
-    std::vector<int> keep;
-    for (int i = 0; i < batch.size() && out.pairs.size() + static_cast<int>(keep.size()) < count; ++i) {
-      const double r0 = batch.reward_first.row(i).cast<double>().sum();
-      const double r1 = batch.reward_second.row(i).cast<double>().sum();
-      if (r0 == r1) continue;
-      keep.push_back(i);
-      out.second_better.push_back(r1 > r0 ? 1 : 0);
-    }
-    out.pairs.append(batch.select(keep));
-  }
-  return out;
-}
-
-// Fraction of held-out pairs whose order by the summed ensemble-mean reward matches the true order
-// (a predicted tie counts as "first", as argmax does).
-double preference_accuracy(RewardEnsemble& ensemble, const HeldOut& heldout) {
-  const Eigen::VectorXf r0 = ensemble.predict(heldout.pairs.first);
-  const Eigen::VectorXf r1 = ensemble.predict(heldout.pairs.second);
-  int correct = 0;
-  const int n = heldout.pairs.size();
-  for (int i = 0; i < n; ++i) {
-    const int predicted = sum_row_block(r1, i, kSegment) > sum_row_block(r0, i, kSegment) ? 1 : 0;
-    correct += predicted == heldout.second_better[i] ? 1 : 0;
-  }
-  return static_cast<double>(correct) / n;
-}
-
 // ---- the experiment grid
 // ------------------------------------------------------------------------------------
 
@@ -473,7 +432,7 @@ struct Outcome {
 // Trains one fresh ensemble for `job` and scores it on the held-out pairs. The same (seed, N) gives the same
 // pairs, labels and initial ensemble to every variant and precision.
 Outcome train_and_score(const Job& job, const Options& o, const SurfUpdateConfig& base,
-                        const EpisodeStore& pool, const HeldOut& heldout, int obs_dim, int action_dim) {
+                        const EpisodeStore& pool, const HeldOutPairs& heldout, int obs_dim, int action_dim) {
   const uint64_t cell_seed = o.seed * 1000003ull + job.seed_index * 10007ull + job.labels;
   Rng data_rng(cell_seed);
   TrainingData training(pool.feature_dim(), job.labels, int64_t(job.labels) * o.unlabelled_ratio);
@@ -493,7 +452,7 @@ Outcome train_and_score(const Job& job, const Options& o, const SurfUpdateConfig
   out.stats = surf_update(ensemble, training.labelled, update.ssl ? &training.unlabelled : nullptr, update,
                           train_rng);
   out.seconds = now_s() - t0;
-  out.accuracy = preference_accuracy(ensemble, heldout);
+  out.accuracy = score_preferences(ensemble, heldout).accuracy;
   return out;
 }
 
@@ -569,7 +528,7 @@ int main(int argc, char** argv) {
     records.push_back({"dataset_heldout_episodes", double(data.heldout.num_episodes()), "episodes"});
 
     Rng heldout_rng(o.seed * 7919 + 17);
-    const HeldOut heldout = make_heldout(data.heldout, o.heldout_pairs, heldout_rng);
+    const HeldOutPairs heldout = make_held_out_pairs(data.heldout, o.heldout_pairs, kSegment, heldout_rng);
     int second = 0;
     for (int y : heldout.second_better) second += y;
     std::printf("held-out: %d pairs of %d steps from %d episodes (second better in %.1f %%)\n",

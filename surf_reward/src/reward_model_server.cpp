@@ -3,10 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "surf/common/rng.h"
-#include "surf/loop/experiment_config.h"
-#include "surf/nn/precision.h"
-#include "surf/tasks/task.h"
+#include "surf/loop/reward_model_folder.h"
 
 namespace surf_reward {
 
@@ -26,22 +23,10 @@ RewardModelServer::RewardModelServer(ros::NodeHandle& p) {
 }
 
 void RewardModelServer::load_folder(const std::string& folder, std::string& task) {
-  const surf::ExperimentConfig config = surf::load_resolved_config(folder + "/config.yaml");
-  if (config.method == "sac") throw std::invalid_argument("run " + folder + " used the true reward (method sac)");
-  const auto spec = surf::make_task(config.task)->spec();
-  surf::reward::RewardEnsembleConfig e;
-  e.obs_dim = spec.obs_dim;
-  e.action_dim = spec.action_dim;
-  e.members = config.reward.ensemble;
-  e.hidden = config.reward.hidden;
-  e.lr = static_cast<float>(config.reward.lr);
-  e.precision = surf::nn::parse_precision(config.precision);
-  surf::Rng rng(0);  // weights come from the file
-  auto ensemble = std::make_unique<surf::reward::RewardEnsemble>(e, rng);
-  ensemble->load(folder + "/checkpoint/reward.ckpt");
+  surf::LoadedRewardModel model = surf::load_reward_model_folder(folder);
   std::lock_guard<std::mutex> lock(mutex_);
-  ensemble_ = std::move(ensemble);
-  task_ = task = config.task;
+  ensemble_ = std::move(model.ensemble);
+  task_ = task = model.task;
   ++version_;
 }
 

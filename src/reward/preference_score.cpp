@@ -1,0 +1,69 @@
+#include "surf/reward/preference_score.h"
+
+#include <cmath>
+#include <vector>
+
+#include "surf/common/check.h"
+
+namespace surf::reward {
+
+HeldOutPairs make_held_out_pairs(const EpisodeStore& episodes, int count, int length, Rng& rng) {
+  require(count > 0, "held-out pairs: count must be positive");
+  HeldOutPairs out;
+  out.pairs = SegmentPairs(0, length, episodes.feature_dim());
+  int draws = 0;
+  while (out.pairs.size() < count) {
+    // Only identical segments (or constant rewards) tie exactly; give up rather than loop for ever.
+    require(++draws <= 100, "held-out pairs: every drawn pair has equal true returns (constant rewards?)");
+    const SegmentPairs batch = episodes.sample_pairs(count, length, rng);
+    std::vector<int> keep;
+    for (int i = 0; i < batch.size() && out.pairs.size() + static_cast<int>(keep.size()) < count; ++i) {
+      const double r0 = batch.reward_first.row(i).cast<double>().sum();
+      const double r1 = batch.reward_second.row(i).cast<double>().sum();
+      if (r0 == r1) continue;
+      keep.push_back(i);
+      out.second_better.push_back(r1 > r0 ? 1 : 0);
+    }
+    out.pairs.append(batch.select(keep));
+  }
+  return out;
+}
+
+PreferenceScore score_preferences(RewardEnsemble& ensemble, const HeldOutPairs& held_out) {
+  const int n = held_out.pairs.size(), length = held_out.pairs.length;
+  require(n > 0 && static_cast<int>(held_out.second_better.size()) == n,
+          "score_preferences: needs pairs with one true order each");
+  const Eigen::VectorXf r0 = ensemble.predict(held_out.pairs.first);
+  const Eigen::VectorXf r1 = ensemble.predict(held_out.pairs.second);
+  auto segment_sum = [length](const Eigen::VectorXf& per_step, int pair) {
+    return per_step.segment(static_cast<int64_t>(pair) * length, length).cast<double>().sum();
+  };
+  PreferenceScore score;
+  score.pairs = n;
+  int correct = 0;
+  std::vector<double> predicted, truth;  // both segments of every pair
+  predicted.reserve(2 * n);
+  truth.reserve(2 * n);
+  for (int i = 0; i < n; ++i) {
+    const double p0 = segment_sum(r0, i), p1 = segment_sum(r1, i);
+    correct += ((p1 > p0) ? 1 : 0) == held_out.second_better[i] ? 1 : 0;
+    predicted.insert(predicted.end(), {p0, p1});
+    truth.insert(truth.end(), {held_out.pairs.reward_first.row(i).cast<double>().sum(),
+                               held_out.pairs.reward_second.row(i).cast<double>().sum()});
+  }
+  score.accuracy = static_cast<double>(correct) / n;
+  // Pearson, two passes (no cancellation).
+  double mp = 0, mt = 0;
+  for (size_t k = 0; k < predicted.size(); ++k) mp += predicted[k], mt += truth[k];
+  mp /= predicted.size(), mt /= truth.size();
+  double cov = 0, vp = 0, vt = 0;
+  for (size_t k = 0; k < predicted.size(); ++k) {
+    cov += (predicted[k] - mp) * (truth[k] - mt);
+    vp += (predicted[k] - mp) * (predicted[k] - mp);
+    vt += (truth[k] - mt) * (truth[k] - mt);
+  }
+  score.return_pearson = vp > 0 && vt > 0 ? cov / std::sqrt(vp * vt) : NAN;
+  return score;
+}
+
+}  // namespace surf::reward
