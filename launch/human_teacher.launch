@@ -10,6 +10,7 @@
   <arg name="hold_until_round_answered" default="" doc="true|false; empty: the yaml's (true)" />
   <arg name="grace_period" default="" doc="[s] undo window after the round's last answer; empty: the yaml's" />
   <arg name="required" default="false" doc="end the whole launch when the window is closed" />
+  <arg name="test_hooks" default="false" doc="rostest only: also take key presses from ~test/key" />
 
   <node pkg="surf_teacher" type="human_teacher" name="human_teacher" output="screen" required="$(arg required)">
     <rosparam command="load" file="$(find surf_teacher)/config/human_teacher.yaml" />
@@ -19,5 +20,6 @@
     <param if="$(eval hold_until_round_answered != '')" name="hold_until_round_answered"
            value="$(arg hold_until_round_answered)" />
     <param if="$(eval grace_period != '')" name="grace_period" value="$(arg grace_period)" />
+    <param name="test_hooks" value="$(arg test_hooks)" />
   </node>
 </launch>

@@ -13,8 +13,9 @@
 <launch>
   <arg name="bag" doc="the recorded run's run.bag (absolute, or relative to the working directory)" />
   <arg name="out" doc="output folder (must not hold a replay yet)" />
-  <arg name="teacher" default="scripted" doc="scripted (the run's B-Pref preset) | human (GUI; the bag must hold simulator states: a split-graph run) | external" />
+  <arg name="teacher" default="scripted" doc="scripted (the run's B-Pref preset) | human (GUI; the bag must hold simulator states, as every run's since 7c0d8e1) | external" />
   <arg name="teacher_id" default="human" doc="teacher:=human: your name, written into every label" />
+  <arg name="gui_test_hooks" default="false" doc="teacher:=human, rostest only: the GUI also takes keys from ~test/key" />
   <arg name="rate" default="1.0" doc="rosbag play -r: 1 = the recorded pace; faster is fine while reward_node keeps up (a gap stops the replay)" />
   <arg name="idle_timeout" default="" doc="[s] without a transition (no round open) that end the replay; empty: the yaml's (30)" />
   <arg name="required" default="true" doc="end the whole launch when reward_node ends" />
@@ -45,6 +46,7 @@
     <include file="$(dirname)/human_teacher.launch">
       <arg name="teacher_id" value="$(arg teacher_id)" />
       <arg name="journal" value="$(arg out)/human_labels.journal" />
+      <arg name="test_hooks" value="$(arg gui_test_hooks)" />
     </include>
   </group>
 </launch>
