@@ -20,7 +20,7 @@ target_link_libraries(reward_model_server ${catkin_LIBRARIES} Eigen3::Eigen)
 add_dependencies(reward_model_server ${catkin_EXPORTED_TARGETS})
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/reward_node.cpp)
-  add_executable(reward_node src/reward_node.cpp src/reward_learner_bridge.cpp src/learner_journal.cpp
+  add_executable(reward_node src/reward_node.cpp src/reward_learner_bridge.cpp src/learner_journal.cpp src/episode_state_log.cpp
                  src/transition_replay.cpp)
   target_compile_options(reward_node PRIVATE -Wall -Wextra)
   target_include_directories(reward_node PRIVATE src ${catkin_INCLUDE_DIRS})
@@ -54,4 +54,10 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(surf_reward_message_conversion_test PRIVATE
     SURF_CONFIG_DEFAULT="${CMAKE_CURRENT_SOURCE_DIR}/../launch/config/experiment.yaml")
   target_link_libraries(surf_reward_message_conversion_test surf_reward_conversion gtest_main ${catkin_LIBRARIES})
+
+  # The reward node's per-episode state files (no master needed).
+  catkin_add_gtest(surf_reward_episode_state_log_test test/episode_state_log_test.cpp src/episode_state_log.cpp)
+  target_compile_options(surf_reward_episode_state_log_test PRIVATE -Wall -Wextra)
+  target_include_directories(surf_reward_episode_state_log_test PRIVATE src ${catkin_INCLUDE_DIRS})
+  target_link_libraries(surf_reward_episode_state_log_test gtest_main ${catkin_LIBRARIES})
 endif()

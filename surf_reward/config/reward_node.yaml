@@ -19,7 +19,9 @@ status_period: 1.0                  # [s] between status messages
 journal: reward_node.journal        # write-ahead journal: transitions, round requests and labels are appended
                                     #   and fsync'ed before they are acknowledged; a restarted node replays it
                                     #   and continues where it was. Relative paths are inside the run folder;
-                                    #   "" = no journal (a restart then starts from nothing)
+                                    #   "" = no journal (a restart then starts from nothing). With send_states the
+                                    #   simulator states go to <journal>.states/<episode>.states instead (one
+                                    #   file per episode still in the store; evicted episodes' files deleted)
 run_folder: ""                      # "" = the run folder named in /surf/config; a replay writes to its own folder
 replay_transitions_topic: ""        # "" = transitions from the agent (transitions_service). A topic (e.g.
                                     #   /surf/transitions) = replay mode: a bag played with `rosbag play --clock`

@@ -72,7 +72,9 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
         journal.empty() ? "" : journal.front() == '/' || run_folder_.empty() ? journal : run_folder_ + "/" + journal;
     if (!path.empty()) {
       if (!run_folder_.empty()) std::filesystem::create_directories(run_folder_);
+      if (send_states_) state_log_ = std::make_unique<EpisodeStateLog>(path + ".states");
       replay(path, config_text);
+      if (replayed_ && state_log_) restore_states_from_log();
       journal_ = std::make_unique<LearnerJournal>(path);
       if (!replayed_) journal_->append_run(config_text);
     }
@@ -133,6 +135,42 @@ void RewardLearnerBridge::replay(const std::string& path, const std::string& run
            learner_->round_open() ? " and one open" : "", model_version_);
 }
 
+void RewardLearnerBridge::attach_states(surf_msgs::SegmentPairQuery& q) const {
+  for (auto* s : {&q.first, &q.second}) {
+    const auto& states = episode_states_.at(size_t(int64_t(s->episode) - states_evicted_));
+    s->states.assign(states.begin() + s->start_step, states.begin() + s->start_step + s->steps);
+  }
+}
+
+void RewardLearnerBridge::restore_states_from_log() {
+  // Episodes that left the store before the crash may still have files (a crash before their removal).
+  state_log_->remove_before(uint64_t(states_evicted_));
+  int missing = 0;
+  auto fill = [&](uint64_t episode, std::vector<surf_msgs::SimState>& held) {
+    std::string warning;
+    std::vector<surf_msgs::SimState> logged = state_log_->read(episode, &warning);
+    if (!warning.empty()) ROS_WARN("reward_node: %s", warning.c_str());
+    for (size_t k = 0; k < held.size(); ++k) {
+      if (!held[k].qpos.empty()) continue;  // an older journal carried the state itself
+      if (k < logged.size()) {
+        held[k] = std::move(logged[k]);
+      } else {
+        ++missing;
+      }
+    }
+    // States of transitions the journal never acknowledged (a crash between the two writes): the agent
+    // sends those transitions again.
+    if (logged.size() > held.size() || !warning.empty()) state_log_->truncate(episode, held.size());
+  };
+  for (size_t k = 0; k < episode_states_.size(); ++k) fill(uint64_t(states_evicted_) + k, episode_states_[k]);
+  fill(current_episode_, current_states_);
+  if (missing > 0)
+    ROS_WARN("reward_node: %d transitions have no simulator state after the restart (their frames cannot be "
+             "rendered)", missing);
+  if (learner_->round_open())  // the open round was rebuilt during the replay, before the states were back
+    for (auto& q : open_round_msg_.queries) attach_states(q);
+}
+
 void RewardLearnerBridge::refuse(const std::string& reason, Refused what) {
   (what == Refused::kLabel ? labels_refused_ : what == Refused::kTransitions ? transitions_refused_ : rounds_refused_) += 1;
   last_refusal_ = reason;
@@ -169,7 +207,26 @@ std::string RewardLearnerBridge::store_transitions(const surf_msgs::AddTransitio
     return e.what();
   }
   if (first == req.transitions.size()) return "";
-  if (live && journal_) journal_->append(req);  // on disk before the answer
+  if (live && journal_) {  // on disk before the answer
+    if (state_log_) {
+      // The states go to the episodes' files first, then the journal gets the transitions without them (the
+      // journal is the commit point: states of transitions it never got are cut off on restart).
+      std::vector<const surf_msgs::SimState*> batch;
+      uint64_t episode = current_episode_;
+      for (size_t i = first; i < req.transitions.size(); ++i) {
+        batch.push_back(&req.transitions[i].state);
+        if (req.transitions[i].done || i + 1 == req.transitions.size()) {
+          state_log_->append(episode++, batch);
+          batch.clear();
+        }
+      }
+      surf_msgs::AddTransitions::Request stripped = req;
+      for (auto& t : stripped.transitions) t.state = surf_msgs::SimState();
+      journal_->append(stripped);
+    } else {
+      journal_->append(req);
+    }
+  }
   for (size_t i = first; i < req.transitions.size(); ++i) {
     const auto& t = req.transitions[i];
     const Eigen::Map<const Eigen::VectorXf> obs(t.obs.data(), obs_dim_), action(t.action.data(), action_dim_);
@@ -181,6 +238,7 @@ std::string RewardLearnerBridge::store_transitions(const surf_msgs::AddTransitio
       ++current_episode_;
       while (int(episode_states_.size()) > learner_->episodes().max_episodes()) {
         episode_states_.pop_front();
+        if (live && state_log_) state_log_->remove(uint64_t(states_evicted_));
         ++states_evicted_;
       }
     }
@@ -275,12 +333,7 @@ std::string RewardLearnerBridge::open_round(const surf_msgs::RunFeedbackRound::R
       q.task = config_.task;
       q.label_window_start = learner_->label_window_start();
       q.label_window_steps = learner_->label_window_steps();
-      if (send_states_) {
-        for (auto* s : {&q.first, &q.second}) {
-          const auto& states = episode_states_.at(size_t(int64_t(s->episode) - states_evicted_));
-          s->states.assign(states.begin() + s->start_step, states.begin() + s->start_step + s->steps);
-        }
-      }
+      if (send_states_) attach_states(q);
       issued_[q.query_id] = Issued{round.feedback_round, i};
       open_ids_.push_back(q.query_id);
       round.queries.push_back(std::move(q));

@@ -24,6 +24,7 @@
 
 #include "surf/loop/experiment_config.h"
 #include "surf/loop/preference_learner.h"
+#include "episode_state_log.h"
 #include "learner_journal.h"
 
 namespace surf_reward {
@@ -59,6 +60,10 @@ class RewardLearnerBridge {
   std::string check_label(const surf_msgs::PreferenceLabel& label) const;                  // "" = storable
   void accept_label(const surf_msgs::PreferenceLabel& label, bool live);
   void complete_open_round(bool live);
+  // The simulator states of both segments of `q` (from episode_states_).
+  void attach_states(surf_msgs::SegmentPairQuery& q) const;
+  // After a journal replay: the states of the episodes still held, from state_log_ (the journal has none).
+  void restore_states_from_log();
   void publish_model();
   void publish_status();
   enum class Refused { kLabel, kTransitions, kRound };
@@ -96,6 +101,7 @@ class RewardLearnerBridge {
   uint32_t labels_accepted_ = 0, labels_refused_ = 0, transitions_refused_ = 0, rounds_refused_ = 0;
   std::string last_refusal_;
   std::unique_ptr<LearnerJournal> journal_;
+  std::unique_ptr<EpisodeStateLog> state_log_;  // with a journal and send_states: <journal>.states/
   bool replayed_ = false;
   surf_msgs::QueryRound open_round_msg_;
   std::deque<surf_msgs::RunFeedbackRound::Request> queued_rounds_;  // asynchronous requests behind the open one

@@ -13,6 +13,7 @@
 #include <surf_msgs/RewardLearnerStatus.h>
 #include <surf_msgs/Transition.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -87,12 +88,14 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   std::vector<uint64_t> steps;
   std::vector<surf_msgs::PreferenceLabel> labels;
   std::set<uint32_t> rounds, versions;  // a restarted reward node publishes its latched round and model again
+  std::map<uint32_t, std::vector<surf_msgs::QueryRound>> round_msgs;  // every recorded publication of a round
   while (ros::WallTime::now() < deadline) {
     counts.clear();
     steps.clear();
     labels.clear();
     rounds.clear();
     versions.clear();
+    round_msgs.clear();
     if (fs::exists(folder + "/run.bag") && !fs::exists(folder + "/run.bag.active")) {
       try {
         rosbag::Bag bag(folder + "/run.bag", rosbag::bagmode::Read);
@@ -100,7 +103,10 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
           ++counts[m.getTopic()];
           if (auto t = m.instantiate<surf_msgs::Transition>()) steps.push_back(t->step);
           if (auto l = m.instantiate<surf_msgs::PreferenceLabel>()) labels.push_back(*l);
-          if (auto q = m.instantiate<surf_msgs::QueryRound>()) rounds.insert(q->feedback_round);
+          if (auto q = m.instantiate<surf_msgs::QueryRound>()) {
+            rounds.insert(q->feedback_round);
+            round_msgs[q->feedback_round].push_back(*q);
+          }
           if (auto r = m.instantiate<surf_msgs::RewardModel>()) versions.insert(r->version);
         }
         break;
@@ -126,6 +132,38 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     EXPECT_EQ(status.labelled_feedback, 20u);
     EXPECT_GE(counts["/surf/learner_status"], 2);
     for (const auto& l : labels) EXPECT_EQ(l.teacher_kind, surf_msgs::PreferenceLabel::TEACHER_SCRIPTED);
+    // Every query carries the simulator state of each step (for a human teacher's rendering), and a round
+    // published again by a restarted reward node has the same segments, states included (they come back
+    // from its per-episode state files, not from the journal).
+    for (const auto& [round, msgs] : round_msgs) {
+      for (const auto& q : msgs.front().queries)
+        for (const auto* segment : {&q.first, &q.second}) {
+          ASSERT_EQ(segment->states.size(), segment->steps) << "round " << round << " query " << q.query_id;
+          ASSERT_FALSE(segment->states.front().qpos.empty()) << "round " << round << " query " << q.query_id;
+        }
+      for (size_t k = 1; k < msgs.size(); ++k) {
+        ASSERT_EQ(msgs[k].queries.size(), msgs[0].queries.size()) << "round " << round;
+        for (size_t i = 0; i < msgs[0].queries.size(); ++i) {
+          EXPECT_EQ(msgs[k].queries[i].query_id, msgs[0].queries[i].query_id);
+          EXPECT_TRUE(msgs[k].queries[i].first == msgs[0].queries[i].first &&
+                      msgs[k].queries[i].second == msgs[0].queries[i].second)
+              << "round " << round << " was published again with other segments (query " << i << ")";
+        }
+      }
+    }
+    // The journal holds no states: they are in one file per episode still in the store (smoke: 3 episodes).
+    if (fs::exists(folder + "/reward_node.journal")) {
+      int files = 0;
+      for (const auto& e : fs::directory_iterator(folder + "/reward_node.journal.states")) files += e.path().extension() == ".states";
+      EXPECT_EQ(files, 3) << "one state file per episode";
+      EXPECT_LT(fs::file_size(folder + "/reward_node.journal"), 3000u * 600u) << "the journal still carries states?";
+    }
+    bool republished_checked = false;
+    if (ros::NodeHandle("~").getParam("expect_round_republished", republished_checked) && republished_checked) {
+      size_t most = 0;
+      for (const auto& [round, msgs] : round_msgs) most = std::max(most, msgs.size());
+      EXPECT_GE(most, 2u) << "no round was published again: the restart's states were not checked";
+    }
   } else {
     for (const char* t : {"/surf/queries", "/surf/labels", "/surf/reward_model"}) EXPECT_EQ(counts[t], 0) << t;
   }
