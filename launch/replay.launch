@@ -18,6 +18,7 @@
   <arg name="gui_test_hooks" default="false" doc="teacher:=human, rostest only: the GUI also takes keys from ~test/key" />
   <arg name="rate" default="1.0" doc="rosbag play -r: 1 = the recorded pace; faster is fine while reward_node keeps up (a gap stops the replay)" />
   <arg name="idle_timeout" default="" doc="[s] without a transition (no round open) that end the replay; empty: the yaml's (30)" />
+  <arg name="set" default="" doc="changes to the recorded configuration, space-separated dotted.key=value (e.g. 'surf.threshold=0.95 method=pebble'); not task or feedback.teacher*" />
   <arg name="required" default="true" doc="end the whole launch when reward_node ends" />
 
   <param name="use_sim_time" value="true" />
@@ -33,6 +34,7 @@
     <param name="journal" type="str" value="" />
     <param name="send_true_rewards" value="$(eval teacher == 'scripted')" />
     <param if="$(eval idle_timeout != '')" name="replay_idle_timeout" value="$(arg idle_timeout)" />
+    <rosparam if="$(eval set != '')" param="config_overrides" subst_value="true">$(eval str(set.split()))</rosparam>
   </node>
 
   <node if="$(eval teacher == 'scripted')" pkg="surf_teacher" type="scripted_teacher_node" name="scripted_teacher"

@@ -333,6 +333,16 @@ ExperimentConfig parse_resolved_config(const YAML::Node& file, const std::string
 }
 }  // namespace
 
+ExperimentConfig with_overrides(const ExperimentConfig& config, const std::vector<std::string>& overrides) {
+  YAML::Node root = YAML::Load(config.to_yaml());
+  root.remove("preset");
+  for (const auto& text : overrides) root = merged(root, override_node(text), root, "override", "");
+  ExperimentConfig out = read_config(root);
+  out.preset = config.preset;
+  out.validate();
+  return out;
+}
+
 std::string default_experiment_config_path() {
   if (const char* env = std::getenv("SURF_CONFIG"); env && *env) return env;
   return SURF_CONFIG_DEFAULT;

@@ -98,5 +98,23 @@ TEST(ExperimentConfig, ResolvedYamlRoundTrips) {
   std::remove(path.c_str());
 }
 
+TEST(ExperimentConfig, OverridesOnAResolvedConfiguration) {
+  const auto c = load_experiment_config(kShipped, "smoke", {"method=surf"});
+  const auto o = with_overrides(c, {"surf.threshold=0.95", "reward.lr=1e-4", "method=pebble"});
+  EXPECT_DOUBLE_EQ(o.surf.threshold, 0.95);
+  EXPECT_DOUBLE_EQ(o.reward.lr, 1e-4);
+  EXPECT_EQ(o.method, "pebble");
+  EXPECT_EQ(o.preset, "smoke");
+  // Everything else as it was.
+  auto back = with_overrides(o, {"surf.threshold=" + std::to_string(c.surf.threshold),
+                                 "reward.lr=" + std::to_string(c.reward.lr), "method=surf"});
+  EXPECT_EQ(back.to_yaml(), c.to_yaml());
+  EXPECT_EQ(with_overrides(c, {}).to_yaml(), c.to_yaml());
+  // Unknown keys, malformed overrides and invalid values are errors.
+  EXPECT_THROW(with_overrides(c, {"surf.treshold=0.9"}), std::invalid_argument);
+  EXPECT_THROW(with_overrides(c, {"surf.threshold"}), std::invalid_argument);
+  EXPECT_THROW(with_overrides(c, {"method=dqn"}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace surf

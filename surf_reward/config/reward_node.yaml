@@ -27,6 +27,9 @@ replay_transitions_topic: ""        # "" = transitions from the agent (transitio
                                     #   /surf/transitions) = replay mode: a bag played with `rosbag play --clock`
                                     #   feeds the learner, rounds run at the run's planned steps (needs run_folder
                                     #   and journal ""); see launch/replay.launch
+config_overrides: []                # replay mode only: "dotted.key=value" changes to the recorded configuration
+                                    #   (e.g. ["surf.threshold=0.95", "method=pebble"]): other reward settings
+                                    #   trained on the same experience; not task or feedback.teacher*
 replay_queue: 1000000               # [messages] subscription depth: the bag keeps playing while a round trains
 replay_batch: 1000                  # transitions per batch into the learner (also at every episode end)
 replay_idle_timeout: 30.0           # [s, wall] without a transition and no round open: the bag is over

@@ -40,6 +40,23 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
   if (!own_folder.empty())  // e.g. a replay of a recorded run: its folder stays untouched
     run_folder_ = std::filesystem::absolute(own_folder).lexically_normal().string();
   config_ = surf::parse_resolved_config_text(config_text, config_topic);
+  const auto overrides = reward_node_param<std::vector<std::string>>(p, "config_overrides");
+  if (!overrides.empty()) {
+    if (reward_node_param<std::string>(p, "replay_transitions_topic").empty())
+      throw std::invalid_argument(
+          "~config_overrides is for replays only: a live run's reward_node follows the agent's configuration");
+    for (const auto& o : overrides) {
+      const std::string key = o.substr(0, o.find('='));
+      if (key == "task" || key.rfind("feedback.teacher", 0) == 0)
+        throw std::invalid_argument("~config_overrides: '" + key + "' cannot change in a replay (" +
+                                    (key == "task" ? "the bag's transitions are of its task"
+                                                   : "the teacher node reads the recorded /surf/config") + ")");
+    }
+    config_ = surf::with_overrides(config_, overrides);
+    std::string list;
+    for (const auto& o : overrides) list += " " + o;
+    ROS_INFO("reward_node: replaying with the recorded configuration changed by:%s", list.c_str());
+  }
   if (config_.method != "pebble" && config_.method != "surf") {
     ROS_INFO("reward_node: method %s learns no reward; nothing to do", config_.method.c_str());
     return;

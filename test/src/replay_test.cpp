@@ -8,6 +8,7 @@
 #include <rosbag/view.h>
 #include <surf_msgs/Transition.h>
 
+#include "surf/loop/experiment_config.h"
 #include "surf/tasks/task.h"
 #include "surf_sim/sim_state_conversion.h"
 
@@ -89,6 +90,29 @@ TEST_F(Replay, TrainsTheRecordedRunsRewardModelAgain) {
   run(again, folder_ + "/replay_again.log");
   EXPECT_NE(read_file(folder_ + "/replay_again.log").find("already holds a replay"), std::string::npos);
   EXPECT_TRUE(read_file(folder_ + "/replay/checkpoint/reward.ckpt") == replayed);
+}
+
+// Other reward settings on the same experience: the recorded configuration with overrides (here SURF's
+// threshold and learning rate) trains another model; what cannot change in a replay is refused by name.
+TEST_F(Replay, OverridesTrainOtherSettingsOnTheSameExperience) {
+  const std::string json = replay(folder_ + "/recorded/run.bag", "replay_set", "set:='surf.threshold=0.95 reward.lr=1e-4'");
+  EXPECT_NE(json.find("\"outcome\": \"complete\""), std::string::npos) << json;
+  const surf::ExperimentConfig recorded = surf::load_resolved_config(folder_ + "/recorded/config.yaml");
+  const surf::ExperimentConfig changed = surf::load_resolved_config(folder_ + "/replay_set/config.yaml");
+  EXPECT_DOUBLE_EQ(changed.surf.threshold, 0.95);
+  EXPECT_DOUBLE_EQ(changed.reward.lr, 1e-4);
+  EXPECT_EQ(surf::with_overrides(changed, {"surf.threshold=" + std::to_string(recorded.surf.threshold),
+                                           "reward.lr=" + std::to_string(recorded.reward.lr)})
+                .to_yaml(),
+            recorded.to_yaml())
+      << "only the overridden keys changed";
+  const std::string model = read_file(folder_ + "/replay_set/checkpoint/reward.ckpt");
+  ASSERT_FALSE(model.empty());
+  EXPECT_FALSE(model == read_file(folder_ + "/recorded/checkpoint/reward.ckpt")) << "the overrides changed nothing";
+
+  replay(folder_ + "/recorded/run.bag", "replay_task", "set:=task=cheetah-run");
+  EXPECT_NE(read_file(folder_ + "/replay_task.log").find("'task' cannot change in a replay"), std::string::npos);
+  EXPECT_FALSE(fs::exists(folder_ + "/replay_task/checkpoint/reward.ckpt"));
 }
 
 // An in-process run's transitions carry the simulator state each action was taken in, as the graph's do, so a

@@ -81,6 +81,11 @@ ExperimentConfig load_resolved_config(const std::string& path);
 // the configuration's and the metadata "commit", "run_folder", "preset" are errors, as in a file.
 ExperimentConfig parse_resolved_config_text(const std::string& yaml_text, const std::string& source);
 
+// `config` with each override "dotted.key=value" applied (as load_experiment_config does), validated. Every key
+// must be one of the configuration's; the preset is kept. E.g. a replay that trains other reward settings on a
+// recorded run's experience.
+ExperimentConfig with_overrides(const ExperimentConfig& config, const std::vector<std::string>& overrides);
+
 // Where the shipped experiment.yaml is: $SURF_CONFIG if set, else the source tree's launch/config/experiment.yaml.
 std::string default_experiment_config_path();
 
