@@ -1,5 +1,7 @@
 #include "surf/loop/preference_learner.h"
 
+#include "surf/reward/preference_score.h"
+
 #include <chrono>
 #include <numeric>
 #include <sstream>
@@ -143,6 +145,15 @@ FeedbackRoundStats PreferenceLearner::complete_round(const std::vector<teacher::
     unlabelled_.add(episodes_.sample_pairs(stats.asked * config_.surf.unlabelled_ratio, segment_length_, rng_));
   stats.unlabelled_pairs = static_cast<int>(unlabelled_.size());
 
+  // The score pairs come from their own stream (the learner's draws, and so the run, are the same with or
+  // without them) and inference does not touch the training state.
+  reward::HeldOutPairs score_pairs;
+  const bool score = labelled_.size() > 0 && episodes_.num_episodes() > 0;
+  if (score) {
+    Rng score_rng(config_.seed * 1000003ull + 7919ull * static_cast<uint64_t>(rounds_ + 1));
+    score_pairs = reward::make_held_out_pairs(episodes_, kModelScorePairs, config_.feedback.segment, score_rng);
+    stats.model_accuracy_before = reward::score_preferences(*ensemble_, score_pairs).accuracy;
+  }
   if (labelled_.size() > 0) {
     if (surf_) {
       reward::SurfUpdateConfig u;
@@ -166,6 +177,7 @@ FeedbackRoundStats PreferenceLearner::complete_round(const std::vector<teacher::
       stats.update = reward::pebble_update(*ensemble_, labelled_, u, rng_);
     }
   }
+  if (score) stats.model_accuracy_after = reward::score_preferences(*ensemble_, score_pairs).accuracy;
   ++rounds_;
   round_open_ = false;
   open_queries_ = reward::SegmentPairs();

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -40,6 +42,13 @@ std::string default_run_folder(const ExperimentConfig& c) {
 namespace {
 
 const char* const kCsvFiles[] = {"eval.csv", "train.csv", "feedback.csv"};
+// Their header lines, in kCsvFiles order.
+const char* const kCsvHeaders[] = {
+    "step,mean_return,std_return,success_rate,total_feedback,labelled_feedback,wall_s",
+    "episode,step,true_return,model_return,success,diverged,critic_loss,alpha,wall_s",
+    "round,step,asked,labelled,total_feedback,labelled_feedback,unlabelled_pairs,teacher_agreement,reward_steps,"
+    "reward_epochs,train_accuracy,labelled_loss,unlabelled_loss,confident_fraction,model_accuracy_before,"
+    "model_accuracy_after,seconds"};  // the wall time last, as in the other files
 
 // The recorder's part of a checkpoint note: "key value" lines.
 std::map<std::string, std::string> parse_note(const std::string& note) {
@@ -76,18 +85,17 @@ void RunRecorder::open_new() {
   train_.open(csv_path("train.csv"));
   feedback_.open(csv_path("feedback.csv"));
   require(eval_.good() && train_.good() && feedback_.good(), str("cannot write CSV files in ", options_.folder));
-  eval_ << "step,mean_return,std_return,success_rate,total_feedback,labelled_feedback,wall_s\n" << std::flush;
-  train_ << "episode,step,true_return,model_return,success,diverged,critic_loss,alpha,wall_s\n" << std::flush;
-  feedback_ << "round,step,asked,labelled,total_feedback,labelled_feedback,unlabelled_pairs,teacher_agreement,"
-               "reward_steps,reward_epochs,train_accuracy,labelled_loss,unlabelled_loss,confident_fraction,seconds\n"
-            << std::flush;
+  eval_ << kCsvHeaders[0] << "\n" << std::flush;
+  train_ << kCsvHeaders[1] << "\n" << std::flush;
+  feedback_ << kCsvHeaders[2] << "\n" << std::flush;
 }
 
 void RunRecorder::open_resumed() {
   require(fs::exists(options_.folder + "/config.yaml"),
           str("cannot resume ", options_.folder, ": no config.yaml (not a run folder)"));
   const auto note = parse_note(experiment_.checkpoint_note());
-  for (const char* name : kCsvFiles) {
+  for (size_t f = 0; f < std::size(kCsvFiles); ++f) {
+    const char* name = kCsvFiles[f];
     const std::string path = csv_path(name);
     const auto it = note.find(name);
     require(it != note.end(),
@@ -98,6 +106,14 @@ void RunRecorder::open_resumed() {
             str("cannot resume ", options_.folder, ": ", name, " is missing or shorter (",
                 fs::exists(path) ? fs::file_size(path) : 0, " bytes) than at the checkpoint (", length,
                 " bytes)"));
+    std::string header;
+    {
+      std::ifstream in(path);
+      std::getline(in, header);
+    }
+    require(header == kCsvHeaders[f],
+            str("cannot resume ", options_.folder, ": ", name, " has other columns than this version writes ",
+                "(written by another version: resume with the commit in its config.yaml)"));
     fs::resize_file(path, length);  // rows written after the checkpoint are redone
   }
   eval_.open(csv_path("eval.csv"), std::ios::app);
@@ -131,7 +147,8 @@ void RunRecorder::on_feedback_round(int64_t step, const FeedbackRoundStats& r) {
   feedback_ << r.round << "," << step << "," << r.asked << "," << r.labelled << "," << r.total_feedback << ","
             << r.labelled_feedback << "," << r.unlabelled_pairs << "," << r.teacher_agreement << "," << r.update.steps
             << "," << r.update.epochs << "," << r.update.accuracy << "," << r.update.labelled_loss << ","
-            << r.update.unlabelled_loss << "," << r.update.confident_fraction << "," << r.seconds << "\n"
+            << r.update.unlabelled_loss << "," << r.update.confident_fraction << "," << r.model_accuracy_before << ","
+            << r.model_accuracy_after << "," << r.seconds << "\n"
             << std::flush;
   std::ostream& out = options_.progress ? *options_.progress : std::cout;
   out << "feedback round " << r.round << " @ " << step << ": " << r.labelled << "/" << r.asked << " labelled, total "

@@ -36,7 +36,9 @@ struct Recorder : ExperimentObserver {
     eval_steps.push_back(e.step);
     eval_means.push_back(e.mean_return);
   }
+  std::vector<FeedbackRoundStats> rounds;
   void on_feedback_round(int64_t step, const FeedbackRoundStats& r) override {
+    rounds.push_back(r);
     round_steps.push_back(step);
     asked.push_back(r.asked);
     labelled.push_back(r.labelled);
@@ -108,6 +110,14 @@ TEST(Experiment, SurfSmokeRunStoresLabelledAndUnlabelledPairs) {
   EXPECT_EQ(experiment.in_process_learner()->labelled().size(), 20);
   EXPECT_EQ(experiment.in_process_learner()->labelled().length(), 60);  // segment 50 + 2 * window 5
   for (double m : r.eval_means) EXPECT_TRUE(std::isfinite(m));
+  // Each round scores the model before and after its update on fresh pairs of the episode store.
+  for (const auto& round : r.rounds) {
+    EXPECT_GE(round.model_accuracy_before, 0.0);
+    EXPECT_LE(round.model_accuracy_before, 1.0);
+    EXPECT_GE(round.model_accuracy_after, 0.0);
+    EXPECT_LE(round.model_accuracy_after, 1.0);
+    EXPECT_NE(round.model_accuracy_before, round.model_accuracy_after) << "the update changed the model";
+  }
   // After the last relabel the buffer's rewards are the ensemble's tanh outputs.
   const auto [lo, hi] = reward_range(experiment.replay());
   EXPECT_GT(lo, -1.0f);

@@ -235,6 +235,29 @@ TEST(Resume, RecorderRefusesAFolderWithoutTheCheckpointsRows) {
   fs::remove_all(folder);
 }
 
+TEST(Resume, RecorderRefusesCsvFilesOfAnotherVersion) {
+  const ExperimentConfig config = smoke_config("sac", 300);
+  const std::string folder = folder_with_checkpoint("csv_version", config);
+  Experiment experiment(config);
+  experiment.load_checkpoint(folder + "/checkpoint");
+  // feedback.csv as a version without the model-accuracy columns wrote it (same length, so only the header differs).
+  const auto size = fs::file_size(folder + "/feedback.csv");
+  {
+    std::string old = "round,step,asked,labelled,total_feedback,labelled_feedback,unlabelled_pairs,teacher_agreement,"
+                      "reward_steps,reward_epochs,train_accuracy,labelled_loss,unlabelled_loss,confident_fraction,"
+                      "seconds\n";
+    old.resize(std::max<size_t>(old.size(), size), ' ');
+    std::ofstream(folder + "/feedback.csv") << old;
+  }
+  try {
+    RunRecorder recorder(experiment, quiet(folder, /*resume=*/true));
+    FAIL() << "a feedback.csv of another version was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("feedback.csv has other columns"), std::string::npos) << e.what();
+  }
+  fs::remove_all(folder);
+}
+
 // A learner in "another process": it keeps nothing here and saves nothing (as the ROS agent's RemoteLearner).
 struct ElsewhereLearner : RewardLearning {
   void add_step(const Eigen::VectorXf&, const Eigen::VectorXf&, float, bool) override {}

@@ -15,3 +15,5 @@ float64 labelled_loss
 float64 unlabelled_loss       # SURF: pseudo-label loss (before lambda)
 float64 confident_fraction    # SURF: unlabelled pairs with max p >= tau
 float64 seconds               # wall time of the round
+float64 model_accuracy_before # reward model's preference accuracy against the true reward on 1000 fresh pairs of
+float64 model_accuracy_after  #   the learner's recent episodes, before / after this round's update (NaN: none)

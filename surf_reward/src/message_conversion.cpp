@@ -198,6 +198,8 @@ surf_msgs::FeedbackRoundResult to_result_msg(const surf::FeedbackRoundStats& r, 
   m.unlabelled_loss = r.update.unlabelled_loss;
   m.confident_fraction = r.update.confident_fraction;
   m.seconds = r.seconds;
+  m.model_accuracy_before = r.model_accuracy_before;
+  m.model_accuracy_after = r.model_accuracy_after;
   return m;
 }
 
@@ -217,6 +219,8 @@ surf::FeedbackRoundStats from_result_msg(const surf_msgs::FeedbackRoundResult& r
   s.update.unlabelled_loss = r.unlabelled_loss;
   s.update.confident_fraction = r.confident_fraction;
   s.seconds = r.seconds;
+  s.model_accuracy_before = r.model_accuracy_before;
+  s.model_accuracy_after = r.model_accuracy_after;
   return s;
 }
 

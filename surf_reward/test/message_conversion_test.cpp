@@ -119,6 +119,8 @@ TEST(MessageConversion, FeedbackRoundFiguresRoundTrip) {
   s.update.unlabelled_loss = 0.125;
   s.update.confident_fraction = 0.0625;
   s.seconds = 1.5;
+  s.model_accuracy_before = 0.75;
+  s.model_accuracy_after = 0.8125;
   const surf_msgs::FeedbackRoundResult m = to_result_msg(s, 20000);
   EXPECT_EQ(m.step, 20000u);
   const surf::FeedbackRoundStats back = from_result_msg(m);
@@ -136,6 +138,8 @@ TEST(MessageConversion, FeedbackRoundFiguresRoundTrip) {
   EXPECT_EQ(back.update.unlabelled_loss, 0.125);
   EXPECT_EQ(back.update.confident_fraction, 0.0625);
   EXPECT_EQ(back.seconds, 1.5);
+  EXPECT_EQ(back.model_accuracy_before, 0.75);
+  EXPECT_EQ(back.model_accuracy_after, 0.8125);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <deque>
+#include <limits>
 #include <string>
 
 #include <Eigen/Core>
@@ -23,7 +24,13 @@ struct FeedbackRoundStats {
   double teacher_agreement = 0.0;  // fraction of stored labels matching the true-return order (FIRST/SECOND only)
   reward::RewardUpdateStats update;
   double seconds = 0.0;    // wall time from sampling the queries to the trained model (teacher time included)
+  // How well the reward model orders unseen behaviour: its preference accuracy against the true reward on
+  // kModelScorePairs fresh pairs of `feedback.segment` steps from the episode store (the agent's recent episodes),
+  // with the model before and after this round's update; NaN when not measured (no update, no episode).
+  double model_accuracy_before = std::numeric_limits<double>::quiet_NaN();
+  double model_accuracy_after = std::numeric_limits<double>::quiet_NaN();
 };
+constexpr int kModelScorePairs = 1000;
 
 class RewardLearning {
  public:
