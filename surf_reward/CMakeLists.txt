@@ -21,7 +21,7 @@ add_dependencies(reward_model_server ${catkin_EXPORTED_TARGETS})
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/reward_node.cpp)
   add_executable(reward_node src/reward_node.cpp src/reward_learner_bridge.cpp src/learner_journal.cpp src/episode_state_log.cpp
-                 src/transition_replay.cpp)
+                 src/transition_replay.cpp src/replay_overrides.cpp)
   target_compile_options(reward_node PRIVATE -Wall -Wextra)
   target_include_directories(reward_node PRIVATE src ${catkin_INCLUDE_DIRS})
   target_link_libraries(reward_node surf_reward_conversion ${catkin_LIBRARIES} Eigen3::Eigen)
@@ -60,4 +60,10 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_options(surf_reward_episode_state_log_test PRIVATE -Wall -Wextra)
   target_include_directories(surf_reward_episode_state_log_test PRIVATE src ${catkin_INCLUDE_DIRS})
   target_link_libraries(surf_reward_episode_state_log_test gtest_main ${catkin_LIBRARIES})
+
+  # reward_node's ~config_overrides rules (replay.launch set:=...; no master needed).
+  catkin_add_gtest(surf_reward_replay_overrides_test test/replay_overrides_test.cpp src/replay_overrides.cpp)
+  target_compile_options(surf_reward_replay_overrides_test PRIVATE -Wall -Wextra)
+  target_include_directories(surf_reward_replay_overrides_test PRIVATE src)
+  target_link_libraries(surf_reward_replay_overrides_test gtest_main)
 endif()

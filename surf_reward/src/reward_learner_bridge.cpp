@@ -1,4 +1,5 @@
 #include "reward_learner_bridge.h"
+#include "replay_overrides.h"
 #include "reward_node_params.h"
 
 #include <surf_msgs/node_support.h>
@@ -41,17 +42,8 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
     run_folder_ = std::filesystem::absolute(own_folder).lexically_normal().string();
   config_ = surf::parse_resolved_config_text(config_text, config_topic);
   const auto overrides = reward_node_param<std::vector<std::string>>(p, "config_overrides");
+  check_config_overrides(overrides, !reward_node_param<std::string>(p, "replay_transitions_topic").empty());
   if (!overrides.empty()) {
-    if (reward_node_param<std::string>(p, "replay_transitions_topic").empty())
-      throw std::invalid_argument(
-          "~config_overrides is for replays only: a live run's reward_node follows the agent's configuration");
-    for (const auto& o : overrides) {
-      const std::string key = o.substr(0, o.find('='));
-      if (key == "task" || key.rfind("feedback.teacher", 0) == 0)
-        throw std::invalid_argument("~config_overrides: '" + key + "' cannot change in a replay (" +
-                                    (key == "task" ? "the bag's transitions are of its task"
-                                                   : "the teacher node reads the recorded /surf/config") + ")");
-    }
     config_ = surf::with_overrides(config_, overrides);
     std::string list;
     for (const auto& o : overrides) list += " " + o;
