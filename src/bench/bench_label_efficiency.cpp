@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "surf/common/check.h"
+#include "surf/common/fnv1a.h"
 #include "surf/loop/experiment.h"
 #include "surf/loop/experiment_config.h"
 #include "surf/reward/episode_store.h"
@@ -456,29 +457,19 @@ Outcome train_and_score(const Job& job, const Options& o, const SurfUpdateConfig
   return out;
 }
 
-// FNV-1a of the dataset files: a journal's results are only valid for the same episodes.
-std::string dataset_hash(const std::string& path) {
-  uint64_t h = 1469598103934665603ull;
-  for (const std::string& p : {path, heldout_path(path)}) {
-    std::ifstream in(p, std::ios::binary);
-    require(bool(in), str("cannot read dataset '", p, "'"));
-    char buf[1 << 16];
-    while (in.read(buf, sizeof(buf)) || in.gcount() > 0) {
-      for (std::streamsize i = 0; i < in.gcount(); ++i) {
-        h ^= static_cast<unsigned char>(buf[i]);
-        h *= 1099511628211ull;
-      }
-    }
-  }
+// The episodes' content (not the files' bytes, which change with the file version): a journal's results are only
+// valid for the same episodes.
+std::string dataset_hash(const Dataset& data) {
+  const uint64_t pool = data.pool.content_hash(), heldout = data.heldout.content_hash();
   char text[17];
-  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(surf::fnv1a(&heldout, 8, pool)));
   return text;
 }
 
 // The settings that change a training's result (the grid's extent -- seeds, N, variants -- does not).
-std::string journal_fingerprint(const Options& o) {
+std::string journal_fingerprint(const Options& o, const Dataset& data) {
   return str("seed=", o.seed, " iterations=", o.iterations, " unlabelled_ratio=", o.unlabelled_ratio,
-             " heldout=", o.heldout_pairs, " dataset=", dataset_hash(o.dataset));
+             " heldout=", o.heldout_pairs, " episodes=", dataset_hash(data));
 }
 
 std::string journal_key(const Job& job) {
@@ -570,7 +561,7 @@ int main(int argc, char** argv) {
 
     std::unique_ptr<bench::TrainingJournal> journal;
     if (!o.journal_path.empty()) {
-      journal = std::make_unique<bench::TrainingJournal>(o.journal_path, journal_fingerprint(o));
+      journal = std::make_unique<bench::TrainingJournal>(o.journal_path, journal_fingerprint(o, data));
       size_t reused = 0;
       for (const Job& job : jobs) reused += job.cell.back() != '=' && journal->find(journal_key(job));
       std::printf("journal: %s holds %zu trainings, %zu of this run's are reused\n", o.journal_path.c_str(),

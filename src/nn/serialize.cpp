@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "surf/common/check.h"
+#include "surf/common/fnv1a.h"
 
 namespace surf::nn {
 namespace {
@@ -16,14 +17,7 @@ constexpr uint32_t kFormatVersion = 1;
 // Sanity bound on a single field so a corrupt length cannot trigger a huge allocation.
 constexpr uint64_t kMaxTagLength = 256;
 
-uint64_t fnv1a(const std::string& data) {
-  uint64_t hash = 1469598103934665603ull;
-  for (unsigned char c : data) {
-    hash ^= c;
-    hash *= 1099511628211ull;
-  }
-  return hash;
-}
+uint64_t fnv1a(const std::string& data) { return surf::fnv1a(data.data(), data.size()); }
 
 template <typename T>
 void append(std::string& out, const T& value) {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "surf/common/check.h"
+#include "surf/common/fnv1a.h"
 #include "surf/nn/serialize.h"
 
 namespace surf::reward {
@@ -79,6 +80,18 @@ SegmentPairs EpisodeStore::sample_pairs(int n, int length, Rng& rng) const {
     }
   }
   return out;
+}
+
+uint64_t EpisodeStore::content_hash() const {
+  const int64_t dims[3] = {obs_dim_, action_dim_, static_cast<int64_t>(episodes_.size())};
+  uint64_t h = fnv1a(dims, sizeof(dims));
+  for (const auto& e : episodes_) {
+    const int64_t steps = static_cast<int64_t>(e.rewards.size());
+    h = fnv1a(&steps, sizeof(steps), h);
+    h = fnv1a(e.features.data(), e.features.size() * sizeof(float), h);
+    h = fnv1a(e.rewards.data(), e.rewards.size() * sizeof(float), h);
+  }
+  return h;
 }
 
 void EpisodeStore::save(const std::string& path) const {

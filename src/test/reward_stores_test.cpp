@@ -123,6 +123,48 @@ TEST(EpisodeStore, LoadsVersionOneFilesWithoutTheEvictionCount) {
   EXPECT_EQ(loaded.num_episodes(), 1);
   EXPECT_EQ(loaded.evicted(), 0);
   EXPECT_EQ(loaded.in_progress_steps(), 0);
+  // Same episodes as a store filled step by step and saved in the current version: same content hash.
+  EpisodeStore built(2, 1, 4);
+  built.add(Eigen::Vector2f(1, 2), Eigen::VectorXf::Constant(1, 3), 0.5f, false);
+  built.add(Eigen::Vector2f(4, 5), Eigen::VectorXf::Constant(1, 6), 0.25f, true);
+  EXPECT_EQ(loaded.content_hash(), built.content_hash());
+  std::remove(path.c_str());
+}
+
+TEST(EpisodeStore, ContentHashFollowsTheCompleteEpisodesOnly) {
+  EpisodeStore a(2, 1, 4), b(2, 1, 4);
+  fill(a, 3, 12);
+  fill(b, 3, 12);
+  EXPECT_EQ(a.content_hash(), b.content_hash());
+  b.add(Eigen::Vector2f(7, 7), Eigen::VectorXf::Zero(1), 0.5f, false);  // in progress: not part of the content
+  EXPECT_EQ(a.content_hash(), b.content_hash());
+  EpisodeStore bigger(2, 1, 10);  // capacity is not content either
+  fill(bigger, 3, 12);
+  EXPECT_EQ(a.content_hash(), bigger.content_hash());
+  EpisodeStore evicting(2, 1, 3);  // neither is the eviction count: episode -1 dropped, 0, 1, 2 remain
+  fill(evicting, 4, 12, -1);
+  EXPECT_EQ(evicting.evicted(), 1);
+  EXPECT_EQ(a.content_hash(), evicting.content_hash());
+
+  EpisodeStore reward(2, 1, 4), order(2, 1, 4);
+  fill(reward, 2, 12);
+  for (int t = 0; t < 12; ++t)  // the third episode with one reward changed
+    reward.add(Eigen::Vector2f(2.0f, float(t)), Eigen::VectorXf::Constant(1, -float(t)), 2000.0f + t + (t == 5),
+               t == 11);
+  EXPECT_NE(a.content_hash(), reward.content_hash());
+  fill(order, 1, 12, 1);  // the same episodes in another order
+  fill(order, 1, 12, 0);
+  fill(order, 1, 12, 2);
+  EXPECT_NE(a.content_hash(), order.content_hash());
+  EpisodeStore shorter(2, 1, 4);
+  fill(shorter, 3, 11);
+  EXPECT_NE(a.content_hash(), shorter.content_hash());
+
+  const std::string path = ::testing::TempDir() + "/episodes_hash.ckpt";
+  b.save(path);
+  EpisodeStore loaded(2, 1, 4);
+  loaded.load(path);
+  EXPECT_EQ(loaded.content_hash(), a.content_hash());
   std::remove(path.c_str());
 }
 

@@ -39,6 +39,11 @@ class EpisodeStore {
   // Throws if there is no complete episode or one is shorter than L + 1 steps.
   SegmentPairs sample_pairs(int n, int length, Rng& rng) const;
 
+  // FNV-1a over the dimensions and every complete episode's length, features and rewards, oldest first (not the
+  // in-progress episode, the capacity or the eviction count): equal stores hash equally whatever file version
+  // they were read from. E.g. the label-efficiency benchmark's journal is valid only for the same episodes.
+  uint64_t content_hash() const;
+
   // Versioned checkpoint (kind "episode_store"); load() checks dimensions against this store.
   void save(const std::string& path) const;
   void load(const std::string& path);
