@@ -44,6 +44,7 @@ struct Options {
   std::string json_path;
   std::string journal_path;
   bool quick = false;
+  bool precision_check = true;  // SURF at N=100 in fp32 and bf16
   int seeds = 5;
   std::vector<int> labels = {25, 50, 100, 200, 400};
   int64_t iterations = 200;
@@ -119,6 +120,7 @@ void usage() {
       "                       held-out episodes go to FILE with '.heldout' appended); loaded if it exists\n"
       "  --dataset-steps S    SAC environment steps when the dataset is built (default 50000)\n"
       "  --precision P        auto | fp32 | bf16 for the reward ensembles (default auto)\n"
+      "  --no-precision-check do not train SURF at N=100 in both precisions (e.g. for a subset of the grid)\n"
       "  --seed S             base seed (default 1)\n"
       "  Progress with an ETA goes to stderr.\n");
 }
@@ -175,6 +177,8 @@ Options parse_options(int argc, char** argv, bool& help) {
       o.journal_path = value();
     } else if (arg == "--quick") {
       o.quick = true;
+    } else if (arg == "--no-precision-check") {
+      o.precision_check = false;
     } else if (arg == "--seeds") {
       o.seeds = static_cast<int>(parse_positive(arg, value()));
       seeds_set = true;
@@ -534,8 +538,9 @@ int main(int argc, char** argv) {
           if (std::count(o.variants.begin(), o.variants.end(), v.name))
             jobs.push_back({s, n, v, main_precision, v.name + "/" + std::to_string(n)});
       // SURF at N=100 in both precisions; the main run's own cell is reused for its precision.
-      std::vector<nn::Precision> extra = {nn::Precision::kFp32};
-      if (nn::cpu_supports_bf16()) extra.push_back(nn::Precision::kBf16);
+      std::vector<nn::Precision> extra;
+      if (o.precision_check) extra.push_back(nn::Precision::kFp32);
+      if (o.precision_check && nn::cpu_supports_bf16()) extra.push_back(nn::Precision::kBf16);
       for (nn::Precision p : extra) {
         const bool reused = p == main_precision && std::count(o.labels.begin(), o.labels.end(), 100) > 0 &&
                             std::count(o.variants.begin(), o.variants.end(), "surf") > 0;
@@ -543,7 +548,7 @@ int main(int argc, char** argv) {
             {s, 100, kVariants.back(), p, "surf_" + nn::to_string(p) + "/100" + (reused ? "=" : "")});
       }
     }
-    if (!nn::cpu_supports_bf16()) std::printf("note: this CPU has no bf16: surf_bf16/100 is not measured\n");
+    if (o.precision_check && !nn::cpu_supports_bf16()) std::printf("note: this CPU has no bf16: surf_bf16/100 is not measured\n");
 
     SurfUpdateConfig base;
     base.iterations = o.iterations;
