@@ -16,7 +16,9 @@
   <arg name="per_round" default="" doc="queries per feedback round (yaml: 10; quadruped 100)" />
   <arg name="steps" default="" doc="environment steps (yaml: 500000; cheetah, quadruped 1000000)" />
   <arg name="seed" default="" doc="run seed (yaml: 12345)" />
-  <arg name="preset" default="" doc="paper | fast | smoke (surf_agent/config/agent_node.yaml: fast)" />
+  <arg name="preset" default="" doc="paper | fast | smoke (yaml default_preset: fast)" />
+  <arg name="interval" default="" doc="steps between feedback rounds (yaml: 20000; quadruped 30000)" />
+  <arg name="set" default="" doc="other config keys, space-separated key=value, e.g. set:='feedback.segment=40 surf.tda=false'" />
   <arg name="precision" default="" doc="auto | fp32 | bf16 (yaml: auto)" />
   <arg name="graph" default="true" doc="true: separate simulator / agent / reward / teacher nodes; false: one process" />
   <arg name="teacher" default="scripted" doc="scripted (B-Pref node) | human (GUI, needs a display) | external (no teacher node: any node speaking SubmitLabels answers)" />
@@ -44,6 +46,8 @@
     <param name="method" type="str" value="$(arg method)" />
     <param name="budget" type="str" value="$(arg budget)" />
     <param name="per_round" type="str" value="$(arg per_round)" />
+    <param name="interval" type="str" value="$(arg interval)" />
+    <param name="set" type="str" value="$(arg set)" />
     <param name="steps" type="str" value="$(arg steps)" />
     <param name="seed" type="str" value="$(arg seed)" />
     <param name="precision" type="str" value="$(arg precision)" />

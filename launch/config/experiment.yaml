@@ -3,6 +3,8 @@
 # Resolution order: this `defaults` block -> `tasks.<task>` -> `presets.<preset>` -> command-line / launch arguments.
 # Units: steps are environment (control) steps; learning rates per Adam step.
 
+default_preset: fast         # the preset of a run that names none (scripts/run, scripts/experiment, roslaunch)
+
 defaults:
   task: walker-walk          # walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run
   method: surf               # sac (true reward) | pebble | surf
@@ -48,6 +50,7 @@ defaults:
     surf_update: 1000        # SURF reward_update: ceil(surf_update * labelled / 128) Adam steps per round
     entropy_k: 5             # PEBBLE state-entropy k-NN (topK)
     entropy_std_quirk: true  # reference's running-mean bug in the intrinsic-reward normalisation
+    label_margin: 0.0        # soft-label margin m: targets one-hot*(1-2m)+m (reference label_margin, default 0)
 
   surf:
     ssl: true                # semi-supervised pseudo-labels
@@ -60,24 +63,27 @@ defaults:
     crop: 5                  # crop_range: cropped length in [segment - crop, segment + crop]
     augmentation: none       # none | ras (amplitude U[0.8,1.2]) | gaussian (state noise), the paper's ablations
 
-# Per-task settings (paper Table 1, SURF/B-Pref READMEs).
+# Per-task settings (paper Table 1, SURF/B-Pref READMEs). The SURF README gives reward_update (surf_update) and
+# inv_label_ratio (unlabelled_ratio) for Walker (1000, 100) and Hammer (20, 10) only: cheetah and quadruped take
+# walker's surf_update 1000 (EXTRAPOLATED, no published value), and their unlabelled_ratio follows the paper's rule
+# (100 x labels for budgets < 1000, else 10 x: cheetah 100 (inherited), quadruped 10).
 tasks:
   walker-walk: {}
   walker-stand: {}
   walker-run: {}
   cheetah-run:
     steps: 1000000
-    surf: {threshold: 0.999}
+    surf: {threshold: 0.999}  # surf_update 1000 and unlabelled_ratio 100 inherited: extrapolated (see above)
   quadruped-walk:
     steps: 1000000
     sac: {lr: 1.0e-4}
     feedback: {budget: 1000, per_round: 100, interval: 30000}
-    surf: {unlabelled_ratio: 10}
+    surf: {unlabelled_ratio: 10}  # the paper's rule for budget >= 1000; surf_update 1000 extrapolated
   quadruped-run:
     steps: 1000000
     sac: {lr: 1.0e-4}
     feedback: {budget: 1000, per_round: 100, interval: 30000}
-    surf: {unlabelled_ratio: 10}
+    surf: {unlabelled_ratio: 10}  # as quadruped-walk
 
 # Presets change scale, not protocol.
 presets:

@@ -37,3 +37,9 @@ surf_core_exe() {
   fi
   echo "$exe"
 }
+
+# Every entry point works from a fresh shell (issue 22): the built workspace is sourced here, once, so that
+# roslaunch, rospack and the Python message modules find the project's packages whatever the caller sourced.
+if [ -f "$SURF_ROOT/devel/setup.bash" ] && [[ ":${ROS_PACKAGE_PATH:-}:" != *":$SURF_ROOT:"* ]]; then
+  surf_source_workspace
+fi

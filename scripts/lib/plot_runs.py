@@ -27,7 +27,22 @@ def read_eval(folder):
     steps = np.array([int(r["step"]) for r in rows])
     mean = np.array([float(r["mean_return"]) for r in rows])
     std = np.array([float(r["std_return"]) for r in rows])
-    return steps, mean, std
+    success = np.array([float(r.get("success_rate", 0) or 0) for r in rows])
+    return steps, mean, std, success
+
+
+def read_round_steps(folder):
+    """Steps of the run's feedback rounds (feedback.csv), empty for sac or a run without rounds."""
+    path = os.path.join(folder, "feedback.csv")
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return [int(r["step"]) for r in csv.DictReader(f)]
+
+
+def has_success(task):
+    """Tasks with a success flag (Meta-world, "mw-..."): their plots show the success rate too."""
+    return str(task).startswith("mw-")
 
 
 def read_config(folder):
@@ -54,19 +69,30 @@ def main():
         raise SystemExit("plot_runs: --out is required for several runs")
 
     fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
+    success_ax = ax.twinx() if has_success(first_config.get("task")) else None
     table = []
     for method, runs in sorted(groups.items()):
         if len(runs) == 1:
-            _, _, (steps, mean, std) = runs[0]
+            _, _, (steps, mean, std, success) = runs[0]
             label = "%s (seed %s)" % (method, runs[0][1].get("seed"))
         else:
             common = sorted(set.intersection(*[set(r[2][0].tolist()) for r in runs]))
             per_run = np.array([[dict(zip(r[2][0], r[2][1]))[s] for s in common] for r in runs])
+            per_run_success = np.array([[dict(zip(r[2][0], r[2][3]))[s] for s in common] for r in runs])
             steps, mean, std = np.array(common), per_run.mean(axis=0), per_run.std(axis=0)
+            success = per_run_success.mean(axis=0)
             label = "%s (%d seeds)" % (method, len(runs))
-        ax.plot(steps, mean, label=label)
+        line, = ax.plot(steps, mean, label=label)
         ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
-        for s in [int(x) for x in args.table_steps.split(",") if x]:
+        if success_ax is not None:
+            success_ax.plot(steps, success, linestyle="--", color=line.get_color(), label=label + ", success %")
+    if len(args.folders) == 1:  # the feedback rounds of one run, as thin vertical lines
+        for i, s in enumerate(read_round_steps(args.folders[0])):
+            ax.axvline(s, color="grey", linewidth=0.6, linestyle=":", label="feedback round" if i == 0 else None)
+    if success_ax is not None:
+        success_ax.set_ylabel("success rate [%] (dashed)")
+        success_ax.set_ylim(-5, 105)
+        for s in [int(x) for x in args.table_steps.split(",") if x] if len(steps) else []:
             if s in steps.tolist():
                 i = steps.tolist().index(s)
                 table.append((method, s, mean[i], std[i], len(runs)))

@@ -21,6 +21,7 @@
 #include "surf/common/check.h"
 #include "surf/common/fnv1a.h"
 #include "surf/loop/experiment.h"
+#include "surf/loop/algorithm_configs.h"
 #include "surf/loop/experiment_config.h"
 #include "surf/reward/episode_store.h"
 #include "surf/reward/pair_store.h"
@@ -34,9 +35,17 @@ using namespace surf::reward;
 
 namespace {
 
-constexpr int kSegment = 50;  // H: what the oracle judges and what the held-out pairs hold
-constexpr int kWindow = 5;    // SURF's stored segment is H + 2 * window = 60 steps
-constexpr int kStored = kSegment + 2 * kWindow;
+// The shipped yaml's walker-walk SURF settings (one translation: surf/loop/algorithm_configs.h): the segments
+// (H = 50 judged, 60 stored) and the reward training of every model here.
+const ExperimentConfig& surf_settings() {
+  static const ExperimentConfig config =
+      load_experiment_config(default_experiment_config_path(), "fast", {"task=walker-walk", "method=surf"});
+  return config;
+}
+const SegmentGeometry& segment() {
+  static const SegmentGeometry geometry = segment_geometry(surf_settings());
+  return geometry;
+}
 constexpr int kHeldOutEvery = 5;    // every 5th recorded episode goes to the held-out pool
 constexpr int kPoolEpisodes = 100;  // EpisodeStore's maximum, as the reference's query pool
 
@@ -399,19 +408,18 @@ void print_verdict(const Results& results) {
 struct TrainingData {
   PairStore labelled, unlabelled;
   TrainingData(int feature_dim, int n, int64_t n_unlabelled)
-      : labelled(kStored, feature_dim, n, true),
-        unlabelled(kStored, feature_dim, std::max<int64_t>(1, n_unlabelled), false) {}
+      : labelled(segment().stored_steps(), feature_dim, n, true),
+        unlabelled(segment().stored_steps(), feature_dim, std::max<int64_t>(1, n_unlabelled), false) {}
 };
 
 void make_training_data(const EpisodeStore& pool, int n, int ratio, Rng& rng, TrainingData& data) {
   teacher::TeacherConfig oracle = teacher::teacher_preset("oracle");
-  oracle.window_start = kWindow;
-  oracle.window_length = kSegment;
+  oracle.segment = segment();
   const teacher::ScriptedTeacher teacher(oracle);
-  const SegmentPairs queries = pool.sample_pairs(n, kStored, rng);
+  const SegmentPairs queries = pool.sample_pairs(n, segment().stored_steps(), rng);
   const auto preferences = teacher.label(queries.reward_first, queries.reward_second, rng);
   data.labelled.add_labelled(queries, preferences);
-  data.unlabelled.add(pool.sample_pairs(n * ratio, kStored, rng));
+  data.unlabelled.add(pool.sample_pairs(n * ratio, segment().stored_steps(), rng));
 }
 
 double estimated_seconds(const Job& job, int64_t iterations,
@@ -523,11 +531,11 @@ int main(int argc, char** argv) {
     records.push_back({"dataset_heldout_episodes", double(data.heldout.num_episodes()), "episodes"});
 
     Rng heldout_rng(o.seed * 7919 + 17);
-    const HeldOutPairs heldout = make_held_out_pairs(data.heldout, o.heldout_pairs, kSegment, heldout_rng);
+    const HeldOutPairs heldout = make_held_out_pairs(data.heldout, o.heldout_pairs, segment().label_steps, heldout_rng);
     int second = 0;
     for (int y : heldout.second_better) second += y;
     std::printf("held-out: %d pairs of %d steps from %d episodes (second better in %.1f %%)\n",
-                heldout.pairs.size(), kSegment, data.heldout.num_episodes(),
+                heldout.pairs.size(), segment().label_steps, data.heldout.num_episodes(),
                 100.0 * second / heldout.pairs.size());
 
     const nn::Precision main_precision = nn::resolve(nn::parse_precision(o.precision));
@@ -550,14 +558,8 @@ int main(int argc, char** argv) {
     }
     if (o.precision_check && !nn::cpu_supports_bf16()) std::printf("note: this CPU has no bf16: surf_bf16/100 is not measured\n");
 
-    SurfUpdateConfig base;
+    SurfUpdateConfig base = surf_update_config(surf_settings(), segment());
     base.iterations = o.iterations;
-    base.mu = 4;
-    base.tau = 0.99;
-    base.lambda = 1.0;
-    base.crop.segment_length = kStored;
-    base.crop.base_length = kSegment;
-    base.crop.crop_range = 5;
     std::printf(
         "training: %lld Adam steps per model (fixed, not reward_update*N/128), labelled batch %d, mu %d, "
         "tau %.2f, lambda %.1f, unlabelled = %d x N, precision %s, %d seeds\n",

@@ -6,31 +6,13 @@
 
 #include "loop/experiment_state.h"
 #include "surf/common/check.h"
+#include "surf/loop/algorithm_configs.h"
 
 namespace surf {
 namespace {
 
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-rl::SacConfig sac_config(const ExperimentConfig& c, int obs_dim, int action_dim) {
-  rl::SacConfig s;
-  s.obs_dim = obs_dim;
-  s.action_dim = action_dim;
-  s.hidden = c.sac.hidden;
-  s.batch_size = c.sac.batch;
-  s.actor_lr = s.critic_lr = static_cast<float>(c.sac.lr);
-  s.alpha_lr = static_cast<float>(c.sac.alpha_lr);
-  s.discount = static_cast<float>(c.sac.discount);
-  s.tau = static_cast<float>(c.sac.tau);
-  s.critic_target_update_frequency = c.sac.target_update_every;
-  s.init_temperature = static_cast<float>(c.sac.init_temperature);
-  s.log_std_min = static_cast<float>(c.sac.log_std_min);
-  s.log_std_max = static_cast<float>(c.sac.log_std_max);
-  s.precision = nn::parse_precision(c.precision);
-  s.validate();
-  return s;
 }
 
 // Episode seeds: a deterministic function of the run seed, the stream (0 train, 1 eval) and a counter.
@@ -55,7 +37,7 @@ const char* to_string(Phase phase) {
 }
 
 Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
-    : config_(config), rng_(config.seed), entropy_(std::make_unique<EntropyState>()) {
+    : config_(config), schedule_(config), rng_(config.seed), entropy_(std::make_unique<EntropyState>()) {
   config_.validate();
   task_ = parts.task ? std::move(parts.task) : make_task(config_.task);
   eval_task_ = parts.eval_task ? std::move(parts.eval_task) : make_task(config_.task);
@@ -96,10 +78,10 @@ Phase Experiment::phase() const {
 }
 
 int64_t Experiment::next_feedback_step() const {
-  if (!uses_preferences() || learner_->total_feedback() >= config_.feedback.budget) return -1;
-  const int64_t first = config_.schedule.seed_steps + config_.schedule.unsup_steps;
+  if (!uses_preferences() || schedule_.queries(step_, learner_->total_feedback()) == 0) return -1;
+  const int64_t first = schedule_.first_step();
   if (step_ <= first && learner_->rounds() == 0) return first;
-  const int64_t next = step_ + (config_.feedback.interval - interact_count_);
+  const int64_t next = step_ + (schedule_.interval() - interact_count_);
   return next < config_.steps ? next : -1;
 }
 
@@ -121,6 +103,16 @@ void Experiment::begin_episode(ExperimentObserver* observer) {
   done_ = false;
 }
 
+void Experiment::feedback_round(ExperimentObserver* observer, int queries) {
+  if (observer)
+    learner_->set_progress_sink([observer](const LearnerProgress& p) { observer->on_learner_progress(p); });
+  const double start = now_seconds();
+  const FeedbackRoundStats round = learner_->feedback_round(queries, recent_true_returns_);
+  time_.feedback_rounds += now_seconds() - start;
+  learner_->set_progress_sink(nullptr);
+  if (observer) observer->on_feedback_round(step_, round);
+}
+
 void Experiment::learning_block(ExperimentObserver* observer) {
   const rl::SacUpdateStats* reported = nullptr;
   rl::SacUpdateStats stats;
@@ -133,25 +125,19 @@ void Experiment::learning_block(ExperimentObserver* observer) {
     if (observer) observer->on_step(step_, reported);
     return;
   }
-  const int64_t first_round_step = seed_steps + config_.schedule.unsup_steps;
+  const int64_t first_round_step = schedule_.first_step();
   if (learner_->take_new_model()) learner_->relabel(*replay_);  // an asynchronous round has finished
-  const int budget_left = config_.feedback.budget - learner_->total_feedback();
+  const int queries = schedule_.queries(step_, learner_->total_feedback());
   if (step_ == first_round_step) {
-    if (budget_left > 0) {
-      const auto round = learner_->feedback_round(std::min(config_.feedback.per_round, budget_left),
-                                                  recent_true_returns_);
-      if (observer) observer->on_feedback_round(step_, round);
-    }
+    if (queries > 0) feedback_round(observer, queries);
     learner_->relabel(*replay_);
     agent_->reset_critic();
     for (int i = 0; i < kUpdatesAfterReset; ++i) stats = agent_->update(*replay_, i);
     interact_count_ = 0;
     reported = &stats;
   } else if (step_ > first_round_step) {
-    if (budget_left > 0 && interact_count_ == config_.feedback.interval) {
-      const auto round = learner_->feedback_round(std::min(config_.feedback.per_round, budget_left),
-                                                  recent_true_returns_);
-      if (observer) observer->on_feedback_round(step_, round);
+    if (queries > 0 && interact_count_ == schedule_.interval()) {
+      feedback_round(observer, queries);
       learner_->relabel(*replay_);
       interact_count_ = 0;
     }
@@ -182,9 +168,14 @@ void Experiment::step(ExperimentObserver* observer) {
   SimState state_before;
   const bool with_state = observer && observer->wants_sim_states();
   if (with_state) state_before = task_->save_state();
+  const double t0 = now_seconds();
   task_->start_step(action.cast<double>());
+  const double t1 = now_seconds(), rounds_before = time_.feedback_rounds;
   learning_block(observer);
+  const double t2 = now_seconds();
   const StepResult result = task_->finish_step();
+  time_.simulation += (t1 - t0) + (now_seconds() - t2);
+  time_.agent_updates += (t2 - t1) - (time_.feedback_rounds - rounds_before);
   const Eigen::VectorXf next_obs = result.observation.cast<float>();
   const float true_reward = static_cast<float>(result.reward);
   const float reward = learner_ ? learner_->predict(obs_, action) : true_reward;
@@ -234,6 +225,7 @@ void Experiment::finish(ExperimentObserver* observer) {
 }
 
 EvaluationSummary Experiment::evaluate() {
+  const double start = now_seconds();
   EvaluationSummary s;
   s.step = step_;
   int successes = 0;
@@ -261,6 +253,7 @@ EvaluationSummary Experiment::evaluate() {
   s.total_feedback = total_feedback();
   s.labelled_feedback = labelled_feedback();
   s.wall_seconds = wall_seconds();
+  time_.evaluation += now_seconds() - start;
   return s;
 }
 

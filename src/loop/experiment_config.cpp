@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "surf/common/check.h"
+#include "surf/loop/config_flags.h"
 
 #ifndef SURF_CONFIG_DEFAULT
 #define SURF_CONFIG_DEFAULT "launch/config/experiment.yaml"
@@ -75,6 +76,13 @@ class Reader {
       throw std::invalid_argument(str("config: '", path, "' has the wrong type"));
     }
   }
+  // For keys added after run folders and bags already existed: a resolved configuration written before the key
+  // reads as `legacy`, the value that reproduces what those runs did. New files always hold the key.
+  template <typename T>
+  T get_or(const std::string& path, const T& legacy) {
+    consumed_.insert(path);
+    return defined(path) ? get<T>(path) : legacy;
+  }
   void require_all_consumed() const {
     std::function<void(const YAML::Node&, const std::string&)> walk = [&](const YAML::Node& n,
                                                                          const std::string& prefix) {
@@ -91,6 +99,15 @@ class Reader {
   }
 
  private:
+  bool defined(const std::string& path) const {
+    YAML::Node node = YAML::Clone(root_);
+    std::stringstream ss(path);
+    for (std::string k; std::getline(ss, k, '.');) {
+      if (!node.IsMap() || !node[k].IsDefined()) return false;
+      node = node[k];
+    }
+    return true;
+  }
   YAML::Node lookup(const std::string& path) const {
     YAML::Node node = YAML::Clone(root_);
     std::stringstream ss(path);
@@ -150,6 +167,7 @@ ExperimentConfig read_config(const YAML::Node& root) {
   c.reward.surf_update = r.get<int>("reward.surf_update");
   c.reward.entropy_k = r.get<int>("reward.entropy_k");
   c.reward.entropy_std_quirk = r.get<bool>("reward.entropy_std_quirk");
+  c.reward.label_margin = r.get_or<double>("reward.label_margin", 0.0);
 
   c.surf.ssl = r.get<bool>("surf.ssl");
   c.surf.tda = r.get<bool>("surf.tda");
@@ -205,6 +223,7 @@ void ExperimentConfig::validate() const {
   require(reward.ensemble > 0 && !reward.hidden.empty() && reward.lr > 0 && reward.batch > 0,
           "config: bad reward settings");
   require(reward.pebble_epochs > 0 && reward.surf_update > 0 && reward.entropy_k > 0, "config: bad reward counts");
+  require(reward.label_margin >= 0 && reward.label_margin < 0.5, "config: reward.label_margin must lie in [0, 0.5)");
   require(surf.threshold > 0.5 && surf.threshold < 1, "config: surf.threshold must lie in (0.5, 1)");
   require(surf.mu > 0 && surf.lambda >= 0 && surf.unlabelled_ratio >= 0, "config: bad surf weights");
   require(surf.window >= 0 && surf.crop >= 0 && surf.crop <= feedback.segment,
@@ -256,7 +275,8 @@ std::string ExperimentConfig::to_yaml() const {
   out << YAML::Key << "pebble_epochs" << YAML::Value << reward.pebble_epochs;
   out << YAML::Key << "surf_update" << YAML::Value << reward.surf_update;
   out << YAML::Key << "entropy_k" << YAML::Value << reward.entropy_k;
-  out << YAML::Key << "entropy_std_quirk" << YAML::Value << reward.entropy_std_quirk << YAML::EndMap;
+  out << YAML::Key << "entropy_std_quirk" << YAML::Value << reward.entropy_std_quirk;
+  out << YAML::Key << "label_margin" << YAML::Value << reward.label_margin << YAML::EndMap;
   out << YAML::Key << "surf" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "ssl" << YAML::Value << surf.ssl << YAML::Key << "tda" << YAML::Value << surf.tda;
   out << YAML::Key << "threshold" << YAML::Value << surf.threshold << YAML::Key << "mu" << YAML::Value << surf.mu;
@@ -268,9 +288,10 @@ std::string ExperimentConfig::to_yaml() const {
   return std::string(out.c_str()) + "\n";
 }
 
-ExperimentConfig load_experiment_config(const std::string& path, const std::string& preset,
+ExperimentConfig load_experiment_config(const std::string& path, const std::string& preset_name,
                                         const std::vector<std::string>& overrides) {
   const YAML::Node file = load_yaml_file(path);
+  const std::string preset = preset_name.empty() ? default_preset(path) : preset_name;
   const YAML::Node defaults = file["defaults"];
   require(defaults && defaults.IsMap(), str("config: '", path, "' has no 'defaults' mapping"));
 

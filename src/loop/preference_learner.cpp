@@ -3,42 +3,31 @@
 #include "surf/reward/preference_score.h"
 
 #include <chrono>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
 
 #include "surf/common/check.h"
+#include "surf/loop/algorithm_configs.h"
 #include "surf/nn/serialize.h"
 #include "surf/reward/query_sampler.h"
 
 namespace surf {
 
+const char* to_string(LearnerStage stage) { return stage == LearnerStage::kTeacher ? "teacher" : "training"; }
+
+double LearnerProgress::eta_seconds() const {
+  if (stage != LearnerStage::kTraining || steps_done <= 0 || steps_planned < steps_done)
+    return std::numeric_limits<double>::quiet_NaN();
+  return stage_seconds / double(steps_done) * double(steps_planned - steps_done);
+}
+
 void RewardLearning::load(const std::string& prefix) {
   throw std::runtime_error(str("this reward learner cannot be restored from a checkpoint (", prefix, ")"));
 }
 
-reward::RewardEnsembleConfig reward_ensemble_config(const ExperimentConfig& c, int obs_dim, int action_dim) {
-  reward::RewardEnsembleConfig e;
-  e.obs_dim = obs_dim;
-  e.action_dim = action_dim;
-  e.members = c.reward.ensemble;
-  e.hidden = c.reward.hidden;
-  e.lr = static_cast<float>(c.reward.lr);
-  e.precision = nn::parse_precision(c.precision);
-  return e;
-}
-
 namespace {
-
-teacher::TeacherConfig teacher_config(const ExperimentConfig& c, bool surf, int episode_length) {
-  teacher::TeacherConfig t = teacher::teacher_preset(c.feedback.teacher);
-  t.threshold_double_multiplication = c.feedback.teacher_threshold_quirk;
-  t.window_start = surf ? c.surf.window : 0;
-  t.window_length = c.feedback.segment;
-  t.segment_for_margin = c.feedback.segment;
-  t.episode_length = episode_length;
-  return t;
-}
 
 constexpr int64_t kPairCapacity = 500000;  // the reference's ring size (never reached)
 
@@ -59,12 +48,13 @@ PreferenceLearner::PreferenceLearner(const ExperimentConfig& config, int obs_dim
       obs_dim_(obs_dim),
       action_dim_(action_dim),
       episode_length_(episode_length),
-      segment_length_(config.feedback.segment + (config.method == "surf" ? 2 * config.surf.window : 0)),
+      segment_(segment_geometry(config)),
+      segment_length_(segment_.stored_steps()),
       rng_(stream_seed),
       episodes_(obs_dim, action_dim, 100),
       labelled_(segment_length_, obs_dim + action_dim, kPairCapacity, true),
       unlabelled_(segment_length_, obs_dim + action_dim, kPairCapacity, false),
-      teacher_(teacher_config(config, config.method == "surf", episode_length)),
+      teacher_(teacher_config(config, segment_, episode_length)),
       scheme_(reward::parse_query_scheme(config.feedback.sampler)) {
   require(config.method == "pebble" || config.method == "surf",
           str("PreferenceLearner: method must be pebble or surf, got ", config.method));
@@ -131,7 +121,7 @@ FeedbackRoundStats PreferenceLearner::complete_round(const std::vector<teacher::
 
   // How often the teacher agreed with the true order over the labelled window (1 for the oracle).
   int judged = 0, agreed = 0;
-  const int w0 = label_window_start(), h = label_window_steps();
+  const int w0 = segment_.label_start(), h = segment_.label_steps;
   for (int i = 0; i < queries.size(); ++i) {
     if (answers[i] != teacher::Preference::kFirst && answers[i] != teacher::Preference::kSecond) continue;
     const double r0 = queries.reward_first.row(i).segment(w0, h).sum();
@@ -151,29 +141,31 @@ FeedbackRoundStats PreferenceLearner::complete_round(const std::vector<teacher::
   const bool score = labelled_.size() > 0 && episodes_.num_episodes() > 0;
   if (score) {
     Rng score_rng(config_.seed * 1000003ull + 7919ull * static_cast<uint64_t>(rounds_ + 1));
-    score_pairs = reward::make_held_out_pairs(episodes_, kModelScorePairs, config_.feedback.segment, score_rng);
+    score_pairs = reward::make_held_out_pairs(episodes_, kModelScorePairs, segment_.label_steps, score_rng);
     stats.model_accuracy_before = reward::score_preferences(*ensemble_, score_pairs).accuracy;
   }
   if (labelled_.size() > 0) {
+    const auto training_start = std::chrono::steady_clock::now();
+    const reward::UpdateProgress progress = [&](int64_t done, int64_t planned, double accuracy) {
+      LearnerProgress p;
+      p.round = rounds_;
+      p.stage = LearnerStage::kTraining;
+      p.asked = stats.asked;
+      p.answered = stats.asked;
+      p.steps_done = done;
+      p.steps_planned = planned;
+      p.accuracy = accuracy;
+      p.stage_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - training_start).count();
+      report(p);
+    };
     if (surf_) {
-      reward::SurfUpdateConfig u;
-      u.reward_update = config_.reward.surf_update;
-      u.batch_size = config_.reward.batch;
-      u.mu = static_cast<int>(config_.surf.mu);
-      u.lambda = config_.surf.lambda;
-      u.tau = config_.surf.threshold;
-      u.ssl = config_.surf.ssl && unlabelled_.size() > 0;
-      u.tda = config_.surf.tda;
-      u.crop.segment_length = segment_length_;
-      u.crop.base_length = config_.feedback.segment;
-      u.crop.crop_range = config_.surf.crop;
-      if (config_.surf.augmentation == "ras") u.augmentation.kind = reward::StateAugmentation::kRandomAmplitudeScaling;
-      if (config_.surf.augmentation == "gaussian") u.augmentation.kind = reward::StateAugmentation::kGaussianNoise;
+      reward::SurfUpdateConfig u = surf_update_config(config_, segment_);
+      u.ssl = u.ssl && unlabelled_.size() > 0;
+      u.progress = progress;
       stats.update = reward::surf_update(*ensemble_, labelled_, u.ssl ? &unlabelled_ : nullptr, u, rng_);
     } else {
-      reward::PebbleUpdateConfig u;
-      u.max_epochs = config_.reward.pebble_epochs;
-      u.batch_size = config_.reward.batch;
+      reward::PebbleUpdateConfig u = pebble_update_config(config_);
+      u.progress = progress;
       stats.update = reward::pebble_update(*ensemble_, labelled_, u, rng_);
     }
   }

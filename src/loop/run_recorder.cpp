@@ -62,7 +62,10 @@ std::map<std::string, std::string> parse_note(const std::string& note) {
 }  // namespace
 
 RunRecorder::RunRecorder(Experiment& experiment, RunRecorderOptions options)
-    : experiment_(experiment), options_(std::move(options)) {
+    : experiment_(experiment),
+      options_(std::move(options)),
+      eta_(experiment.config()),
+      start_step_(experiment.step_count()) {
   require(!options_.folder.empty(), "run recorder: empty results folder");
   if (options_.resume) {
     open_resumed();
@@ -150,6 +153,11 @@ void RunRecorder::on_feedback_round(int64_t step, const FeedbackRoundStats& r) {
             << r.update.unlabelled_loss << "," << r.update.confident_fraction << "," << r.model_accuracy_before << ","
             << r.model_accuracy_after << "," << r.seconds << "\n"
             << std::flush;
+  eta_.add_round(r);
+  outcome_.reward_training_seconds += round_training_seconds_;
+  outcome_.teacher_seconds += std::max(0.0, r.seconds - round_training_seconds_);
+  round_training_seconds_ = 0;
+  outcome_.rounds = r.round + 1;
   std::ostream& out = options_.progress ? *options_.progress : std::cout;
   out << "feedback round " << r.round << " @ " << step << ": " << r.labelled << "/" << r.asked << " labelled, total "
       << r.total_feedback << "; reward model " << r.update.steps << " steps, train accuracy " << std::setprecision(3)
@@ -168,6 +176,26 @@ void RunRecorder::on_step(int64_t /*step*/, const rl::SacUpdateStats* update) {
       progress_line();
     }
   }
+}
+
+void RunRecorder::on_learner_progress(const LearnerProgress& p) {
+  if (p.stage == LearnerStage::kTraining) round_training_seconds_ = p.stage_seconds;
+  if (options_.progress_every_s <= 0) return;
+  const double now = experiment_.wall_seconds();
+  if (now - last_progress_ < options_.progress_every_s) return;
+  last_progress_ = now;
+  const auto& c = experiment_.config();
+  std::ostream& out = options_.progress ? *options_.progress : std::cout;
+  out << "[" << c.task << " " << c.method << " s" << c.seed << "] feedback round " << p.round + 1 << "/"
+      << eta_.rounds_planned() << " @ " << experiment_.step_count() << ": ";
+  if (p.stage == LearnerStage::kTeacher) {
+    out << "teacher " << p.answered << "/" << p.asked << " answered (" << format_duration(p.stage_seconds) << ")";
+  } else {
+    out << "training the reward model " << p.steps_done << "/" << p.steps_planned << " steps, accuracy "
+        << std::fixed << std::setprecision(3) << p.accuracy << std::defaultfloat << ", ETA "
+        << format_duration(p.eta_seconds());
+  }
+  out << std::endl;
 }
 
 void RunRecorder::on_step_end(int64_t steps_done) {
@@ -194,6 +222,49 @@ void RunRecorder::progress_line() {
   if (std::isfinite(last_eval_mean_)) out << " | last eval " << std::setprecision(1) << last_eval_mean_;
   if (c.method != "sac") out << " | feedback " << experiment_.total_feedback() << "/" << c.feedback.budget;
   out << std::defaultfloat << std::endl;
+}
+
+std::string RunRecorder::write_summary() {
+  RunOutcome o = outcome_;
+  o.config = experiment_.config();
+  o.folder = options_.folder;
+  o.steps = experiment_.step_count();
+  o.wall_seconds = experiment_.wall_seconds();
+  o.time = experiment_.time_split();
+  o.asked = experiment_.total_feedback();
+  o.labelled = experiment_.labelled_feedback();
+  if (auto* learner = experiment_.learner()) o.rounds = learner->rounds();
+  // Evaluations from eval.csv, so a resumed run's summary covers the rows written before its resume too.
+  eval_.flush();
+  std::ifstream csv(csv_path("eval.csv"));
+  std::string row;
+  std::getline(csv, row);  // header
+  while (std::getline(csv, row)) {
+    std::istringstream fields(row);
+    std::string step, mean, std_dev, success;
+    std::getline(fields, step, ',');
+    std::getline(fields, mean, ',');
+    std::getline(fields, std_dev, ',');
+    std::getline(fields, success, ',');
+    EvaluationSummary e;
+    e.step = std::stoll(step);
+    e.mean_return = std::stod(mean);
+    e.std_return = std::stod(std_dev);
+    e.success_rate = std::stod(success);
+    e.returns.assign(experiment_.config().schedule.eval_episodes, 0.0);  // only the count is shown
+    if (!o.evaluated || e.mean_return > o.best_mean) {
+      o.best_mean = e.mean_return;
+      o.best_step = e.step;
+    }
+    if (!o.evaluated || e.success_rate > o.best_success) o.best_success = e.success_rate;
+    o.evaluated = true;
+    o.last = e;
+  }
+  const std::string text = format_run_summary(o);
+  std::ofstream(options_.folder + "/summary.txt") << text;
+  std::ostream& out = options_.progress ? *options_.progress : std::cout;
+  out << text << std::flush;
+  return text;
 }
 
 void RunRecorder::checkpoint() {

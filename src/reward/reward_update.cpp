@@ -78,6 +78,12 @@ RewardUpdateStats pebble_update(RewardEnsemble& ensemble, const PairStore& label
       ensemble.optimizer().step();
       ++stats.steps;
       loss_sum += step_loss / members;
+      if (config.progress) {
+        int64_t right = 0;
+        for (int64_t c : correct) right += c;
+        config.progress(stats.steps, int64_t(config.max_epochs) * batches,
+                        double(right) / double(members * std::min<int64_t>(n, start + count)));
+      }
     }
     ++stats.epochs;
     double accuracy = 0.0;
@@ -225,6 +231,7 @@ RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelle
     }
     ensemble.optimizer().step();
     ++stats.steps;
+    if (config.progress) config.progress(stats.steps, iterations, double(correct) / double(std::max<int64_t>(seen, 1)));
     // Walk the permutations; at the end of a pass every member is reshuffled (reference behaviour).
     start_l += count_l;
     if (start_l >= n_l) {

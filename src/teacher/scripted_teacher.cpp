@@ -36,11 +36,8 @@ ScriptedTeacher::ScriptedTeacher(TeacherConfig config) : config_(config) {
           str("teacher eps_mistake must be in [0, 1], got ", config_.eps_mistake));
   require(config_.eps_skip >= 0.0, str("teacher eps_skip must be >= 0, got ", config_.eps_skip));
   require(config_.eps_equal >= 0.0, str("teacher eps_equal must be >= 0, got ", config_.eps_equal));
-  require(config_.window_start >= 0, str("teacher window_start must be >= 0, got ", config_.window_start));
-  require(config_.window_length == -1 || config_.window_length > 0,
-          str("teacher window_length must be > 0 or -1 (whole segment), got ", config_.window_length));
-  require(config_.segment_for_margin > 0 && config_.episode_length > 0,
-          "teacher segment_for_margin and episode_length must be > 0");
+  config_.segment.validate();
+  require(config_.episode_length > 0, "teacher episode_length must be > 0");
 }
 
 void ScriptedTeacher::update_thresholds(const std::vector<double>& recent_true_returns, bool first_round) {
@@ -48,7 +45,7 @@ void ScriptedTeacher::update_thresholds(const std::vector<double>& recent_true_r
   for (double r : recent_true_returns) require(std::isfinite(r), "recent true return is not finite");
   const double mean =
       std::accumulate(recent_true_returns.begin(), recent_true_returns.end(), 0.0) / recent_true_returns.size();
-  const double margin = mean * config_.segment_for_margin / config_.episode_length;
+  const double margin = mean * config_.segment.label_steps / config_.episode_length;
   const bool square = config_.threshold_double_multiplication && !first_round;
   skip_threshold_ = margin * config_.eps_skip * (square ? config_.eps_skip : 1.0);
   equal_threshold_ = margin * config_.eps_equal * (square ? config_.eps_equal : 1.0);
@@ -68,11 +65,11 @@ std::vector<Preference> ScriptedTeacher::label(const RewardMatrix& rewards_first
   require(rewards_first.allFinite() && rewards_second.allFinite(), "teacher: rewards contain NaN or inf");
   const int n = static_cast<int>(rewards_first.rows());
   const int steps = static_cast<int>(rewards_first.cols());
-  const int start = config_.window_start;
-  const int length = config_.window_length < 0 ? steps - start : config_.window_length;
-  require(length > 0 && start + length <= steps,
-          str("teacher: label window [", start, ", ", start + length, ") does not fit a segment of ", steps,
-              " steps"));
+  const int start = config_.segment.label_start();
+  const int length = config_.segment.label_steps;
+  require(steps == config_.segment.stored_steps(),
+          str("teacher: segments of ", steps, " steps, but the teacher judges steps ", start, "+", length,
+              " of segments of ", config_.segment.stored_steps()));
 
   auto window_sum = [&](const RewardMatrix& r, int i) { return r.row(i).segment(start, length).cast<double>().sum(); };
   std::vector<Preference> out(n, Preference::kSkip);

@@ -60,9 +60,7 @@ TEST(SplitLearner, BeginCompleteWithAnOutsideTeacherEqualsTheInProcessRound) {
       EXPECT_THROW(b.begin_round(8), std::invalid_argument);
       ASSERT_EQ(queries.origins.size(), size_t(queries.size()));
       teacher::TeacherConfig t = teacher::teacher_preset(config.feedback.teacher);
-      t.window_start = b.label_window_start();
-      t.window_length = b.label_window_steps();
-      t.segment_for_margin = config.feedback.segment;
+      t.segment = b.segment();
       t.episode_length = episode;
       teacher::ScriptedTeacher outside(t);
       outside.update_thresholds(std::vector<double>(recent.begin(), recent.end()), round == 0);

@@ -65,6 +65,13 @@ double held_out_accuracy(RewardEnsemble& ensemble, const SegmentPairs& pairs, in
   return agree / double(pairs.size());
 }
 
+// The oracle judging whole segments of `steps` steps.
+teacher::TeacherConfig judge_whole(int steps) {
+  teacher::TeacherConfig c = teacher::teacher_preset("oracle");
+  c.segment = {steps, 0};
+  return c;
+}
+
 TEST(RewardEnsemble, PredictIsTheMemberMeanInTanhRange) {
   Rng rng(1);
   RewardEnsembleConfig config = small_config({16, 16});
@@ -129,8 +136,7 @@ TEST(RewardEnsemble, SurfLearnsWithPseudoLabelsAndCrops) {
   EpisodeStore episodes = synthetic_episodes(30, 120, 9);
   Rng rng(11);
   teacher::TeacherConfig tc = teacher::teacher_preset("oracle");
-  tc.window_start = 5;
-  tc.window_length = 50;
+  tc.segment = {50, 5};
   teacher::ScriptedTeacher oracle(tc);
   PairStore labelled(60, kObs + kAct, 100000, true), unlabelled(60, kObs + kAct, 100000, false);
   const SegmentPairs train = episodes.sample_pairs(60, 60, rng);
@@ -168,7 +174,7 @@ TEST(RewardEnsemble, SameSeedSameModelAndSaveLoadResumesExactly) {
     Rng rng(seed);
     auto* ensemble = new RewardEnsemble(small_config({32, 32}), rng);
     PairStore labelled(60, kObs + kAct, 1000, true), unlabelled(60, kObs + kAct, 1000, false);
-    teacher::ScriptedTeacher oracle(teacher::teacher_preset("oracle"));
+    teacher::ScriptedTeacher oracle(judge_whole(60));  // whole 60-step segments
     SegmentPairs pairs = episodes.sample_pairs(40, 60, rng);
     labelled.add_labelled(pairs, oracle.label(pairs.reward_first, pairs.reward_second, rng));
     unlabelled.add(episodes.sample_pairs(100, 60, rng));
@@ -230,7 +236,7 @@ TEST(RewardEnsemble, SameSeedSameModelAndSaveLoadResumesExactly) {
 TEST(RewardEnsemble, SkippingUnconfidentPairsGivesTheSameModel) {
   EpisodeStore episodes = synthetic_episodes(8, 100, 21);
   Rng data(4);
-  teacher::ScriptedTeacher oracle(teacher::teacher_preset("oracle"));
+  teacher::ScriptedTeacher oracle(judge_whole(60));  // whole 60-step segments
   PairStore labelled(60, kObs + kAct, 1000, true), unlabelled(60, kObs + kAct, 1000, false);
   SegmentPairs pairs = episodes.sample_pairs(30, 60, data);
   labelled.add_labelled(pairs, oracle.label(pairs.reward_first, pairs.reward_second, data));

@@ -8,6 +8,13 @@
 namespace surf::teacher {
 namespace {
 
+// A preset judging whole segments of `steps` steps (PEBBLE's geometry at another length).
+TeacherConfig judging(const std::string& preset, int steps) {
+  TeacherConfig c = teacher_preset(preset);
+  c.segment = {steps, 0};
+  return c;
+}
+
 RewardMatrix constant_rows(const std::vector<float>& per_step, int steps) {
   RewardMatrix m(per_step.size(), steps);
   for (size_t i = 0; i < per_step.size(); ++i) m.row(i).setConstant(per_step[i]);
@@ -40,8 +47,7 @@ TEST(ScriptedTeacher, OraclePicksLargerSumTiesGoFirst) {
 
 TEST(ScriptedTeacher, OracleUsesOnlyTheLabelWindow) {
   TeacherConfig config = teacher_preset("oracle");
-  config.window_start = 5;
-  config.window_length = 50;
+  config.segment = {50, 5};
   ScriptedTeacher teacher(config);
   RewardMatrix a = RewardMatrix::Zero(1, 60), b = RewardMatrix::Zero(1, 60);
   a(0, 2) = 10.0f;  // outside the window: ignored
@@ -110,10 +116,18 @@ TEST(ScriptedTeacher, ThresholdsIncludingDoubleMultiplicationQuirk) {
   equal.update_thresholds({300.0}, false);
   EXPECT_DOUBLE_EQ(equal.equal_threshold(), 15.0 * 0.1);
   EXPECT_THROW(equal.update_thresholds({}, true), std::invalid_argument);
+
+  // The margin follows the judged length, not a fixed 50 (and not the stored length with SURF's margins):
+  // mean(300) * 40 / 1000 = 12.
+  TeacherConfig short_segments = teacher_preset("skip");
+  short_segments.segment = {40, 5};
+  ScriptedTeacher skip40(short_segments);
+  skip40.update_thresholds({300.0}, /*first_round=*/true);
+  EXPECT_DOUBLE_EQ(skip40.skip_threshold(), 12.0 * 0.1);
 }
 
 TEST(ScriptedTeacher, SkipDropsPairsAtOrBelowThreshold) {
-  ScriptedTeacher skip(teacher_preset("skip"));
+  ScriptedTeacher skip(judging("skip", 8));
   skip.set_thresholds(1.0, 0.0);
   // Sums over 8 steps (exact in binary): pair 0 max = 1.0 (== threshold -> dropped), pair 1 max = 2.0 (kept),
   // pair 2 max = 0.5 (dropped).
@@ -136,7 +150,7 @@ TEST(ScriptedTeacher, AllSkippedGivesZeroLabels) {
 }
 
 TEST(ScriptedTeacher, EqualIsStrictAndOverridesTheLabel) {
-  ScriptedTeacher equal(teacher_preset("equal"));
+  ScriptedTeacher equal(judging("equal", 8));
   equal.set_thresholds(0.0, 1.0);
   // |dR| over 8 steps: 0.5 (equal), 1.5 (not), 2.0 (not).
   RewardMatrix a = constant_rows({0.125f, 0.3125f, 0.375f}, 8), b = constant_rows({0.1875f, 0.125f, 0.125f}, 8);
@@ -146,7 +160,7 @@ TEST(ScriptedTeacher, EqualIsStrictAndOverridesTheLabel) {
   EXPECT_EQ(labels[1], Preference::kFirst);
   EXPECT_EQ(labels[2], Preference::kFirst);
   // Exactly at the threshold is not equal (strict <).
-  RewardMatrix c = RewardMatrix::Zero(1, 4), d = RewardMatrix::Zero(1, 4);
+  RewardMatrix c = RewardMatrix::Zero(1, 8), d = RewardMatrix::Zero(1, 8);
   d(0, 0) = 1.0f;
   EXPECT_EQ(equal.label(c, d, rng)[0], Preference::kSecond);
 }
@@ -154,8 +168,7 @@ TEST(ScriptedTeacher, EqualIsStrictAndOverridesTheLabel) {
 TEST(ScriptedTeacher, SurfSkipQuirkRecomputesEqualTestOnWholeSegment) {
   TeacherConfig config = teacher_preset("skip");
   config.eps_equal = 0.1;
-  config.window_start = 5;
-  config.window_length = 50;
+  config.segment = {50, 5};
   RewardMatrix a = RewardMatrix::Constant(1, 60, 0.5f), b = RewardMatrix::Constant(1, 60, 0.5f);
   b(0, 30) += 0.2f;  // window difference 0.2 (< 1 -> equal) ...
   a(0, 0) += 3.0f;   // ... but over all 60 steps the difference is 2.8 (not equal)
@@ -180,8 +193,7 @@ TEST(ScriptedTeacher, BadInputIsAnError) {
   nan(0, 3) = std::nanf("");
   EXPECT_THROW(oracle.label(nan, RewardMatrix::Zero(1, 50), rng), std::invalid_argument);
   TeacherConfig config;
-  config.window_start = 5;
-  config.window_length = 50;
+  config.segment = {50, 5};
   EXPECT_THROW(ScriptedTeacher(config).label(RewardMatrix::Zero(1, 50), RewardMatrix::Zero(1, 50), rng),
                std::invalid_argument);
   EXPECT_THROW(teacher_preset("grumpy"), std::invalid_argument);

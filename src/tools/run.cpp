@@ -1,4 +1,5 @@
 // surf_run: the in-process experiment runner (simulator, agent, reward learner, scripted teacher in one process).
+#include <algorithm>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "surf/loop/config_flags.h"
 #include "surf/loop/experiment.h"
 #include "surf/loop/experiment_config.h"
 #include "surf/loop/run_recorder.h"
@@ -20,16 +22,7 @@ Runs one experiment of the SURF paper's protocol in one process and writes its r
 config.yaml (resolved config + commit), eval.csv, train.csv, feedback.csv, checkpoint/, and (scripts/run)
 learning_curve.png. Defaults come from launch/config/experiment.yaml.
 
-  --task NAME         walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run
-  --method NAME       sac (true reward) | pebble | surf
-  --budget N          total queries (feedback.budget)
-  --per-round N       queries per feedback round (feedback.per_round)
-  --interval N        steps between feedback rounds (feedback.interval)
-  --steps N           environment steps
-  --seed N
-  --preset NAME       paper | fast | smoke
-  --precision P       auto | fp32 | bf16
-  --teacher NAME      oracle|noisy|myopic|mistake|skip|equal
+%FLAGS%  --preset NAME       paper | fast | smoke (default: the yaml's default_preset)
   --set KEY=VALUE     any other config key, e.g. --set surf.tda=false (repeatable)
   --config FILE       another experiment yaml (default: $SURF_CONFIG or the shipped one)
   --out DIR           results folder (default: <results_dir>/<task>-<method>-s<seed>-<time>)
@@ -82,21 +75,31 @@ int resume_run(const std::string& folder, const std::string& commit, double prog
             << " (run time, resumed); "
             << "results in " << folder << std::endl;
   std::cout << "RESULTS_DIR " << folder << std::endl;
+  recorder.write_summary();
   return 0;
+}
+
+// kUsage with the flags of config_flags() in place of %FLAGS%.
+std::string usage() {
+  std::string flags;
+  for (const auto& f : surf::config_flags()) {
+    std::string left = "  " + f.flag + " V";
+    left.resize(std::max<size_t>(left.size() + 1, 22), ' ');
+    flags += left + f.help + " (" + f.key + ")\n";
+  }
+  std::string text = kUsage;
+  text.replace(text.find("%FLAGS%"), 7, flags);
+  return text;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string preset = "paper", config_path = surf::default_experiment_config_path(), out, commit = "unknown";
+  std::string preset, config_path = surf::default_experiment_config_path(), out, commit = "unknown";
   std::vector<std::string> overrides;
   double progress_every = 10.0;
   bool print_config = false, other_options = false;
   std::string resume;
-  const std::vector<std::pair<const char*, const char*>> flag_keys = {
-      {"--task", "task"},           {"--method", "method"},       {"--budget", "feedback.budget"},
-      {"--per-round", "feedback.per_round"}, {"--interval", "feedback.interval"}, {"--steps", "steps"},
-      {"--seed", "seed"},           {"--precision", "precision"}, {"--teacher", "feedback.teacher"}};
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string arg = argv[i];
@@ -105,15 +108,15 @@ int main(int argc, char** argv) {
         return argv[++i];
       };
       bool mapped = false;
-      for (const auto& [flag, key] : flag_keys)
-        if (arg == flag) {
-          overrides.push_back(std::string(key) + "=" + value());
+      for (const auto& f : surf::config_flags())
+        if (arg == f.flag) {
+          overrides.push_back(f.key + "=" + value());
           mapped = true;
         }
       other_options |= mapped;
       if (mapped) continue;
       if (arg == "-h" || arg == "--help") {
-        std::cout << kUsage;
+        std::cout << usage();
         return 0;
       } else if (arg == "--resume") {
         resume = value();
@@ -157,13 +160,14 @@ int main(int argc, char** argv) {
     options.commit = commit;
     options.progress_every_s = progress_every;
     surf::RunRecorder recorder(experiment, options);
-    std::cout << "surf_run: " << config.task << " " << config.method << " seed " << config.seed << " preset " << preset
+    std::cout << "surf_run: " << config.task << " " << config.method << " seed " << config.seed << " preset " << config.preset
               << ", " << config.steps << " steps -> " << options.folder << std::endl;
     experiment.run(&recorder);
     recorder.checkpoint();
     std::cout << "surf_run: done in " << surf::format_duration(experiment.wall_seconds()) << "; results in "
               << options.folder << std::endl;
     std::cout << "RESULTS_DIR " << options.folder << std::endl;
+    recorder.write_summary();
   } catch (const std::exception& e) {
     std::cerr << "surf_run: error: " << e.what() << std::endl;
     return 1;

@@ -2,7 +2,7 @@
 # schedule (spec section 1), SAC, the replay buffer and evaluation; the simulator is sim_node and the reward
 # learner reward_node. The experiment's own defaults live in launch/config/experiment.yaml; here only how the
 # node runs it. Empty override values mean "as in the yaml".
-preset: fast                 # paper | fast | smoke (see launch/config/experiment.yaml, presets)
+preset: ""                   # paper | fast | smoke; "" = default_preset of launch/config/experiment.yaml (fast)
 overrides: []                # extra "key=value" settings, e.g. ["surf.tda=false"]
 results_dir: ""              # parent folder of the run folder ("" = the yaml's results_dir, relative to ROS's cwd)
 run_name: ""                 # run folder name ("" = <task>-<method>-s<seed>-<UTC time>)
@@ -23,6 +23,8 @@ feedback: sync               # sync: the agent waits for each round's model (the
                              #   keeps training while the teacher labels, rounds queue in reward_node, and each
                              #   model is installed (and the buffer relabelled) when it arrives - for humans
 learner_status_topic: /surf/learner_status  # async: labelled-feedback counts
+learner_progress_topic: /surf/learner_progress  # what a synchronous round is doing (teacher answers, reward
+                             #   training steps): shown in the progress line while the agent waits
 open_rounds_timeout: 0.0     # async: [s] the agent, its steps done, waits for rounds still being answered, so
                              #   that their labels train the final reward model (0: as long as it takes)
 record_topics: [/surf/config, /surf/status, /surf/evaluation, /surf/feedback_round, /surf/transitions,

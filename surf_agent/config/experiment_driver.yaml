@@ -1,6 +1,6 @@
 # Parameters of surf_agent/experiment_driver (private namespace ~). The experiment's own defaults live in
 # launch/config/experiment.yaml; here only how the driver runs it. Empty override values mean "as in the yaml".
-preset: fast                 # paper | fast | smoke (see launch/config/experiment.yaml, presets)
+preset: ""                   # paper | fast | smoke; "" = default_preset of launch/config/experiment.yaml (fast)
 overrides: []                # extra "key=value" settings, e.g. ["surf.tda=false"]
 results_dir: ""              # parent folder of the run folder ("" = the yaml's results_dir, relative to ROS's cwd)
 run_name: ""                 # run folder name ("" = <task>-<method>-s<seed>-<UTC time>)

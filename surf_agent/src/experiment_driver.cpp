@@ -7,6 +7,7 @@
 #include <surf_msgs/FeedbackRoundResult.h>
 #include <surf_msgs/Transition.h>
 
+#include "surf/loop/config_flags.h"
 #include "surf_reward/message_conversion.h"
 #include "surf_sim/sim_state_conversion.h"
 
@@ -16,6 +17,7 @@
 #include <set>
 
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <vector>
 
@@ -27,19 +29,19 @@ T required_param(const ros::NodeHandle& nh, const std::string& name) {
   return surf_msgs::required_param<T>(nh, name, "config/experiment_driver.yaml");
 }
 
-// Launch arguments that override the yaml when non-empty: ~task, ~method, ~budget, ...
+// Launch arguments that override the yaml when non-empty (~task, ~method, ~budget, ... : surf/loop/config_flags.h),
+// then ~set ("key=value key=value"), then the ~overrides list.
 std::vector<std::string> argument_overrides(ros::NodeHandle& p) {
-  const std::vector<std::pair<std::string, std::string>> keys = {
-      {"task", "task"},           {"method", "method"},           {"seed", "seed"},
-      {"steps", "steps"},         {"budget", "feedback.budget"},  {"per_round", "feedback.per_round"},
-      {"precision", "precision"}, {"teacher_preset", "feedback.teacher"}};
   std::vector<std::string> overrides;
-  for (const auto& [param, key] : keys) {
+  for (const auto& flag : surf::config_flags()) {
     std::string value;
-    if (p.getParam(param, value) && !value.empty()) overrides.push_back(key + "=" + value);
+    if (p.getParam(flag.param, value) && !value.empty()) overrides.push_back(flag.key + "=" + value);
     int number;
-    if (p.getParam(param, number)) overrides.push_back(key + "=" + std::to_string(number));
+    if (p.getParam(flag.param, number)) overrides.push_back(flag.key + "=" + std::to_string(number));
   }
+  std::string set;
+  if (p.getParam("set", set))
+    for (const auto& extra : surf::split_overrides(set)) overrides.push_back(extra);
   for (const auto& extra : required_param<std::vector<std::string>>(p, "overrides")) overrides.push_back(extra);
   return overrides;
 }
@@ -100,7 +102,7 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
   std_msgs::String text;
   text.data = "commit: " + options.commit + "\nrun_folder: " + options.folder + "\n" + config.to_yaml();
   publish(config_pub_, "/surf/config", text);
-  ROS_INFO_STREAM("agent: preset " << preset << (graph ? ", split graph" : ", in process") << ", results in "
+  ROS_INFO_STREAM("agent: preset " << config.preset << (graph ? ", split graph" : ", in process") << ", results in "
                                    << options.folder << "\n" << text.data);
 
   surf::ExperimentParts parts;
@@ -126,6 +128,7 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
       o.asynchronous = feedback == "async";
       open_rounds_timeout_ = required_param<double>(p, "open_rounds_timeout");
       o.status_topic = required_param<std::string>(p, "learner_status_topic");
+      o.progress_topic = required_param<std::string>(p, "learner_progress_topic");
       auto learner = std::make_unique<RemoteLearner>(nh, config, parts.task->spec(), o);
       remote_learner_ = learner.get();
       parts.learner = std::move(learner);
@@ -160,6 +163,13 @@ void ExperimentDriver::publish(ros::Publisher& pub, const std::string& topic, co
   bag_->write(topic, ros::Time::now(), msg, header);
 }
 
+// <folder>/learning_curve.png by the project's plotting script (return, success rate where the task has one,
+// feedback rounds marked); a failure is reported and does not fail the run.
+static void plot_learning_curve(const std::string& folder) {
+  const std::string command = std::string("/usr/bin/python3 '") + SURF_PLOT_SCRIPT + "' '" + folder + "' > /dev/null";
+  if (std::system(command.c_str()) != 0) ROS_WARN("agent: plotting %s/learning_curve.png failed", folder.c_str());
+}
+
 int ExperimentDriver::run() {
   last_status_ = ros::WallTime::now();
   while (ros::ok() && !experiment_->finished()) {
@@ -176,6 +186,7 @@ int ExperimentDriver::run() {
     ROS_WARN("agent: asynchronous feedback still open after %.0f s; finishing without it", open_rounds_timeout_);
   experiment_->finish(this);
   recorder_->checkpoint();
+  plot_learning_curve(recorder_->folder());
   publish_status(true);
   ros::WallDuration(1.0).sleep();  // ROS 1 drops what is queued when a node exits: let the last status go out
   if (train_task_)  // what the split graph costs per step (training steps overlap the SAC update)
@@ -185,8 +196,11 @@ int ExperimentDriver::run() {
   ROS_INFO("agent: finished %ld steps in %s; results in %s",
            static_cast<long>(experiment_->step_count()), surf::format_duration(experiment_->wall_seconds()).c_str(),
            recorder_->folder().c_str());
+  recorder_->write_summary();  // the last lines of the run (scripts/experiment prints them again after roslaunch)
   return 0;
 }
+
+void ExperimentDriver::on_learner_progress(const surf::LearnerProgress& p) { recorder_->on_learner_progress(p); }
 
 void ExperimentDriver::on_episode(const surf::EpisodeSummary& e) { recorder_->on_episode(e); }
 

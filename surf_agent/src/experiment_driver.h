@@ -31,6 +31,7 @@ class ExperimentDriver : public surf::ExperimentObserver {
   void on_episode(const surf::EpisodeSummary& e) override;
   void on_evaluation(const surf::EvaluationSummary& e) override;
   void on_feedback_round(int64_t step, const surf::FeedbackRoundStats& r) override;
+  void on_learner_progress(const surf::LearnerProgress& p) override;
   void on_step(int64_t step, const surf::rl::SacUpdateStats* update) override;
   void on_step_end(int64_t steps_done) override;
   void on_transition(const surf::TransitionRecord& t) override;

@@ -30,6 +30,13 @@ RemoteLearner::RemoteLearner(ros::NodeHandle& nh, const surf::ExperimentConfig& 
   if (initial->version != 0)
     throw std::runtime_error(surf::str("reward node already at model version ", initial->version,
                                        ": it belongs to a run in progress (restart it for a new run)"));
+  ros::NodeHandle progress_nh(nh_);
+  progress_nh.setCallbackQueue(&progress_queue_);
+  progress_sub_ = progress_nh.subscribe<surf_msgs::RewardLearnerProgress>(
+      options_.progress_topic, 10,
+      [this](const surf_msgs::RewardLearnerProgress::ConstPtr& m) { report(surf_reward::from_progress_msg(*m)); });
+  progress_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &progress_queue_);
+  progress_spinner_->start();
   if (options_.asynchronous) {
     model_sub_ = nh_.subscribe<surf_msgs::RewardModel>(options_.model_topic, 2,
                                                        [this](const surf_msgs::RewardModel::ConstPtr& m) { latest_ = m; });

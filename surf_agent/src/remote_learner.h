@@ -3,6 +3,7 @@
 // and r_hat / relabelling use a local copy of that model (the same weights, so the same numbers as in process).
 #pragma once
 
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <surf_msgs/RewardLearnerStatus.h>
 #include <surf_msgs/RewardModel.h>
@@ -29,6 +30,7 @@ struct RemoteLearnerOptions {
   // waiting; each model is installed when it arrives and the loop relabels then.
   bool asynchronous = false;
   std::string status_topic = "/surf/learner_status";
+  std::string progress_topic = "/surf/learner_progress";  // RewardLearnerProgress, forwarded to the progress sink
 };
 
 class RemoteLearner : public surf::RewardLearning {
@@ -65,6 +67,10 @@ class RemoteLearner : public surf::RewardLearning {
 
   ros::NodeHandle nh_;
   ros::Subscriber model_sub_, status_sub_;
+  // Progress arrives while feedback_round() blocks in its service call: its own queue and thread.
+  ros::CallbackQueue progress_queue_;
+  ros::Subscriber progress_sub_;
+  std::unique_ptr<ros::AsyncSpinner> progress_spinner_;
   surf_msgs::RewardModel::ConstPtr latest_;
   surf_msgs::RewardLearnerStatus::ConstPtr status_;  // asynchronous: the latest learner status  // asynchronous: the newest model received (installed by take_new_model)
   surf::ExperimentConfig config_;

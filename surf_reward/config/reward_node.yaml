@@ -7,6 +7,9 @@ queries_topic: /surf/queries        # QueryRound out (latched), one per feedback
 labels_topic: /surf/labels          # PreferenceLabel out: every label once it is stored (for the bag)
 model_topic: /surf/reward_model     # RewardModel out (latched): version 0 (untrained) at start, then one per round
 status_topic: /surf/learner_status  # RewardLearnerStatus out
+progress_topic: /surf/learner_progress  # RewardLearnerProgress out: inside a round, the teacher's answers and the
+                                    #   reward model's training steps (the agent's progress line, the GUI)
+progress_period: 2.0                # [s] at most between progress messages while a round is open or training
 submit_service: /surf/submit_labels # SubmitLabels in (teachers)
 transitions_service: /surf/add_transitions  # AddTransitions in (the agent)
 feedback_service: /surf/feedback_round      # RunFeedbackRound in (the agent)

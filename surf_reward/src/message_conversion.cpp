@@ -224,4 +224,34 @@ surf::FeedbackRoundStats from_result_msg(const surf_msgs::FeedbackRoundResult& r
   return s;
 }
 
+surf_msgs::RewardLearnerProgress to_progress_msg(const surf::LearnerProgress& p, int rounds_planned) {
+  surf_msgs::RewardLearnerProgress m;
+  m.feedback_round = static_cast<uint32_t>(p.round);
+  m.rounds_planned = static_cast<uint32_t>(rounds_planned);
+  m.stage = p.stage == surf::LearnerStage::kTeacher ? surf_msgs::RewardLearnerProgress::STAGE_TEACHER
+                                                    : surf_msgs::RewardLearnerProgress::STAGE_TRAINING;
+  m.asked = static_cast<uint32_t>(p.asked);
+  m.answered = static_cast<uint32_t>(p.answered);
+  m.steps_done = static_cast<uint64_t>(p.steps_done);
+  m.steps_planned = static_cast<uint64_t>(p.steps_planned);
+  m.accuracy = p.accuracy;
+  m.stage_seconds = p.stage_seconds;
+  m.eta_seconds = p.eta_seconds();
+  return m;
+}
+
+surf::LearnerProgress from_progress_msg(const surf_msgs::RewardLearnerProgress& m) {
+  surf::LearnerProgress p;
+  p.round = static_cast<int>(m.feedback_round);
+  p.stage = m.stage == surf_msgs::RewardLearnerProgress::STAGE_TRAINING ? surf::LearnerStage::kTraining
+                                                                        : surf::LearnerStage::kTeacher;
+  p.asked = static_cast<int>(m.asked);
+  p.answered = static_cast<int>(m.answered);
+  p.steps_done = static_cast<int64_t>(m.steps_done);
+  p.steps_planned = static_cast<int64_t>(m.steps_planned);
+  p.accuracy = m.accuracy;
+  p.stage_seconds = m.stage_seconds;
+  return p;
+}
+
 }  // namespace surf_reward

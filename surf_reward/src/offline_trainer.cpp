@@ -14,6 +14,7 @@
 #include "surf/common/check.h"
 #include "surf/common/json.h"
 #include "surf/common/rng.h"
+#include "surf/loop/algorithm_configs.h"
 #include "surf/loop/preference_learner.h"
 #include "surf/nn/precision.h"
 
@@ -197,28 +198,19 @@ surf::reward::RewardUpdateStats OfflineTrainer::train(surf::reward::RewardEnsemb
   for (int i : indices) y.push_back(labels_[i]);
   labelled.add(training_pairs_.select(indices), y);
   surf::Rng rng(seed);
-  if (options_.method == OfflineMethod::kPebble) {
-    surf::reward::PebbleUpdateConfig u;
-    u.max_epochs = config_.reward.pebble_epochs;
-    u.batch_size = config_.reward.batch;
-    return surf::reward::pebble_update(ensemble, labelled, u, rng);
-  }
+  if (options_.method == OfflineMethod::kPebble)
+    return surf::reward::pebble_update(ensemble, labelled, surf::pebble_update_config(config_), rng);
+  // supervised: SURF's update without pseudo-labels, crops or augmentation on the judged windows.
   const bool surf = options_.method == OfflineMethod::kSurf;
-  surf::reward::SurfUpdateConfig u;
-  u.reward_update = config_.reward.surf_update;
-  u.batch_size = config_.reward.batch;
-  u.mu = static_cast<int>(config_.surf.mu);
-  u.lambda = config_.surf.lambda;
-  u.tau = config_.surf.threshold;
-  u.ssl = surf && config_.surf.ssl && unlabelled_ && unlabelled_->size() > 0;
-  u.tda = surf && config_.surf.tda;
-  u.crop.segment_length = training_pairs_.length;
-  u.crop.base_length = data_.label_window_steps();
-  u.crop.crop_range = surf ? config_.surf.crop : 0;
-  if (surf && config_.surf.augmentation == "ras")
-    u.augmentation.kind = surf::reward::StateAugmentation::kRandomAmplitudeScaling;
-  if (surf && config_.surf.augmentation == "gaussian")
-    u.augmentation.kind = surf::reward::StateAugmentation::kGaussianNoise;
+  const int judged = data_.label_window_steps();
+  const surf::SegmentGeometry segment{judged, (training_pairs_.length - judged) / 2};
+  surf::reward::SurfUpdateConfig u = surf::surf_update_config(config_, segment);
+  u.ssl = surf && u.ssl && unlabelled_ && unlabelled_->size() > 0;
+  u.tda = surf && u.tda;
+  if (!surf) {
+    u.crop.crop_range = 0;
+    u.augmentation = surf::reward::StateAugmentationConfig{};
+  }
   return surf::reward::surf_update(ensemble, labelled, u.ssl ? unlabelled_.get() : nullptr, u, rng);
 }
 

@@ -7,6 +7,7 @@
 #include <surf_msgs/QueryRound.h>
 #include <surf_msgs/RewardLearnerStatus.h>
 #include <surf_msgs/RewardModel.h>
+#include <surf_msgs/segment_geometry.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -73,6 +74,9 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
   labels_pub_ = nh.advertise<surf_msgs::PreferenceLabel>(reward_node_param<std::string>(p, "labels_topic"), 1000);
   model_pub_ = nh.advertise<surf_msgs::RewardModel>(reward_node_param<std::string>(p, "model_topic"), 1, true);
   status_pub_ = nh.advertise<surf_msgs::RewardLearnerStatus>(reward_node_param<std::string>(p, "status_topic"), 10);
+  progress_ = LearnerProgressPublisher(nh, reward_node_param<std::string>(p, "progress_topic"),
+                                       reward_node_param<double>(p, "progress_period"),
+                                       static_cast<int>(surf::FeedbackSchedule(config_).rounds().size()));
   fault_after_ = reward_node_param<int>(p, "fault_exit_after_labels");
   fault_marker_ = reward_node_param<std::string>(p, "fault_marker");
   {
@@ -340,8 +344,7 @@ std::string RewardLearnerBridge::open_round(const surf_msgs::RunFeedbackRound::R
       q.query_id = next_query_id_++;
       q.feedback_round = round.feedback_round;
       q.task = config_.task;
-      q.label_window_start = learner_->label_window_start();
-      q.label_window_steps = learner_->label_window_steps();
+      surf_msgs::set_segment_geometry(q, learner_->segment());
       if (send_states_) attach_states(q);
       issued_[q.query_id] = Issued{round.feedback_round, i};
       open_ids_.push_back(q.query_id);
@@ -353,6 +356,8 @@ std::string RewardLearnerBridge::open_round(const surf_msgs::RunFeedbackRound::R
       ROS_INFO("reward_node: round %u at step %lu: %zu queries out", round.feedback_round,
                static_cast<unsigned long>(req.step), open_ids_.size());
       publish_status();
+      teacher_stage_start_ = ros::WallTime::now();
+      progress_.publish(teacher_progress(), true);
     }
   } catch (const std::exception& e) {
     return e.what();
@@ -418,13 +423,28 @@ bool RewardLearnerBridge::submit_labels(surf_msgs::SubmitLabels::Request& req, s
     res.accepted_query_ids.push_back(label.query_id);
   }
   publish_status();
+  if (learner_->round_open()) progress_.publish(teacher_progress(), false);
   return true;
 }
+
+surf::LearnerProgress RewardLearnerBridge::teacher_progress() const {
+  surf::LearnerProgress p;
+  p.round = learner_->rounds();
+  p.stage = surf::LearnerStage::kTeacher;
+  p.asked = static_cast<int>(open_ids_.size());
+  p.answered = static_cast<int>(
+      std::count_if(open_ids_.begin(), open_ids_.end(), [&](uint64_t id) { return stored_.count(id) > 0; }));
+  p.stage_seconds = (ros::WallTime::now() - teacher_stage_start_).toSec();
+  return p;
+}
+
 
 void RewardLearnerBridge::complete_open_round(bool live) {
   std::vector<surf::teacher::Preference> answers;
   for (uint64_t id : open_ids_) answers.push_back(from_choice(stored_.at(id).choice));
+  if (live) learner_->set_progress_sink([this](const surf::LearnerProgress& p) { progress_.publish(p, false); });
   const surf::FeedbackRoundStats stats = learner_->complete_round(answers);
+  learner_->set_progress_sink(nullptr);
   model_step_ = open_step_;
   ++model_version_;
   if (live) publish_model();

@@ -23,8 +23,10 @@
 #include <vector>
 
 #include "surf/loop/experiment_config.h"
+#include "surf/loop/feedback_plan.h"
 #include "surf/loop/preference_learner.h"
 #include "episode_state_log.h"
+#include "learner_progress_publisher.h"
 #include "learner_journal.h"
 
 namespace surf_reward {
@@ -110,6 +112,10 @@ class RewardLearnerBridge {
   std::string fault_marker_;
 
   ros::Publisher queries_pub_, labels_pub_, model_pub_, status_pub_;
+  // Progress inside a round (issue 22): the teacher's answers, then the reward model's training steps.
+  LearnerProgressPublisher progress_;
+  surf::LearnerProgress teacher_progress() const;  // the open round's answers so far
+  ros::WallTime teacher_stage_start_;
   ros::ServiceServer transitions_srv_, feedback_srv_, submit_srv_;
   ros::WallTimer status_timer_;
 };

@@ -3,6 +3,7 @@
 #include <rosbag/bag.h>
 #include <std_msgs/String.h>
 #include <surf_msgs/QueryRound.h>
+#include <surf_msgs/segment_geometry.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "bag_dataset.h"
 #include "surf/common/rng.h"
+#include "surf/loop/algorithm_configs.h"
 #include "surf/reward/episode_store.h"
 #include "surf/tasks/task.h"
 #include "surf/teacher/scripted_teacher.h"
@@ -55,12 +57,10 @@ Fixture make_fixture(const FixtureOptions& o) {
     }
   }
 
-  const bool surf = o.method == "surf";
-  const int window = surf ? f.config.surf.window : 0, judged = f.config.feedback.segment;
-  f.pairs = store.sample_pairs(o.queries, judged + 2 * window, rng);
+  const surf::SegmentGeometry segment = surf::segment_geometry(f.config);
+  f.pairs = store.sample_pairs(o.queries, segment.stored_steps(), rng);
   auto teacher_config = surf::teacher::teacher_preset("oracle");
-  teacher_config.window_start = window;
-  teacher_config.window_length = judged;
+  teacher_config.segment = segment;
   surf::teacher::ScriptedTeacher teacher(teacher_config);
   f.oracle = teacher.label(f.pairs.reward_first, f.pairs.reward_second, rng);
   for (int i = 0; i < f.pairs.size(); ++i) {
@@ -68,8 +68,7 @@ Fixture make_fixture(const FixtureOptions& o) {
     q.query_id = 1000 + i;
     q.feedback_round = i / o.per_round;
     q.task = f.config.task;
-    q.label_window_start = window;
-    q.label_window_steps = judged;
+    surf_msgs::set_segment_geometry(q, segment);
     if (i == 6) q.first.true_reward.clear(), q.second.true_reward.clear();
     f.queries.push_back(q);
     if (i >= f.pairs.size() - 2) continue;  // unanswered

@@ -5,6 +5,7 @@ journal_path: ""               # append-only JSON lines; "" = <run folder>/human
                                #   the node's working directory (ROS_HOME under roslaunch)
 queries_topic: /surf/queries   # latched QueryRound messages from the reward learner
 learner_status_topic: /surf/learner_status   # RewardLearnerStatus (budget, open round, model version)
+learner_progress_topic: /surf/learner_progress  # RewardLearnerProgress (the round's answers, the reward training steps)
 submit_service: /surf/submit_labels          # SubmitLabels: labels go here and are resent until acknowledged
 render_service: /sim_node/render             # RenderSegment of the simulator node (SimState[] -> rgb8 images)
 render_width: 320              # [px] size of each clip; 0: the render service's default

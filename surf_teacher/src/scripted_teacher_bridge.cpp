@@ -2,6 +2,7 @@
 
 #include <surf_msgs/node_support.h>
 #include <surf_msgs/SubmitLabels.h>
+#include <surf_msgs/segment_geometry.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -99,10 +100,15 @@ void ScriptedTeacherBridge::on_round(const surf_msgs::QueryRound::ConstPtr& roun
       r1(i, t) = q.second.true_reward[t];
     }
   }
+  // The round's segment geometry (judged window, margins) also sets the thresholds' margin, as in process.
   auto config = teacher_.config();
-  config.window_start = static_cast<int>(q0.label_window_start);
-  config.window_length = static_cast<int>(q0.label_window_steps);
+  config.segment = surf_msgs::segment_geometry(q0);
   config.episode_length = static_cast<int>(round->episode_length);
+  if (config.segment.stored_steps() != steps) {
+    ROS_WARN("scripted_teacher: round %u: segments of %d steps do not match their judged window %d+%d; round ignored",
+             round->feedback_round, steps, config.segment.label_start(), config.segment.label_steps);
+    return;
+  }
   surf::teacher::ScriptedTeacher teacher(config);
   teacher.update_thresholds(round->recent_true_returns, round->first_round);
   const ros::Time shown = ros::Time::now();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <surf_msgs/FeedbackRoundResult.h>
+#include <surf_msgs/RewardLearnerProgress.h>
 #include <surf_msgs/PreferenceLabel.h>
 #include <surf_msgs/RewardModel.h>
 #include <surf_msgs/SegmentPairQuery.h>
@@ -47,6 +48,10 @@ void load_model_msg(const surf_msgs::RewardModel& model, const std::string& task
 // A feedback round's figures <-> FeedbackRoundResult (the header is left to the caller).
 surf_msgs::FeedbackRoundResult to_result_msg(const surf::FeedbackRoundStats& stats, uint64_t step);
 surf::FeedbackRoundStats from_result_msg(const surf_msgs::FeedbackRoundResult& result);
+
+// A learner's progress inside a round (issue 22), and back.
+surf_msgs::RewardLearnerProgress to_progress_msg(const surf::LearnerProgress& progress, int rounds_planned);
+surf::LearnerProgress from_progress_msg(const surf_msgs::RewardLearnerProgress& msg);
 
 constexpr const char* kRewardModelFormat = "surf_core/reward_ensemble";
 

@@ -13,14 +13,15 @@ import rospy
 from PyQt5.QtCore import QObject, Qt, QTimer, pyqtSignal
 from PyQt5.QtTest import QTest
 from std_msgs.msg import String
-from surf_msgs.msg import PreferenceLabel, QueryRound, RewardLearnerStatus
+from surf_msgs.msg import PreferenceLabel, QueryRound, RewardLearnerProgress, RewardLearnerStatus
 from surf_msgs.srv import SubmitLabels
 
 from surf_teacher.label_journal import LabelJournal
 from surf_teacher.labelling_session import CHOICE_NAMES, LabellingSession
 from surf_teacher.segment_renderer import RenderError, SegmentRenderer, frame_period_of, label_window_states
 
-PARAMS = ("teacher_id", "journal_path", "queries_topic", "learner_status_topic", "submit_service",
+PARAMS = ("teacher_id", "journal_path", "queries_topic", "learner_status_topic", "learner_progress_topic",
+          "submit_service",
           "render_service", "render_width", "render_height", "camera", "show_label_window_only",
           "fallback_frame_period", "grace_period", "hold_until_round_answered", "resend_period",
           "service_timeout", "prefetch_queries", "render_retry_period", "test_hooks")
@@ -64,6 +65,7 @@ def run_folder(topic="/surf/config", timeout=120.0):
 class HumanTeacherNode(QObject):
     round_arrived = pyqtSignal(object)
     learner_status_arrived = pyqtSignal(object)
+    learner_progress_arrived = pyqtSignal(object)
     frames_ready = pyqtSignal(object, object, object, float)   # query id, first frames, second frames, period
     render_failed = pyqtSignal(object, str)
     delivery_report = pyqtSignal(object)                       # dict: error / refusals / sent
@@ -85,6 +87,7 @@ class HumanTeacherNode(QObject):
         self.errors = {}            # status line: source -> message
         self.notes = []             # status line: recent non-error events
         self.learner_status = None
+        self.learner_progress = None
         self.round_budget_left = None
         self.last_state = None
         self.stop = threading.Event()
@@ -92,6 +95,7 @@ class HumanTeacherNode(QObject):
 
         self.round_arrived.connect(self._on_round)
         self.learner_status_arrived.connect(self._on_learner_status)
+        self.learner_progress_arrived.connect(self._on_learner_progress)
         self.frames_ready.connect(self._on_frames)
         self.render_failed.connect(self._on_render_failed)
         self.delivery_report.connect(self._on_delivery_report)
@@ -103,6 +107,8 @@ class HumanTeacherNode(QObject):
         rospy.Subscriber(params["queries_topic"], QueryRound, self.round_arrived.emit, queue_size=10)
         rospy.Subscriber(params["learner_status_topic"], RewardLearnerStatus,
                          self.learner_status_arrived.emit, queue_size=10)
+        rospy.Subscriber(params["learner_progress_topic"], RewardLearnerProgress,
+                         self.learner_progress_arrived.emit, queue_size=10)
         rospy.Subscriber("~save_screenshot", String, lambda m: self.hook_screenshot.emit(m.data),
                          queue_size=10)
         self.hook_screenshot.connect(self._save_screenshot)
@@ -140,6 +146,22 @@ class HumanTeacherNode(QObject):
             self._note("round %d: %d new queries" % (msg.feedback_round, new))
         self.wake_renderer.set()
         self.refresh()
+
+    def _on_learner_progress(self, msg):
+        self.learner_progress = msg
+        self.refresh()
+
+    def _progress_text(self):
+        """The learner's progress inside its round, as the agent's progress line shows it (issue 22)."""
+        p = self.learner_progress
+        if p is None:
+            return ""
+        head = "  |  round %d/%d: " % (p.feedback_round + 1, p.rounds_planned)
+        if p.stage == RewardLearnerProgress.STAGE_TRAINING:
+            eta = "?" if p.eta_seconds != p.eta_seconds else "%.0f s" % p.eta_seconds
+            return head + "training the reward model %d/%d steps, accuracy %.3f, ETA %s" % (
+                p.steps_done, p.steps_planned, p.accuracy, eta)
+        return head + "teacher %d/%d answered" % (p.answered, p.asked)
 
     def _on_learner_status(self, msg):
         self.learner_status = msg
@@ -323,7 +345,7 @@ class HumanTeacherNode(QObject):
             "learner: round %d %s, %d pending there, model v%d  |  labels: %d acknowledged, %d waiting to be "
             "sent or acknowledged, %d not yet final (undo possible), %d refused"
             % (s.feedback_round, "open" if s.round_open else "closed", s.pending_queries, s.model_version,
-               c["acknowledged"], c["unacknowledged"], c["uncommitted"], c["refused"]))
+               c["acknowledged"], c["unacknowledged"], c["uncommitted"], c["refused"]) + self._progress_text())
         w.set_answering_enabled(self.displayed is not None, current is not None, self.session.can_undo())
         if self.errors:
             w.set_status("  |  ".join(self.errors[k] for k in sorted(self.errors)), True)

@@ -10,6 +10,7 @@
 
 #include "surf/common/rng.h"
 #include "surf/loop/experiment_config.h"
+#include "surf/loop/feedback_plan.h"
 #include "surf/loop/preference_learner.h"
 #include "surf/loop/reward_learning.h"
 #include "surf/rl/replay_buffer.h"
@@ -52,6 +53,13 @@ struct TransitionRecord {
   const SimState* state_before = nullptr;
 };
 
+// Where this process's run time went, in seconds: the task's steps of training episodes, agent updates (SAC,
+// pre-training and relabelling), feedback rounds (sampling, the teacher, reward training) and evaluations.
+// Not checkpointed: a resumed run counts from its resume.
+struct TimeSplit {
+  double simulation = 0.0, agent_updates = 0.0, feedback_rounds = 0.0, evaluation = 0.0;
+};
+
 enum class Phase { kSeed, kPretrain, kTrain };
 const char* to_string(Phase phase);
 
@@ -62,6 +70,8 @@ class ExperimentObserver {
   virtual void on_episode(const EpisodeSummary&) {}
   virtual void on_evaluation(const EvaluationSummary&) {}
   virtual void on_feedback_round(int64_t /*step*/, const FeedbackRoundStats&) {}
+  // Inside a feedback round: the teacher's answers coming in, the reward model's training steps (often; throttle).
+  virtual void on_learner_progress(const LearnerProgress&) {}
   virtual void on_step(int64_t /*step*/, const rl::SacUpdateStats* /*update, null when none*/) {}
   virtual void on_transition(const TransitionRecord&) {}
   // True: every TransitionRecord carries the training task's state before the step (a save_state() per step,
@@ -93,6 +103,7 @@ class Experiment {
   int total_feedback() const { return learner_ ? learner_->total_feedback() : 0; }
   int labelled_feedback() const { return learner_ ? learner_->labelled_feedback() : 0; }
   double wall_seconds() const;
+  const TimeSplit& time_split() const { return time_; }
   // Step of the next feedback round, or -1 when no more will happen.
   int64_t next_feedback_step() const;
 
@@ -132,9 +143,12 @@ class Experiment {
  private:
   void begin_episode(ExperimentObserver* observer);
   void learning_block(ExperimentObserver* observer);
+  // One feedback round of the schedule's size at this step, reported to the observer.
+  void feedback_round(ExperimentObserver* observer, int queries);
   bool uses_preferences() const { return learner_ != nullptr; }
 
   ExperimentConfig config_;
+  FeedbackSchedule schedule_;
   Rng rng_;
   std::unique_ptr<Task> task_, eval_task_;
   std::unique_ptr<rl::Sac> agent_;
@@ -151,6 +165,7 @@ class Experiment {
   EpisodeSummary current_;
   std::deque<double> recent_true_returns_;  // maxlen 10; a 0 is pushed at the very first reset (reference)
   double start_time_ = 0.0;
+  TimeSplit time_;
   std::string loaded_note_;
 };
 

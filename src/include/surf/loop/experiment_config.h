@@ -44,6 +44,7 @@ struct RewardSettings {
   int surf_update = 0;
   int entropy_k = 0;
   bool entropy_std_quirk = true;
+  double label_margin = 0;  // soft targets one-hot*(1-2m)+m (reference label_margin)
 };
 
 struct SurfSettings {
@@ -71,6 +72,7 @@ struct ExperimentConfig {
 
 // Loads `path`, applies the `tasks.<task>` section of the task chosen (after overrides), then `presets.<preset>`,
 // then each override "dotted.key=value" (e.g. "feedback.budget=50", "sac.hidden=[256,256]"), and validates.
+// An empty `preset` is the file's default_preset.
 // An unknown key anywhere (file sections or overrides) is an error that names it, so typos never pass silently.
 ExperimentConfig load_experiment_config(const std::string& path, const std::string& preset,
                                         const std::vector<std::string>& overrides);

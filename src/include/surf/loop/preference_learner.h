@@ -8,6 +8,8 @@
 #include <string>
 
 #include "surf/common/rng.h"
+#include "surf/common/segment_geometry.h"
+#include "surf/loop/algorithm_configs.h"
 #include "surf/loop/experiment_config.h"
 #include "surf/loop/reward_learning.h"
 #include "surf/reward/episode_store.h"
@@ -19,9 +21,6 @@
 #include "surf/teacher/scripted_teacher.h"
 
 namespace surf {
-
-// The reward ensemble's architecture and optimiser of a run (spec §2), for learners and their remote copies.
-reward::RewardEnsembleConfig reward_ensemble_config(const ExperimentConfig& config, int obs_dim, int action_dim);
 
 class PreferenceLearner : public RewardLearning {
  public:
@@ -46,10 +45,8 @@ class PreferenceLearner : public RewardLearning {
   FeedbackRoundStats complete_round(const std::vector<teacher::Preference>& answers);
   bool round_open() const { return round_open_; }
   const reward::SegmentPairs& open_queries() const { return open_queries_; }
-  // Steps [label_window_start, + label_window_steps) of a stored segment are what a teacher judges.
-  int label_window_start() const { return surf_ ? config_.surf.window : 0; }
-  int label_window_steps() const { return config_.feedback.segment; }
-  int segment_length() const { return segment_length_; }
+  // The stored segments' shape: a teacher judges steps [label_start(), + label_steps) of each.
+  const SegmentGeometry& segment() const { return segment_; }
 
   // r_hat(obs, action): the ensemble mean (inputs of one step).
   float predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) override;
@@ -74,7 +71,8 @@ class PreferenceLearner : public RewardLearning {
   const ExperimentConfig config_;
   const bool surf_;
   const int obs_dim_, action_dim_, episode_length_;
-  const int segment_length_;  // stored segment length (50 PEBBLE, 60 SURF)
+  const SegmentGeometry segment_;
+  const int segment_length_;  // segment_.stored_steps(): 50 PEBBLE, 60 SURF
   Rng rng_;
   std::unique_ptr<reward::RewardEnsemble> ensemble_;
   reward::EpisodeStore episodes_;

@@ -4,7 +4,9 @@
 #pragma once
 
 #include <deque>
+#include <functional>
 #include <limits>
+#include <mutex>
 #include <string>
 
 #include <Eigen/Core>
@@ -32,6 +34,23 @@ struct FeedbackRoundStats {
 };
 constexpr int kModelScorePairs = 1000;
 
+// What a reward learner is doing inside a feedback round, for progress lines, the agent's status and the GUI.
+// Reports change nothing in the run.
+enum class LearnerStage { kTeacher, kTraining };
+const char* to_string(LearnerStage stage);  // "teacher" | "training"
+
+struct LearnerProgress {
+  int round = 0;  // 0-based
+  LearnerStage stage = LearnerStage::kTeacher;
+  int asked = 0, answered = 0;                 // kTeacher: queries out, answers in so far
+  int64_t steps_done = 0, steps_planned = 0;   // kTraining: reward-model Adam steps
+  double accuracy = std::numeric_limits<double>::quiet_NaN();  // kTraining: running training accuracy
+  double stage_seconds = 0.0;                  // wall time since the stage began
+  // kTraining: the remaining steps at the rate so far (PEBBLE's early stop may end sooner); NaN when unknown.
+  double eta_seconds() const;
+};
+using LearnerProgressSink = std::function<void(const LearnerProgress&)>;
+
 class RewardLearning {
  public:
   virtual ~RewardLearning() = default;
@@ -54,6 +73,22 @@ class RewardLearning {
   virtual void save(const std::string& prefix) const = 0;
   // Restores what save() wrote (to resume a run). Learners that cannot resume throw (this default).
   virtual void load(const std::string& prefix);
+  // Where progress inside feedback rounds goes (null: nowhere). Learners call it often; sinks throttle. A remote
+  // learner reports from its message thread, so setting and reporting are serialised.
+  void set_progress_sink(LearnerProgressSink sink) {
+    std::lock_guard<std::mutex> lock(progress_mutex_);
+    progress_ = std::move(sink);
+  }
+
+ protected:
+  void report(const LearnerProgress& p) const {
+    std::lock_guard<std::mutex> lock(progress_mutex_);
+    if (progress_) progress_(p);
+  }
+
+ private:
+  mutable std::mutex progress_mutex_;
+  LearnerProgressSink progress_;
 };
 
 // The seed of the learner's random stream in a run of `run_seed`: the second split of Rng(run_seed), exactly

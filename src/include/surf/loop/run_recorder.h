@@ -7,6 +7,8 @@
 #include <string>
 
 #include "surf/loop/experiment.h"
+#include "surf/loop/run_eta.h"
+#include "surf/loop/run_summary.h"
 
 namespace surf {
 
@@ -33,12 +35,17 @@ class RunRecorder : public ExperimentObserver {
   void on_evaluation(const EvaluationSummary& e) override;
   void on_feedback_round(int64_t step, const FeedbackRoundStats& r) override;
   void on_step(int64_t step, const rl::SacUpdateStats* update) override;
+  // A line at most every progress_every_s while a round waits for its teacher or trains the reward model.
+  void on_learner_progress(const LearnerProgress& p) override;
   // Saves a checkpoint every schedule.checkpoint_every steps.
   void on_step_end(int64_t steps_done) override;
 
   // Saves a checkpoint into <folder>/checkpoint (replacing the previous one; with the CSV lengths, so a
   // resume continues the files from there) and prints where and how long it took. Call it between steps.
   void checkpoint();
+  // At the end of the run: the summary (run_summary.h) printed to the progress stream and written to
+  // <folder>/summary.txt; returns it.
+  std::string write_summary();
   const std::string& folder() const { return options_.folder; }
 
  private:
@@ -51,6 +58,10 @@ class RunRecorder : public ExperimentObserver {
   RunRecorderOptions options_;
   std::ofstream eval_, train_, feedback_;
   double last_progress_ = -1e9;
+  RunEta eta_;
+  RunOutcome outcome_;                 // evaluations, feedback and time split, for the summary
+  double round_training_seconds_ = 0;  // the open round's reward training so far (from its progress reports)
+  int64_t start_step_ = 0;  // the step this process began at (a resumed run times its own steps)
   double last_eval_mean_ = NAN;
   int64_t last_checkpoint_step_ = 0;
   double critic_loss_ = 0.0, alpha_ = 0.0;

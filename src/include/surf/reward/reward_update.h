@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include "surf/common/rng.h"
 #include "surf/reward/pair_store.h"
@@ -20,11 +21,17 @@ struct RewardUpdateStats {
   double confident_fraction = 0.0;  // SURF: fraction of unlabelled pairs with max p >= tau
 };
 
+// Called after every Adam step of an update with the steps done, the steps planned (PEBBLE: max_epochs x batches;
+// its early stop may end sooner) and the running training accuracy. For progress reports only: it sees the
+// numbers and changes nothing.
+using UpdateProgress = std::function<void(int64_t steps_done, int64_t steps_planned, double accuracy)>;
+
 struct PebbleUpdateConfig {
-  int max_epochs = 200;          // config default; README: 50 (DMC), 10 (Meta-world)
+  int max_epochs = 50;           // the yaml's reward.pebble_epochs (README: 50 DMC, 10 Meta-world; reference cfg 200)
   int batch_size = 128;
   double stop_accuracy = 0.97;   // stop when the mean on-the-fly training accuracy is > this
   double label_margin = 0.0;
+  UpdateProgress progress;  // optional
   void validate() const;
 };
 
@@ -34,7 +41,8 @@ RewardUpdateStats pebble_update(RewardEnsemble& ensemble, const PairStore& label
                                 Rng& rng);
 
 struct SurfUpdateConfig {
-  int reward_update = 200;  // iterations = ceil(reward_update * N_labelled / batch_size); README Walker 1000
+  int reward_update = 1000;  // iterations = ceil(reward_update * N_labelled / batch_size): the yaml's
+                            // reward.surf_update (README Walker 1000; reference cfg 200)
   int64_t iterations = -1;  // > 0 overrides the formula
   int batch_size = 128;     // labelled batch; the unlabelled batch is batch_size * mu
   int mu = 4;               // paper / README (the reference yaml default is 1)
@@ -49,6 +57,7 @@ struct SurfUpdateConfig {
   // were confident at a member's previous iteration, pseudo-label with an inference pass and run the
   // training pass on the confident pairs only. Off: one training pass over the whole unlabelled batch.
   bool skip_unconfident_pairs = true;
+  UpdateProgress progress;  // optional
   void validate() const;
 };
 

@@ -39,7 +39,8 @@ struct SacConfig {
   static SacConfig dmcontrol(int obs_dim, int action_dim);
   // Meta-world: 3x256, batch 512, lr 3e-4.
   static SacConfig metaworld(int obs_dim, int action_dim);
-  // The project's fast preset: 2x256, batch 256, lr 5e-4.
+  // A small network for tests and benches: 2x256, batch 256, lr 5e-4. Not the yaml's fast preset (batch 512):
+  // runs take their SAC settings from the yaml through surf/loop/algorithm_configs.h.
   static SacConfig small(int obs_dim, int action_dim);
   // "dmcontrol" | "metaworld" | "small"
   static SacConfig preset(const std::string& name, int obs_dim, int action_dim);

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "surf/common/rng.h"
+#include "surf/common/segment_geometry.h"
 #include "surf/teacher/preference.h"
 
 namespace surf::teacher {
@@ -21,17 +22,17 @@ struct TeacherConfig {
   double eps_mistake = 0.0;  // probability of flipping the label
   double eps_skip = 0.0;     // skip threshold factor (of the margin)
   double eps_equal = 0.0;    // "equally preferable" threshold factor (of the margin)
-  // The labelled window inside each segment: PEBBLE start 0 / length = whole segment (-1); SURF start 5 / length 50.
-  int window_start = 0;
-  int window_length = -1;
+  // The segments' shape: the teacher judges steps [label_start, + label_steps) of segments of stored_steps()
+  // (PEBBLE {50, 0}: the whole segment; SURF {50, 5}: steps 5..54 of 60). label() refuses other lengths.
+  SegmentGeometry segment;
   // SURF reference quirk: after the skip filter the sums used for the equal test are recomputed over the WHOLE
   // segment (all 60 steps), not the labelled window. Only matters when the skip threshold is > 0.
   bool skip_recomputes_whole_segment = true;
   // Reference quirk: the threshold is margin*eps at the first round and margin*eps^2 at later rounds (the loop
   // pre-multiplies by eps and the setter multiplies again). false -> margin*eps at every round.
   bool threshold_double_multiplication = true;
-  // margin = mean(recent true returns) * segment_for_margin / episode_length (the config's segment = 50, also in SURF).
-  int segment_for_margin = 50;
+  // The thresholds' margin = mean(recent true returns) * segment.label_steps / episode_length (as the reference:
+  // its cfg segment, 50, also in SURF).
   int episode_length = 1000;
 };
 

@@ -1,0 +1,45 @@
+// The remaining wall time of a run, for progress lines: the environment and agent steps still to come at the
+// rate measured outside feedback rounds, plus the feedback rounds still to come at the cost measured so far.
+// A SURF round's reward training grows with the labels (ceil(surf_update * labelled / batch) Adam steps), so its
+// cost is seconds per reward step times each remaining round's planned steps; a PEBBLE round (epochs with an
+// early stop) costs the mean of the rounds so far.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "surf/loop/experiment_config.h"
+#include "surf/loop/feedback_plan.h"
+#include "surf/loop/reward_learning.h"
+
+namespace surf {
+
+class RunEta {
+ public:
+  explicit RunEta(const ExperimentConfig& config);
+
+  // After each feedback round (in this process; a resumed run measures its rounds anew).
+  void add_round(const FeedbackRoundStats& round);
+  // Seconds left after `step` steps taken in `elapsed_s` (counted since `start_step`, where this process
+  // began); NaN before any step was timed. Rounds still to come are included once one round was measured;
+  // before that rounds_measured() is false and only the steps are counted.
+  double remaining_seconds(int64_t step, double elapsed_s, int64_t start_step = 0) const;
+  bool rounds_measured() const { return measured_rounds_ > 0; }
+  int rounds_planned() const { return static_cast<int>(plan_.size()); }
+  // The 1-based number of the round at or after `step`'s position in the plan (for "round 3/10").
+  int round_number(int64_t step) const;
+
+ private:
+  double round_cost(int index) const;  // predicted seconds of planned round `index`
+
+  std::vector<PlannedRound> plan_;
+  bool surf_;
+  int surf_update_, batch_;
+  int64_t steps_;
+  int measured_rounds_ = 0;
+  double round_seconds_ = 0.0;  // measured rounds, total
+  double reward_steps_ = 0.0;   // their reward-model steps
+  double labelled_fraction_ = 1.0;  // labelled / asked so far (skips and equal labels of noisy teachers)
+};
+
+}  // namespace surf

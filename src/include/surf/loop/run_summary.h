@@ -1,0 +1,33 @@
+// The lines a user sees at the end of a run (in process and through the graph): final and best evaluation,
+// feedback asked and labelled, where the wall time went, and the run folder with the commands that use it.
+// Also written to <run folder>/summary.txt.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "surf/loop/experiment.h"
+
+namespace surf {
+
+struct RunOutcome {
+  ExperimentConfig config;
+  std::string folder;
+  int64_t steps = 0;
+  double wall_seconds = 0.0;  // this process's
+  TimeSplit time;
+  double reward_training_seconds = 0.0, teacher_seconds = 0.0;  // the feedback rounds' time, split
+  bool evaluated = false;
+  EvaluationSummary last;       // valid when evaluated
+  double best_mean = 0.0;       // the best evaluation's mean return (valid when evaluated)
+  int64_t best_step = 0;
+  double best_success = 0.0;    // the best success rate in % (tasks with a success flag)
+  int asked = 0, labelled = 0, rounds = 0;
+};
+
+// True for tasks that report success (Meta-world: names "mw-..."); their summaries and plots show success rates.
+bool task_has_success(const std::string& task);
+
+std::string format_run_summary(const RunOutcome& outcome);
+
+}  // namespace surf

@@ -1,0 +1,51 @@
+#include "surf/loop/run_eta.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "surf/reward/reward_update.h"
+
+namespace surf {
+
+RunEta::RunEta(const ExperimentConfig& c)
+    : plan_(FeedbackSchedule(c).rounds()),
+      surf_(c.method == "surf"),
+      surf_update_(c.reward.surf_update),
+      batch_(c.reward.batch),
+      steps_(c.steps) {}
+
+void RunEta::add_round(const FeedbackRoundStats& r) {
+  ++measured_rounds_;
+  round_seconds_ += r.seconds;
+  reward_steps_ += double(r.update.steps);
+  if (r.total_feedback > 0) labelled_fraction_ = double(r.labelled_feedback) / double(r.total_feedback);
+}
+
+int RunEta::round_number(int64_t step) const {
+  int n = 0;
+  for (const auto& r : plan_)
+    if (r.step < step) ++n;
+  return std::min<int>(n + 1, static_cast<int>(plan_.size()));
+}
+
+double RunEta::round_cost(int index) const {
+  if (!surf_ || reward_steps_ <= 0) return round_seconds_ / measured_rounds_;
+  int asked = 0;
+  for (int i = 0; i <= index; ++i) asked += plan_[i].max_queries;
+  const auto labelled = static_cast<int64_t>(std::lround(asked * labelled_fraction_));
+  return round_seconds_ / reward_steps_ * double(reward::surf_iterations(surf_update_, labelled, batch_));
+}
+
+double RunEta::remaining_seconds(int64_t step, double elapsed_s, int64_t start_step) const {
+  const double stepping = elapsed_s - round_seconds_;
+  const int64_t timed = step - start_step;
+  if (timed <= 0 || stepping <= 0) return std::numeric_limits<double>::quiet_NaN();
+  double left = double(steps_ - step) * stepping / double(timed);
+  if (measured_rounds_ > 0)
+    for (int i = 0; i < static_cast<int>(plan_.size()); ++i)
+      if (plan_[i].step > step) left += round_cost(i);  // a round at `step` itself has run (or is running)
+  return left;
+}
+
+}  // namespace surf

@@ -1,0 +1,73 @@
+#include "surf/loop/run_summary.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "surf/loop/run_recorder.h"
+
+namespace surf {
+
+bool task_has_success(const std::string& task) { return task.rfind("mw-", 0) == 0; }
+
+namespace {
+
+std::string share(double part, double whole) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%s (%.0f %%)", format_duration(part).c_str(),
+                whole > 0 ? 100.0 * part / whole : 0.0);
+  return buffer;
+}
+
+}  // namespace
+
+std::string format_run_summary(const RunOutcome& o) {
+  const ExperimentConfig& c = o.config;
+  const bool success = task_has_success(c.task);
+  std::ostringstream out;
+  char line[256];
+  out << "== run finished: " << c.task << " " << c.method << " seed " << c.seed << " (preset " << c.preset << "), "
+      << o.steps << " steps in " << format_duration(o.wall_seconds) << "\n";
+  if (o.evaluated) {
+    std::snprintf(line, sizeof line, "final evaluation  %.1f +- %.1f at step %lld (%zu episodes)", o.last.mean_return,
+                  o.last.std_return, static_cast<long long>(o.last.step), o.last.returns.size());
+    out << line;
+    if (success) out << ", success " << o.last.success_rate << " %";
+    std::snprintf(line, sizeof line, "\nbest evaluation   %.1f at step %lld", o.best_mean,
+                  static_cast<long long>(o.best_step));
+    out << line;
+    if (success) out << "; best success rate " << o.best_success << " %";
+    out << "\n";
+  } else {
+    out << "final evaluation  none (no evaluation step reached)\n";
+  }
+  if (c.method != "sac")
+    out << "feedback          " << o.asked << " queries asked of " << c.feedback.budget << ", " << o.labelled
+        << " labelled, in " << o.rounds << " rounds\n";
+  const TimeSplit& t = o.time;
+  const double other =
+      std::max(0.0, o.wall_seconds - t.simulation - t.agent_updates - t.feedback_rounds - t.evaluation);
+  out << "wall time         " << format_duration(o.wall_seconds) << ": simulation " << share(t.simulation, o.wall_seconds)
+      << ", agent updates " << share(t.agent_updates, o.wall_seconds);
+  if (c.method != "sac")
+    out << ", reward learning " << share(o.reward_training_seconds, o.wall_seconds) << ", waiting for the teacher "
+        << share(o.teacher_seconds, o.wall_seconds);
+  out << ", evaluation " << share(t.evaluation, o.wall_seconds) << ", other " << share(other, o.wall_seconds) << "\n";
+  out << "run folder        " << o.folder << "\n";
+  out << "  plot            " << o.folder << "/learning_curve.png (redraw: /usr/bin/python3 scripts/lib/plot_runs.py "
+      << o.folder << ")\n";
+  out << "  compare seeds   /usr/bin/python3 scripts/lib/plot_runs.py " << o.folder << " <other run folders> --out "
+      << "seeds.png   (or scripts/multiseed)\n";
+  if (c.method != "sac") {
+    if (std::filesystem::exists(o.folder + "/run.bag"))
+      out << "  train offline   rosrun surf_reward train_offline --bag " << o.folder << "/run.bag --method " << c.method
+          << " --out " << o.folder << "-offline\n";
+    if (std::filesystem::exists(o.folder + "/checkpoint/episodes.ckpt"))
+      out << "  score the model rosrun surf_core surf_score_reward --model " << o.folder << " --episodes " << o.folder
+          << "/checkpoint/episodes.ckpt\n";
+  }
+  return out.str();
+}
+
+}  // namespace surf

@@ -1,0 +1,98 @@
+// What a user sees of a run (issue 22): the remaining-time estimate that counts the feedback rounds still to come,
+// progress lines inside a feedback round, and the summary at the end (printed and in summary.txt).
+#include "surf/loop/run_eta.h"
+#include "surf/loop/run_recorder.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "surf/reward/reward_update.h"
+
+namespace surf {
+namespace {
+
+ExperimentConfig smoke(const std::string& method, std::vector<std::string> extra = {}) {
+  extra.push_back("method=" + method);
+  extra.push_back("precision=fp32");
+  return load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", extra);
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(RunEta, CountsTheStepsAtTheRateOutsideRoundsAndTheRoundsStillToCome) {
+  // smoke: 3000 steps, rounds of 10 queries at steps 1000 and 2000 (budget 20), surf_update 20, batch 128.
+  const ExperimentConfig c = smoke("surf");
+  RunEta eta(c);
+  ASSERT_EQ(eta.rounds_planned(), 2);
+  EXPECT_EQ(eta.round_number(1000), 1);
+  EXPECT_EQ(eta.round_number(1500), 2);
+  // No round measured yet: the steps alone, 100 steps in 10 s -> 2900 steps left = 290 s.
+  EXPECT_FALSE(eta.rounds_measured());
+  EXPECT_DOUBLE_EQ(eta.remaining_seconds(100, 10.0), 290.0);
+  EXPECT_TRUE(std::isnan(eta.remaining_seconds(0, 0.0)));
+
+  // Round 1 at step 1000: 10 labels, 2 reward steps, 4 s. Step 1500 after 119 s: 115 s of stepping for 1500 steps.
+  FeedbackRoundStats r;
+  r.round = 0;
+  r.asked = r.labelled = r.total_feedback = r.labelled_feedback = 10;
+  r.update.steps = reward::surf_iterations(20, 10, 128);
+  ASSERT_EQ(r.update.steps, 2);
+  r.seconds = 4.0;
+  eta.add_round(r);
+  // Left: 1500 steps at 115/1500 s each, plus round 2 (20 labels: ceil(20*20/128) = 4 steps at 2 s per step).
+  EXPECT_NEAR(eta.remaining_seconds(1500, 119.0), 1500 * 115.0 / 1500 + 4 * 2.0, 1e-9);
+  // A resumed process times only its own steps.
+  EXPECT_NEAR(eta.remaining_seconds(1500, 19.0, 1400), 1500 * (19.0 - 4.0) / 100 + 8.0, 1e-9);
+}
+
+TEST(RunProgress, ReportsInsideRoundsAndEndsWithASummary) {
+  const std::string folder = ::testing::TempDir() + "/surf_run_progress_test";
+  std::filesystem::remove_all(folder);
+  Experiment experiment(smoke("surf"));
+  std::ostringstream progress;
+  RunRecorderOptions options;
+  options.folder = folder;
+  options.progress = &progress;
+  options.progress_every_s = 1e-9;  // every report prints
+  RunRecorder recorder(experiment, options);
+  experiment.run(&recorder);
+  recorder.checkpoint();
+  const std::string summary = recorder.write_summary();
+  const std::string lines = progress.str();
+  // Both rounds report their reward training, with steps of planned and an ETA.
+  EXPECT_NE(lines.find("feedback round 1/2 @ 1000: training the reward model 1/"), std::string::npos) << lines;
+  EXPECT_NE(lines.find("feedback round 2/2 @ 2000: training the reward model"), std::string::npos);
+  EXPECT_NE(lines.find(", ETA "), std::string::npos);
+  // The summary comes last, and is the file's content.
+  EXPECT_EQ(lines.substr(lines.size() - summary.size()), summary);
+  EXPECT_EQ(read(folder + "/summary.txt"), summary);
+  EXPECT_NE(summary.find("== run finished: walker-walk surf seed 12345 (preset smoke), 3000 steps"), std::string::npos)
+      << summary;
+  EXPECT_NE(summary.find("final evaluation"), std::string::npos);
+  EXPECT_NE(summary.find("at step 3000 (1 episodes)"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("feedback          20 queries asked of 20, 20 labelled, in 2 rounds"), std::string::npos)
+      << summary;
+  EXPECT_NE(summary.find("reward learning"), std::string::npos);
+  EXPECT_NE(summary.find("run folder        " + folder), std::string::npos);
+  // The split adds up to no more than the wall time.
+  const TimeSplit& t = experiment.time_split();
+  EXPECT_GT(t.simulation, 0.0);
+  EXPECT_GT(t.agent_updates, 0.0);
+  EXPECT_GT(t.feedback_rounds, 0.0);
+  EXPECT_GT(t.evaluation, 0.0);
+  EXPECT_LE(t.simulation + t.agent_updates + t.feedback_rounds + t.evaluation, experiment.wall_seconds() + 1e-6);
+  std::filesystem::remove_all(folder);
+}
+
+}  // namespace
+}  // namespace surf

@@ -1,0 +1,68 @@
+#!/usr/bin/python3
+"""Every scripts/* entry point works from a fresh shell (issue 22): each one's quickest mode runs under
+`env -i` with only PATH=/usr/bin:/bin and HOME, and must succeed without "Resource not found" or a missing
+workspace. Writes a JUnit file (catkin's run_tests target) at the path given as the only argument."""
+import os
+import subprocess
+import sys
+import time
+from xml.sax.saxutils import escape
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+# (name, command, text the output must contain): the quickest mode of each entry point that still needs its
+# environment (the workspace's packages, the built executables, the shipped config).
+CASES = [
+    ("setup_help", ["scripts/setup", "--help"], "usage: scripts/setup"),
+    ("test_help", ["scripts/test", "--help"], "usage: scripts/test"),
+    ("run_print_config", ["scripts/run", "--print-config", "--preset", "smoke"], "surf_update: 20"),
+    ("multiseed_help", ["scripts/multiseed", "--help"], "usage"),
+    ("bench_list", ["scripts/bench", "--help"], "Benchmarks"),
+    ("bench_graph_help", ["scripts/bench", "graph", "--help"], "usage"),
+    # roslaunch resolves $(find surf_agent) etc. to list the launch file's arguments: the bug of issue 22.
+    ("experiment_ros_args", ["scripts/experiment", "--ros-args"], "preset"),
+    ("rospack_finds_packages", ["bash", "-c", "source scripts/lib/env.sh && rospack find surf_agent"], "surf_agent"),
+]
+
+
+def run(command):
+    env = {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", "/root")}
+    start = time.time()
+    p = subprocess.run(command, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                       timeout=300)
+    return p.returncode, p.stdout, time.time() - start
+
+
+def main():
+    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "build", "fresh_shell_test.xml")
+    cases = []
+    for name, command, expected in CASES:
+        code, text, seconds = run(command)
+        problems = []
+        if code != 0:
+            problems.append("exit status %d" % code)
+        if expected not in text:
+            problems.append("output lacks %r" % expected)
+        for bad in ("Resource not found", "setup.bash missing"):
+            if bad in text:
+                problems.append("output says %r" % bad)
+        cases.append((name, " ".join(command), problems, text, seconds))
+        print("%-24s %s (%.1f s)%s" % (name, "ok" if not problems else "FAILED", seconds,
+                                       "" if not problems else ": " + "; ".join(problems)))
+    failures = sum(1 for c in cases if c[2])
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    with open(out, "w") as f:
+        f.write('<?xml version="1.0" encoding="UTF-8"?>\n<testsuite name="fresh_shell" tests="%d" failures="%d">\n'
+                % (len(cases), failures))
+        for name, command, problems, text, seconds in cases:
+            f.write('  <testcase classname="FreshShell" name="%s" time="%.2f">\n' % (name, seconds))
+            if problems:
+                f.write('    <failure message="%s">%s</failure>\n' % (escape("; ".join(problems), {'"': "&quot;"}),
+                                                                      escape(command + "\n" + text[-4000:])))
+            f.write("  </testcase>\n")
+        f.write("</testsuite>\n")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
