@@ -174,7 +174,16 @@ void Experiment::load_checkpoint(const std::string& requested) {
   const std::string folder = checkpoint_location(requested);
   const std::string path = folder + "/" + kManifest;
   nn::BinaryReader in(path, "experiment", kExperimentStateVersion);
-  const std::string saved_config = in.text("config"), current_config = config_.to_yaml();
+  // The saved text is read back as a configuration first, so a checkpoint written before a key existed (read
+  // with its legacy value, experiment_config.cpp) still matches the same run's configuration.
+  std::string saved_config = in.text("config");
+  try {
+    ExperimentConfig saved = parse_resolved_config_text(saved_config, "the checkpoint's configuration");
+    saved_config = saved.to_yaml();
+  } catch (const std::exception&) {
+    // unreadable as a configuration: compared as text, which names the first difference
+  }
+  const std::string current_config = config_.to_yaml();
   if (saved_config != current_config)
     throw std::runtime_error(str("checkpoint ", folder, " belongs to another configuration: ",
                                  first_difference(saved_config, current_config)));

@@ -14,8 +14,11 @@ LearnerProgressPublisher::LearnerProgressPublisher(ros::NodeHandle& nh, const st
 
 void LearnerProgressPublisher::publish(const surf::LearnerProgress& p, bool force) {
   const ros::WallTime now = ros::WallTime::now();
-  if (!force && (now - last_).toSec() < period_) return;
+  const bool new_stage = p.round != last_round_ || p.stage != last_stage_;
+  if (!force && !new_stage && (now - last_).toSec() < period_) return;
   last_ = now;
+  last_round_ = p.round;
+  last_stage_ = p.stage;
   surf_msgs::RewardLearnerProgress m = to_progress_msg(p, rounds_planned_);
   m.header.stamp = ros::Time::now();
   pub_.publish(m);

@@ -14,7 +14,7 @@ class LearnerProgressPublisher {
  public:
   LearnerProgressPublisher() = default;
   LearnerProgressPublisher(ros::NodeHandle& nh, const std::string& topic, double period, int rounds_planned);
-  // Publishes `p` unless one went out less than `period` ago (and `force` is false).
+  // Publishes `p` unless one of the same round and stage went out less than `period` ago (and `force` is false).
   void publish(const surf::LearnerProgress& p, bool force);
 
  private:
@@ -22,6 +22,8 @@ class LearnerProgressPublisher {
   double period_ = 2.0;
   int rounds_planned_ = 0;
   ros::WallTime last_;
+  int last_round_ = -1;
+  surf::LearnerStage last_stage_ = surf::LearnerStage::kTeacher;
 };
 
 }  // namespace surf_reward

@@ -10,6 +10,7 @@
 #include <surf_msgs/PreferenceLabel.h>
 #include <surf_msgs/QueryRound.h>
 #include <surf_msgs/RewardModel.h>
+#include <surf_msgs/RewardLearnerProgress.h>
 #include <surf_msgs/RewardLearnerStatus.h>
 #include <surf_msgs/Transition.h>
 
@@ -65,6 +66,13 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     std::lock_guard<std::mutex> l(mutex);
     last = *m;
   });
+  // Progress inside the rounds (issue 22): (round, stage) pairs reward_node reported.
+  std::set<std::pair<uint32_t, uint8_t>> progress_seen;
+  auto progress_sub = nh.subscribe<surf_msgs::RewardLearnerProgress>(
+      "/surf/learner_progress", 100, [&](const surf_msgs::RewardLearnerProgress::ConstPtr& m) {
+        std::lock_guard<std::mutex> l(mutex);
+        progress_seen.insert({m->feedback_round, m->stage});
+      });
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(400.0);
   while (ros::WallTime::now() < deadline) {
     {
@@ -114,6 +122,18 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
       }
     }
     ros::WallDuration(0.2).sleep();
+  }
+  // The end of the run: the plot and the summary in the run folder (the summary is written last).
+  while (ros::WallTime::now() < deadline && !fs::exists(folder + "/summary.txt")) ros::WallDuration(0.2).sleep();
+  EXPECT_TRUE(fs::exists(folder + "/learning_curve.png"));
+  EXPECT_NE(read_file(folder + "/summary.txt").find("== run finished: walker-walk " + method), std::string::npos);
+  if (preferences) {
+    std::lock_guard<std::mutex> l(mutex);
+    using P = surf_msgs::RewardLearnerProgress;
+    for (uint32_t round : {0u, 1u}) {
+      EXPECT_TRUE(progress_seen.count({round, P::STAGE_TEACHER})) << "no teacher progress in round " << round;
+      EXPECT_TRUE(progress_seen.count({round, P::STAGE_TRAINING})) << "no training progress in round " << round;
+    }
   }
   EXPECT_EQ(counts["/surf/config"], 1);
   EXPECT_EQ(counts["/surf/evaluation"], 3);
