@@ -31,6 +31,8 @@ endif()
 
 # The offline trainer from bags (its own file, so its targets and tests live next to its sources).
 include(cmake/train_offline.cmake OPTIONAL)
+# The HDF5 dataset export and its tests (issue 20; needs the library of train_offline.cmake).
+include(cmake/export_dataset.cmake OPTIONAL)
 
 install(TARGETS reward_model_server surf_reward_conversion
         ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION} LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

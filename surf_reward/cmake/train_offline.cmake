@@ -1,10 +1,14 @@
 # train_offline: reward training from bags (issue 6). Included from surf_reward/CMakeLists.txt, in its scope.
 
-# The bag reader and the trainer, shared by the tool and its tests.
-add_library(surf_reward_offline src/bag_dataset.cpp src/offline_trainer.cpp)
+# The bag reader, the HDF5 dataset reader / writer (issue 20, docs/datasets.md) and the trainer, shared by the
+# tools and their tests. HDF5: Debian's libhdf5-dev (C API).
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(surf_reward_offline src/bag_dataset.cpp src/bag_dataset_build.cpp src/offline_trainer.cpp
+            src/h5_io.cpp src/dataset_h5.cpp src/dataset_h5_write.cpp src/dataset_h5_read.cpp)
 target_compile_options(surf_reward_offline PRIVATE -Wall -Wextra)
-target_include_directories(surf_reward_offline PUBLIC src include ${catkin_INCLUDE_DIRS})
-target_link_libraries(surf_reward_offline surf_reward_conversion ${catkin_LIBRARIES} Eigen3::Eigen)
+target_include_directories(surf_reward_offline PUBLIC src include ${catkin_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(surf_reward_offline PUBLIC ${HDF5_DEFINITIONS})
+target_link_libraries(surf_reward_offline surf_reward_conversion ${catkin_LIBRARIES} Eigen3::Eigen ${HDF5_C_LIBRARIES})
 add_dependencies(surf_reward_offline ${catkin_EXPORTED_TARGETS})
 
 add_executable(train_offline src/train_offline.cpp)

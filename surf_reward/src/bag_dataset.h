@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "recorded_run.h"
 #include "surf/loop/experiment_config.h"
 #include "surf/reward/episode_store.h"
 #include "surf/reward/segment_pairs.h"
@@ -19,11 +20,19 @@ constexpr const char* kConfigTopic = "/surf/config";
 constexpr const char* kQueriesTopic = "/surf/queries";
 constexpr const char* kLabelsTopic = "/surf/labels";
 constexpr const char* kTransitionsTopic = "/surf/transitions";
+constexpr const char* kRewardModelTopic = "/surf/reward_model";  // read only for exports
 
 struct BagDatasetOptions {
   bool progress = true;           // progress lines with an ETA on stderr while reading big bags
   double progress_every_s = 2.0;  // at most one line per this many seconds
+  std::string tool = "train_offline";  // the progress lines' prefix
+  bool keep_states = false;            // keep each transition's simulator state (exports with states)
+  bool read_reward_models = false;     // read /surf/reward_model's versions (exports)
 };
+
+// Every bag's contract topics, grouped into runs by their /surf/config text, each message checked (the errors
+// of BagDataset::read). Episodes are not rebuilt yet.
+RecordedRuns read_recorded_runs(const std::vector<std::string>& bags, const BagDatasetOptions& options = {});
 
 // What was read, for the report (counts over all bags).
 struct BagDatasetCounts {
@@ -48,6 +57,8 @@ class BagDataset {
   // (with the `rosbag reindex` hint), missing topics, wrong message types, malformed messages, labels of
   // unknown queries, conflicting duplicate labels, different tasks or label windows.
   static BagDataset read(const std::vector<std::string>& bags, const BagDatasetOptions& options = {});
+  // The same from runs read elsewhere (read_recorded_runs, or an exported dataset file: dataset_h5.h).
+  static BagDataset from_runs(const RecordedRuns& runs);
 
   // The resolved configuration of the first bag's run (task, method, seed, reward / surf settings).
   const surf::ExperimentConfig& config() const { return config_; }
@@ -78,7 +89,7 @@ class BagDataset {
 
   const BagDatasetCounts& counts() const { return counts_; }
   double read_seconds() const { return read_seconds_; }
-  // One line per bag and the totals, for the report.
+  // One line per source (bag or dataset file) and the totals, for the report.
   std::string summary() const;
 
  private:
@@ -95,6 +106,7 @@ class BagDataset {
   surf::reward::EpisodeStore episodes_;
   BagDatasetCounts counts_;
   double read_seconds_ = 0.0;
+  std::string source_kind_ = "bag";
   std::vector<std::string> bag_lines_;
 };
 

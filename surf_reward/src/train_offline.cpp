@@ -9,16 +9,19 @@
 #include <vector>
 
 #include "bag_dataset.h"
+#include "dataset_h5.h"
 #include "offline_trainer.h"
 
 namespace {
 
 constexpr const char* kUsage =
-    "usage: train_offline --bag FILE [--bag FILE ...] --method surf|pebble|supervised --out DIR\n"
+    "usage: train_offline --bag FILE [--bag FILE ...] | --dataset FILE.h5  --method surf|pebble|supervised\n"
+    "                     --out DIR\n"
     "                     [--folds K] [--seed N] [--precision auto|fp32|bf16] [--set key=value ...]\n"
     "                     [--agreement-pairs N] [--quiet] [--help]\n"
     "  --bag FILE        a bag of a run (/surf/config, /surf/queries, /surf/labels, /surf/transitions);\n"
     "                    several bags of one task are combined\n"
+    "  --dataset FILE    instead of bags: an HDF5 file written by export_dataset (docs/datasets.md)\n"
     "  --method M        surf (SSL + TDA as configured), pebble (epochs, early stop),\n"
     "                    supervised (labels only, judged window, SURF's step schedule)\n"
     "  --out DIR         new or empty folder: config.yaml, checkpoint/reward.ckpt, train_offline.json\n"
@@ -35,7 +38,7 @@ struct UsageError : std::runtime_error {
 
 struct Arguments {
   std::vector<std::string> bags, overrides;
-  std::string method, out, precision;
+  std::string method, out, precision, dataset;
   std::optional<uint64_t> seed;
   int folds = 5, agreement_pairs = 1000;
   bool quiet = false, help = false;
@@ -65,6 +68,8 @@ Arguments parse_arguments(int argc, char** argv) {
     const std::string value = argv[++i];
     if (flag == "--bag")
       a.bags.push_back(value);
+    else if (flag == "--dataset")
+      a.dataset = value;
     else if (flag == "--method")
       a.method = value;
     else if (flag == "--out")
@@ -83,7 +88,8 @@ Arguments parse_arguments(int argc, char** argv) {
       throw UsageError("unknown option " + flag);
   }
   if (a.help) return a;
-  if (a.bags.empty()) throw UsageError("at least one --bag is required");
+  if (a.bags.empty() && a.dataset.empty()) throw UsageError("at least one --bag is required (or a --dataset)");
+  if (!a.bags.empty() && !a.dataset.empty()) throw UsageError("give --bag or --dataset, not both");
   if (a.method.empty()) throw UsageError("--method is required");
   if (a.out.empty()) throw UsageError("--out is required");
   if (a.folds == 1) throw UsageError("--folds must be 0 (none) or >= 2");
@@ -110,7 +116,9 @@ int main(int argc, char** argv) {
   }
   try {
     OfflineTrainer::check_output_folder(args.out);
-    const BagDataset data = BagDataset::read(args.bags, BagDatasetOptions{!args.quiet, 2.0});
+    const BagDataset data = args.dataset.empty()
+                                ? BagDataset::read(args.bags, BagDatasetOptions{!args.quiet, 2.0})
+                                : BagDataset::from_runs(read_dataset_h5(args.dataset));
     std::printf("%s", data.summary().c_str());
     surf::ExperimentConfig config;
     try {
@@ -123,7 +131,7 @@ int main(int argc, char** argv) {
                 config.to_yaml().c_str());
     OfflineTrainer trainer(data, config, options);
     const OfflineReport report = trainer.run();
-    trainer.write(args.out, report, args.bags);
+    trainer.write(args.out, report, args.dataset.empty() ? args.bags : std::vector<std::string>{args.dataset});
     std::printf(
         "held-out label accuracy %.3f +- %.3f (%zu folds); agreement with true returns %.3f (%d pairs); "
         "%.1f s; wrote %s\n",
