@@ -176,6 +176,18 @@ void add_transition(const surf_msgs::Transition& t, RecordedRun& run, const std:
   }
 }
 
+void add_reward_model(const surf_msgs::RewardModel& m, RecordedRun& run) {
+  RewardModelRecord r;
+  r.version = m.version;
+  r.feedback_round = m.feedback_round;
+  r.step = m.step;
+  r.format = m.format;
+  r.bytes = m.data.size();
+  r.fnv1a = surf::fnv1a(m.data.data(), m.data.size());
+  r.stamp = m.header.stamp.toSec();
+  run.reward_models.emplace(r.version, r);  // a version repeated in another bag of the run is the same model
+}
+
 // Reads the contract's topics of one bag into its run. Returns the messages read.
 uint64_t read_bag(const std::string& path, std::vector<RecordedRun>& runs, const BagDatasetOptions& options,
                   int& obs_dim, int& action_dim) {

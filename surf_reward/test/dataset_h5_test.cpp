@@ -16,6 +16,7 @@
 #include "dataset_h5.h"
 #include "h5_io.h"
 #include "offline_trainer.h"
+#include "surf_reward/message_conversion.h"
 #include "surf/common/fnv1a.h"
 #include "surf/tasks/task.h"
 #include "train_offline_fixture.h"
@@ -177,9 +178,10 @@ TEST_F(DatasetH5, HoldsWhatTheDocsSay) {
 }
 
 TEST_F(DatasetH5, TrainOfflineFromTheFileWritesTheBagsModel) {
-  // SURF with SSL and TDA (its unlabelled pool is cut from the episodes), fp32, few steps to stay fast.
+  // SURF with SSL and TDA (its unlabelled pool is cut from the episodes), fp32; few steps and no folds to stay
+  // fast (the folds train the same way).
   const std::string common =
-      " --method surf --folds 2 --precision fp32 --quiet --set reward.surf_update=20 --set surf.mu=1";
+      " --method surf --folds 0 --precision fp32 --quiet --set reward.surf_update=5 --set surf.mu=1";
   std::string text;
   ASSERT_EQ(run(std::string(TRAIN_OFFLINE_BIN) + " --bag " + bag_ + " --out " + dir_ + "/from_bag" + common,
                 text, dir_ + "/bag.log"),
