@@ -125,6 +125,46 @@ TEST_F(DatasetH5, ReadsBackTheBagsTrainingData) {
   EXPECT_NE(b.summary().find("read 1 dataset(s)"), std::string::npos) << b.summary();
 }
 
+TEST_F(DatasetH5, TwoRunsInOneFile) {
+  // A second run of the same task (other seed, same query ids): episodes are numbered across the file and
+  // each query points at its own run's episodes.
+  Fixture other = *fixture_;
+  other.config.seed += 1;
+  other.config_text = "commit: fixture\nrun_folder: /tmp/other-run\n" + other.config.to_yaml();
+  for (auto& t : other.transitions)
+    for (auto& x : t.obs) x += 1.0f;  // other observations, so a query resolved in the wrong run differs
+  for (auto& q : other.queries)
+    for (auto* s : {&q.first, &q.second})
+      for (auto& x : s->obs) x += 1.0f;
+  for (auto& t : other.transitions)
+    for (auto& x : t.next_obs) x += 1.0f;
+  const std::string bag = dir_ + "/other_run.bag", out = dir_ + "/two_runs.h5";
+  write_bag(bag, other);
+  const auto s = write_dataset_h5(read_recorded_runs({bag_, bag}, read_options()), out, {false, false, 2.0});
+  EXPECT_EQ(s.runs, 2);
+  EXPECT_EQ(s.episodes, 6);
+  EXPECT_EQ(s.queries, 400);
+  const BagDataset a = BagDataset::read({bag_, bag}, {false, 2.0});
+  const BagDataset b = BagDataset::from_runs(read_dataset_h5(out));
+  EXPECT_EQ(b.counts().runs, 2);
+  EXPECT_EQ(b.pairs().size(), 390);
+  EXPECT_EQ(b.pairs().first, a.pairs().first);
+  EXPECT_EQ(b.pairs().second, a.pairs().second);
+  EXPECT_EQ(b.query_ids(), a.query_ids());
+  EXPECT_EQ(b.episodes().content_hash(), a.episodes().content_hash());
+  EXPECT_EQ(h5::open_file(out).group("queries").read<int64_t>("first_episode", {400})[250],
+            3 + fixture_->pairs.origins[50].episode_first);
+}
+
+TEST_F(DatasetH5, ReportsWritingProgressWithAnEta) {
+  testing::internal::CaptureStderr();
+  write_dataset_h5(read_recorded_runs({bag_}, read_options()), dir_ + "/progress.h5", {false, true, 0.0});
+  const std::string progress = testing::internal::GetCapturedStderr();
+  EXPECT_NE(progress.find("export_dataset: writing episodes: 1000/3000 steps (33%)"), std::string::npos)
+      << progress;
+  EXPECT_NE(progress.find("ETA"), std::string::npos) << progress;
+}
+
 TEST_F(DatasetH5, HoldsWhatTheDocsSay) {
   const h5::Node file = h5::open_file(h5_);
   EXPECT_EQ(file.string_attribute("format"), kDatasetFormat);
