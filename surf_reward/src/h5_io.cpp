@@ -1,5 +1,6 @@
 #include "h5_io.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 
