@@ -310,6 +310,20 @@ TEST_F(DatasetH5, ExportCommandLine) {
   for (const auto& e : fs::directory_iterator(out_dir)) left.push_back(e.path().filename().string());
   EXPECT_EQ(left, std::vector<std::string>{"a.h5"});
 
+  // Episodes only (e.g. a SAC run): empty query and label tables, which both readers read; training refuses.
+  write_bag(dir_ + "/steps_only.bag", *fixture_, {true, false, false, true});
+  EXPECT_EQ(run(tool + " --bag " + dir_ + "/steps_only.bag --out " + out_dir + "/e.h5 --quiet", text, log), 0)
+      << text;
+  EXPECT_NE(text.find("3 episodes (3000 steps; 1 incomplete dropped), 0 queries, 0 labels"), std::string::npos)
+      << text;
+  const RecordedRuns steps_only = read_dataset_h5(out_dir + "/e.h5");
+  EXPECT_EQ(steps_only.runs.at(0).steps.size(), 3000u);
+  EXPECT_NE(error_of([&] { BagDataset::from_runs(steps_only); }).find("nothing to train on"), std::string::npos);
+  const std::string example = "/usr/bin/python3 " + std::string(SURF_DATASET_SCRIPTS) + "/dataset_pairs_example.py ";
+  EXPECT_EQ(run(example + out_dir + "/e.h5", text, log), 1) << text;
+  EXPECT_NE(text.find("no labelled pairs"), std::string::npos) << text;
+  fs::remove(out_dir + "/e.h5");
+
   // --run: the run folder's bag.
   const std::string run_dir = scratch_folder("run_folder");
   fs::copy_file(bag_, run_dir + "/run.bag");
