@@ -365,6 +365,26 @@ TEST_F(DatasetH5, PythonReaderBuildsTheLabelledPairs) {
   }
   EXPECT_EQ(run("/usr/bin/python3 " + script + " " + other, text, dir_ + "/py.log"), 1) << text;
   EXPECT_NE(text.find("layout version 2"), std::string::npos) << text;
+  // So are a missing group and a shape that does not match.
+  const std::string damaged = dir_ + "/damaged.h5";
+  for (const std::string what : {"group", "shape"}) {
+    fs::copy_file(h5_, damaged, fs::copy_options::overwrite_existing);
+    {
+      h5::Handle f(H5Fopen(damaged.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+      if (what == "group") {
+        H5Ldelete(f.get(), "/labels", H5P_DEFAULT);
+      } else {
+        H5Ldelete(f.get(), "/episodes/episode_2/rewards", H5P_DEFAULT);
+        h5::Node(h5::Handle(H5Gopen2(f.get(), "/episodes/episode_2", H5P_DEFAULT)), damaged, "/episodes/episode_2")
+            .dataset("rewards", {999}, std::vector<double>(999, 0.0));
+      }
+    }
+    EXPECT_EQ(run("/usr/bin/python3 " + script + " " + damaged, text, dir_ + "/py.log"), 1) << text;
+    EXPECT_NE(text.find(what == "group" ? "missing group /labels"
+                                        : "/episodes/episode_2/rewards has shape [999], expected [1000]"),
+              std::string::npos)
+        << text;
+  }
 }
 
 }  // namespace
