@@ -1,3 +1,5 @@
+// Bags -> RecordedRuns (rosbag C++ API, no master): the contract topics of every bag, grouped into runs by their
+// /surf/config text, each message checked. BagDataset is built from the result in bag_dataset_build.cpp.
 #include "bag_dataset.h"
 
 #include <rosbag/bag.h>
