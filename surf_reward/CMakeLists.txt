@@ -31,6 +31,8 @@ endif()
 
 # The offline trainer from bags (its own file, so its targets and tests live next to its sources).
 include(cmake/train_offline.cmake OPTIONAL)
+# Fuzzed input and damaged journals (issue 19).
+include(cmake/robustness_tests.cmake)
 
 install(TARGETS reward_model_server surf_reward_conversion
         ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION} LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -103,10 +103,20 @@ FeedbackRoundStats PreferenceLearner::feedback_round(int max_queries, const std:
   return complete_round(teacher_.label(queries.reward_first, queries.reward_second, teacher_rng));
 }
 
+std::string PreferenceLearner::round_refusal(int max_queries) const {
+  if (round_open_) return str("feedback round ", rounds_, " is already open");
+  if (max_queries <= 0) return "feedback round: max_queries must be > 0";
+  if (episodes_.num_episodes() == 0) return "feedback round: no complete episode to cut queries from yet";
+  // Episodes a divergence cut short are skipped by the sampler; it needs one of at least L + 1 steps.
+  if (episodes_.sampleable_episodes(segment_length_) == 0)
+    return str("feedback round: none of the ", episodes_.num_episodes(), " complete episodes has the ",
+               segment_length_ + 1, " steps a query segment needs");
+  return "";
+}
+
 const reward::SegmentPairs& PreferenceLearner::begin_round(int max_queries) {
-  require(!round_open_, str("feedback round ", rounds_, " is already open"));
-  require(max_queries > 0, "feedback round: max_queries must be > 0");
-  require(episodes_.num_episodes() > 0, "feedback round: no complete episode to cut queries from yet");
+  const std::string refusal = round_refusal(max_queries);
+  require(refusal.empty(), refusal);
   round_start_ = std::chrono::steady_clock::now();
   reward::QuerySamplingConfig sampling;
   sampling.scheme = scheme_;
@@ -148,7 +158,7 @@ FeedbackRoundStats PreferenceLearner::complete_round(const std::vector<teacher::
   // The score pairs come from their own stream (the learner's draws, and so the run, are the same with or
   // without them) and inference does not touch the training state.
   reward::HeldOutPairs score_pairs;
-  const bool score = labelled_.size() > 0 && episodes_.num_episodes() > 0;
+  const bool score = labelled_.size() > 0 && episodes_.sampleable_episodes(config_.feedback.segment) > 0;
   if (score) {
     Rng score_rng(config_.seed * 1000003ull + 7919ull * static_cast<uint64_t>(rounds_ + 1));
     score_pairs = reward::make_held_out_pairs(episodes_, kModelScorePairs, config_.feedback.segment, score_rng);

@@ -53,20 +53,31 @@ void EpisodeStore::cut(const Episode& episode, int start, int length, Matrix& fe
   }
 }
 
+int EpisodeStore::sampleable_episodes(int length) const {
+  int count = 0;
+  for (const auto& episode : episodes_) count += static_cast<int>(episode.rewards.size()) > length ? 1 : 0;
+  return count;
+}
+
 SegmentPairs EpisodeStore::sample_pairs(int n, int length, Rng& rng) const {
   require(n >= 0, str("episode store: cannot sample ", n, " pairs"));
   require(length > 0, str("episode store: segment length must be > 0, got ", length));
   require(num_episodes() > 0, "episode store: no complete episode to sample queries from");
-  for (const auto& episode : episodes_)
-    require(static_cast<int>(episode.rewards.size()) > length,
-            str("episode store: an episode of ", episode.rewards.size(), " steps is too short for segments of ",
-                length, " (needs >= ", length + 1, ")"));
+  // Short episodes stay stored (their steps are real) but cannot hold a segment. Without any, eligible[k] == k
+  // and the draws are exactly the reference's.
+  std::vector<int> eligible;
+  eligible.reserve(episodes_.size());
+  for (int k = 0; k < num_episodes(); ++k)
+    if (static_cast<int>(episodes_[k].rewards.size()) > length) eligible.push_back(k);
+  require(!eligible.empty(), str("episode store: none of the ", num_episodes(), " complete episodes is long enough",
+                                 " for segments of ", length, " (needs >= ", length + 1, " steps)"));
+  const int count = static_cast<int>(eligible.size());
   SegmentPairs out(n, length, feature_dim());
   out.origins.resize(n);
   // Reference order: all draws for the second segments first, then for the first; episodes, then offsets.
   for (int which = 1; which >= 0; --which) {
     std::vector<int> chosen(n);
-    for (int i = 0; i < n; ++i) chosen[i] = static_cast<int>(rng.integer(0, num_episodes() - 1));
+    for (int i = 0; i < n; ++i) chosen[i] = eligible[static_cast<size_t>(rng.integer(0, count - 1))];
     Matrix& features = which == 1 ? out.second : out.first;
     Matrix& rewards = which == 1 ? out.reward_second : out.reward_first;
     for (int i = 0; i < n; ++i) {

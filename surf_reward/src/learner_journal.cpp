@@ -14,11 +14,16 @@
 namespace surf_reward {
 namespace {
 
-// Record: kind (1 byte), payload length (u32), payload, FNV-1a 32 of the payload (u32).
-uint32_t fnv1a(const uint8_t* data, size_t size) {
-  uint32_t h = 2166136261u;
+// Record: kind (1 byte), payload length (u32), payload, checksum (u32): FNV-1a 32 of the kind byte and the
+// payload. Journals written before the kind was covered hold FNV-1a of the payload alone and are still read;
+// in a new journal a flipped kind byte matches neither (it once passed and decoded the payload as another kind).
+uint32_t fnv1a(const uint8_t* data, size_t size, uint32_t h = 2166136261u) {
   for (size_t i = 0; i < size; ++i) h = (h ^ data[i]) * 16777619u;
   return h;
+}
+
+uint32_t record_checksum(uint8_t kind, const uint8_t* payload, size_t size) {
+  return fnv1a(payload, size, fnv1a(&kind, 1));
 }
 
 template <typename M>
@@ -33,6 +38,8 @@ template <typename M>
 void deserialize(const uint8_t* data, size_t size, M& message) {
   ros::serialization::IStream stream(const_cast<uint8_t*>(data), static_cast<uint32_t>(size));
   ros::serialization::deserialize(stream, message);
+  if (stream.getLength() != 0)
+    throw std::runtime_error(surf::str(stream.getLength(), " bytes left after the message (another kind?)"));
 }
 
 // Parses records; returns the byte length of the intact prefix.
@@ -48,10 +55,14 @@ size_t parse(const std::string& bytes, const std::string& path, std::vector<Jour
     uint32_t checksum;
     std::memcpy(&checksum, data + at + 5 + length, 4);
     const uint8_t* payload = data + at + 5;
-    if (fnv1a(payload, length) != checksum) {
+    if (record_checksum(kind, payload, length) != checksum && fnv1a(payload, length) != checksum) {
       if (at + 9 + size_t(length) == bytes.size()) break;  // the last record, half written
       throw std::runtime_error(surf::str("journal ", path, ": corrupt record at byte ", at));
     }
+    // The run record opens the journal and appears nowhere else (a replay would skip a later one silently).
+    if ((at == 0) != (kind == JournalRecord::kRun))
+      throw std::runtime_error(surf::str("journal ", path, ": record at byte ", at,
+                                         at == 0 ? " is not the run record" : " is a second run record"));
     JournalRecord r;
     try {
       switch (kind) {
@@ -92,7 +103,13 @@ LearnerJournal::LearnerJournal(const std::string& path) : path_(path) {
   if (std::filesystem::exists(path)) {
     const std::string bytes = slurp(path);
     const size_t intact = parse(bytes, path, nullptr);
-    if (intact != bytes.size()) std::filesystem::resize_file(path, intact);
+    if (intact != bytes.size()) {
+      // Usually half a record from a crash; but a damaged length field also looks like a torn tail, so the
+      // cut-off bytes are kept next to the journal rather than destroyed.
+      std::ofstream(surf::str(path, ".torn-at-", intact), std::ios::binary)
+          .write(bytes.data() + intact, std::streamsize(bytes.size() - intact));
+      std::filesystem::resize_file(path, intact);
+    }
   }
   file_ = std::fopen(path.c_str(), "ab");
   if (!file_) throw std::runtime_error("cannot open the journal " + path + " for appending");
@@ -104,7 +121,7 @@ LearnerJournal::~LearnerJournal() {
 
 void LearnerJournal::write(uint8_t kind, const std::vector<uint8_t>& payload) {
   const uint32_t length = static_cast<uint32_t>(payload.size());
-  const uint32_t checksum = fnv1a(payload.data(), payload.size());
+  const uint32_t checksum = record_checksum(kind, payload.data(), payload.size());
   bool ok = std::fwrite(&kind, 1, 1, file_) == 1 && std::fwrite(&length, 4, 1, file_) == 1 &&
             (length == 0 || std::fwrite(payload.data(), length, 1, file_) == 1) &&
             std::fwrite(&checksum, 4, 1, file_) == 1;

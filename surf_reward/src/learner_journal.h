@@ -28,7 +28,8 @@ class LearnerJournal {
   // is dropped and reported in `warning`. Any other damage throws std::runtime_error naming the offset.
   static std::vector<JournalRecord> read(const std::string& path, std::string* warning);
 
-  // Opens `path` for appending (created if missing; a torn tail is cut off first).
+  // Opens `path` for appending (created if missing; a torn tail is cut off first and kept in
+  // <path>.torn-at-<offset>).
   explicit LearnerJournal(const std::string& path);
   ~LearnerJournal();
   LearnerJournal(const LearnerJournal&) = delete;

@@ -93,6 +93,10 @@ surf::reward::SegmentPairs from_query_msgs(const std::vector<surf_msgs::SegmentP
             action_dim = static_cast<int>(s0.action_dim);
   require(length > 0 && obs_dim > 0 && action_dim > 0,
           str("query ", queries.front().query_id, ": empty segment shape"));
+  // The shape is only believed once the first segment's arrays have it: the pairs are allocated from it.
+  require(s0.obs.size() == size_t(s0.steps) * s0.obs_dim && s0.action.size() == size_t(s0.steps) * s0.action_dim,
+          str("query ", queries.front().query_id, ": first segment claims ", s0.steps, " steps of obs ", s0.obs_dim,
+              " / action ", s0.action_dim, " but holds ", s0.obs.size(), " / ", s0.action.size(), " values"));
   surf::reward::SegmentPairs pairs(static_cast<int>(queries.size()), length, obs_dim + action_dim);
   for (size_t i = 0; i < queries.size(); ++i) {
     const auto& q = queries[i];
@@ -137,6 +141,34 @@ void validate_transition(const surf_msgs::Transition& t, int obs_dim, int action
   for (float a : t.action)
     require(std::abs(a) <= 1.0f + 1e-6f, str("transition of step ", t.step, ": action entry ", a, " outside [-1, 1]"));
   require(!t.time_limit || t.done, str("transition of step ", t.step, ": time_limit without done"));
+  const surf_msgs::SimState& s = t.state;
+  for (const std::vector<double>* values : {&s.qpos, &s.qvel, &s.act, &s.ctrl, &s.qacc_warmstart, &s.qfrc_applied,
+                                            &s.xfrc_applied, &s.mocap_pos, &s.mocap_quat, &s.userdata,
+                                            &s.sensordata}) {
+    require(values->size() <= kMaxStateValues,
+            str("transition of step ", t.step, ": a state array of ", values->size(), " values (at most ",
+                kMaxStateValues, ")"));
+    for (double v : *values)
+      require(std::isfinite(v), str("transition of step ", t.step, ": NaN or infinite value in its state"));
+  }
+  require(std::isfinite(s.time), str("transition of step ", t.step, ": state time is NaN or infinite"));
+}
+
+std::string label_field_error(const surf_msgs::PreferenceLabel& label) {
+  if (label.choice > surf_msgs::PreferenceLabel::SKIP) return str("choice ", int(label.choice), " is undefined");
+  if (label.teacher_kind > surf_msgs::PreferenceLabel::TEACHER_EXTERNAL)
+    return str("teacher kind ", int(label.teacher_kind), " is undefined");
+  if (label.teacher_id.size() > kMaxTeacherIdLength)
+    return str("teacher_id of ", label.teacher_id.size(), " bytes (at most ", kMaxTeacherIdLength, ")");
+  return "";
+}
+
+std::string round_request_error(const surf_msgs::RunFeedbackRound::Request& request) {
+  if (request.recent_true_returns.size() > kMaxRecentReturns)
+    return str(request.recent_true_returns.size(), " recent_true_returns (at most ", kMaxRecentReturns, ")");
+  for (double r : request.recent_true_returns)
+    if (!std::isfinite(r)) return "recent_true_returns contains NaN or infinity";
+  return "";
 }
 
 surf_msgs::RewardModel to_model_msg(const surf::reward::RewardEnsemble& ensemble, uint32_t version,

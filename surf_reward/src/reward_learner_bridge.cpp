@@ -285,8 +285,10 @@ bool RewardLearnerBridge::feedback_round(surf_msgs::RunFeedbackRound::Request& r
                             next_step_, " (send them first)"));
     if (req.max_queries == 0 || int(req.max_queries) > budget_left())
       return fail(surf::str(req.max_queries, " queries asked, ", budget_left(), " left in the budget"));
-    for (double r : req.recent_true_returns)
-      if (!std::isfinite(r)) return fail("recent_true_returns contains NaN or infinity");
+    if (const std::string malformed = round_request_error(req); !malformed.empty()) return fail(malformed);
+    // A request that cannot open (e.g. no complete episode yet) is refused before the journal records it.
+    if (!learner_->round_open())
+      if (const std::string why = learner_->round_refusal(int(req.max_queries)); !why.empty()) return fail(why);
     if (journal_) journal_->append(req);  // on disk before anything happens
     const std::string error = request_round(req, true);
     if (!error.empty()) return fail(error);
@@ -363,9 +365,7 @@ std::string RewardLearnerBridge::open_round(const surf_msgs::RunFeedbackRound::R
 std::string RewardLearnerBridge::check_label(const surf_msgs::PreferenceLabel& label) const {
   const auto issued = issued_.find(label.query_id);
   if (issued == issued_.end()) return surf::str("unknown query id ", label.query_id);
-  if (label.choice > surf_msgs::PreferenceLabel::SKIP) return surf::str("choice ", int(label.choice), " is undefined");
-  if (label.teacher_kind > surf_msgs::PreferenceLabel::TEACHER_EXTERNAL)
-    return surf::str("teacher kind ", int(label.teacher_kind), " is undefined");
+  if (const std::string malformed = label_field_error(label); !malformed.empty()) return malformed;
   if (label.feedback_round != issued->second.round)
     return surf::str("query ", label.query_id, " belongs to round ", issued->second.round, ", not ",
                      label.feedback_round);

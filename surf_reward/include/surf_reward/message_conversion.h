@@ -6,6 +6,7 @@
 #include <surf_msgs/FeedbackRoundResult.h>
 #include <surf_msgs/PreferenceLabel.h>
 #include <surf_msgs/RewardModel.h>
+#include <surf_msgs/RunFeedbackRound.h>
 #include <surf_msgs/SegmentPairQuery.h>
 #include <surf_msgs/Transition.h>
 
@@ -33,8 +34,21 @@ surf::reward::SegmentPairs from_query_msgs(const std::vector<surf_msgs::SegmentP
 surf::teacher::Preference from_choice(uint8_t choice);
 uint8_t to_choice(surf::teacher::Preference preference);
 
-// Checks a transition against the dimensions (obs, action, next_obs sizes, finite values, |action| <= 1 + eps).
+// Checks a transition against the dimensions (obs, action, next_obs sizes, finite values, |action| <= 1 + eps)
+// and its simulator state, when it carries one (finite, each array at most kMaxStateValues).
 void validate_transition(const surf_msgs::Transition& t, int obs_dim, int action_dim);
+
+// Why a label's own fields are malformed ("" = they are not): an undefined choice or teacher kind, a teacher_id
+// longer than kMaxTeacherIdLength. Whether its query id and round are right is the learner's to say.
+std::string label_field_error(const surf_msgs::PreferenceLabel& label);
+
+// Why a feedback-round request's fields are malformed ("" = they are not): more than kMaxRecentReturns returns,
+// or NaN / infinite ones. Its step and query count are the learner's to judge.
+std::string round_request_error(const surf_msgs::RunFeedbackRound::Request& request);
+
+constexpr size_t kMaxStateValues = 1 << 16;    // per SimState array; the largest task state has a few hundred
+constexpr size_t kMaxTeacherIdLength = 256;    // bytes, journaled with every label
+constexpr size_t kMaxRecentReturns = 100;      // the agent sends the last 10
 
 // A reward-model snapshot: the ensemble's checkpoint bytes (format "surf_core/reward_ensemble").
 surf_msgs::RewardModel to_model_msg(const surf::reward::RewardEnsemble& ensemble, uint32_t version,

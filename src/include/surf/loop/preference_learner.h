@@ -43,6 +43,9 @@ class PreferenceLearner : public RewardLearning {
   // takes one answer per open query (same order), stores the labels, samples SURF's unlabelled pairs, trains
   // the reward model when any label exists and closes the round.
   const reward::SegmentPairs& begin_round(int max_queries);
+  // Why begin_round(max_queries) would refuse now ("" = it would open): a caller that records requests
+  // (reward_node's journal) checks before recording one that can never replay.
+  std::string round_refusal(int max_queries) const;
   FeedbackRoundStats complete_round(const std::vector<teacher::Preference>& answers);
   bool round_open() const { return round_open_; }
   const reward::SegmentPairs& open_queries() const { return open_queries_; }

@@ -33,10 +33,14 @@ class EpisodeStore {
   void add(const Eigen::Ref<const Eigen::VectorXf>& obs, const Eigen::Ref<const Eigen::VectorXf>& action,
            float true_reward, bool done);
 
+  // Complete episodes a segment of `length` can be cut from (T >= L + 1 steps).
+  int sampleable_episodes(int length) const;
+
   // Candidate generation get_queries(n, L) exactly as the reference: for the SECOND segments then the FIRST,
   // n episode indices uniformly with replacement, then n start offsets uniform in {0 .. T - L - 1}.
-  // The result's origins name the episode number (see evicted()) and start of every segment.
-  // Throws if there is no complete episode or one is shorter than L + 1 steps.
+  // Episodes shorter than L + 1 steps (a physics divergence ends an episode early) are left out of the draw;
+  // with none of them stored the draws are the reference's. The result's origins name the episode number (see
+  // evicted()) and start of every segment. Throws if no complete episode has L + 1 steps.
   SegmentPairs sample_pairs(int n, int length, Rng& rng) const;
 
   // FNV-1a over the dimensions and every complete episode's length, features and rewards, oldest first (not the
