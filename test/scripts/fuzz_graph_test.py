@@ -285,7 +285,7 @@ class FuzzGraph(unittest.TestCase):
             req = dict(rows=rows, obs=[0.3] * (rows * OBS), action=[0.1] * (rows * ACT))
             defect = rng.randrange(4)
             if defect == 0:
-                req["obs"] = [0.0] * bad_size(rng, rows * OBS or 1)
+                req["obs"] = [0.0] * bad_size(rng, rows * OBS)
             elif defect == 1:
                 req["rows"] = rng.choice([rows + 1, 2 ** 32 - 1, 2 ** 31])
             elif defect == 2 and rows > 0:
