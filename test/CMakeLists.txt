@@ -4,7 +4,8 @@ project(surf_integration_tests)
 find_package(catkin REQUIRED COMPONENTS roscpp rosbag surf_msgs surf_core surf_sim surf_agent surf_reward surf_teacher)
 find_package(Eigen3 REQUIRED NO_MODULE)
 catkin_package()
-catkin_install_python(PROGRAMS scripts/external_teacher_test.py scripts/fuzz_graph_test.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/external_teacher_test.py scripts/fuzz_graph_test.py
+                      scripts/netns_hosts_test.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
@@ -35,6 +36,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(launch/graph_external_teacher.test DEPENDENCIES agent_node reward_node sim_node)
   # Malformed input fired at the live nodes (issue 19).
   add_rostest(launch/graph_fuzz.test DEPENDENCIES agent_node reward_node sim_node reward_model_server)
+  # Who may write into a run: a second "host" in a network namespace (root only, else skipped).
+  add_rostest(launch/netns_hosts.test DEPENDENCIES agent_node reward_node sim_node)
   add_rostest(launch/graph_human_teacher.test DEPENDENCIES agent_node reward_node sim_node)
   add_rostest(launch/graph_replay_human.test DEPENDENCIES experiment_driver reward_node sim_node)
   add_rostest(launch/graph_teacher_restart.test DEPENDENCIES surf_integration_graph_run_test)
