@@ -196,6 +196,7 @@ class TwoHosts(unittest.TestCase):
         for name in ("eval.csv",):
             rows = [open(os.path.join(self.home, d, name)).read().splitlines() for d in ("one_results/one", "two_results/two")]
             strip = [[",".join(r.split(",")[:-1]) for r in rs] for rs in rows]  # drop the wall-time column
+            self.assertGreaterEqual(len(strip[0]), 4, "header and the three evaluations of a smoke run")
             self.assertEqual(strip[0], strip[1])
         for name in ("agent.ckpt", "reward.ckpt"):
             one_bytes = open(os.path.join(self.home, "one_results/one/checkpoint", name), "rb").read()
