@@ -1,4 +1,5 @@
 #include "scripted_teacher_bridge.h"
+#include "query_round_check.h"
 
 #include <surf_msgs/node_support.h>
 #include <surf_msgs/SubmitLabels.h>
@@ -80,9 +81,13 @@ ScriptedTeacherBridge::ScriptedTeacherBridge(ros::NodeHandle& nh, ros::NodeHandl
 }
 
 void ScriptedTeacherBridge::on_round(const surf_msgs::QueryRound::ConstPtr& round) {
+  // Checked before it counts as seen: a malformed round must not hide the real one of that number.
+  if (const std::string why = scripted_round_error(*round); !why.empty()) {
+    ROS_WARN("scripted_teacher: round %u ignored: %s", round->feedback_round, why.c_str());
+    return;
+  }
   if (!rounds_seen_.insert(round->feedback_round).second) return;  // a latched round seen again
   const size_t n = round->queries.size();
-  if (n == 0) return;
   const auto& q0 = round->queries.front();
   const int steps = static_cast<int>(q0.first.steps);
   surf::teacher::RewardMatrix r0(n, steps), r1(n, steps);
