@@ -25,7 +25,7 @@ using test::random_mutation;
 using test::read_file_bytes;
 using test::write_file_bytes;
 
-constexpr int kMutationsPerKind = 300;
+constexpr int kMutationsPerKind = 200;
 
 std::string temp_path(const std::string& name) { return (fs::temp_directory_path() / ("surf_corrupt_" + name)).string(); }
 

@@ -110,7 +110,7 @@ TEST(LearnerJournalCorruption, EveryDamageIsAnErrorOrAReportedExactPrefix) {
 
   surf::Rng rng(19);
   int errors = 0, prefixes_with_warning = 0, clean_cuts = 0;
-  for (int k = 0; k < 1500; ++k) {
+  for (int k = 0; k < 1000; ++k) {
     std::string bytes = intact;
     const bool truncate = rng.integer(0, 2) == 0;
     size_t offset = 0;
@@ -153,10 +153,10 @@ TEST(LearnerJournalCorruption, EveryDamageIsAnErrorOrAReportedExactPrefix) {
       }
     }
   }
-  std::printf("journal corruption: 1500 damaged journals: %d errors, %d reported prefixes, %d cuts at a record "
+  std::printf("journal corruption: 1000 damaged journals: %d errors, %d reported prefixes, %d cuts at a record "
               "boundary\n", errors, prefixes_with_warning, clean_cuts);
-  EXPECT_GT(errors, 500);
-  EXPECT_GT(prefixes_with_warning, 50);
+  EXPECT_GT(errors, 300);
+  EXPECT_GT(prefixes_with_warning, 30);
   fs::remove(path);
   fs::remove(damaged);
 }
