@@ -7,7 +7,6 @@ the number sent, and its journal (with the state files) and stores must be byte-
 then answers the round as a teacher would: the round completes and the reward model is trained."""
 import glob
 import hashlib
-import math
 import os
 import random
 import shutil
@@ -16,7 +15,6 @@ import unittest
 
 import rospy
 import rostest
-from sensor_msgs.msg import Image  # noqa: F401 (RenderSegment's answer type)
 from surf_msgs.msg import PreferenceLabel, QueryRound, RewardLearnerStatus, RewardModel, SimState, Transition
 from surf_msgs.srv import (AddTransitions, EnvStep, LoadRewardModel, PredictReward, RenderSegment, RunFeedbackRound,
                            SubmitLabels)

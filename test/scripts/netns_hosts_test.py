@@ -9,16 +9,13 @@ joined by a veth pair with 10.x addresses that exist only inside them (root only
 (b) With SURF_NETNS_TWO_HOST=1 (about two smoke runs long): the documented two-host setup, sim_node on B and the
     rest on A with explicit ROS_IP, runs a pebble smoke experiment to its end with the same evaluation returns and
     agent checkpoint as the same experiment on one host."""
-import glob
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import time
 import unittest
-import xmlrpc.client
 
 TAG = "%d" % (os.getpid() % 100000)
 NS_A, NS_B = "surfA" + TAG, "surfB" + TAG
