@@ -78,6 +78,28 @@ def can_run_namespaces():
 
 SKIP = can_run_namespaces()
 
+# docs/security.md's nftables rule set: loopback, answers to our own connections, the peer (None: none), ssh.
+FIREWALL = """table inet surf_ros {
+  chain input {
+    type filter hook input priority 0; policy accept;
+    iif "lo" accept
+    ct state established,related accept
+%s    tcp dport 22 accept
+    meta l4proto tcp drop
+  }
+}
+"""
+
+
+def apply_firewall(ns, peer):
+    """Loads the rule set into namespace `ns`; returns "" or why it could not."""
+    if shutil.which("nft") is None:
+        return "no nft (nftables)"
+    rules = FIREWALL % ("    ip saddr %s accept\n" % peer if peer else "")
+    result = subprocess.run(["ip", "netns", "exec", ns, "nft", "-f", "-"], input=rules, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    return "" if result.returncode == 0 else "nft failed: " + result.stdout.strip()
+
 
 def connect(ns, host, port):
     """'connects' or the error, from inside namespace `ns`."""
@@ -164,15 +186,35 @@ class TwoHosts(unittest.TestCase):
 
         # What B can reach: the nodes' XML-RPC servers (roscpp binds them to every address).
         reward_xmlrpc_from_b = connect(NS_B, ADDR_A, reward_xmlrpc)
+        sim_xmlrpc_from_b = connect(NS_B, ADDR_A, sim_xmlrpc)
+
+        # docs/security.md's firewall for a one-machine run closes that door; the graph inside A still works.
+        firewall = apply_firewall(NS_A, None)
+        if firewall:
+            print("netns: firewall not checked: " + firewall)
+        else:
+            self.assertNotEqual(connect(NS_B, ADDR_A, reward_xmlrpc), "connects")
+            self.assertEqual(connect(NS_A, "127.0.0.1", reward_xmlrpc), "connects")
+            again = ns_python(NS_A, (
+                "import rospy\nfrom surf_msgs.msg import PreferenceLabel\nfrom surf_msgs.srv import SubmitLabels\n"
+                "rospy.init_node('control', anonymous=True)\n"
+                "r = rospy.ServiceProxy('/surf/submit_labels', SubmitLabels)(labels=[PreferenceLabel(query_id=10**9)])\n"
+                "print(list(r.refused_reasons))\n"), env)
+            self.assertIn("unknown query id", again[-1])
+            run("ip", "netns", "exec", NS_A, "nft", "delete", "table", "inet", "surf_ros")
+
+        # Without it, a stranger's `shutdown` stops a node (last: the run ends with sim_node).
         shutdown = "not reachable"
-        if connect(NS_B, ADDR_A, sim_xmlrpc) == "connects":
+        if sim_xmlrpc_from_b == "connects":
             shutdown = ns_python(NS_B, "import xmlrpc.client\nprint(xmlrpc.client.ServerProxy('http://%s:%d/')"
                                        ".shutdown('/stranger', 'netns test'))" % (ADDR_A, sim_xmlrpc))[-1]
             time.sleep(2)
-        sim_alive = self.master_call(NS_A, env, "lookupNode", "/sim_node")
-        print("netns: from B, master %s, reward_node services %s, reward_node XML-RPC %s; sim_node shutdown from B: "
-              "%s (sim_node afterwards: %s)" % (master_from_b, services_from_b, reward_xmlrpc_from_b, shutdown,
-                                                "registered" if sim_alive.startswith("http") else "gone"))
+        sim_alive = connect(NS_A, "127.0.0.1", sim_xmlrpc) == "connects"  # its process, not the master (gone too)
+        print("netns: from B, master %s, reward_node services %s, reward_node XML-RPC %s; %s; sim_node shutdown "
+              "from B without it: %s (sim_node afterwards: %s)" %
+              (master_from_b, services_from_b, reward_xmlrpc_from_b,
+               "with the firewall in A the XML-RPC port is closed to B and A still works" if not firewall
+               else "firewall not checked", shutdown, "running" if sim_alive else "gone"))
 
     @unittest.skipUnless(os.environ.get("SURF_NETNS_TWO_HOST") == "1", "SURF_NETNS_TWO_HOST=1 runs the two-host experiment")
     def test_two_hosts_run_the_same_experiment_as_one(self):
@@ -181,6 +223,8 @@ class TwoHosts(unittest.TestCase):
         p = self.start(NS_A, one, "roslaunch", "-p", str(PORT), os.path.join(LAUNCH, "experiment.launch"), *args,
                        "results_dir:=" + os.path.join(self.home, "one_results"), "run_name:=one", log="one.log")
         p.wait(600)
+        # Both "hosts" behind docs/security.md's firewall, each accepting only the other.
+        firewall = apply_firewall(NS_A, ADDR_B) or apply_firewall(NS_B, ADDR_A)
         master = "http://%s:%d" % (ADDR_A, PORT)
         a_env = ros_env(os.path.join(self.home, "two_a"), ROS_IP=ADDR_A, ROS_MASTER_URI=master)
         b_env = ros_env(os.path.join(self.home, "two_b"), ROS_IP=ADDR_B, ROS_MASTER_URI=master)
@@ -199,7 +243,8 @@ class TwoHosts(unittest.TestCase):
             one_bytes = open(os.path.join(self.home, "one_results/one/checkpoint", name), "rb").read()
             two_bytes = open(os.path.join(self.home, "two_results/two/checkpoint", name), "rb").read()
             self.assertEqual(one_bytes, two_bytes, name)
-        print("netns: the two-host run (sim_node in B) equals the one-host run: eval.csv and checkpoints")
+        print("netns: the two-host run (sim_node in B%s) equals the one-host run: eval.csv and checkpoints" %
+              (", both behind the firewall" if not firewall else "; firewall not applied: " + firewall))
 
 
 if __name__ == "__main__":
