@@ -33,6 +33,8 @@ endif()
 include(cmake/train_offline.cmake OPTIONAL)
 # The HDF5 dataset export and its tests (issue 20; needs the library of train_offline.cmake).
 include(cmake/export_dataset.cmake OPTIONAL)
+# Fuzzed input and damaged journals (issue 19).
+include(cmake/robustness_tests.cmake)
 
 install(TARGETS reward_model_server surf_reward_conversion
         ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION} LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
