@@ -110,11 +110,16 @@ MujocoTask::MujocoTask(TaskSpec spec, const std::string& model_file) : spec_(std
   require(spec_.episode_length >= 1, str(spec_.name, ": episode_length must be >= 1"));
   spec_.physics_timestep = m->opt.timestep;
   spec_.control_timestep = m->opt.timestep * spec_.substeps;
-  spec_.action_dim = m->nu;
-  spec_.actuator_names.clear();
-  for (int i = 0; i < m->nu; ++i) {
-    const char* name = mj_id2name(m, mjOBJ_ACTUATOR, i);
-    spec_.actuator_names.push_back(name != nullptr ? name : str("actuator", i));
+  if (spec_.action_dim > 0) {
+    require(static_cast<int>(spec_.actuator_names.size()) == spec_.action_dim,
+            str(spec_.name, ": a spec that sets action_dim must name every action entry"));
+  } else {
+    spec_.action_dim = m->nu;
+    spec_.actuator_names.clear();
+    for (int i = 0; i < m->nu; ++i) {
+      const char* name = mj_id2name(m, mjOBJ_ACTUATOR, i);
+      spec_.actuator_names.push_back(name != nullptr ? name : str("actuator", i));
+    }
   }
   int offset = 0;
   for (const auto& block : spec_.obs_blocks) {
@@ -171,6 +176,8 @@ void MujocoTask::map_action(const Eigen::Ref<const Eigen::VectorXd>& action, dou
   }
 }
 
+void MujocoTask::apply_action(const Eigen::Ref<const Eigen::VectorXd>& action) { map_action(action, data_->ctrl); }
+
 void MujocoTask::physics_step() {
   mj_step2(model_.get(), data_.get());
   mj_step1(model_.get(), data_.get());
@@ -198,7 +205,7 @@ StepResult MujocoTask::step(const Eigen::Ref<const Eigen::VectorXd>& action) {
 
   const mjModel* m = model_.get();
   mjData* d = data_.get();
-  map_action(action, d->ctrl);
+  apply_action(action);
   int before[mjNWARNING];
   for (int i = 0; i < mjNWARNING; ++i) before[i] = d->warning[i].number;
 

@@ -30,7 +30,8 @@ MjModelPtr load_model(const std::string& path);
 class MujocoTask : public Task {
  public:
   // `spec` supplies name, domain, obs layout, episode length and substeps; physics timestep, control
-  // timestep, action dim and actuator names are filled in from the model. `model_file` is relative to
+  // timestep, action dim and actuator names are filled in from the model. A task whose action is not one
+  // entry per actuator (the mocap-driven Meta-world tasks) sets action_dim and actuator_names itself. `model_file` is relative to
   // model_dir() unless absolute. Throws if the model does not load or the obs blocks do not tile [0,
   // obs_dim).
   MujocoTask(TaskSpec spec, const std::string& model_file);
@@ -69,6 +70,9 @@ class MujocoTask : public Task {
   virtual double compute_reward() const = 0;
   // Task-defined success of the current data; none for the DMC tasks.
   virtual bool compute_success() const { return false; }
+  // Writes a checked, finite action into the simulation before the physics steps of step(). The default maps
+  // it onto the actuator controls (map_action); mocap-driven tasks move their mocap body instead.
+  virtual void apply_action(const Eigen::Ref<const Eigen::VectorXd>& action);
 
   // One physics step as dm_control's legacy step: mj_step2 (finishing the step started by the last mj_step1),
   // then mj_step1 so positions, velocities and their sensors match the new state.

@@ -23,6 +23,10 @@ double tolerance(double x, double lower, double upper, double margin, ToleranceS
       const double scale = std::sqrt(-2.0 * std::log(value_at_margin));
       return std::exp(-0.5 * (d * scale) * (d * scale));
     }
+    case ToleranceSigmoid::kLongTail: {
+      const double scale = std::sqrt(1.0 / value_at_margin - 1.0);
+      return 1.0 / ((d * scale) * (d * scale) + 1.0);
+    }
     case ToleranceSigmoid::kLinear: {
       const double scaled = d * (1.0 - value_at_margin);
       return scaled < 1.0 ? 1.0 - scaled : 0.0;

@@ -3,7 +3,8 @@
 
 namespace surf {
 
-enum class ToleranceSigmoid { kGaussian, kLinear };
+// kLongTail: 1 / ((d k)^2 + 1), the heavy-tailed shape every Meta-world v2 reward term uses.
+enum class ToleranceSigmoid { kGaussian, kLinear, kLongTail };
 
 // 1 inside [lower, upper]; outside, decays with the distance to the nearest bound measured in units of
 // `margin`, so that the value is exactly `value_at_margin` one margin away. margin == 0 gives a hard 0/1
