@@ -15,7 +15,7 @@ const std::map<std::string, MetaworldFactory>& metaworld_factories() {
   static const std::map<std::string, MetaworldFactory> factories = {
       {"mw-window-open", make_mw_window_open}, {"mw-door-open", make_mw_door_open},
       {"mw-button-press", make_mw_button_press}, {"mw-drawer-open", make_mw_drawer_open},
-      {"mw-sweep-into", make_mw_sweep_into},
+      {"mw-sweep-into", make_mw_sweep_into}, {"mw-hammer", make_mw_hammer},
   };
   return factories;
 }
@@ -29,6 +29,7 @@ const TaskRegistration kDoorOpen("mw-door-open", default_options("mw-door-open")
 const TaskRegistration kButtonPress("mw-button-press", default_options("mw-button-press"));
 const TaskRegistration kDrawerOpen("mw-drawer-open", default_options("mw-drawer-open"));
 const TaskRegistration kSweepInto("mw-sweep-into", default_options("mw-sweep-into"));
+const TaskRegistration kHammer("mw-hammer", default_options("mw-hammer"));
 
 }  // namespace
 

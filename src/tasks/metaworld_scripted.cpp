@@ -140,6 +140,40 @@ class SweepIntoScript : public MetaworldScript {
   int closing_steps_ = 0;
 };
 
+// Hammer: grasp the handle near the head, lift the head to the nail's height in front of it, drive it along +y.
+class HammerScript : public MetaworldScript {
+ public:
+  Eigen::Vector4d act(const MetaworldTask& task) override {
+    const Eigen::Matrix<double, 14, 1> f = task.object_frame();
+    const Eigen::Vector3d hammer = f.head<3>(), nail = f.segment<3>(7), tcp = task.tcp();
+    const Eigen::Vector3d grasp = hammer + Eigen::Vector3d(0.10, 0.0, -0.012);
+    const Eigen::Vector3d above = grasp + Eigen::Vector3d(0.0, 0.0, 0.1);
+    if (phase_ == 0 && near(tcp, above, 0.015)) phase_ = 1;
+    if (phase_ == 1 && near(tcp, grasp, 0.008)) phase_ = 2;
+    if (phase_ == 2 && ++closing_steps_ > 20) phase_ = 3;
+    if (phase_ == 0) return move_tcp_toward(task, above, kOpen);
+    if (phase_ == 1) return move_tcp_toward(task, grasp, kOpen);
+    if (phase_ == 2) return move_tcp_toward(task, grasp, kClose);
+    // Steer by the hammer head (body x + 0.16): first in front of the nail, then through it.
+    const Eigen::Vector3d head = hammer + Eigen::Vector3d(0.16, 0.0, 0.0);
+    const Eigen::Vector3d ready(nail.x(), nail.y() - 0.12, nail.z());
+    if (phase_ == 3 && near(head, ready, 0.015)) phase_ = 4;
+    if (phase_ == 3) {
+      // Lift before moving sideways, so the head clears the table and the block.
+      if (head.z() < ready.z() - 0.03) return move_hand_toward(head, {head.x(), head.y(), ready.z()}, kClose);
+      return move_hand_toward(head, ready, kClose);
+    }
+    return move_hand_toward(head, ready + Eigen::Vector3d(0.0, 0.25, 0.0), kClose);
+  }
+  void reset() override {
+    MetaworldScript::reset();
+    closing_steps_ = 0;
+  }
+
+ private:
+  int closing_steps_ = 0;
+};
+
 }  // namespace
 
 Eigen::Vector4d move_hand_toward(const Eigen::Vector3d& hand, const Eigen::Vector3d& goal, double grip,
@@ -157,6 +191,7 @@ std::unique_ptr<MetaworldScript> make_metaworld_script(const std::string& task_n
   if (task_name == "mw-button-press") return std::make_unique<ButtonPressScript>();
   if (task_name == "mw-drawer-open") return std::make_unique<DrawerOpenScript>();
   if (task_name == "mw-sweep-into") return std::make_unique<SweepIntoScript>();
+  if (task_name == "mw-hammer") return std::make_unique<HammerScript>();
   throw std::invalid_argument(str("no scripted controller for task '", task_name, "'"));
 }
 

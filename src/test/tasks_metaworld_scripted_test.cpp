@@ -20,7 +20,8 @@ TEST_P(MetaworldScripted, RandomActionsDoNot) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Tasks, MetaworldScripted,
-                         ::testing::Values("mw-window-open", "mw-door-open", "mw-button-press", "mw-drawer-open"),
+                         ::testing::Values("mw-window-open", "mw-door-open", "mw-button-press", "mw-drawer-open",
+                                           "mw-sweep-into", "mw-hammer"),
                          [](const ::testing::TestParamInfo<std::string>& info) {
                            std::string id = info.param;
                            for (char& c : id)

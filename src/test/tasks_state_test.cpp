@@ -42,6 +42,9 @@ class TaskStateReplay : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(TaskStateReplay, MidEpisodeAcrossContactsIsBitExact) {
   const std::string name = GetParam();
+  // Random actions rarely make the Meta-world gripper touch anything; tasks_metaworld_state_test drives them
+  // into contact with their scripted controllers instead.
+  if (name.rfind("mw-", 0) == 0) GTEST_SKIP() << name << ": covered by tasks_metaworld_state_test";
   const auto task = make_task(name);
   const int nu = task->spec().action_dim;
   Rng rng(99);
