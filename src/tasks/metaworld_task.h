@@ -63,6 +63,8 @@ class MetaworldTask : public MujocoTask {
   double last_grip_action() const;  // a[3] of the last step (0 right after reset)
   const Eigen::Vector3d& hand_init_pos() const { return hand_init_; }
   const MetaworldOptions& options() const { return options_; }
+  // The success predicate of the current state, as the last step would have reported it; for tests.
+  bool current_success() const { return compute_success(); }
 
   // The object part of the current frame, f[4:18] (object 1 position and quaternion, object 2 or zeros).
   virtual Eigen::Matrix<double, 14, 1> object_frame() const = 0;
