@@ -16,6 +16,7 @@
 
 #include "surf/common/rng.h"
 #include "surf/tasks/task.h"
+#include "tasks/metaworld_scripted.h"
 #include "tasks/mujoco_task.h"
 
 #if __has_include("surf/render/renderer.h")
@@ -37,6 +38,7 @@ struct Options {
   std::vector<std::string> tasks;  // empty: all
   bool render = true;
   int size = 256;
+  int success_episodes = 50;  // Meta-world tasks: episodes per success-rate record (0: none)
 };
 
 void usage() {
@@ -56,6 +58,11 @@ void usage() {
          "runs S seconds; each figure is the median slice rate. S defaults to 2. The env figure includes "
          "its\n"
          "resets (cheetah: 200 settle steps per 1000-step episode).\n"
+         "For the Meta-world tasks (mw-*) also, over --success-episodes E randomised episodes (default 50, 0: "
+         "skip):\n"
+         "  scripted_success/<task>   fraction of episodes the task's scripted controller succeeds in (at any "
+         "step)\n"
+         "  random_success/<task>     the same for uniform random actions\n"
          "--json writes [{\"name\",\"value\",\"unit\"}, ...].\n";
 }
 
@@ -81,6 +88,9 @@ Options parse(int argc, char** argv) {
         if (!name.empty()) o.tasks.push_back(name);
     } else if (a == "--no-render") {
       o.render = false;
+    } else if (a == "--success-episodes") {
+      o.success_episodes = std::stoi(value());
+      if (o.success_episodes < 0) throw std::invalid_argument("--success-episodes must be >= 0");
     } else if (a == "--size") {
       o.size = std::stoi(value());
     } else {
@@ -164,12 +174,22 @@ class RawLoop {
         length_(task.spec().episode_length) {
     task.reset(0);
     start_ = task.save_state();
+    mocap_driven_ = dynamic_cast<surf::MetaworldTask*>(&task) != nullptr;
     restart();
   }
   void batch() {
     for (int i = 0; i < kBatch; ++i) {
       const Eigen::VectorXd& a = actions_[k_++ % actions_.size()];
-      for (int j = 0; j < m_->nu; ++j) d_->ctrl[j] = a[j];
+      if (mocap_driven_) {
+        // The Meta-world action: mocap step (clipped to the mocap box) and the gripper servo pair.
+        const Eigen::Vector3d lo = surf::MetaworldTask::mocap_low(), hi = surf::MetaworldTask::mocap_high();
+        for (int j = 0; j < 3; ++j)
+          d_->mocap_pos[j] = std::clamp(d_->mocap_pos[j] + a[j] * surf::MetaworldTask::kActionScale, lo[j], hi[j]);
+        d_->ctrl[0] = a[3];
+        d_->ctrl[1] = -a[3];
+      } else {
+        for (int j = 0; j < m_->nu; ++j) d_->ctrl[j] = a[j];
+      }
       for (int s = 0; s < substeps_; ++s) mj_step(m_, d_.get());
       if (++t_ == length_) restart();
     }
@@ -182,6 +202,8 @@ class RawLoop {
     std::copy(start_.qpos.begin(), start_.qpos.end(), d_->qpos);
     std::copy(start_.qvel.begin(), start_.qvel.end(), d_->qvel);
     std::copy(start_.act.begin(), start_.act.end(), d_->act);
+    std::copy(start_.mocap_pos.begin(), start_.mocap_pos.end(), d_->mocap_pos);
+    std::copy(start_.mocap_quat.begin(), start_.mocap_quat.end(), d_->mocap_quat);
     mj_forward(m_, d_.get());
   }
   const mjModel* m_;
@@ -191,6 +213,7 @@ class RawLoop {
   surf::SimState start_;
   size_t k_ = 0;
   int t_ = 0;
+  bool mocap_driven_ = false;
 };
 
 #if SURF_BENCH_HAS_RENDER
@@ -244,6 +267,19 @@ int main(int argc, char** argv) {
       std::printf("%-16s %9d %14.0f %14.0f %8.3f %12s\n", name.c_str(), task->spec().substeps, env, raw,
                   env / raw, o.render ? std::to_string(static_cast<int>(fps + 0.5)).c_str() : "-");
       std::fflush(stdout);
+    }
+    if (o.success_episodes > 0) {
+      std::printf("\n%-16s %10s %10s   (%d randomised episodes each, seeds 1000..)\n", "task", "scripted", "random",
+                  o.success_episodes);
+      for (const auto& name : o.tasks) {
+        if (name.rfind("mw-", 0) != 0) continue;
+        const auto scripted = surf::measure_success(name, surf::MetaworldPolicy::kScripted, o.success_episodes, 1000);
+        const auto random = surf::measure_success(name, surf::MetaworldPolicy::kRandom, o.success_episodes, 1000);
+        records.push_back({"scripted_success/" + name, scripted.rate(), "fraction"});
+        records.push_back({"random_success/" + name, random.rate(), "fraction"});
+        std::printf("%-16s %10.2f %10.2f\n", name.c_str(), scripted.rate(), random.rate());
+        std::fflush(stdout);
+      }
     }
     std::printf(
         "(steps/s = control steps per second, one thread; mj_step ctl/s = the same physics as substeps raw "
