@@ -4,7 +4,7 @@
 # Units: steps are environment (control) steps; learning rates per Adam step.
 
 defaults:
-  task: walker-walk          # walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run
+  task: walker-walk          # walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run|mw-<name>
   method: surf               # sac (true reward) | pebble | surf
   seed: 12345                # the B-Pref / SURF README seed
   steps: 500000              # total environment steps (num_train_steps)
@@ -78,6 +78,43 @@ tasks:
     sac: {lr: 1.0e-4}
     feedback: {budget: 1000, per_round: 100, interval: 30000}
     surf: {unlabelled_ratio: 10}
+  # Meta-world v2 (docs/tasks.md). Common to all six (SURF config/agent/sac_metaworld.yaml, its README Hammer
+  # command and paper App. C; spec/metaworld-figures.md §1): SAC 3 x 256, batch 512, lr 3e-4; a feedback round
+  # every 5000 steps (num_interact); mu 4, lambda 1 (the defaults); tau 0.999 for window-open and sweep-into,
+  # else 0.99; unlabelled pairs 10 per query for budgets >= 1000, else 100 (the paper's rule). Queries and steps
+  # per task: the re-run of the official code in PPE (NeurIPS 2025), appendix table. Queries per round: the
+  # paper's pairs 10000/50, 4000/20, 2000/25, 400/10; door-open's 3000 has no stated pair, 25 is our choice.
+  # Success-rate evaluation (eval.csv) is not plumbed yet: evaluation reports the return only.
+  mw-window-open:
+    steps: 500000
+    sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
+    feedback: {budget: 400, per_round: 10, interval: 5000}
+    surf: {threshold: 0.999, unlabelled_ratio: 100}
+  mw-door-open:
+    steps: 1000000
+    sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
+    feedback: {budget: 3000, per_round: 25, interval: 5000}
+    surf: {threshold: 0.99, unlabelled_ratio: 10}
+  mw-button-press:
+    steps: 1000000
+    sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
+    feedback: {budget: 2000, per_round: 25, interval: 5000}
+    surf: {threshold: 0.99, unlabelled_ratio: 10}
+  mw-drawer-open:
+    steps: 1000000
+    sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
+    feedback: {budget: 4000, per_round: 20, interval: 5000}
+    surf: {threshold: 0.99, unlabelled_ratio: 10}
+  mw-sweep-into:
+    steps: 2000000
+    sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
+    feedback: {budget: 10000, per_round: 50, interval: 5000}
+    surf: {threshold: 0.999, unlabelled_ratio: 10}
+  mw-hammer:
+    steps: 2000000
+    sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
+    feedback: {budget: 10000, per_round: 50, interval: 5000}
+    surf: {threshold: 0.99, unlabelled_ratio: 10}
 
 # Presets change scale, not protocol.
 presets:
