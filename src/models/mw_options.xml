@@ -2,8 +2,10 @@
      from the published figures; no file of the original is used. -->
 <mujoco>
   <include file="common_visual.xml"/>
-  <!-- Bodies without an explicit inertial get mass only from the collision classes (groups 4-5). -->
-  <compiler angle="radian" inertiafromgeom="auto" inertiagrouprange="4 5"/>
+  <!-- Bodies without an explicit inertial get mass only from the collision geoms. The original puts them in groups
+       4-5 with visual meshes in group 1; our collision primitives are also what is drawn, so they are in group 2
+       (drawn by default) and the mass range starts there. Visual-only geoms (group 1) stay massless. -->
+  <compiler angle="radian" inertiafromgeom="auto" inertiagrouprange="2 5"/>
   <option timestep="0.0025" iterations="50" tolerance="1e-10" solver="Newton" jacobian="dense" cone="elliptic"
           integrator="Euler" gravity="0 0 -9.81"/>
   <!-- userdata: the task's episode bookkeeping (previous observation frame, init TCP, placements), so that
@@ -26,7 +28,7 @@
     </default>
     <!-- Object collision class (hmr_col, dl_col, buttonbox_col, drawer_col, window_col in the original). -->
     <default class="obj_col">
-      <geom contype="1" conaffinity="1" condim="3" solimp="0.99 0.99 0.01" solref="0.01 1" group="4"
+      <geom contype="1" conaffinity="1" condim="3" solimp="0.99 0.99 0.01" solref="0.01 1" group="2"
             material="object"/>
     </default>
     <!-- Object joints (each object's *_base class). -->

@@ -53,7 +53,7 @@
                           <joint name="r_close" type="slide" axis="0 1 0" range="0 0.04" armature="100"
                                  damping="1000" limited="true"/>
                           <geom name="rightclaw_it" type="box" size="0.045 0.003 0.015" contype="1" conaffinity="1"
-                                condim="4" margin="0.001" solimp="0.8 0.9 0.01" solref="0.02 1" group="4"
+                                condim="4" margin="0.001" solimp="0.8 0.9 0.01" solref="0.02 1" group="2"
                                 material="metal"/>
                           <site name="rightEndEffector" pos="0.045 0 0" size="0.005" rgba="1 0 0 1" group="3"/>
                           <body name="rightpad" pos="0 0.003 0">
@@ -66,7 +66,7 @@
                           <joint name="l_close" type="slide" axis="0 1 0" range="-0.03 0" armature="100"
                                  damping="1000" limited="true"/>
                           <geom name="leftclaw_it" type="box" size="0.045 0.003 0.015" contype="1" conaffinity="1"
-                                condim="4" margin="0.001" solimp="0.8 0.9 0.01" solref="0.02 1" group="4"
+                                condim="4" margin="0.001" solimp="0.8 0.9 0.01" solref="0.02 1" group="2"
                                 material="metal"/>
                           <site name="leftEndEffector" pos="0.045 0 0" size="0.005" rgba="0 1 0 1" group="3"/>
                           <body name="leftpad" pos="0 -0.003 0">

@@ -46,6 +46,7 @@ struct Renderer::Impl {
   mjvOption option;
   mjvCamera camera;
   std::string task_name;  // empty: states are not checked against a task
+  MujocoTask::ModelUpdater update_model;  // parts of a state that live in the model (may be empty)
   std::string camera_name;
   int width = 0;
   int height = 0;
@@ -130,6 +131,7 @@ struct Renderer::Impl {
     if (!s.act.empty()) std::copy(s.act.begin(), s.act.end(), d->act);
     std::copy(s.mocap_pos.begin(), s.mocap_pos.end(), d->mocap_pos);
     std::copy(s.mocap_quat.begin(), s.mocap_quat.end(), d->mocap_quat);
+    if (update_model) update_model(s, model.get());
     mj_fwdPosition(m, d);
   }
 
@@ -167,6 +169,7 @@ Renderer::Renderer(const Task& task, const RenderOptions& options) {
   MjModelPtr copy(mj_copyModel(nullptr, mujoco->model()));
   require(copy != nullptr, "Renderer: MuJoCo could not copy the task's model");
   impl_ = std::make_unique<Impl>(std::move(copy), task.spec().name, options);
+  impl_->update_model = mujoco->model_updater();
 }
 
 Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

@@ -238,4 +238,14 @@ void MetaworldTask::restore_state(const SimState& state) {
   std::copy(state.qacc_warmstart.begin(), state.qacc_warmstart.end(), data()->qacc_warmstart);
 }
 
+MujocoTask::ModelUpdater MetaworldTask::model_updater() const {
+  return [placed = placed_body_, goal = goal_site_](const SimState& s, mjModel* m) {
+    if (static_cast<int>(s.userdata.size()) != mw_userdata::kSize) return;
+    for (int i = 0; i < 3; ++i) {
+      if (placed >= 0) m->body_pos[3 * placed + i] = s.userdata[mw_userdata::kPlacement + i];
+      m->site_pos[3 * goal + i] = s.userdata[mw_userdata::kTarget + i];
+    }
+  };
+}
+
 }  // namespace surf

@@ -49,6 +49,8 @@ class MetaworldTask : public MujocoTask {
   Eigen::VectorXd reset(uint64_t seed) override;
   // Also puts back the placement (model body_pos) and the goal site recorded in the state's userdata.
   void restore_state(const SimState& state) override;
+  // Writes a state's placement (placed body, goal site) from its userdata into a copy of the model.
+  ModelUpdater model_updater() const override;
 
   // World positions for tests, scripted controllers and the reward code.
   Eigen::Vector3d hand() const;  // body `hand` (obs[0:3])

@@ -5,6 +5,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -53,6 +54,12 @@ class MujocoTask : public Task {
   mjData* data() { return data_.get(); }
   const mjData* data() const { return data_.get(); }
   bool started() const { return started_; }
+
+  // For a renderer drawing saved states on its own copy of the model: a self-contained function that writes
+  // the parts of a state that live in the model (Meta-world's per-episode placement of static bodies) into
+  // that copy. Empty (the default) for tasks whose states are all in mjData.
+  using ModelUpdater = std::function<void(const SimState&, mjModel*)>;
+  virtual ModelUpdater model_updater() const { return {}; }
 
   // The reward of the current state as the last step would have reported it; for tests of known states.
   double current_reward() const { return compute_reward(); }
