@@ -84,7 +84,7 @@ tasks:
   # else 0.99; unlabelled pairs 10 per query for budgets >= 1000, else 100 (the paper's rule). Queries and steps
   # per task: the re-run of the official code in PPE (NeurIPS 2025), appendix table. Queries per round: the
   # paper's pairs 10000/50, 4000/20, 2000/25, 400/10; door-open's 3000 has no stated pair, 25 is our choice.
-  # Success-rate evaluation (eval.csv) is not plumbed yet: evaluation reports the return only.
+  # Evaluation every 10k steps over 10 episodes (the defaults) writes the success rate in % to eval.csv.
   mw-window-open:
     steps: 500000
     sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}

@@ -20,7 +20,8 @@ Runs one experiment of the SURF paper's protocol in one process and writes its r
 config.yaml (resolved config + commit), eval.csv, train.csv, feedback.csv, checkpoint/, and (scripts/run)
 learning_curve.png. Defaults come from launch/config/experiment.yaml.
 
-  --task NAME         walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run
+  --task NAME         walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run|
+                      mw-window-open|mw-door-open|mw-button-press|mw-drawer-open|mw-sweep-into|mw-hammer
   --method NAME       sac (true reward) | pebble | surf
   --budget N          total queries (feedback.budget)
   --per-round N       queries per feedback round (feedback.per_round)
