@@ -182,6 +182,19 @@ TEST(MetaworldScene, ResetIsDeterministicInTheSeedAndPlacementVaries) {
   EXPECT_NE(oa.segment<3>(4), oc.segment<3>(4));
 }
 
+// Apart from the stale previous frame, an episode start depends on the seed only, not on the episodes before
+// (the hand reset runs with the previous placement still in the model, and must not touch it).
+TEST(MetaworldScene, EpisodeStartIgnoresEarlierEpisodesButThePreviousFrame) {
+  for (const char* name : kTasks) {
+    const auto used = make_metaworld_task(name), fresh = make_metaworld_task(name);
+    used->reset(8);
+    for (int t = 0; t < 30; ++t) used->step(Eigen::VectorXd::Constant(4, 0.7));
+    const Eigen::VectorXd a = used->reset(42), b = fresh->reset(42);
+    EXPECT_TRUE(a.head<18>() == b.head<18>()) << name;
+    EXPECT_TRUE(used->save_state().qpos == fresh->save_state().qpos) << name;
+  }
+}
+
 TEST(MetaworldScene, RestorePutsBackThePlacementOfTheSavedEpisode) {
   const auto task = make_metaworld_task("mw-drawer-open");
   task->reset(10);
