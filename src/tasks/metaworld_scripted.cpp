@@ -10,6 +10,7 @@ namespace surf {
 namespace {
 
 constexpr double kOpen = -1.0, kClose = 1.0;
+constexpr double kNailStartY = 0.64;  // the hammer task's nail body at rest (spec §4.1)
 
 double joint_value(const MetaworldTask& task, const char* joint) {
   const int id = mj_name2id(task.model(), mjOBJ_JOINT, joint);
@@ -156,14 +157,16 @@ class HammerScript : public MetaworldScript {
     if (phase_ == 2) return move_tcp_toward(task, grasp, kClose);
     // Steer by the hammer head (body x + 0.16): first in front of the nail, then through it.
     const Eigen::Vector3d head = hammer + Eigen::Vector3d(0.16, 0.0, 0.0);
-    const Eigen::Vector3d ready(nail.x(), nail.y() - 0.12, nail.z());
+    const Eigen::Vector3d ready(nail.x(), kNailStartY - 0.12, nail.z());
     if (phase_ == 3 && near(head, ready, 0.015)) phase_ = 4;
     if (phase_ == 3) {
       // Lift before moving sideways, so the head clears the table and the block.
       if (head.z() < ready.z() - 0.03) return move_hand_toward(head, {head.x(), head.y(), ready.z()}, kClose);
       return move_hand_toward(head, ready, kClose);
     }
-    return move_hand_toward(head, ready + Eigen::Vector3d(0.0, 0.25, 0.0), kClose);
+    // Far enough for the face (head centre + 0.072) to drive the nail head to its limit, no further: pressing
+    // on against the block would twist the hammer in the grasp.
+    return move_hand_toward(head, {ready.x(), kNailStartY + 0.035, ready.z()}, kClose);
   }
   void reset() override {
     MetaworldScript::reset();
