@@ -3,7 +3,8 @@
      approximations of ours (the original's are not transcribed in the spec). Only the gripper collides. -->
 <mujoco>
   <light name="top" pos="0 0.6 2" dir="0 0 -1" directional="true"/>
-  <camera name="side" pos="0.9 -0.2 0.8" xyaxes="0.6 0.8 0 -0.45 0.34 0.83" fovy="50"/>
+  <!-- The renderer's default camera: front right, looking at the workspace, gripper and objects large. -->
+  <camera name="side" pos="0.9 0.15 0.7" xyaxes="0.4857 0.8742 0 -0.4402 0.2446 0.8641" fovy="45"/>
   <camera name="front" pos="0 1.6 0.7" xyaxes="-1 0 0 0 -0.5 0.87" fovy="50"/>
   <body name="base" pos="0 0 0">
     <geom class="arm_visual" type="cylinder" size="0.09 0.05" pos="0 0 0.05"/>
