@@ -10,7 +10,9 @@ namespace surf {
 
 const std::vector<ConfigFlag>& config_flags() {
   static const std::vector<ConfigFlag> flags = {
-      {"--task", "task", "task", "walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run"},
+      {"--task", "task", "task",
+       "walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run|mw-window-open|mw-door-open|"
+       "mw-button-press|mw-drawer-open|mw-sweep-into|mw-hammer"},
       {"--method", "method", "method", "sac (true reward) | pebble | surf"},
       {"--budget", "budget", "feedback.budget", "total queries over the run"},
       {"--per-round", "per_round", "feedback.per_round", "queries per feedback round"},
