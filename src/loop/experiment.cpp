@@ -40,10 +40,13 @@ Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
     : config_(config), schedule_(config), rng_(config.seed), entropy_(std::make_unique<EntropyState>()) {
   config_.validate();
   task_ = parts.task ? std::move(parts.task) : make_task(config_.task);
-  eval_task_ = parts.eval_task ? std::move(parts.eval_task) : make_task(config_.task);
+  // Evaluation episodes run on the training environment between training episodes, as the reference's
+  // evaluate() does (self.env): tasks whose reset keeps something of the previous episode (Meta-world's previous
+  // frame) then see the same history in process, through the graph (one simulator) and after a resume.
+  eval_task_ = std::move(parts.eval_task);
   const auto& spec = task_->spec();
-  require(spec.name == config_.task && eval_task_->spec().name == config_.task,
-          str("experiment: the task objects serve ", spec.name, " / ", eval_task_->spec().name, ", the config says ",
+  require(spec.name == config_.task && eval_task().spec().name == config_.task,
+          str("experiment: the task objects serve ", spec.name, " / ", eval_task().spec().name, ", the config says ",
               config_.task));
   agent_ = std::make_unique<rl::Sac>(sac_config(config_, spec.obs_dim, spec.action_dim), rng_.split());
   replay_ = std::make_unique<rl::ReplayBuffer>(spec.obs_dim, spec.action_dim, config_.steps);
@@ -231,11 +234,11 @@ EvaluationSummary Experiment::evaluate() {
   int successes = 0;
   for (int e = 0; e < config_.schedule.eval_episodes; ++e) {
     const uint64_t index = static_cast<uint64_t>(eval_round_) * config_.schedule.eval_episodes + e;
-    Eigen::VectorXf obs = eval_task_->reset(episode_seed(config_.seed, 1, index)).cast<float>();
+    Eigen::VectorXf obs = eval_task().reset(episode_seed(config_.seed, 1, index)).cast<float>();
     double total = 0.0;
     bool success = false;
     while (true) {
-      const StepResult r = eval_task_->step(agent_->act(obs, /*sample=*/false).cast<double>());
+      const StepResult r = eval_task().step(agent_->act(obs, /*sample=*/false).cast<double>());
       total += r.reward;
       success |= r.success;
       obs = r.observation.cast<float>();

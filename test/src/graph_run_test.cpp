@@ -126,7 +126,8 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   // The end of the run: the plot and the summary in the run folder (the summary is written last).
   while (ros::WallTime::now() < deadline && !fs::exists(folder + "/summary.txt")) ros::WallDuration(0.2).sleep();
   EXPECT_TRUE(fs::exists(folder + "/learning_curve.png"));
-  EXPECT_NE(read_file(folder + "/summary.txt").find("== run finished: walker-walk " + method), std::string::npos);
+  EXPECT_NE(read_file(folder + "/summary.txt").find(" " + method + " seed "), std::string::npos);
+  EXPECT_EQ(read_file(folder + "/summary.txt").rfind("== run finished: ", 0), 0u);
   if (preferences) {
     std::lock_guard<std::mutex> l(mutex);
     using P = surf_msgs::RewardLearnerProgress;
@@ -171,11 +172,13 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
         }
       }
     }
-    // The journal holds no states: they are in one file per episode still in the store (smoke: 3 episodes).
+    // The journal holds no states: they are in one file per episode still in the store (smoke: 3 walker episodes).
     if (fs::exists(folder + "/reward_node.journal")) {
       int files = 0;
       for (const auto& e : fs::directory_iterator(folder + "/reward_node.journal.states")) files += e.path().extension() == ".states";
-      EXPECT_EQ(files, 3) << "one state file per episode";
+      int episodes = 3;  // smoke: 3000 steps of 1000-step episodes (the test may say otherwise)
+      ros::NodeHandle("~").param("episodes", episodes, 3);
+      EXPECT_EQ(files, episodes) << "one state file per episode";
       EXPECT_LT(fs::file_size(folder + "/reward_node.journal"), 3000u * 600u) << "the journal still carries states?";
     }
     bool republished_checked = false;

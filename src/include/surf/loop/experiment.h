@@ -85,7 +85,8 @@ class ExperimentObserver {
 // What an Experiment runs on instead of its in-process parts (the ROS agent node passes remote ones).
 struct ExperimentParts {
   std::unique_ptr<Task> task;       // training episodes; default make_task(config.task)
-  std::unique_ptr<Task> eval_task;  // evaluation episodes (may serve the same simulator); default another task
+  // Evaluation episodes (may serve the same simulator); default: the training task, between its episodes.
+  std::unique_ptr<Task> eval_task;
   // pebble / surf: the reward learner; default PreferenceLearner(config, ..., learner_stream_seed(config.seed)).
   std::unique_ptr<RewardLearning> learner;
 };
@@ -114,7 +115,8 @@ class Experiment {
   // After the last step: reports the episode that ended with it and evaluates the final policy when the
   // last step is an evaluation step (the reference stops without that last evaluation).
   void finish(ExperimentObserver* observer = nullptr);
-  // `episodes` deterministic episodes (action = tanh(mean)) on a separate task object.
+  // `eval_episodes` deterministic episodes (action = tanh(mean)) on the evaluation task (default: the training
+  // task, so only between training episodes: the loop calls it at episode boundaries and at the end).
   EvaluationSummary evaluate();
 
   // The complete state of the run under `folder` (docs/loop.md, "Resuming"): agent.ckpt, replay.ckpt, the
@@ -150,7 +152,8 @@ class Experiment {
   ExperimentConfig config_;
   FeedbackSchedule schedule_;
   Rng rng_;
-  std::unique_ptr<Task> task_, eval_task_;
+  std::unique_ptr<Task> task_, eval_task_;  // eval_task_ null: evaluate on task_
+  Task& eval_task() { return eval_task_ ? *eval_task_ : *task_; }
   std::unique_ptr<rl::Sac> agent_;
   std::unique_ptr<rl::ReplayBuffer> replay_;
   std::unique_ptr<RewardLearning> learner_;
