@@ -90,7 +90,15 @@ FeedbackRoundStats PreferenceLearner::feedback_round(int max_queries, const std:
   teacher_.update_thresholds(std::vector<double>(recent_true_returns.begin(), recent_true_returns.end()),
                              rounds_ == 0);
   Rng teacher_rng(teacher::teacher_round_seed(config_.seed, rounds_));
-  return complete_round(teacher_.label(queries.reward_first, queries.reward_second, teacher_rng));
+  const auto teacher_start = std::chrono::steady_clock::now();
+  const std::vector<teacher::Preference> answers = teacher_.label(queries.reward_first, queries.reward_second, teacher_rng);
+  LearnerProgress p;
+  p.round = rounds_;
+  p.stage = LearnerStage::kTeacher;
+  p.asked = p.answered = queries.size();
+  p.stage_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - teacher_start).count();
+  report(p);
+  return complete_round(answers);
 }
 
 std::string PreferenceLearner::round_refusal(int max_queries) const {

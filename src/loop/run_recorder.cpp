@@ -155,8 +155,8 @@ void RunRecorder::on_feedback_round(int64_t step, const FeedbackRoundStats& r) {
             << std::flush;
   eta_.add_round(r);
   outcome_.reward_training_seconds += round_training_seconds_;
-  outcome_.teacher_seconds += std::max(0.0, r.seconds - round_training_seconds_);
-  round_training_seconds_ = 0;
+  outcome_.teacher_seconds += round_teacher_seconds_;
+  round_training_seconds_ = round_teacher_seconds_ = 0;
   outcome_.rounds = r.round + 1;
   std::ostream& out = options_.progress ? *options_.progress : std::cout;
   out << "feedback round " << r.round << " @ " << step << ": " << r.labelled << "/" << r.asked << " labelled, total "
@@ -180,6 +180,7 @@ void RunRecorder::on_step(int64_t /*step*/, const rl::SacUpdateStats* update) {
 
 void RunRecorder::on_learner_progress(const LearnerProgress& p) {
   if (p.stage == LearnerStage::kTraining) round_training_seconds_ = p.stage_seconds;
+  if (p.stage == LearnerStage::kTeacher) round_teacher_seconds_ = p.stage_seconds;
   if (options_.progress_every_s <= 0) return;
   const double now = experiment_.wall_seconds();
   if (now - last_progress_ < options_.progress_every_s) return;

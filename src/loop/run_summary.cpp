@@ -50,9 +50,11 @@ std::string format_run_summary(const RunOutcome& o) {
       std::max(0.0, o.wall_seconds - t.simulation - t.agent_updates - t.feedback_rounds - t.evaluation);
   out << "wall time         " << format_duration(o.wall_seconds) << ": simulation " << share(t.simulation, o.wall_seconds)
       << ", agent updates " << share(t.agent_updates, o.wall_seconds);
-  if (c.method != "sac")
+  if (c.method != "sac") {
+    const double rest = std::max(0.0, t.feedback_rounds - o.reward_training_seconds - o.teacher_seconds);
     out << ", reward learning " << share(o.reward_training_seconds, o.wall_seconds) << ", waiting for the teacher "
-        << share(o.teacher_seconds, o.wall_seconds);
+        << share(o.teacher_seconds, o.wall_seconds) << ", queries and model scoring " << share(rest, o.wall_seconds);
+  }
   out << ", evaluation " << share(t.evaluation, o.wall_seconds) << ", other " << share(other, o.wall_seconds) << "\n";
   out << "run folder        " << o.folder << "\n";
   out << "  plot            " << o.folder << "/learning_curve.png (redraw: /usr/bin/python3 scripts/lib/plot_runs.py "

@@ -442,7 +442,10 @@ surf::LearnerProgress RewardLearnerBridge::teacher_progress() const {
 void RewardLearnerBridge::complete_open_round(bool live) {
   std::vector<surf::teacher::Preference> answers;
   for (uint64_t id : open_ids_) answers.push_back(from_choice(stored_.at(id).choice));
-  if (live) learner_->set_progress_sink([this](const surf::LearnerProgress& p) { progress_.publish(p, false); });
+  if (live) {
+    progress_.publish(teacher_progress(), true);  // all answers in: the teacher stage's length
+    learner_->set_progress_sink([this](const surf::LearnerProgress& p) { progress_.publish(p, false); });
+  }
   const surf::FeedbackRoundStats stats = learner_->complete_round(answers);
   learner_->set_progress_sink(nullptr);
   model_step_ = open_step_;

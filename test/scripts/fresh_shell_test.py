@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Every scripts/* entry point works from a fresh shell (issue 22): each one's quickest mode runs under
 `env -i` with only PATH=/usr/bin:/bin and HOME, and must succeed without "Resource not found" or a missing
-workspace. Writes a JUnit file (catkin's run_tests target) at the path given as the only argument."""
+workspace. Writes a JUnit file (catkin's run_tests target) at the path given as the only argument, and prints
+one line per case."""
 import os
 import subprocess
 import sys
@@ -52,7 +53,7 @@ def main():
     failures = sum(1 for c in cases if c[2])
     os.makedirs(os.path.dirname(out), exist_ok=True)
     with open(out, "w") as f:
-        f.write('<?xml version="1.0" encoding="UTF-8"?>\n<testsuite name="fresh_shell" tests="%d" failures="%d">\n'
+        f.write('<?xml version="1.0" encoding="UTF-8"?>\n<testsuite name="fresh_shell" tests="%d" errors="0" failures="%d">\n'
                 % (len(cases), failures))
         for name, command, problems, text, seconds in cases:
             f.write('  <testcase classname="FreshShell" name="%s" time="%.2f">\n' % (name, seconds))
@@ -61,7 +62,9 @@ def main():
                                                                       escape(command + "\n" + text[-4000:])))
             f.write("  </testcase>\n")
         f.write("</testsuite>\n")
-    return 1 if failures else 0
+    # As catkin's test wrappers: the verdict is in the result file (scripts/test reads them all); a non-zero exit
+    # would stop `make run_tests` before the other tests.
+    return 0
 
 
 if __name__ == "__main__":

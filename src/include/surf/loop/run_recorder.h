@@ -60,7 +60,8 @@ class RunRecorder : public ExperimentObserver {
   double last_progress_ = -1e9;
   RunEta eta_;
   RunOutcome outcome_;                 // evaluations, feedback and time split, for the summary
-  double round_training_seconds_ = 0;  // the open round's reward training so far (from its progress reports)
+  // The open round's reward training and teacher time so far (from its progress reports).
+  double round_training_seconds_ = 0, round_teacher_seconds_ = 0;
   int64_t start_step_ = 0;  // the step this process began at (a resumed run times its own steps)
   double last_eval_mean_ = NAN;
   int64_t last_checkpoint_step_ = 0;

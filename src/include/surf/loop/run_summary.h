@@ -16,7 +16,9 @@ struct RunOutcome {
   int64_t steps = 0;
   double wall_seconds = 0.0;  // this process's
   TimeSplit time;
-  double reward_training_seconds = 0.0, teacher_seconds = 0.0;  // the feedback rounds' time, split
+  // Of the feedback rounds' time (time.feedback_rounds): reward-model training and the teacher's answers, from the
+  // learner's progress reports; the rest is query sampling, model scoring and messaging.
+  double reward_training_seconds = 0.0, teacher_seconds = 0.0;
   bool evaluated = false;
   EvaluationSummary last;       // valid when evaluated
   double best_mean = 0.0;       // the best evaluation's mean return (valid when evaluated)
