@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
 #include <immintrin.h>
 #endif
 
@@ -43,16 +43,27 @@ void Adam::zero_grad() {
 }
 
 void Adam::step() {
+  begin_step();
+  apply_step(0, parameters_.size());
+}
+
+void Adam::begin_step() {
   for (Parameter* p : parameters_) {
     require(p->grad().allFinite(), str("Adam: gradient of '", p->name(), "' is not finite"));
   }
   ++steps_;
+}
+
+void Adam::apply_step(size_t begin, size_t end) {
+  require(begin <= end && end <= parameters_.size(),
+          str("Adam apply_step: range [", begin, ", ", end, ") outside [0, ", parameters_.size(), ")"));
+  require(steps_ > 0, "Adam apply_step: begin_step() first");
   // PyTorch: p -= lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps).
   const double t = static_cast<double>(steps_);
   const float step_size = static_cast<float>(config_.lr / (1.0 - std::pow(double(config_.beta1), t)));
   const float inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(1.0 - std::pow(double(config_.beta2), t)));
   const float b1 = config_.beta1, b2 = config_.beta2, eps = config_.eps;
-  for (size_t i = 0; i < parameters_.size(); ++i) {
+  for (size_t i = begin; i < end; ++i) {
     const float* g = parameters_[i]->grad().data();
     float* value = parameters_[i]->mutable_value().data();
     float* m = first_moment_[i].data();
@@ -76,6 +87,24 @@ void Adam::step() {
       _mm512_storeu_ps(m + j, mj);
       _mm512_storeu_ps(v + j, vj);
       _mm512_storeu_ps(value + j, _mm512_sub_ps(_mm512_loadu_ps(value + j), update));
+    }
+#elif defined(__AVX2__) && defined(__FMA__)
+    // The AVX2 form of the scalar loop below exactly as GCC compiles it with -march=native (it contracts
+    // b1 * m + (1 - b1) * g, b2 * v + (1 - b2) * g * g and sqrt(v) * c + eps into FMAs), 8 lanes at a time:
+    // the scalar loop was 5 % of a fast-preset SAC update on this AVX2 machine. Bit-identical results.
+    const __m256 vb1 = _mm256_set1_ps(b1), vb1c = _mm256_set1_ps(1.0f - b1);
+    const __m256 vb2 = _mm256_set1_ps(b2), vb2c = _mm256_set1_ps(1.0f - b2);
+    const __m256 vstep = _mm256_set1_ps(step_size), vbc2 = _mm256_set1_ps(inv_sqrt_bc2);
+    const __m256 veps = _mm256_set1_ps(eps);
+    for (; j + 8 <= n; j += 8) {
+      const __m256 gj = _mm256_loadu_ps(g + j);
+      const __m256 mj = _mm256_fmadd_ps(vb1, _mm256_loadu_ps(m + j), _mm256_mul_ps(vb1c, gj));
+      const __m256 vj = _mm256_fmadd_ps(vb2, _mm256_loadu_ps(v + j), _mm256_mul_ps(_mm256_mul_ps(vb2c, gj), gj));
+      const __m256 denom = _mm256_fmadd_ps(_mm256_sqrt_ps(vj), vbc2, veps);
+      const __m256 update = _mm256_div_ps(_mm256_mul_ps(vstep, mj), denom);
+      _mm256_storeu_ps(m + j, mj);
+      _mm256_storeu_ps(v + j, vj);
+      _mm256_storeu_ps(value + j, _mm256_sub_ps(_mm256_loadu_ps(value + j), update));
     }
 #endif
     for (; j < n; ++j) {

@@ -1,6 +1,7 @@
 #include "surf/nn/mlp.h"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <map>
 
@@ -26,6 +27,34 @@ using Bf16Buffer = std::vector<uint16_t>;
 // dimension of 1..16 is memory-bound and was measured 3-10x slower than this.
 constexpr int kNarrowLayer = 16;
 
+// dz = g * activation'(y) over one row, as plain loops over restrict pointers so GCC vectorises them (Eigen
+// 3.4 does not vectorise select(): the scalar LeakyReLU loop was 15 % of a SURF reward step). Each element is
+// the same IEEE operation as before (a compare and a select, one multiply for the leaky slope), so results are
+// bit-identical.
+void activation_derivative_row(Activation activation, const float* __restrict y, const float* __restrict g,
+                               float* __restrict dz, int64_t cols) {
+  switch (activation) {
+    case Activation::kIdentity:
+      std::copy_n(g, cols, dz);
+      break;
+    case Activation::kRelu:
+      for (int64_t c = 0; c < cols; ++c) dz[c] = y[c] > 0.0f ? g[c] : 0.0f;
+      break;
+    case Activation::kLeakyRelu:
+      for (int64_t c = 0; c < cols; ++c) {
+        const float leak = 0.01f * g[c];
+        dz[c] = y[c] > 0.0f ? g[c] : leak;
+      }
+      break;
+    case Activation::kTanh: {
+      // Eigen's packet code, as before: a plain loop here would be contracted to FMAs by GCC (other bits).
+      using Row = Eigen::Map<const Eigen::Array<float, 1, Eigen::Dynamic>>;
+      Eigen::Map<Eigen::Array<float, 1, Eigen::Dynamic>>(dz, cols) = Row(g, cols) * (1.0f - Row(y, cols).square());
+      break;
+    }
+  }
+}
+
 // One pass per row (kept in L1): dz = g * activation'(y) from the activation's output y (fp32 `y`, or the
 // bf16 `y_bf16` when non-null), the bias gradient accumulated from dz, and the bf16 copy of dz when `dz_bf16`
 // is non-null.
@@ -42,26 +71,13 @@ void activation_backward(Activation activation, const Matrix& y, const uint16_t*
         std::memcpy(&y_row[c], &bits, sizeof(bits));
       }
     }
-    const Eigen::Map<const Eigen::Array<float, 1, Eigen::Dynamic>> yr(y_bf16 ? y_row.data() : y.row(r).data(),
-                                                                      cols);
-    const auto gr = g.row(r).array();
-    auto dzr = dz.row(r).array();
-    switch (activation) {
-      case Activation::kIdentity:
-        dzr = gr;
-        break;
-      case Activation::kRelu:
-        dzr = (yr > 0.0f).select(gr, 0.0f);
-        break;
-      case Activation::kLeakyRelu:
-        dzr = (yr > 0.0f).select(gr, 0.01f * gr);
-        break;
-      case Activation::kTanh:
-        dzr = gr * (1.0f - yr.square());
-        break;
+    const float* yr = y_bf16 ? y_row.data() : y.row(r).data();
+    float* dzr = dz.row(r).data();
+    activation_derivative_row(activation, yr, g.row(r).data(), dzr, cols);
+    if (bias_grad) {
+      for (int64_t c = 0; c < cols; ++c) bias_grad[c] += dzr[c];
     }
-    if (bias_grad) Eigen::Map<Eigen::RowVectorXf>(bias_grad, cols) += dz.row(r);
-    if (dz_bf16) detail::to_bf16(dz.row(r).data(), dz_bf16 + r * cols, cols);
+    if (dz_bf16) detail::to_bf16(dzr, dz_bf16 + r * cols, cols);
   }
 }
 

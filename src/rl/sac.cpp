@@ -13,6 +13,7 @@
 #include "surf/nn/threading.h"
 #include "surf/rl/sac_losses.h"
 #include "surf/rl/tanh_gaussian.h"
+#include "rl/sac_overlapped_update.h"
 
 namespace surf::rl {
 
@@ -89,12 +90,18 @@ struct Sac::Impl {
   // Set when each critic's products are big enough to run on all threads: then each critic gets one thread
   // and the two run side by side instead (see parallel_pair.h).
   std::unique_ptr<ParallelPair> pair;
+  // Set when every product runs on one thread anyway: the whole update is scheduled on two threads
+  // (sac_overlapped_update.h; same results as the sequential update).
+  bool overlap = false;
+  detail::OverlapWorkspace overlap_work;
 
   Impl(const SacConfig& c, uint64_t seed) : config(c), rng(seed) {
     config.validate();
-    if (critics_side_by_side(config)) pair = std::make_unique<ParallelPair>();
+    overlap = detail::overlapped_update_applies(config);
+    if (overlap || critics_side_by_side(config)) pair = std::make_unique<ParallelPair>();
     actor =
         std::make_unique<Mlp>(net_spec(config, config.obs_dim, 2 * config.action_dim), rng, config.precision);
+    if (overlap) actor->set_max_threads(1);  // its products are single-threaded already; keep them so
     log_alpha.mutable_value()(0, 0) = std::log(config.init_temperature);
     actor_optimizer = std::make_unique<Adam>(actor->parameters(), adam_config(config, config.actor_lr));
     alpha_optimizer =
@@ -169,6 +176,28 @@ SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const Intr
               batch.next_obs.rows() == n && batch.action.cols() == c.action_dim && batch.action.rows() == n &&
               batch.reward.rows() == n && batch.not_done_no_max.rows() == n,
           "Sac update: batch shapes do not match the agent's dims");
+  if (im.overlap) {
+    const Matrix* reward = &batch.reward;
+    if (intrinsic) {
+      (*intrinsic)(batch.obs, im.reward);
+      require(im.reward.rows() == n && im.reward.cols() == 1,
+              str("Sac update: intrinsic reward is ", im.reward.rows(), "x", im.reward.cols(), ", expected ", n,
+                  "x1"));
+      require(im.reward.allFinite(), "Sac update: intrinsic reward contains NaN or infinite values");
+      reward = &im.reward;
+    }
+    // The same draws in the same order as the sequential update below.
+    fill_normal(im.overlap_work.noise_next, n, c.action_dim, im.rng);
+    if (step % c.actor_update_frequency == 0) fill_normal(im.overlap_work.noise_actor, n, c.action_dim, im.rng);
+    const detail::OverlapNets nets{*im.actor,           *im.q1,
+                                   *im.q2,              *im.target1,
+                                   *im.target2,         *im.actor_optimizer,
+                                   *im.critic_optimizer, *im.alpha_optimizer,
+                                   im.log_alpha,        *im.pair};
+    const SacUpdateStats stats = detail::overlapped_update(c, nets, batch, *reward, step, im.overlap_work);
+    ++im.updates;
+    return stats;
+  }
   SacUpdateStats stats;
   auto clock = std::chrono::steady_clock::now();
 

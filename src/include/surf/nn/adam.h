@@ -27,6 +27,12 @@ class Adam {
 
   // One update from the accumulated gradients (throws if a gradient is non-finite; nothing is changed then).
   void step();
+  // step() in parts, for updating disjoint parameter ranges on different threads: begin_step() once (checks
+  // every gradient, advances the step count), then apply_step(begin, end) over parameter index ranges that
+  // together cover [0, num_parameters()) once, concurrently if wanted. Same result as step().
+  void begin_step();
+  void apply_step(size_t begin, size_t end);
+  size_t num_parameters() const { return parameters_.size(); }
   void zero_grad();  // zeroes every parameter's gradient
   int64_t steps() const { return steps_; }
   const AdamConfig& config() const { return config_; }
