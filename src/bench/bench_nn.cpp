@@ -1,6 +1,7 @@
 // surf_bench_nn: matmul peak, MLP training-step throughput and SAC update time, fp32 and bf16.
 // Usage: surf_bench_nn [--json FILE] [--quick] [--threads N]
 #include "bench_report.h"
+#include "roofline.h"
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -61,36 +62,9 @@ Timing time_it(int warmup, int reps, const std::function<void()>& f) {
 
 using bench::load_average;
 
-double matmul_peak(Precision precision, int64_t n, int reps) {
-  nn::detail::GemmDesc d;
-  d.m = d.n = d.k = n;
-  d.type = precision == Precision::kBf16 ? nn::detail::DType::kBf16 : nn::detail::DType::kF32;
-  nn::detail::Gemm gemm(d);
-  const size_t elements = static_cast<size_t>(n * n);
-  std::vector<float> a(elements, 0.5f), b(elements, 0.25f), c(elements);
-  std::vector<uint16_t> a16(elements), b16(elements);
-  nn::detail::to_bf16(a.data(), a16.data(), elements);
-  nn::detail::to_bf16(b.data(), b16.data(), elements);
-  const void* pa = d.type == nn::detail::DType::kBf16 ? static_cast<const void*>(a16.data()) : a.data();
-  const void* pb = d.type == nn::detail::DType::kBf16 ? static_cast<const void*>(b16.data()) : b.data();
-  std::printf("  %s %ldx%ldx%ld kernel %s\n", nn::to_string(precision).c_str(), n, n, n,
-              gemm.kernel().c_str());
-  const Timing t = time_it(1, reps, [&] { gemm.run(pa, pb, nullptr, c.data()); });
-  return 2.0 * n * n * n / (t.best * 1e-3) / 1e9;
-}
-
-// FLOP of one forward (2 i o per sample), backward with parameter and input gradients (4 i o), and the
-// variants the implementation actually runs (parameters only: no first-layer input product; input only: 2 i
-// o).
-struct NetFlops {
-  double forward, backward_all, backward_params, backward_input;
-};
-NetFlops net_flops(const nn::MlpSpec& spec, int64_t batch) {
-  const double macs = static_cast<double>(spec.macs_per_sample()) * batch;
-  const double first =
-      static_cast<double>(spec.input_dim) * (spec.hidden.empty() ? spec.output_dim : spec.hidden[0]) * batch;
-  return {2 * macs, 4 * macs, 4 * macs - 2 * first, 2 * macs};
-}
+using bench::matmul_peak;
+using bench::net_flops;
+using bench::NetFlops;
 
 nn::MlpSpec sac_net(const rl::SacConfig& c, int in, int out) {
   nn::MlpSpec s;
@@ -132,9 +106,10 @@ void usage() {
       "usage: surf_bench_nn [--json FILE] [--quick] [--threads N]\n"
       "  Measures on this machine: the oneDNN matmul peak (4096^3, best of several) in fp32 and bf16, one "
       "MLP\n"
-      "  forward+backward+Adam step, and one SAC update for the DMControl / Meta-world / small "
+      "  forward+backward+Adam step, one SAC update for the DMControl / Meta-world / small / fast "
       "configurations,\n"
-      "  each with its fraction of the measured peak. --json writes the figures as a list of\n"
+      "  each with its fraction of the measured peak, and each configuration's hidden-layer products\n"
+      "  alone. --json writes the figures as a list of\n"
       "  {\"name\", \"value\", \"unit\"} records. --quick uses fewer repetitions (noisier). --threads N caps "
       "the\n"
       "  threads per product (default: SURF_NN_THREADS or all hardware threads).\n");
@@ -248,9 +223,12 @@ int main(int argc, char** argv) {
     rl::SacConfig config;
     int reps;
   };
+  rl::SacConfig fast = rl::SacConfig::small(24, 6);
+  fast.batch_size = 512;  // the experiment's fast preset (launch/config/experiment.yaml): 2x256, batch 512
   const SacCase cases[] = {{"dmc", rl::SacConfig::dmcontrol(24, 6), quick ? 5 : 15},
                            {"mw", rl::SacConfig::metaworld(39, 4), quick ? 10 : 40},
-                           {"small", rl::SacConfig::small(24, 6), quick ? 30 : 150}};
+                           {"small", rl::SacConfig::small(24, 6), quick ? 30 : 150},
+                           {"fast", fast, quick ? 20 : 80}};
   for (const SacCase& sc : cases) {
     for (Precision p : precisions) {
       rl::SacConfig c = sc.config;
@@ -287,6 +265,31 @@ int main(int argc, char** argv) {
       for (int i = 0; i < 4; ++i) {
         records.push_back({"sac_phase_ms/" + suffix + "/" + phase_names[i], phases[i] / counted, "ms"});
       }
+    }
+  }
+  // Each configuration's hidden-layer products alone, on one thread and on all: what the update's products
+  // could reach at best (the small configurations run every product on one thread, two at a time).
+  std::printf("\n== hidden-layer products alone (median GFLOP/s, %% of the all-thread peak)\n");
+  for (const SacCase& sc : cases) {
+    const rl::SacConfig& c = sc.config;
+    const int64_t width = c.hidden.front();
+    for (Precision p : precisions) {
+      std::printf("  %-5s %-5s %ldx%ldx%ld:", sc.name, nn::to_string(p).c_str(), static_cast<long>(c.batch_size),
+                  static_cast<long>(width), static_cast<long>(width));
+      for (bench::LayerProduct kind :
+           {bench::LayerProduct::kForward, bench::LayerProduct::kWeightGrad, bench::LayerProduct::kInputGrad}) {
+        for (int t : {1, threads}) {
+          const double rate =
+              bench::layer_product_rate(p, kind, c.batch_size, width, width, t, quick ? 3 : 7);
+          std::printf("  %s/%dt %.1f (%.0f%%)", bench::to_string(kind), t, rate,
+                      100 * rate / peak[static_cast<int>(p)]);
+          records.push_back({std::string("layer_product_gflops/") + sc.name + "/" + bench::to_string(kind) + "/" +
+                                 std::to_string(t) + "t/" + nn::to_string(p),
+                             rate, "GFLOP/s"});
+          if (threads == 1) break;
+        }
+      }
+      std::printf("\n");
     }
   }
   std::printf("\nload average (1 min) at the end: %s\n", load_average().c_str());

@@ -2,6 +2,7 @@
 // PEBBLE epoch over 1000 labels (segment 50), fp32 and bf16; PEBBLE's k-NN state-entropy call.
 // Usage: surf_bench_reward [--json FILE] [--quick]
 #include "bench_report.h"
+#include "roofline.h"
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -12,6 +13,8 @@
 #include <thread>
 #include <vector>
 
+#include "reward/pair_batch.h"
+#include "surf/nn/threading.h"
 #include "surf/reward/reward_update.h"
 #include "surf/rl/state_entropy.h"
 
@@ -59,9 +62,24 @@ void usage() {
       "  Times one SURF reward step (100 labelled + 512 unlabelled pairs of 60 steps, mu 4, 3 members 3x256,\n"
       "  obs 24 + action 6) and one PEBBLE epoch (1000 labelled pairs of 50 steps, batch 128) in fp32 and bf16\n"
       "  (medians), and the k-NN state-entropy reward (batch 1024 x buffer 10000, obs 24 and 78).\n"
+      "  With the matmul peak of the same run (4096^3), the FLOP each executes and its fraction of that peak.\n"
       "  --json writes [{name, value, unit}]: surf_step_s/{fp32,bf16} (every unlabelled pair trained),\n"
+      "  surf_step_gflop, surf_step_peak_fraction/{fp32,bf16}, pebble_epoch_gflop,\n"
+      "  pebble_epoch_peak_fraction/{fp32,bf16}, matmul_peak_gflops/{fp32,bf16},\n"
       "  surf_step_no_confident_s/{fp32,bf16} (compact path, no pair above tau), pebble_epoch_s/{fp32,bf16},\n"
       "  state_entropy_s/{24,78}.\n");
+}
+
+// FLOP one training pass (forward + parameter-only backward, as the updates run it) executes over blocks of
+// `pairs` pairs (padded as the update pads them) of `length`-step segments, summed over `members`.
+double training_flops(const nn::MlpSpec& spec, const std::vector<int>& block_pairs, int cap, int length,
+                      int members) {
+  double flops = 0;
+  for (int pairs : block_pairs) {
+    const bench::NetFlops f = bench::net_flops(spec, int64_t(2) * detail::padded_pairs(pairs, cap) * length);
+    flops += f.forward + f.backward_params;
+  }
+  return flops * members;
 }
 
 }  // namespace
@@ -90,6 +108,15 @@ int main(int argc, char** argv) {
   std::vector<nn::Precision> precisions = {nn::Precision::kFp32};
   if (nn::cpu_supports_bf16()) precisions.push_back(nn::Precision::kBf16);
   const int reps = quick ? 3 : 7;
+  // The matmul peak of this run (as surf_bench_nn: 4096^3 on all threads, best of a few), the denominator of
+  // the fractions below.
+  double peak[3] = {0, 0, 0};
+  std::printf("matmul peak (oneDNN, 4096^3, %d threads, best of %d)\n", nn::max_threads(), quick ? 2 : 3);
+  for (nn::Precision p : precisions) {
+    peak[int(p)] = bench::matmul_peak(p, 4096, quick ? 2 : 3);
+    std::printf("  %-5s %8.1f GFLOP/s\n", nn::to_string(p).c_str(), peak[int(p)]);
+    records.push_back({"matmul_peak_gflops/" + nn::to_string(p), peak[int(p)], "GFLOP/s"});
+  }
 
   for (nn::Precision p : precisions) {
     Rng rng(1);
@@ -110,8 +137,16 @@ int main(int argc, char** argv) {
     // pairs are confident). Then the compact path with no confident pair (a fresh model at tau 0.99).
     surf.skip_unconfident_pairs = false;
     const double surf_s = median_time(2, reps, [&] { surf_update(ensemble, labelled, &unlabelled, surf, rng); });
-    std::printf("  SURF step   %-5s %8.3f s   (reference fp32 1.85 s; target <= 0.25 s bf16)\n", name.c_str(), surf_s);
+    const double surf_flops =
+        training_flops(config.member_spec(), {100}, surf.batch_size, 60, config.members) +
+        training_flops(config.member_spec(), {surf.batch_size * surf.mu}, surf.batch_size * surf.mu, 60,
+                       config.members);
+    const double surf_fraction = surf_flops / surf_s / 1e9 / peak[int(p)];
+    std::printf("  SURF step   %-5s %8.3f s   %6.1f GFLOP  %6.1f GFLOP/s  %5.1f%% of peak  (reference fp32 1.85 s)\n",
+                name.c_str(), surf_s, surf_flops / 1e9, surf_flops / surf_s / 1e9, 100 * surf_fraction);
     records.push_back({"surf_step_s/" + name, surf_s, "s"});
+    records.push_back({"surf_step_gflop", surf_flops / 1e9, "GFLOP"});
+    records.push_back({"surf_step_peak_fraction/" + name, surf_fraction, "fraction"});
     surf.skip_unconfident_pairs = true;
     const double compact_s =
         median_time(2, reps, [&] { surf_update(ensemble, labelled, &unlabelled, surf, rng); });
@@ -125,8 +160,17 @@ int main(int argc, char** argv) {
     pebble.stop_accuracy = 2.0;
     const double epoch_s =
         median_time(1, quick ? 2 : 5, [&] { pebble_update(ensemble, pebble_store, pebble, rng); });
-    std::printf("  PEBBLE epoch %-5s %8.3f s   (reference fp32 3.9 s; target <= 0.5 s)\n", name.c_str(), epoch_s);
+    std::vector<int> pebble_blocks;
+    for (int start = 0; start < pebble_store.size(); start += pebble.batch_size)
+      pebble_blocks.push_back(std::min<int>(pebble.batch_size, pebble_store.size() - start));
+    const double pebble_flops =
+        training_flops(config.member_spec(), pebble_blocks, pebble.batch_size, 50, config.members);
+    const double pebble_fraction = pebble_flops / epoch_s / 1e9 / peak[int(p)];
+    std::printf("  PEBBLE epoch %-5s %8.3f s   %6.1f GFLOP  %6.1f GFLOP/s  %5.1f%% of peak  (reference fp32 3.9 s)\n",
+                name.c_str(), epoch_s, pebble_flops / 1e9, pebble_flops / epoch_s / 1e9, 100 * pebble_fraction);
     records.push_back({"pebble_epoch_s/" + name, epoch_s, "s"});
+    records.push_back({"pebble_epoch_gflop", pebble_flops / 1e9, "GFLOP"});
+    records.push_back({"pebble_epoch_peak_fraction/" + name, pebble_fraction, "fraction"});
   }
 
   for (int dim : {24, 78}) {

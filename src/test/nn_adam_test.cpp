@@ -63,6 +63,28 @@ TEST(AdamTest, SharedOverSeveralNetsAndRejectsNonFiniteGradients) {
   EXPECT_THROW(Adam(all, bad), std::invalid_argument);
 }
 
+TEST(AdamTest, StepInPartsEqualsStep) {
+  // Sizes with a vector body and a scalar tail (8- and 16-lane loops).
+  Parameter a1("a", 5, 7), b1("b", 1, 19), a2("a", 5, 7), b2("b", 1, 19);
+  Adam whole({&a1, &b1}, AdamConfig{}), parts({&a2, &b2}, AdamConfig{});
+  EXPECT_EQ(parts.num_parameters(), 2u);
+  EXPECT_THROW(parts.apply_step(0, 2), std::invalid_argument);  // before begin_step()
+  for (int t = 1; t <= 4; ++t) {
+    for (Parameter* p : {&a1, &b1, &a2, &b2}) {
+      for (int64_t i = 0; i < p->size(); ++i)
+        p->mutable_grad().data()[i] = std::sin(0.37f * float(i + 1) * float(t)) * (p == &b1 || p == &b2 ? 3 : 1);
+    }
+    whole.step();
+    parts.begin_step();
+    parts.apply_step(1, 2);  // any order, as two threads would
+    parts.apply_step(0, 1);
+  }
+  EXPECT_EQ(a1.value(), a2.value());
+  EXPECT_EQ(b1.value(), b2.value());
+  EXPECT_EQ(whole.steps(), parts.steps());
+  EXPECT_THROW(parts.apply_step(1, 3), std::invalid_argument);
+}
+
 TEST(AdamTest, StateRoundTripGivesIdenticalNextSteps) {
   const std::string path = ::testing::TempDir() + "adam_state.ckpt";
   auto make = [](Parameter& p) {

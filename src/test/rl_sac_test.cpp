@@ -6,6 +6,8 @@
 #include <cstdio>
 
 #include "surf/rl/parallel_pair.h"
+#include "rl/sac_overlapped_update.h"
+#include "surf/nn/threading.h"
 #include "surf/rl/sac.h"
 
 namespace surf::rl {
@@ -179,6 +181,50 @@ TEST(SacTest, CriticsSideBySideGiveIdenticalResults) {
   }
   const auto va = all_values(a), vb = all_values(b);
   for (size_t i = 0; i < va.size(); ++i) EXPECT_EQ(va[i], vb[i]) << "parameter " << i;
+}
+
+// The two-thread schedule for single-threaded shapes against the sequential update: same parameters, same
+// statistics, bit for bit, on actor steps and non-actor steps, with the stored and an intrinsic reward.
+void expect_overlap_matches_sequential(nn::Precision precision) {
+  SacConfig config = tiny_config(precision);
+  config.actor_update_frequency = 2;  // steps 1, 3 skip the actor: both branches of the schedule run
+  SacConfig sequential = config;
+  sequential.parallel_critics = false;
+  ASSERT_TRUE(detail::overlapped_update_applies(config));
+  ASSERT_FALSE(detail::overlapped_update_applies(sequential));
+  const ReplayBuffer buffer = random_buffer(1000, 9);
+  Sac a(config, 13), b(sequential, 13);
+  const IntrinsicReward intrinsic = [](const Matrix& obs, Matrix& reward) { reward = obs.col(0) * 0.5f; };
+  for (int step = 1; step <= 6; ++step) {
+    const IntrinsicReward* r = step >= 5 ? &intrinsic : nullptr;
+    const SacUpdateStats sa = a.update(buffer, step, r), sb = b.update(buffer, step, r);
+    EXPECT_EQ(sa.critic_loss, sb.critic_loss) << "step " << step;
+    EXPECT_EQ(sa.actor_loss, sb.actor_loss) << "step " << step;
+    EXPECT_EQ(sa.alpha_loss, sb.alpha_loss) << "step " << step;
+    EXPECT_EQ(sa.alpha, sb.alpha) << "step " << step;
+    EXPECT_EQ(sa.entropy, sb.entropy) << "step " << step;
+    EXPECT_EQ(sa.mean_q, sb.mean_q) << "step " << step;
+    EXPECT_EQ(sa.actor_updated, sb.actor_updated);
+    EXPECT_EQ(sa.target_updated, sb.target_updated);
+  }
+  const auto va = all_values(a), vb = all_values(b);
+  ASSERT_EQ(va.size(), vb.size());
+  for (size_t i = 0; i < va.size(); ++i) EXPECT_EQ(va[i], vb[i]) << "parameter " << i;
+  EXPECT_NE(all_values(a)[0], Sac(config, 13).actor().parameters()[0]->value());  // the updates did move it
+}
+
+TEST(SacTest, OverlappedUpdateIsBitIdenticalToSequential) {
+  if (nn::max_threads() < 2) GTEST_SKIP() << "one thread: the overlapped schedule is never used";
+  expect_overlap_matches_sequential(nn::Precision::kFp32);
+  if (nn::cpu_supports_bf16()) expect_overlap_matches_sequential(nn::Precision::kBf16);
+}
+
+TEST(SacTest, OverlappedUpdateOnlyForSingleThreadedShapes) {
+  if (nn::max_threads() < 2) GTEST_SKIP() << "one thread";
+  EXPECT_TRUE(detail::overlapped_update_applies(SacConfig::small(24, 6)));
+  EXPECT_TRUE(detail::overlapped_update_applies(SacConfig::metaworld(39, 4)));
+  // 1024-wide layers at batch 1024 (2.1 GFLOP products) run on all threads: the side-by-side critics instead.
+  EXPECT_FALSE(detail::overlapped_update_applies(SacConfig::dmcontrol(24, 6)));
 }
 
 TEST(ParallelPairTest, RunsBothAndPropagatesErrors) {
