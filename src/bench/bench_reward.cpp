@@ -173,6 +173,30 @@ int main(int argc, char** argv) {
     records.push_back({"pebble_epoch_peak_fraction/" + name, pebble_fraction, "fraction"});
   }
 
+  // The SURF step's unlabelled-block products alone (61440 rows = 512 pairs x 2 x 60 steps), on all threads
+  // as the step runs them: the rate its matmul work could reach at best.
+  std::printf("\nSURF unlabelled-block products alone (median GFLOP/s, %% of peak, %d threads)\n", nn::max_threads());
+  for (nn::Precision p : precisions) {
+    struct Layer {
+      const char* name;
+      int in, out;
+    };
+    for (const Layer& layer : {Layer{"hidden", 256, 256}, Layer{"first", obs_dim + action_dim, 256}}) {
+      std::printf("  %-5s %-6s 61440x%dx%d:", nn::to_string(p).c_str(), layer.name, layer.in, layer.out);
+      for (bench::LayerProduct kind :
+           {bench::LayerProduct::kForward, bench::LayerProduct::kWeightGrad, bench::LayerProduct::kInputGrad}) {
+        if (kind == bench::LayerProduct::kInputGrad && layer.in < 256) continue;  // never run (data input)
+        const double rate = bench::layer_product_rate(p, kind, 61440, layer.in, layer.out, nn::max_threads(),
+                                                      quick ? 2 : 4);
+        std::printf("  %s %.1f (%.0f%%)", bench::to_string(kind), rate, 100 * rate / peak[int(p)]);
+        records.push_back({std::string("layer_product_gflops/surf_") + layer.name + "/" + bench::to_string(kind) +
+                               "/" + nn::to_string(p),
+                           rate, "GFLOP/s"});
+      }
+      std::printf("\n");
+    }
+  }
+
   for (int dim : {24, 78}) {
     Rng rng(2);
     nn::Matrix buffer(10000, dim), batch(1024, dim);

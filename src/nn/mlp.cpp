@@ -40,12 +40,22 @@ void activation_derivative_row(Activation activation, const float* __restrict y,
     case Activation::kRelu:
       for (int64_t c = 0; c < cols; ++c) dz[c] = y[c] > 0.0f ? g[c] : 0.0f;
       break;
-    case Activation::kLeakyRelu:
-      for (int64_t c = 0; c < cols; ++c) {
-        const float leak = 0.01f * g[c];
-        dz[c] = y[c] > 0.0f ? g[c] : leak;
+    case Activation::kLeakyRelu: {
+      // GCC will not if-convert a loop with a multiply on one branch (it may trap), so spell out the vectors:
+      // both sides computed, then a lane select.
+      using Vec8 = float __attribute__((vector_size(32)));
+      int64_t c = 0;
+      for (; c + 8 <= cols; c += 8) {
+        Vec8 yv, gv;
+        std::memcpy(&yv, y + c, sizeof(yv));
+        std::memcpy(&gv, g + c, sizeof(gv));
+        const Vec8 leak = 0.01f * gv;
+        const Vec8 out = yv > 0.0f ? gv : leak;
+        std::memcpy(dz + c, &out, sizeof(out));
       }
+      for (; c < cols; ++c) dz[c] = y[c] > 0.0f ? g[c] : 0.01f * g[c];
       break;
+    }
     case Activation::kTanh: {
       // Eigen's packet code, as before: a plain loop here would be contracted to FMAs by GCC (other bits).
       using Row = Eigen::Map<const Eigen::Array<float, 1, Eigen::Dynamic>>;
