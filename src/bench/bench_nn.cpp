@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "nn/gemm.h"
+#include "rl/sac_overlapped_update.h"
 #include "surf/nn/adam.h"
 #include "surf/nn/mlp.h"
 #include "surf/nn/threading.h"
@@ -264,6 +265,30 @@ int main(int argc, char** argv) {
       const char* phase_names[4] = {"target", "critic", "actor", "polyak"};
       for (int i = 0; i < 4; ++i) {
         records.push_back({"sac_phase_ms/" + suffix + "/" + phase_names[i], phases[i] / counted, "ms"});
+      }
+      if (rl::detail::overlapped_update_applies(c)) {
+        // The two-thread schedule against the sequential one, alternating update by update so both see the
+        // same machine load.
+        rl::SacConfig sequential_config = c;
+        sequential_config.parallel_critics = false;
+        rl::Sac sequential(sequential_config, 1);
+        int64_t step_a = 0, step_b = 0;
+        std::vector<double> overlapped_ms, sequential_ms;
+        for (int i = 0; i < sc.reps + 3; ++i) {
+          double start = now_ms();
+          agent.update_on_batch(batch, ++step_a);
+          if (i >= 3) overlapped_ms.push_back(now_ms() - start);
+          start = now_ms();
+          sequential.update_on_batch(batch, ++step_b);
+          if (i >= 3) sequential_ms.push_back(now_ms() - start);
+        }
+        std::sort(overlapped_ms.begin(), overlapped_ms.end());
+        std::sort(sequential_ms.begin(), sequential_ms.end());
+        const double a = overlapped_ms[overlapped_ms.size() / 2], b = sequential_ms[sequential_ms.size() / 2];
+        std::printf("  %-5s %-5s interleaved: two-thread schedule %.2f ms (best %.2f), sequential %.2f ms (best %.2f)\n",
+                    sc.name, nn::to_string(p).c_str(), a, overlapped_ms.front(), b, sequential_ms.front());
+        records.push_back({"sac_update_interleaved_ms/" + suffix + "/overlapped", a, "ms"});
+        records.push_back({"sac_update_interleaved_ms/" + suffix + "/sequential", b, "ms"});
       }
     }
   }

@@ -229,7 +229,15 @@ SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const Intr
   im.critic_optimizer->zero_grad();
   concat_columns(batch.obs, batch.action, im.obs_action);
   stats.critic_loss = critic_loss(*im.q1, *im.q2, im.obs_action, im.y, true, &im.losses, im.pair.get());
-  im.critic_optimizer->step();
+  if (im.pair) {
+    // Adam is elementwise: each critic's half on its own thread gives the same values as one step().
+    const size_t split = im.q1->parameters().size();
+    im.critic_optimizer->begin_step();
+    im.pair->run([&] { im.critic_optimizer->apply_step(0, split); },
+                 [&] { im.critic_optimizer->apply_step(split, im.critic_optimizer->num_parameters()); });
+  } else {
+    im.critic_optimizer->step();
+  }
   stats.mean_q = im.y.cast<double>().mean();
   stats.ms_critic = elapsed_ms(clock);
 
