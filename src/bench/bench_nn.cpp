@@ -285,7 +285,8 @@ int main(int argc, char** argv) {
         std::sort(overlapped_ms.begin(), overlapped_ms.end());
         std::sort(sequential_ms.begin(), sequential_ms.end());
         const double a = overlapped_ms[overlapped_ms.size() / 2], b = sequential_ms[sequential_ms.size() / 2];
-        std::printf("  %-5s %-5s interleaved: two-thread schedule %.2f ms (best %.2f), sequential %.2f ms (best %.2f)\n",
+        std::printf("  %-5s %-5s interleaved: two-thread schedule %.2f ms (best %.2f), sequential %.2f ms"
+                    " (best %.2f)\n",
                     sc.name, nn::to_string(p).c_str(), a, overlapped_ms.front(), b, sequential_ms.front());
         records.push_back({"sac_update_interleaved_ms/" + suffix + "/overlapped", a, "ms"});
         records.push_back({"sac_update_interleaved_ms/" + suffix + "/sequential", b, "ms"});

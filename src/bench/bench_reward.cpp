@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
     std::printf("  SURF step   %-5s %8.3f s   %6.1f GFLOP  %6.1f GFLOP/s  %5.1f%% of peak  (reference fp32 1.85 s)\n",
                 name.c_str(), surf_s, surf_flops / 1e9, surf_flops / surf_s / 1e9, 100 * surf_fraction);
     records.push_back({"surf_step_s/" + name, surf_s, "s"});
-    records.push_back({"surf_step_gflop", surf_flops / 1e9, "GFLOP"});
+    if (p == precisions.front()) records.push_back({"surf_step_gflop", surf_flops / 1e9, "GFLOP"});
     records.push_back({"surf_step_peak_fraction/" + name, surf_fraction, "fraction"});
     surf.skip_unconfident_pairs = true;
     const double compact_s =
@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
     std::printf("  PEBBLE epoch %-5s %8.3f s   %6.1f GFLOP  %6.1f GFLOP/s  %5.1f%% of peak  (reference fp32 3.9 s)\n",
                 name.c_str(), epoch_s, pebble_flops / 1e9, pebble_flops / epoch_s / 1e9, 100 * pebble_fraction);
     records.push_back({"pebble_epoch_s/" + name, epoch_s, "s"});
-    records.push_back({"pebble_epoch_gflop", pebble_flops / 1e9, "GFLOP"});
+    if (p == precisions.front()) records.push_back({"pebble_epoch_gflop", pebble_flops / 1e9, "GFLOP"});
     records.push_back({"pebble_epoch_peak_fraction/" + name, pebble_fraction, "fraction"});
   }
 
