@@ -5,6 +5,7 @@
 #include <cstring>
 #include <map>
 
+#include "activation_backward.h"
 #include "gemm.h"
 #include "init.h"
 #include "surf/common/check.h"
@@ -26,70 +27,6 @@ using Bf16Buffer = std::vector<uint16_t>;
 // Layers this narrow get their input gradient dz * W from a plain loop: a oneDNN product with an inner
 // dimension of 1..16 is memory-bound and was measured 3-10x slower than this.
 constexpr int kNarrowLayer = 16;
-
-// dz = g * activation'(y) over one row, as plain loops over restrict pointers so GCC vectorises them (Eigen
-// 3.4 does not vectorise select(): the scalar LeakyReLU loop was 15 % of a SURF reward step). Each element is
-// the same IEEE operation as before (a compare and a select, one multiply for the leaky slope), so results are
-// bit-identical.
-void activation_derivative_row(Activation activation, const float* __restrict y, const float* __restrict g,
-                               float* __restrict dz, int64_t cols) {
-  switch (activation) {
-    case Activation::kIdentity:
-      std::copy_n(g, cols, dz);
-      break;
-    case Activation::kRelu:
-      for (int64_t c = 0; c < cols; ++c) dz[c] = y[c] > 0.0f ? g[c] : 0.0f;
-      break;
-    case Activation::kLeakyRelu: {
-      // GCC will not if-convert a loop with a multiply on one branch (it may trap), so spell out the vectors:
-      // both sides computed, then a lane select.
-      using Vec8 = float __attribute__((vector_size(32)));
-      int64_t c = 0;
-      for (; c + 8 <= cols; c += 8) {
-        Vec8 yv, gv;
-        std::memcpy(&yv, y + c, sizeof(yv));
-        std::memcpy(&gv, g + c, sizeof(gv));
-        const Vec8 leak = 0.01f * gv;
-        const Vec8 out = yv > 0.0f ? gv : leak;
-        std::memcpy(dz + c, &out, sizeof(out));
-      }
-      for (; c < cols; ++c) dz[c] = y[c] > 0.0f ? g[c] : 0.01f * g[c];
-      break;
-    }
-    case Activation::kTanh: {
-      // Eigen's packet code, as before: a plain loop here would be contracted to FMAs by GCC (other bits).
-      using Row = Eigen::Map<const Eigen::Array<float, 1, Eigen::Dynamic>>;
-      Eigen::Map<Eigen::Array<float, 1, Eigen::Dynamic>>(dz, cols) = Row(g, cols) * (1.0f - Row(y, cols).square());
-      break;
-    }
-  }
-}
-
-// One pass per row (kept in L1): dz = g * activation'(y) from the activation's output y (fp32 `y`, or the
-// bf16 `y_bf16` when non-null), the bias gradient accumulated from dz, and the bf16 copy of dz when `dz_bf16`
-// is non-null.
-void activation_backward(Activation activation, const Matrix& y, const uint16_t* y_bf16, const Matrix& g,
-                         Matrix& dz, float* bias_grad, uint16_t* dz_bf16) {
-  const int64_t rows = g.rows(), cols = g.cols();
-  dz.resize(rows, cols);
-  Eigen::RowVectorXf y_row(y_bf16 ? cols : 0);
-  for (int64_t r = 0; r < rows; ++r) {
-    if (y_bf16) {
-      const uint16_t* src = y_bf16 + r * cols;
-      for (int64_t c = 0; c < cols; ++c) {
-        const uint32_t bits = static_cast<uint32_t>(src[c]) << 16;
-        std::memcpy(&y_row[c], &bits, sizeof(bits));
-      }
-    }
-    const float* yr = y_bf16 ? y_row.data() : y.row(r).data();
-    float* dzr = dz.row(r).data();
-    activation_derivative_row(activation, yr, g.row(r).data(), dzr, cols);
-    if (bias_grad) {
-      for (int64_t c = 0; c < cols; ++c) bias_grad[c] += dzr[c];
-    }
-    if (dz_bf16) detail::to_bf16(dzr, dz_bf16 + r * cols, cols);
-  }
-}
 
 }  // namespace
 
@@ -299,7 +236,7 @@ Matrix Mlp::predict(const Matrix& input) {
   return output;
 }
 
-const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode) {
+const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode, PairRunner* runner) {
   Impl& im = *impl_;
   require(im.last_forward != nullptr, "Mlp backward: no forward pass to differentiate (call forward first)");
   Impl::Workspace& work = *im.last_forward;
@@ -314,40 +251,24 @@ const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode) {
     Impl::LayerWork& lw = work.layers[i];
     if (im.bf16()) lw.dz_bf16.resize(work.batch * layer.out);
     const bool bf16_output = im.bf16() && i + 1 < static_cast<int>(im.layers.size());
-    activation_backward(
+    detail::activation_backward(
         layer.activation, lw.output, bf16_output ? work.layers[i + 1].input_bf16.data() : nullptr, *g, lw.dz,
         want_params ? layer.bias.mutable_grad().data() : nullptr, im.bf16() ? lw.dz_bf16.data() : nullptr);
     const void* dz = im.bf16() ? static_cast<const void*>(lw.dz_bf16.data()) : lw.dz.data();
-    if (want_params) {
-      if (!lw.grad_weight_gemm.valid()) {
-        GemmDesc d;  // dW[out, in] += dz^T[out, batch] * x[batch, in]
-        d.m = layer.out;
-        d.n = layer.in;
-        d.k = work.batch;
-        d.trans_a = true;
-        d.type = im.dtype();
-        d.max_threads = im.thread_cap;
-        d.accumulate = true;
-        lw.grad_weight_gemm = Gemm(d);
-      }
-      const void* x = im.bf16() ? static_cast<const void*>(lw.input_bf16.data())
-                                : (i == 0 ? work.input.data() : work.layers[i - 1].output.data());
-      lw.grad_weight_gemm.run(dz, x, nullptr, layer.weight.mutable_grad().data());
-    }
     const bool want_input = i > 0 || mode != GradMode::kParamsOnly;
-    if (!want_input) break;
-    lw.grad_input.resize(work.batch, layer.in);
-    if (layer.out <= kNarrowLayer) {
-      const Matrix& w = layer.weight.value();  // fp32 master weights, also in bf16 mode
-      for (int64_t r = 0; r < work.batch; ++r) {
-        auto out = lw.grad_input.row(r);
-        out = lw.dz(r, 0) * w.row(0);
-        for (int k = 1; k < layer.out; ++k) out += lw.dz(r, k) * w.row(k);
-      }
-      g = &lw.grad_input;
-      continue;
+    const bool narrow = layer.out <= kNarrowLayer;
+    if (want_params && !lw.grad_weight_gemm.valid()) {
+      GemmDesc d;  // dW[out, in] += dz^T[out, batch] * x[batch, in]
+      d.m = layer.out;
+      d.n = layer.in;
+      d.k = work.batch;
+      d.trans_a = true;
+      d.type = im.dtype();
+      d.max_threads = im.thread_cap;
+      d.accumulate = true;
+      lw.grad_weight_gemm = Gemm(d);
     }
-    if (!lw.grad_input_gemm.valid()) {
+    if (want_input && !narrow && !lw.grad_input_gemm.valid()) {
       GemmDesc d;  // dx[batch, in] = dz[batch, out] * W[out, in]
       d.m = work.batch;
       d.n = layer.in;
@@ -356,7 +277,32 @@ const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode) {
       d.max_threads = im.thread_cap;
       lw.grad_input_gemm = Gemm(d);
     }
-    lw.grad_input_gemm.run(dz, im.weight_data(layer), nullptr, lw.grad_input.data());
+    if (want_input) lw.grad_input.resize(work.batch, layer.in);
+    auto weight_gradient = [&] {
+      const void* x = im.bf16() ? static_cast<const void*>(lw.input_bf16.data())
+                                : (i == 0 ? work.input.data() : work.layers[i - 1].output.data());
+      lw.grad_weight_gemm.run(dz, x, nullptr, layer.weight.mutable_grad().data());
+    };
+    auto input_gradient = [&] {
+      if (!narrow) {
+        lw.grad_input_gemm.run(dz, im.weight_data(layer), nullptr, lw.grad_input.data());
+        return;
+      }
+      const Matrix& w = layer.weight.value();  // fp32 master weights, also in bf16 mode
+      for (int64_t r = 0; r < work.batch; ++r) {
+        auto out = lw.grad_input.row(r);
+        out = lw.dz(r, 0) * w.row(0);
+        for (int k = 1; k < layer.out; ++k) out += lw.dz(r, k) * w.row(k);
+      }
+    };
+    // The two products read the same dz and write different outputs: independent.
+    if (want_params && want_input && runner) {
+      runner->run_pair(JobRef::to(weight_gradient), JobRef::to(input_gradient));
+    } else {
+      if (want_params) weight_gradient();
+      if (want_input) input_gradient();
+    }
+    if (!want_input) break;
     g = &lw.grad_input;
   }
   if (mode == GradMode::kParamsOnly) return im.empty;

@@ -133,13 +133,10 @@ SacUpdateStats overlapped_update(const SacConfig& c, const OverlapNets& nets, co
   a.grad_log_prob.setConstant(n, 1, alpha / static_cast<float>(n));
   tanh_gaussian_backward<float>(a.sample, w.noise_actor, a.grad_action, a.grad_log_prob, c.log_std_min,
                                 c.log_std_max, a.grad_output);
-  // The actor's backward and Adam step | the Polyak update (it reads only the critics).
-  nets.pair.run(
-      [&] {
-        nets.actor.backward(a.grad_output, nn::GradMode::kParamsOnly);
-        nets.actor_optimizer.step();
-      },
-      polyak);
+  // The actor's backward with each layer's two gradient products side by side, then its Adam step | the
+  // Polyak update (it reads only the critics).
+  nets.actor.backward(a.grad_output, nn::GradMode::kParamsOnly, &nets.pair);
+  nets.pair.run([&] { nets.actor_optimizer.step(); }, polyak);
   stats.actor_loss = actor.loss;
   stats.entropy = -actor.mean_log_prob;
   stats.actor_updated = true;

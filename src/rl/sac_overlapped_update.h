@@ -2,8 +2,8 @@
 // thread (the Meta-world, small and fast presets: every product under nn::parallel_min_flops()). Each net
 // still runs exactly the products of the sequential update, in the same order, on one thread, so the result
 // is bit-identical to it; only independent work overlaps: the actor's passes with the critics' forward
-// passes, target 1 with target 2, critic 1 with critic 2 (forward, backward, Adam), the actor's backward with
-// the Polyak update.
+// passes, target 1 with target 2, critic 1 with critic 2 (forward, backward, Adam), in the actor's backward
+// each layer's weight-gradient with its input-gradient product, the actor's Adam step with the Polyak update.
 #pragma once
 
 #include <cstdint>

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <thread>
 
 #include "surf/nn/loss.h"
 #include "surf/nn/mlp.h"
@@ -174,6 +175,43 @@ TEST(MlpTest, BackwardAccumulatesAndModesAgree) {
   const Matrix input_only = net.backward(w, GradMode::kInputOnly);
   EXPECT_TRUE(input_only.isApprox(full));
   EXPECT_EQ(net.parameters()[0]->grad().norm(), 0.0f);  // kInputOnly leaves parameter gradients alone
+}
+
+// Runs the second job on a new thread while the first runs here, and counts the calls.
+class ThreadPairRunner : public PairRunner {
+ public:
+  int calls = 0;
+  void run_pair(JobRef first, JobRef second) override {
+    ++calls;
+    std::thread worker([&] { second(); });
+    first();
+    worker.join();
+  }
+};
+
+TEST(MlpTest, BackwardWithPairRunnerIsBitIdentical) {
+  for (Precision precision : {Precision::kFp32, Precision::kBf16}) {
+    if (precision == Precision::kBf16 && !cpu_supports_bf16()) continue;
+    MlpSpec spec = make_spec(Activation::kLeakyRelu, Activation::kTanh);
+    spec.hidden = {40, 32};  // wide enough for product input gradients; the 3-wide output layer uses the loop
+    Rng rng(6);
+    Mlp a(spec, rng, precision);
+    Mlp b(a);
+    const Matrix x = random_matrix(9, 7, rng), w = random_matrix(9, 3, rng);
+    ThreadPairRunner runner;
+    for (GradMode mode : {GradMode::kAll, GradMode::kParamsOnly, GradMode::kInputOnly}) {
+      a.zero_grad();
+      b.zero_grad();
+      a.forward(x);
+      b.forward(x);
+      const Matrix ga = a.backward(w, mode), gb = b.backward(w, mode, &runner);
+      EXPECT_EQ(ga, gb);
+      for (size_t i = 0; i < a.parameters().size(); ++i)
+        EXPECT_EQ(a.parameters()[i]->grad(), b.parameters()[i]->grad()) << "parameter " << i;
+    }
+    // kAll: 3 layers with both products; kParamsOnly: the first layer has none; kInputOnly: no weight products.
+    EXPECT_EQ(runner.calls, 3 + 2);
+  }
 }
 
 TEST(MlpTest, Bf16ForwardCloseToFp32) {

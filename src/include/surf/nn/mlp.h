@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "surf/common/rng.h"
+#include "surf/nn/pair_runner.h"
 #include "surf/nn/precision.h"
 #include "surf/nn/tensor.h"
 
@@ -77,7 +78,9 @@ class Mlp {
   // Backward of the last forward(): grad_output = dL/d(output), [batch, output_dim]. Parameter gradients are
   // ACCUMULATED (call zero_grad() between steps). Returns dL/d(input) (empty matrix for kParamsOnly), valid
   // until the next backward().
-  const Matrix& backward(const Matrix& grad_output, GradMode mode = GradMode::kAll);
+  // With `runner`, each layer's weight-gradient and input-gradient products run through it (side by side on
+  // two threads; same results): for nets whose products run on one thread.
+  const Matrix& backward(const Matrix& grad_output, GradMode mode = GradMode::kAll, PairRunner* runner = nullptr);
   // Inference forward into `output`; uses its own workspace, so the training cache is untouched.
   void predict(const Matrix& input, Matrix& output);
   Matrix predict(const Matrix& input);

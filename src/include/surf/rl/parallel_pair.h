@@ -9,12 +9,14 @@
 #include <thread>
 #include <type_traits>
 
+#include "surf/nn/pair_runner.h"
+
 namespace surf::rl {
 
-class ParallelPair {
+class ParallelPair : public nn::PairRunner {
  public:
   ParallelPair();
-  ~ParallelPair();
+  ~ParallelPair() override;
   ParallelPair(const ParallelPair&) = delete;
   ParallelPair& operator=(const ParallelPair&) = delete;
 
@@ -34,6 +36,7 @@ class ParallelPair {
     if (first_error) std::rethrow_exception(first_error);
     if (second_error) std::rethrow_exception(second_error);
   }
+  void run_pair(nn::JobRef first, nn::JobRef second) override { run(first, second); }
 
  private:
   struct Job {
