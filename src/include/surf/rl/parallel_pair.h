@@ -1,8 +1,12 @@
 // Runs two independent jobs at once: the first on the calling thread, the second on one persistent worker.
+// Both sides spin for a few tens of microseconds before sleeping on the condition variable: the SAC update
+// hands the worker jobs every 0.1-3 ms, and a sleeping worker on a busy machine was measured to start its job
+// only after the calling thread had finished its own (no overlap at all).
 // The SAC agent uses it for its two critics (one thread per net is faster on 2 cores than splitting every
 // product of both nets across both cores, and has far fewer synchronisation points).
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <exception>
 #include <mutex>
@@ -50,7 +54,8 @@ class ParallelPair : public nn::PairRunner {
   std::mutex mutex_;
   std::condition_variable wake_, done_;
   Job job_;
-  bool pending_ = false, busy_ = false, stop_ = false;
+  // Written under mutex_; atomic so the short spins in loop() and finish() may read them without it.
+  std::atomic<bool> pending_{false}, busy_{false}, stop_{false};
   std::exception_ptr error_;
   std::thread worker_;
 };
