@@ -30,8 +30,9 @@ std::string format_run_summary(const RunOutcome& o) {
   out << "== run finished: " << c.task << " " << c.method << " seed " << c.seed << " (preset " << c.preset << "), "
       << o.steps << " steps in " << format_duration(o.wall_seconds) << "\n";
   if (o.evaluated) {
-    std::snprintf(line, sizeof line, "final evaluation  %.1f +- %.1f at step %lld (%zu episodes)", o.last.mean_return,
-                  o.last.std_return, static_cast<long long>(o.last.step), o.last.returns.size());
+    std::snprintf(line, sizeof line, "final evaluation  %.1f +- %.1f at step %lld (%zu episode%s)", o.last.mean_return,
+                  o.last.std_return, static_cast<long long>(o.last.step), o.last.returns.size(),
+                  o.last.returns.size() == 1 ? "" : "s");
     out << line;
     if (success) out << ", success " << o.last.success_rate << " %";
     std::snprintf(line, sizeof line, "\nbest evaluation   %.1f at step %lld", o.best_mean,

@@ -79,7 +79,7 @@ TEST(RunProgress, ReportsInsideRoundsAndEndsWithASummary) {
   EXPECT_NE(summary.find("== run finished: walker-walk surf seed 12345 (preset smoke), 3000 steps"), std::string::npos)
       << summary;
   EXPECT_NE(summary.find("final evaluation"), std::string::npos);
-  EXPECT_NE(summary.find("at step 3000 (1 episodes)"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("at step 3000 (1 episode)"), std::string::npos) << summary;
   EXPECT_NE(summary.find("feedback          20 queries asked of 20, 20 labelled, in 2 rounds"), std::string::npos)
       << summary;
   EXPECT_NE(summary.find("reward learning"), std::string::npos);
