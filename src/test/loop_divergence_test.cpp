@@ -36,6 +36,8 @@ TEST(ExperimentDivergence, AnEpisodeShorterThanASegmentDoesNotBreakLaterRounds) 
   auto task = std::make_unique<DivergingTask>(make_task(config.task), std::map<int, int>{{1, 20}, {2, 3}});
   DivergingTask* diverging = task.get();
   parts.task = std::move(task);
+  // Evaluations on their own task object, so the divergence schedule (by reset count) is the training episodes'.
+  parts.eval_task = make_task(config.task);
   Experiment experiment(config, std::move(parts));
   Recorder r;
   ASSERT_NO_THROW(experiment.run(&r));
