@@ -21,7 +21,8 @@ add_dependencies(reward_model_server ${catkin_EXPORTED_TARGETS})
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/reward_node.cpp)
   add_executable(reward_node src/reward_node.cpp src/reward_learner_bridge.cpp src/learner_journal.cpp src/episode_state_log.cpp
-                 src/transition_replay.cpp src/replay_overrides.cpp src/learner_progress_publisher.cpp)
+                 src/transition_replay.cpp src/replay_overrides.cpp src/learner_progress_publisher.cpp
+                 src/reward_learner_restart.cpp)
   target_compile_options(reward_node PRIVATE -Wall -Wextra)
   target_include_directories(reward_node PRIVATE src ${catkin_INCLUDE_DIRS})
   target_link_libraries(reward_node surf_reward_conversion ${catkin_LIBRARIES} Eigen3::Eigen)
