@@ -91,34 +91,44 @@ tasks:
   # per task: the re-run of the official code in PPE (NeurIPS 2025), appendix table. Queries per round: the
   # paper's pairs 10000/50, 4000/20, 2000/25, 400/10; door-open's 3000 has no stated pair, 25 is our choice.
   # Evaluation every 10k steps over 10 episodes (the defaults) writes the success rate in % to eval.csv.
+  # Reward updates: the only published Meta-world values are the Hammer commands' (B-Pref/SURF READMEs): PEBBLE
+  # reward_update 10 epochs, SURF reward_update 20 (ceil(20 * labelled / 128) steps per round). The other five tasks
+  # take Hammer's values (EXTRAPOLATED, as the README commands are the only source); DMC's 50 / 1000 would make
+  # SURF's window-open rounds ~50x longer than the reference's.
   mw-window-open:
     steps: 500000
     sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
+    reward: {pebble_epochs: 10, surf_update: 20}
     feedback: {budget: 400, per_round: 10, interval: 5000}
     surf: {threshold: 0.999, unlabelled_ratio: 100}
   mw-door-open:
     steps: 1000000
     sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
+    reward: {pebble_epochs: 10, surf_update: 20}
     feedback: {budget: 3000, per_round: 25, interval: 5000}
     surf: {threshold: 0.99, unlabelled_ratio: 10}
   mw-button-press:
     steps: 1000000
     sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
+    reward: {pebble_epochs: 10, surf_update: 20}
     feedback: {budget: 2000, per_round: 25, interval: 5000}
     surf: {threshold: 0.99, unlabelled_ratio: 10}
   mw-drawer-open:
     steps: 1000000
     sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
+    reward: {pebble_epochs: 10, surf_update: 20}
     feedback: {budget: 4000, per_round: 20, interval: 5000}
     surf: {threshold: 0.99, unlabelled_ratio: 10}
   mw-sweep-into:
     steps: 2000000
     sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
+    reward: {pebble_epochs: 10, surf_update: 20}
     feedback: {budget: 10000, per_round: 50, interval: 5000}
     surf: {threshold: 0.999, unlabelled_ratio: 10}
   mw-hammer:
     steps: 2000000
     sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
+    reward: {pebble_epochs: 10, surf_update: 20}
     feedback: {budget: 10000, per_round: 50, interval: 5000}
     surf: {threshold: 0.99, unlabelled_ratio: 10}
 

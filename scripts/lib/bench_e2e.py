@@ -1,7 +1,10 @@
 #!/usr/bin/python3
-"""End-to-end benchmark: walker-walk with 100 oracle queries (10 per round, every 20k steps), 500k steps, methods
-sac / pebble / surf, several seeds, preset fast; reports the true return (mean +- std over seeds) at 100k..500k and
-the wall time per run, next to the reference code's published figures at 500k (PEBBLE 453 +- 159, SURF 661 +- 92).
+"""End-to-end benchmark of one task (--task, default walker-walk), methods sac / pebble / surf, several seeds.
+
+walker-walk: 100 oracle queries (10 per round, every 20k steps), 500k steps, preset fast; Meta-world tasks (mw-...):
+the task's own block of launch/config/experiment.yaml (queries, rounds, steps, SAC 3x256), preset paper. Reports the
+true return and, for Meta-world, the success rate in % (mean +- sample std over seeds; --population-std for the
+reference's n-divided std) at every 100k steps and the wall time per run, next to the published figures.
 
 Runs go through scripts/multiseed into --out (default results/e2e); finished runs are kept, so an interrupted
 campaign continues where it stopped (an interrupted run resumes from its last checkpoint, every 20k steps; "wall per run" is then the compute time). This takes hours per run on
@@ -24,8 +27,38 @@ import sys
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-STEPS = [100000, 200000, 300000, 400000, 500000]
-REFERENCE = {"pebble": (453.43, 159.43), "surf": (661.01, 91.72)}
+# Per task: the campaign's fixed options (walker's are the yaml defaults written out, as earlier campaigns ran them),
+# its default preset, and the published figures at the final step (re-runs of the official code: PPE, NeurIPS 2025,
+# Table 1, 5 seeds; Meta-world in success %). Tasks not listed run their yaml block with preset paper.
+PROTOCOL = {
+    "walker-walk": {"options": ["--budget", "100", "--per-round", "10", "--interval", "20000", "--steps", "500000"],
+                    "preset": "fast", "metric": "return",
+                    "reference": {"pebble": (453.43, 159.43), "surf": (661.01, 91.72), "qpa": (796.08, 147.94),
+                                  "ppe": (908.09, 55.30)}},
+    "mw-window-open": {"metric": "success", "reference": {"pebble": (87.14, 17.08), "surf": (87.29, 26.99),
+                                                          "qpa": (90.15, 20.09), "ppe": (100.0, 0.0)}},
+    "mw-door-open": {"metric": "success", "reference": {"pebble": (72.42, 35.82), "surf": (91.47, 11.04),
+                                                        "qpa": (100.0, 0.0), "ppe": (100.0, 0.0)}},
+    "mw-button-press": {"metric": "success", "reference": {"pebble": (76.69, 6.02), "surf": (78.81, 14.38),
+                                                           "qpa": (72.28, 29.81), "ppe": (90.06, 5.43)}},
+    "mw-drawer-open": {"metric": "success", "reference": {"pebble": (20.0, 44.72), "surf": (40.09, 54.89),
+                                                          "qpa": (40.09, 54.89), "ppe": (79.61, 44.55)}},
+    "mw-sweep-into": {"metric": "success", "reference": {"pebble": (75.45, 43.11), "surf": (57.81, 53.09),
+                                                         "qpa": (80.67, 27.0), "ppe": (96.47, 8.47)}},
+    "mw-hammer": {"metric": "success", "reference": {"pebble": (41.31, 53.57), "surf": (85.23, 26.18),
+                                                     "qpa": (78.75, 44.04), "ppe": (96.27, 5.19)}},
+}
+
+
+def task_steps(task, preset, passthrough):
+    """Total steps of the campaign's runs, from the resolved configuration (scripts/run --print-config)."""
+    cmd = [os.path.join(ROOT, "scripts", "run"), "--task", task, "--preset", preset, "--print-config"] + \
+        PROTOCOL.get(task, {}).get("options", []) + [a for a in passthrough if a != "--"]
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    for line in out.stdout.splitlines():
+        if line.startswith("steps:"):
+            return int(line.split()[1])
+    sys.exit("bench e2e: could not resolve the steps of %s (%s): %s" % (task, " ".join(cmd), out.stderr.strip()))
 
 
 def read_eval(folder):
@@ -62,15 +95,16 @@ def reward_model_report(args, records):
         for seed in args.seeds.split(","):
             folder = os.path.join(args.out, "%s-s%s" % (method, seed))
             rows = read_eval(folder)
-            if rows and int(rows[-1]["step"]) == STEPS[-1] and \
+            if rows and int(rows[-1]["step"]) == args.steps[-1] and \
                     os.path.exists(os.path.join(folder, "checkpoint", "reward.ckpt")):
                 finished.append((method, seed, folder))
     if not finished:
         return
     shared = args.score_episodes
-    if shared is None:
+    if shared is None and args.task == "walker-walk":
         default = os.path.join(ROOT, "results", "label_efficiency", "walker_walk_episodes.ckpt.heldout")
         shared = default if os.path.exists(default) else ""
+    shared = shared or ""
     common = score_models([f for _, _, f in finished], shared) if shared else {}
     print("\nfinal reward models against the true reward (surf_score_reward, 5000 pairs of 50 steps):")
     print("| run | own last 100 episodes: accuracy / pearson | %s |" %
@@ -90,51 +124,74 @@ def reward_model_report(args, records):
         records.append({"name": "reward_acc_own/%s" % method, "value": float(np.mean(values)), "unit": "fraction"})
 
 
+def summarise(values, population):
+    mean = float(np.mean(values))
+    std = float(np.std(values, ddof=0 if population or len(values) < 2 else 1))
+    return mean, std
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default=os.path.join(ROOT, "results", "e2e"))
+    parser.add_argument("--task", default="walker-walk", help="any task of the yaml (default walker-walk)")
+    parser.add_argument("--out", help="campaign folder (default results/e2e for walker-walk, else results/e2e-<task>)")
     parser.add_argument("--methods", default="sac,pebble,surf")
     parser.add_argument("--seeds", default="1,2,3")
-    parser.add_argument("--preset", default="fast")
+    parser.add_argument("--preset", help="default: fast for walker-walk, paper for the others")
+    parser.add_argument("--population-std", action="store_true",
+                        help="std over seeds divided by n (the reference's), not n-1")
     parser.add_argument("--json", help="write the figures as a JSON list of {name, value, unit}")
     parser.add_argument("--report-only", action="store_true", help="do not run, only summarise existing runs")
     parser.add_argument("--score-episodes", help="episode store on which every final reward model is scored "
-                        "(default: results/label_efficiency/walker_walk_episodes.ckpt.heldout if it exists)")
+                        "(default for walker-walk: results/label_efficiency/walker_walk_episodes.ckpt.heldout if it "
+                        "exists)")
     args, passthrough = parser.parse_known_args()
+    protocol = PROTOCOL.get(args.task, {})
+    args.preset = args.preset or protocol.get("preset", "paper")
+    args.out = args.out or os.path.join(ROOT, "results", "e2e" if args.task == "walker-walk" else "e2e-" + args.task)
+    total = task_steps(args.task, args.preset, passthrough)
+    args.steps = list(range(100000, total + 1, 100000 if total <= 1000000 else 200000))
+    metric = protocol.get("metric", "success" if args.task.startswith("mw-") else "return")
 
     if not args.report_only:
         cmd = [os.path.join(ROOT, "scripts", "multiseed"), "--out", args.out, "--methods", args.methods,
-               "--seeds", args.seeds, "--table-steps", ",".join(map(str, STEPS)), "--task", "walker-walk",
-               "--preset", args.preset, "--budget", "100", "--per-round", "10", "--interval", "20000",
-               "--steps", "500000"] + passthrough
+               "--seeds", args.seeds, "--table-steps", ",".join(map(str, args.steps)), "--task", args.task,
+               "--preset", args.preset] + protocol.get("options", []) + passthrough
         print("+ " + " ".join(cmd), flush=True)
         status = subprocess.call(cmd)
         if status != 0:
             print("bench e2e: multiseed failed (exit %d); reporting what exists" % status, file=sys.stderr)
 
     records = []
-    print("\n| method | " + " | ".join("%dk" % (s // 1000) for s in STEPS) + " | wall per run | runs |")
-    print("|---|" + "---|" * (len(STEPS) + 2))
-    for method in args.methods.split(","):
-        runs = [read_eval(os.path.join(args.out, "%s-s%s" % (method, seed))) for seed in args.seeds.split(",")]
-        runs = [r for r in runs if r]
-        cells = []
-        for step in STEPS:
-            values = [float(row["mean_return"]) for r in runs for row in r if int(row["step"]) == step]
-            if values:
-                mean, std = float(np.mean(values)), float(np.std(values))  # population std (n), as the reference's
-                cells.append("%.0f ± %.0f (%d)" % (mean, std, len(values)))
-                records.append({"name": "return/%s/%d" % (method, step), "value": mean, "unit": "return"})
-                records.append({"name": "return_std/%s/%d" % (method, step), "value": std, "unit": "return"})
-            else:
-                cells.append("—")
-        finished = [float(r[-1]["wall_s"]) for r in runs if int(r[-1]["step"]) == STEPS[-1]]
-        wall = "%.0f s" % np.mean(finished) if finished else "—"
-        if finished:
-            records.append({"name": "wall_s/%s" % method, "value": float(np.mean(finished)), "unit": "s"})
-        print("| %s | %s | %s | %d |" % (method, " | ".join(cells), wall, len(runs)))
-    print("\nreference code at 500k (5 seeds, third-party re-run): " +
-          ", ".join("%s %.0f ± %.0f" % (m, a, b) for m, (a, b) in REFERENCE.items()))
+    std_name = "population std" if args.population_std else "sample std"
+    columns = [("return", "mean_return", "return")] + \
+        ([("success", "success_rate", "%")] if metric == "success" else [])
+    for name, column, unit in columns:
+        print("\n%s on %s (mean ± %s over seeds, number of seeds):" % (name, args.task, std_name))
+        print("| method | " + " | ".join("%dk" % (s // 1000) for s in args.steps) + " | wall per run | runs |")
+        print("|---|" + "---|" * (len(args.steps) + 2))
+        for method in args.methods.split(","):
+            runs = [read_eval(os.path.join(args.out, "%s-s%s" % (method, seed))) for seed in args.seeds.split(",")]
+            runs = [r for r in runs if r]
+            cells = []
+            for step in args.steps:
+                values = [float(row[column]) for r in runs for row in r if int(row["step"]) == step]
+                if values:
+                    mean, std = summarise(values, args.population_std)
+                    cells.append("%.0f ± %.0f (%d)" % (mean, std, len(values)))
+                    records.append({"name": "%s/%s/%d" % (name, method, step), "value": mean, "unit": unit})
+                    records.append({"name": "%s_std/%s/%d" % (name, method, step), "value": std, "unit": unit})
+                else:
+                    cells.append("—")
+            finished = [float(r[-1]["wall_s"]) for r in runs if int(r[-1]["step"]) == args.steps[-1]]
+            wall = "%.0f s" % np.mean(finished) if finished else "—"
+            if finished and name == "return":
+                records.append({"name": "wall_s/%s" % method, "value": float(np.mean(finished)), "unit": "s"})
+            print("| %s | %s | %s | %d |" % (method, " | ".join(cells), wall, len(runs)))
+    reference = protocol.get("reference")
+    if reference:
+        print("\npublished at %dk (%s, re-runs of the official code, PPE NeurIPS 2025 Table 1, 5 seeds): " %
+              (args.steps[-1] // 1000, "success %" if metric == "success" else "return") +
+              ", ".join("%s %.0f ± %.0f" % (m, a, b) for m, (a, b) in reference.items()))
     reward_model_report(args, records)
     if args.json:
         with open(args.json, "w") as f:
