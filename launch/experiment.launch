@@ -32,6 +32,7 @@
   <arg name="required" default="true" doc="end the whole launch when the agent ends (tests set false)" />
   <arg name="reward_model" default="" doc="a run or train_offline folder: its reward model is the learner's initial one (e.g. with budget:=0 the agent learns from it alone)" />
   <arg name="rviz" default="false" doc="open rviz on the tf frames of the simulated bodies" />
+  <arg name="resume" default="" doc="a run folder: continue that run from its checkpoint (every node restarts; reward_node replays its journal; the other run arguments are not used, but pass method:=sac for a sac run)" />
   <arg name="sim" default="true" doc="start sim_node here; false: it runs elsewhere (launch/sim_node.launch on another machine)" />
 
   <!-- oneDNN's OpenMP threads: passive waiting is up to 1.6x faster on a shared machine (docs/nn.md). -->
@@ -60,6 +61,7 @@
     <param if="$(eval preset != '')" name="preset" type="str" value="$(arg preset)" />
     <param if="$(eval results_dir != '')" name="results_dir" type="str" value="$(arg results_dir)" />
     <param if="$(eval run_name != '')" name="run_name" type="str" value="$(arg run_name)" />
+    <param if="$(eval resume != '')" name="resume" type="str" value="$(arg resume)" />
   </node>
 
   <group if="$(arg graph)">

@@ -105,27 +105,22 @@ std::string Experiment::checkpoint_location(const std::string& folder) {
 
 void Experiment::save_checkpoint(const std::string& folder, const std::string& note) const {
   require(!folder.empty(), "save_checkpoint: empty folder");
-  // With a learner in another process (the ROS reward node, which keeps its own state in <run>/reward_node/)
-  // this process's files are written in place (each atomically): resuming a graph run is not supported.
-  const bool swap = !learner_ || dynamic_cast<const PreferenceLearner*>(learner_.get()) != nullptr;
+  // Always written aside and swapped in, so a crash mid-save leaves the last complete checkpoint (a learner in
+  // another process, the ROS reward node, keeps its own state in <run>/reward_node/).
   const std::string tmp = folder + ".tmp", old = folder + ".old";
-  const std::string target = swap ? tmp : folder;
   // After a save killed between its renames, `old` holds the only complete checkpoint: put it back first, so
   // that the sequence below never deletes the last complete one.
-  if (swap && !fs::exists(fs::path(folder) / kManifest) && fs::exists(fs::path(old) / kManifest)) {
+  if (!fs::exists(fs::path(folder) / kManifest) && fs::exists(fs::path(old) / kManifest)) {
     fs::remove_all(folder);
     fs::rename(old, folder);
   }
-  if (swap) fs::remove_all(tmp);
-  fs::create_directories(target);
-  const std::string prefix = target + "/";
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  const std::string prefix = tmp + "/";
   agent_->save(prefix + "agent.ckpt");
   replay_->save(prefix + "replay.ckpt");
   if (learner_) learner_->save(prefix);
-  const auto files = swap ? checkpoint_files(tmp)
-                          : std::vector<std::pair<std::string, uint64_t>>{
-                                {"agent.ckpt", fs::file_size(prefix + "agent.ckpt")},
-                                {"replay.ckpt", fs::file_size(prefix + "replay.ckpt")}};
+  const auto files = checkpoint_files(tmp);
 
   nn::BinaryWriter out;
   out.text("config", config_.to_yaml());
@@ -160,7 +155,6 @@ void Experiment::save_checkpoint(const std::string& folder, const std::string& n
   }
   out.text("note", note);
   out.save(prefix + kManifest, "experiment", kExperimentStateVersion);
-  if (!swap) return;
 
   // Swap: a kill between the two renames leaves the previous checkpoint as `old` (checkpoint_location).
   fs::remove_all(old);

@@ -4,6 +4,9 @@ preset: ""                   # paper | fast | smoke; "" = default_preset of laun
 overrides: []                # extra "key=value" settings, e.g. ["surf.tda=false"]
 results_dir: ""              # parent folder of the run folder ("" = the yaml's results_dir, relative to ROS's cwd)
 run_name: ""                 # run folder name ("" = <task>-<method>-s<seed>-<UTC time>)
+resume: ""                   # continue a run from its checkpoint: a run folder (its config.yaml; the arguments
+                             #   above are not used), or "auto" (results_dir/run_name if it has a checkpoint,
+                             #   else a new run); docs/ros_graph.md "When a node dies"
 record_bag: true             # write every published message into <run folder>/run.bag
 status_period: 1.0           # [s] between ExperimentStatus messages
 commit: unknown              # source commit recorded with the run (scripts/experiment passes git's)

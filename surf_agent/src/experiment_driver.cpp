@@ -14,6 +14,7 @@
 #include <topic_tools/shape_shifter.h>
 
 #include <filesystem>
+#include <fstream>
 #include <set>
 
 #include <cmath>
@@ -46,6 +47,39 @@ std::vector<std::string> argument_overrides(ros::NodeHandle& p) {
   return overrides;
 }
 
+// The commit a run folder's config.yaml records (its first start), "unknown" if none.
+std::string recorded_commit(const std::string& config_file) {
+  std::ifstream in(config_file);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("commit: ", 0) == 0) return line.substr(8);
+  return "unknown";
+}
+
+bool has_checkpoint(const std::string& folder) {
+  namespace fs = std::filesystem;
+  return fs::exists(fs::path(folder) / "checkpoint" / "experiment.ckpt") ||
+         fs::exists(fs::path(folder) / "checkpoint.old" / "experiment.ckpt");
+}
+
+// ~resume: "" (a new run), a run folder, or "auto" (the folder of ~results_dir/~run_name if it holds a
+// checkpoint, else a new run: for an agent the launch respawns). Returns the absolute folder or "".
+std::string resume_folder(const std::string& resume, const std::string& results_dir, const std::string& run_name) {
+  if (resume.empty()) return "";
+  std::string folder = resume;
+  if (resume == "auto") {
+    if (run_name.empty() || results_dir.empty())
+      throw std::invalid_argument("~resume auto needs ~results_dir and ~run_name (the run folder to continue)");
+    folder = results_dir + "/" + run_name;
+    if (!has_checkpoint(folder)) return "";
+  }
+  folder = std::filesystem::absolute(folder).lexically_normal().string();
+  if (!std::filesystem::exists(folder + "/config.yaml"))
+    throw std::invalid_argument("cannot resume " + folder + ": no config.yaml (not a run folder)");
+  if (!has_checkpoint(folder))
+    throw std::invalid_argument("cannot resume " + folder + ": it has no checkpoint (the run never saved one)");
+  return folder;
+}
+
 }  // namespace
 
 ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
@@ -59,16 +93,27 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
                                 "only the scripted teacher");
   const auto preset = required_param<std::string>(p, "preset");
   status_period_ = required_param<double>(p, "status_period");
-  surf::ExperimentConfig config = surf::load_experiment_config(config_path, preset, argument_overrides(p));
   const auto results_dir = required_param<std::string>(p, "results_dir");
-  if (!results_dir.empty()) config.results_dir = results_dir;
-
-  surf::RunRecorderOptions options;
   const auto run_name = required_param<std::string>(p, "run_name");
-  options.folder = run_name.empty() ? surf::default_run_folder(config) : config.results_dir + "/" + run_name;
-  options.folder = std::filesystem::absolute(options.folder).lexically_normal().string();
-  options.commit = required_param<std::string>(p, "commit");
+  surf::RunRecorderOptions options;
   options.progress_every_s = 10.0;
+  const std::string resume = resume_folder(required_param<std::string>(p, "resume"), results_dir, run_name);
+  surf::ExperimentConfig config;
+  if (!resume.empty()) {
+    // The run of <folder>/config.yaml continues from its checkpoint; the other launch arguments are not used.
+    config = surf::load_resolved_config(resume + "/config.yaml");
+    options.folder = resume;
+    options.commit = recorded_commit(resume + "/config.yaml");
+    options.resume = true;
+    resuming_ = true;
+  } else {
+    config = surf::load_experiment_config(config_path, preset, argument_overrides(p));
+    if (!results_dir.empty()) config.results_dir = results_dir;
+    options.folder = run_name.empty() ? surf::default_run_folder(config) : config.results_dir + "/" + run_name;
+    options.folder = std::filesystem::absolute(options.folder).lexically_normal().string();
+    options.commit = required_param<std::string>(p, "commit");
+  }
+  checkpoint_after_round_ = graph && required_param<bool>(p, "checkpoint_after_round");
 
   status_pub_ = nh.advertise<surf_msgs::ExperimentStatus>("/surf/status", 10);
   eval_pub_ = nh.advertise<surf_msgs::EvaluationResult>("/surf/evaluation", 100, /*latch=*/true);
@@ -81,7 +126,12 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
     // One writer, in this thread: this node's messages are written as they are published (nothing can be
     // dropped), the other nodes' topics through subscriptions with deep queues (their rates are low; the
     // recorder-as-a-process lost transitions under load because rosbag record's queues overflowed).
-    bag_ = std::make_unique<rosbag::Bag>(options.folder + "/run.bag", rosbag::bagmode::Write);
+    // A resumed run records into run.resumed-<k>.bag: the first bag may be unindexed (its writer was killed;
+    // `rosbag reindex` repairs it) and is never rewritten.
+    std::string bag_path = options.folder + "/run.bag";
+    for (int k = 1; resuming_ && std::filesystem::exists(bag_path); ++k)
+      bag_path = options.folder + "/run.resumed-" + std::to_string(k) + ".bag";
+    bag_ = std::make_unique<rosbag::Bag>(bag_path, rosbag::bagmode::Write);
     const std::set<std::string> own = {"/surf/config", "/surf/status", "/surf/evaluation", "/surf/feedback_round",
                                        "/surf/transitions"};
     if (graph) {
@@ -129,12 +179,19 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
       open_rounds_timeout_ = required_param<double>(p, "open_rounds_timeout");
       o.status_topic = required_param<std::string>(p, "learner_status_topic");
       o.progress_topic = required_param<std::string>(p, "learner_progress_topic");
+      o.resuming = resuming_;
       auto learner = std::make_unique<RemoteLearner>(nh, config, parts.task->spec(), o);
       remote_learner_ = learner.get();
       parts.learner = std::move(learner);
     }
   }
   experiment_ = std::make_unique<surf::Experiment>(config, std::move(parts));
+  if (resuming_) {
+    // The learner first (it checks that reward_node holds the checkpoint's steps), then the simulator's state.
+    experiment_->load_checkpoint(options.folder + "/checkpoint");
+    ROS_INFO("agent: resuming %s at step %ld of %ld from %s/checkpoint", config.method.c_str(),
+             static_cast<long>(experiment_->step_count()), static_cast<long>(config.steps), options.folder.c_str());
+  }
   recorder_ = std::make_unique<surf::RunRecorder>(*experiment_, options);
 }
 
@@ -172,13 +229,24 @@ static void plot_learning_curve(const std::string& folder) {
 
 int ExperimentDriver::run() {
   last_status_ = ros::WallTime::now();
+  if (resuming_ && experiment_->finished()) {
+    ROS_INFO("agent: %s has finished already (its checkpoint is at the last step); nothing to do",
+             recorder_->folder().c_str());
+    publish_status(true);
+    ros::WallDuration(1.0).sleep();
+    return 0;
+  }
   while (ros::ok() && !experiment_->finished()) {
     experiment_->step(this);
     ros::spinOnce();
   }
   if (!experiment_->finished()) {
     ROS_WARN("agent: interrupted at step %ld; saving a checkpoint", static_cast<long>(experiment_->step_count()));
-    recorder_->checkpoint();
+    try {
+      recorder_->checkpoint();
+    } catch (const std::exception& e) {  // e.g. reward_node already gone: its steps could not be sent
+      ROS_WARN("agent: no checkpoint at the interruption (%s); a resume starts from the last one", e.what());
+    }
     publish_status(false);
     return 1;
   }
@@ -223,6 +291,7 @@ void ExperimentDriver::on_evaluation(const surf::EvaluationSummary& e) {
 
 void ExperimentDriver::on_feedback_round(int64_t step, const surf::FeedbackRoundStats& r) {
   recorder_->on_feedback_round(step, r);
+  round_ended_ = true;
   surf_msgs::FeedbackRoundResult msg = surf_reward::to_result_msg(r, static_cast<uint64_t>(step));
   msg.header.stamp = ros::Time::now();
   publish(round_pub_, "/surf/feedback_round", msg);
@@ -253,7 +322,13 @@ void ExperimentDriver::on_transition(const surf::TransitionRecord& t) {
   if (remote_learner_) remote_learner_->queue(m);
 }
 
-void ExperimentDriver::on_step_end(int64_t steps_done) { recorder_->on_step_end(steps_done); }
+void ExperimentDriver::on_step_end(int64_t steps_done) {
+  recorder_->on_step_end(steps_done);
+  // In the graph, a checkpoint right after each round: a resumed agent then never finds reward_node more than
+  // one round ahead, and that round it asks again and is answered from the learner's last result.
+  if (round_ended_ && checkpoint_after_round_ && !experiment_->finished()) recorder_->checkpoint();
+  round_ended_ = false;
+}
 
 void ExperimentDriver::on_step(int64_t step, const surf::rl::SacUpdateStats* update) {
   recorder_->on_step(step, update);

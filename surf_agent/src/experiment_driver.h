@@ -57,6 +57,9 @@ class ExperimentDriver : public surf::ExperimentObserver {
   ros::WallTime last_status_;
   double last_eval_mean_ = 0.0;
   bool have_eval_ = false;
+  bool resuming_ = false;               // ~resume: continuing a run from its checkpoint
+  bool checkpoint_after_round_ = false;  // graph: a checkpoint after every feedback round
+  bool round_ended_ = false;
 };
 
 }  // namespace surf_agent

@@ -4,9 +4,11 @@
 #include <surf_msgs/AddTransitions.h>
 #include <surf_msgs/RunFeedbackRound.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "surf/common/check.h"
+#include "surf/nn/serialize.h"
 #include "surf/loop/preference_learner.h"
 #include "surf_reward/message_conversion.h"
 
@@ -27,7 +29,7 @@ RemoteLearner::RemoteLearner(ros::NodeHandle& nh, const surf::ExperimentConfig& 
   ensemble_ = std::make_unique<surf::reward::RewardEnsemble>(
       surf::reward_ensemble_config(config_, obs_dim_, action_dim_), unused);
   load(*initial);
-  if (initial->version != 0)
+  if (initial->version != 0 && !options_.resuming)
     throw std::runtime_error(surf::str("reward node already at model version ", initial->version,
                                        ": it belongs to a run in progress (restart it for a new run)"));
   ros::NodeHandle progress_nh(nh_);
@@ -85,7 +87,7 @@ void RemoteLearner::load(const surf_msgs::RewardModel& model) {
 }
 
 template <typename Service>
-void RemoteLearner::call_until_answered(const std::string& name, Service& srv) {
+void RemoteLearner::call_until_answered(const std::string& name, Service& srv) const {
   // Both services are idempotent (a resend is recognised by its steps), so a lost answer is simply retried.
   const ros::WallTime start = ros::WallTime::now();
   while (!ros::service::call(name, srv)) {
@@ -102,14 +104,14 @@ void RemoteLearner::queue(const surf_msgs::Transition& transition) {
   if (transition.done || batch_.size() >= options_.batch_steps) flush();
 }
 
-void RemoteLearner::flush() {
+void RemoteLearner::flush() const {
   if (batch_.empty()) return;
   surf_msgs::AddTransitions srv;
   srv.request.transitions = batch_;
   call_until_answered(options_.transitions_service, srv);
   if (!srv.response.ok) throw std::runtime_error("reward node refused transitions: " + srv.response.error);
   sent_steps_ = batch_.back().step + 1;
-  if (srv.response.next_step != sent_steps_)
+  if (srv.response.next_step != std::max(sent_steps_, held_at_resume_))
     throw std::runtime_error(surf::str("reward node holds ", srv.response.next_step, " steps, the agent sent ",
                                        sent_steps_));
   batch_.clear();
@@ -139,6 +141,44 @@ surf::FeedbackRoundStats RemoteLearner::feedback_round(int max_queries, const st
   total_feedback_ = s.total_feedback;
   labelled_feedback_ = s.labelled_feedback;
   return s;
+}
+
+void RemoteLearner::save(const std::string& prefix) const {
+  flush();
+  ensemble_->save(prefix + "reward.ckpt");
+  surf::nn::BinaryWriter out;
+  out.u64("sent_steps", sent_steps_);
+  out.u32("rounds", static_cast<uint32_t>(rounds_));
+  out.u32("total_feedback", static_cast<uint32_t>(total_feedback_));
+  out.u32("labelled_feedback", static_cast<uint32_t>(labelled_feedback_));
+  out.u32("model_version", model_version_);
+  out.save(prefix + "remote_learner.ckpt", "remote_learner", 1);
+}
+
+void RemoteLearner::load(const std::string& prefix) {
+  if (options_.asynchronous)
+    throw std::runtime_error("resuming a graph run with feedback:=async is not supported (rounds may be in flight "
+                             "in reward_node); resume it with feedback:=sync or start a new run");
+  surf::nn::BinaryReader in(prefix + "remote_learner.ckpt", "remote_learner", 1);
+  sent_steps_ = in.u64("sent_steps");
+  rounds_ = static_cast<int>(in.u32("rounds"));
+  total_feedback_ = static_cast<int>(in.u32("total_feedback"));
+  labelled_feedback_ = static_cast<int>(in.u32("labelled_feedback"));
+  model_version_ = in.u32("model_version");
+  in.expect_end();
+  ensemble_->load(prefix + "reward.ckpt");
+  batch_.clear();
+  // The reward node must hold at least what this checkpoint sent (the resend skips the rest).
+  surf_msgs::AddTransitions probe;  // an empty batch: answers the learner's next step, stores nothing
+  call_until_answered(options_.transitions_service, probe);
+  if (!probe.response.ok || probe.response.next_step < sent_steps_)
+    throw std::runtime_error(surf::str("cannot resume: reward_node holds ", probe.response.next_step,
+                                       " steps but the agent's checkpoint sent ", sent_steps_,
+                                       probe.response.ok ? " (its journal is behind: was it deleted?)"
+                                                         : ": " + probe.response.error));
+  held_at_resume_ = probe.response.next_step;
+  ROS_INFO("agent: resuming with reward model version %u (round %d, %d queries asked); reward_node holds %lu steps",
+           model_version_, rounds_, total_feedback_, static_cast<unsigned long>(probe.response.next_step));
 }
 
 float RemoteLearner::predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) {

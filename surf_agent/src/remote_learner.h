@@ -31,6 +31,8 @@ struct RemoteLearnerOptions {
   bool asynchronous = false;
   std::string status_topic = "/surf/learner_status";
   std::string progress_topic = "/surf/learner_progress";  // RewardLearnerProgress, forwarded to the progress sink
+  // The agent resumes a run (load() follows): the learner may be past model version 0.
+  bool resuming = false;
 };
 
 class RemoteLearner : public surf::RewardLearning {
@@ -50,9 +52,15 @@ class RemoteLearner : public surf::RewardLearning {
   int rounds() const override { return rounds_; }
   int total_feedback() const override { return total_feedback_; }
   int labelled_feedback() const override { return labelled_feedback_; }
-  // The model the agent uses (prefix + "reward.ckpt"); the reward node saves the learner's own state into
-  // <run>/reward_node/ (and can rebuild it from its journal).
-  void save(const std::string& prefix) const override { ensemble_->save(prefix + "reward.ckpt"); }
+  // The model the agent uses (prefix + "reward.ckpt") and this side's counters (prefix + "remote_learner.ckpt"),
+  // after sending every queued transition: a checkpoint never holds steps the learner lacks, so a resumed agent's
+  // resend always joins on. The reward node saves the learner's own state into <run>/reward_node/ (and can
+  // rebuild it from its journal).
+  void save(const std::string& prefix) const override;
+  // Resuming: the model and counters of save(). The reward node may be one round ahead (a round that finished
+  // after this checkpoint): the agent asks it again at the same step and gets the same answer (the resend rule of
+  // RunFeedbackRound).
+  void load(const std::string& prefix) override;
 
   uint32_t model_version() const { return model_version_; }
   // Asynchronous schedule, at the end of the run: waits until every asked round is answered and trained (its
@@ -60,10 +68,10 @@ class RemoteLearner : public surf::RewardLearning {
   bool wait_for_open_rounds(double timeout);
 
  private:
-  void flush();
+  void flush() const;
   void load(const surf_msgs::RewardModel& model);
   template <typename Service>
-  void call_until_answered(const std::string& name, Service& srv);
+  void call_until_answered(const std::string& name, Service& srv) const;
 
   ros::NodeHandle nh_;
   ros::Subscriber model_sub_, status_sub_;
@@ -77,8 +85,11 @@ class RemoteLearner : public surf::RewardLearning {
   RemoteLearnerOptions options_;
   int obs_dim_ = 0, action_dim_ = 0;
   std::unique_ptr<surf::reward::RewardEnsemble> ensemble_;
-  std::vector<surf_msgs::Transition> batch_;
-  uint64_t sent_steps_ = 0;
+  // Sending is not part of the learner's observable state (save() flushes): mutable.
+  mutable std::vector<surf_msgs::Transition> batch_;
+  mutable uint64_t sent_steps_ = 0;
+  // Resuming: the steps reward_node already held; the agent's resend of them is acknowledged, not stored again.
+  uint64_t held_at_resume_ = 0;
   int rounds_ = 0, total_feedback_ = 0, labelled_feedback_ = 0;
   uint32_t model_version_ = 0;
   surf::nn::Matrix step_features_;

@@ -3,6 +3,7 @@
 #include <surf_msgs/EnvInfo.h>
 #include <surf_msgs/EnvReset.h>
 #include <surf_msgs/EnvStep.h>
+#include <surf_msgs/RestoreState.h>
 
 #include <stdexcept>
 
@@ -108,8 +109,19 @@ surf::SimState RemoteTask::save_state() const {
   return surf_sim::from_msg(state_);
 }
 
-void RemoteTask::restore_state(const surf::SimState&) {
-  throw std::logic_error("remote task: the simulator node's lock-step interface has no restore");
+void RemoteTask::restore_state(const surf::SimState& state) {
+  if (in_flight_.valid()) throw std::logic_error("remote task: restore_state() while a step is in flight");
+  surf_msgs::RestoreState srv;
+  srv.request.state = surf_sim::to_msg(state);
+  if (!ros::service::call(namespace_ + "/restore", srv))
+    throw std::runtime_error(surf::str("simulator ", namespace_, ": restore call failed (sim_node gone, or one "
+                                       "without ~restore?)"));
+  if (!srv.response.ok) throw std::invalid_argument(surf::str("simulator ", namespace_, ": ", srv.response.error));
+  observation_ = Eigen::Map<const Eigen::VectorXd>(srv.response.observation.data(), srv.response.observation.size());
+  previous_state_ = state_ = srv.request.state;
+  started_ = true;
+  episode_over_ = state.episode_over;
+  episode_step_ = state.episode_step;
 }
 
 }  // namespace surf_agent

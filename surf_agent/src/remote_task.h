@@ -17,6 +17,7 @@ namespace surf_agent {
 class RemoteTask : public surf::Task {
  public:
   // Waits up to `timeout` seconds (0: forever) for <sim>/info, <sim>/reset and <sim>/step, then reads the spec.
+  // (<sim>/restore is looked up only when a resume needs it.)
   RemoteTask(ros::NodeHandle& nh, const std::string& sim_namespace, double timeout);
 
   const surf::TaskSpec& spec() const override { return spec_; }
@@ -28,7 +29,7 @@ class RemoteTask : public surf::Task {
   Eigen::VectorXd observation() const override;
   // The state the simulator returned last (exact: sim_node sends the full state with every answer).
   surf::SimState save_state() const override;
-  // Not offered by the lock-step interface: throws std::logic_error.
+  // Puts sim_node into `state` (its ~restore service): an agent resuming from its checkpoint.
   void restore_state(const surf::SimState& state) override;
   int episode_step() const override { return episode_step_; }
   bool episode_over() const override { return episode_over_; }

@@ -88,6 +88,7 @@ SimServer::SimServer(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   reset_srv_ = private_nh.advertiseService("reset", &SimServer::reset, this);
   step_srv_ = private_nh.advertiseService("step", &SimServer::step, this);
   render_srv_ = private_nh.advertiseService("render", &SimServer::render, this);
+  restore_srv_ = private_nh.advertiseService("restore", &SimServer::restore, this);
 }
 
 bool SimServer::info(surf_msgs::EnvInfo::Request&, surf_msgs::EnvInfo::Response& res) {
@@ -146,6 +147,23 @@ bool SimServer::step(surf_msgs::EnvStep::Request& req, surf_msgs::EnvStep::Respo
     ++refused_;
     ROS_WARN_THROTTLE(1.0, "sim_node: step refused (%llu so far): %s",
                       static_cast<unsigned long long>(refused_), e.what());
+  }
+  return true;
+}
+
+bool SimServer::restore(surf_msgs::RestoreState::Request& req, surf_msgs::RestoreState::Response& res) {
+  try {
+    task_->restore_state(from_msg(req.state));
+    const Eigen::VectorXd obs = task_->observation();
+    res.observation.assign(obs.data(), obs.data() + obs.size());
+    res.ok = true;
+    body_frames_->episode_started();
+    body_frames_->update(*task_, sim_time_);
+    ROS_INFO("sim_node: state restored (episode step %u)", req.state.episode_step);
+  } catch (const std::exception& e) {
+    res.ok = false;
+    res.error = e.what();
+    ROS_WARN("sim_node: restore refused: %s", e.what());
   }
   return true;
 }

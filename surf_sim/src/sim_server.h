@@ -6,6 +6,7 @@
 #include <surf_msgs/EnvReset.h>
 #include <surf_msgs/EnvStep.h>
 #include <surf_msgs/RenderSegment.h>
+#include <surf_msgs/RestoreState.h>
 #include <surf_msgs/SimState.h>
 
 #include <memory>
@@ -21,12 +22,14 @@ namespace surf_sim {
 class SimServer {
  public:
   // Reads the parameters of config/sim_node.yaml (all required), creates the task and its renderer,
-  // advertises ~info, ~reset, ~step, ~render (and /clock, /tf).
+  // advertises ~info, ~reset, ~step, ~restore, ~render (and /clock, /tf).
   SimServer(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
 
   bool info(surf_msgs::EnvInfo::Request& req, surf_msgs::EnvInfo::Response& res);
   bool reset(surf_msgs::EnvReset::Request& req, surf_msgs::EnvReset::Response& res);
   bool step(surf_msgs::EnvStep::Request& req, surf_msgs::EnvStep::Response& res);
+  // The task put into a saved state (an agent resuming from its checkpoint); refused for another task's state.
+  bool restore(surf_msgs::RestoreState::Request& req, surf_msgs::RestoreState::Response& res);
   // Draws the given states with the node's own renderer; the simulation stepped by ~step is not touched.
   bool render(surf_msgs::RenderSegment::Request& req, surf_msgs::RenderSegment::Response& res);
 
@@ -40,7 +43,7 @@ class SimServer {
   double sim_time_ = 0.0;  // monotone simulated time over the whole run [s], published on /clock
   uint64_t steps_ = 0, refused_ = 0;
   ros::Publisher clock_pub_;
-  ros::ServiceServer info_srv_, reset_srv_, step_srv_, render_srv_;
+  ros::ServiceServer info_srv_, reset_srv_, step_srv_, render_srv_, restore_srv_;
 };
 
 }  // namespace surf_sim
