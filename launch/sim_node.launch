@@ -6,8 +6,9 @@
 -->
 <launch>
   <arg name="task" default="" doc="task to serve; empty: the run's (from /surf/config)" />
+  <arg name="respawn" default="true" doc="restart sim_node when it dies: the agent puts the new one into its last state and goes on" />
   <arg name="publish_clock" default="true" doc="false when another node owns /clock (a bag replay)" />
-  <node pkg="surf_sim" type="sim_node" name="sim_node" output="screen">
+  <node pkg="surf_sim" type="sim_node" name="sim_node" output="screen" respawn="$(arg respawn)" respawn_delay="1">
     <rosparam command="load" file="$(find surf_sim)/config/sim_node.yaml" />
     <param name="task" type="str" value="$(arg task)" />
     <param name="publish_clock" value="$(arg publish_clock)" />

@@ -5,7 +5,7 @@ find_package(catkin REQUIRED COMPONENTS roscpp rosbag surf_msgs surf_core surf_s
 find_package(Eigen3 REQUIRED NO_MODULE)
 catkin_package()
 catkin_install_python(PROGRAMS scripts/external_teacher_test.py scripts/fuzz_graph_test.py
-                      scripts/netns_hosts_test.py scripts/agent_restart_test.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+                      scripts/netns_hosts_test.py scripts/fault_injection_test.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
@@ -38,8 +38,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(launch/graph_fuzz.test DEPENDENCIES agent_node reward_node sim_node reward_model_server)
   # Who may write into a run: a second "host" in a network namespace (root only, else skipped).
   add_rostest(launch/netns_hosts.test DEPENDENCIES agent_node reward_node sim_node)
-  # The agent's death: killed alone and resumed, the whole launch stopped and resumed (issue 19).
-  add_rostest(launch/agent_restart.test DEPENDENCIES agent_node reward_node sim_node scripted_teacher_node surf_run)
+  # Fault injection: each node killed at three seeded points, the whole launch stopped and resumed (issue 19).
+  add_rostest(launch/fault_injection.test DEPENDENCIES agent_node reward_node sim_node scripted_teacher_node surf_run)
   add_rostest(launch/graph_human_teacher.test DEPENDENCIES agent_node reward_node sim_node)
   add_rostest(launch/graph_replay_human.test DEPENDENCIES experiment_driver reward_node sim_node)
   add_rostest(launch/graph_teacher_restart.test DEPENDENCIES surf_integration_graph_run_test)

@@ -13,7 +13,7 @@
 namespace surf_agent {
 
 RemoteTask::RemoteTask(ros::NodeHandle& nh, const std::string& sim_namespace, double timeout)
-    : namespace_(sim_namespace) {
+    : nh_(nh), namespace_(sim_namespace), timeout_(timeout) {
   const ros::Duration wait = timeout > 0 ? ros::Duration(timeout) : ros::Duration(-1);
   for (const char* name : {"/info", "/reset", "/step"}) {
     if (!ros::service::waitForService(sim_namespace + name, wait))
@@ -35,16 +35,50 @@ RemoteTask::RemoteTask(ros::NodeHandle& nh, const std::string& sim_namespace, do
   spec_.actuator_names = info.response.actuator_names;
   spec_.episode_length = static_cast<int>(info.response.episode_length);
   spec_.control_timestep = info.response.control_timestep;
+  connect();
+}
+
+void RemoteTask::connect() {
   // Persistent connections: one TCP connection for the whole run (a reconnect per step costs ~1 ms).
-  reset_ = nh.serviceClient<surf_msgs::EnvReset>(sim_namespace + "/reset", true);
-  step_ = nh.serviceClient<surf_msgs::EnvStep>(sim_namespace + "/step", true);
+  reset_ = nh_.serviceClient<surf_msgs::EnvReset>(namespace_ + "/reset", true);
+  step_ = nh_.serviceClient<surf_msgs::EnvStep>(namespace_ + "/step", true);
+}
+
+void RemoteTask::reconnect(const char* what) {
+  // sim_node died (the launch respawns it): wait for the new one, then put it back into this task's last state
+  // (the state before the call that got no answer), so that the call repeated next continues the run exactly.
+  ROS_WARN("remote task: the simulator %s did not answer a %s call; waiting for it to come back",
+           namespace_.c_str(), what);
+  // The dead node's services stay registered with the master until its successor registers them again, so
+  // "available" is not enough: retry the restore itself until it is answered.
+  const ros::WallTime start = ros::WallTime::now();
+  const Eigen::VectorXd observation = observation_;  // stays the one the old node sent (Meta-world stacks frames)
+  for (;;) {
+    if (!ros::ok()) throw std::runtime_error(surf::str("simulator ", namespace_, ": shutdown while reconnecting"));
+    if (timeout_ > 0 && (ros::WallTime::now() - start).toSec() > timeout_)
+      throw std::runtime_error(surf::str("simulator ", namespace_, ": ", what, " call failed and no sim_node came ",
+                                         "back within ", timeout_, " s (sim_node gone?)"));
+    bool ready = true;
+    for (const char* name : {"/reset", "/step", "/restore"})
+      ready = ready && ros::service::waitForService(namespace_ + name, ros::Duration(1.0));
+    if (ready && (!started_ || try_restore(state_))) break;
+    ros::WallDuration(0.2).sleep();
+  }
+  observation_ = observation;
+  connect();
+  ++reconnects_;
+  ROS_WARN("remote task: simulator %s is back (reconnect %d); repeating the %s call", namespace_.c_str(),
+           reconnects_, what);
 }
 
 template <typename Service>
 void RemoteTask::call(ros::ServiceClient& client, Service& srv, const char* what) {
-  // A lock-step call is not repeated blindly (the simulator may have stepped): a lost connection is an error.
-  if (!client.call(srv))
-    throw std::runtime_error(surf::str("simulator ", namespace_, ": ", what, " call failed (sim_node gone?)"));
+  // A lock-step call is not repeated blindly (the simulator may have stepped): only after the simulator was put
+  // back into the state before it (reconnect).
+  while (!client.call(srv)) {
+    if (!ros::ok()) throw std::runtime_error(surf::str("simulator ", namespace_, ": ", what, " call failed (shutdown)"));
+    reconnect(what);
+  }
   if (!srv.response.ok) throw std::invalid_argument(surf::str("simulator ", namespace_, ": ", srv.response.error));
 }
 
@@ -76,11 +110,14 @@ void RemoteTask::start_step(const Eigen::Ref<const Eigen::VectorXd>& action) {
 surf::StepResult RemoteTask::finish_step() {
   if (!in_flight_.valid()) throw std::logic_error("remote task: finish_step() without start_step()");
   const ros::WallTime start = ros::WallTime::now();
-  const bool called = in_flight_.get();
+  bool called = in_flight_.get();
+  while (!called) {  // sim_node died: its successor is put into the state before this step, which is repeated
+    if (!ros::ok()) throw std::runtime_error(surf::str("simulator ", namespace_, ": step call failed (shutdown)"));
+    reconnect("step");
+    called = step_.call(pending_);
+  }
   wait_s_ += (ros::WallTime::now() - start).toSec();
   ++steps_;
-  // A lock-step call is not repeated blindly (the simulator may have stepped): a lost connection is an error.
-  if (!called) throw std::runtime_error(surf::str("simulator ", namespace_, ": step call failed (sim_node gone?)"));
   if (!pending_.response.ok) throw std::invalid_argument(surf::str("simulator ", namespace_, ": ", pending_.response.error));
   const auto& r = pending_.response;
   surf::StepResult result;
@@ -111,17 +148,22 @@ surf::SimState RemoteTask::save_state() const {
 
 void RemoteTask::restore_state(const surf::SimState& state) {
   if (in_flight_.valid()) throw std::logic_error("remote task: restore_state() while a step is in flight");
-  surf_msgs::RestoreState srv;
-  srv.request.state = surf_sim::to_msg(state);
-  if (!ros::service::call(namespace_ + "/restore", srv))
+  if (!try_restore(surf_sim::to_msg(state)))
     throw std::runtime_error(surf::str("simulator ", namespace_, ": restore call failed (sim_node gone, or one "
                                        "without ~restore?)"));
+}
+
+bool RemoteTask::try_restore(const surf_msgs::SimState& state) {
+  surf_msgs::RestoreState srv;
+  srv.request.state = state;
+  if (!ros::service::call(namespace_ + "/restore", srv)) return false;
   if (!srv.response.ok) throw std::invalid_argument(surf::str("simulator ", namespace_, ": ", srv.response.error));
   observation_ = Eigen::Map<const Eigen::VectorXd>(srv.response.observation.data(), srv.response.observation.size());
   previous_state_ = state_ = srv.request.state;
   started_ = true;
   episode_over_ = state.episode_over;
-  episode_step_ = state.episode_step;
+  episode_step_ = static_cast<int>(state.episode_step);
+  return true;
 }
 
 }  // namespace surf_agent

@@ -1,5 +1,7 @@
 // A surf_core Task served by a simulator node (surf_sim/sim_node) through its lock-step services: the agent's
 // experiment loop runs unchanged on it. Every call is one acknowledged service round trip; nothing is dropped.
+// When sim_node dies (the launch respawns it), the call without an answer waits for the new node, puts it into the
+// state before that call (~restore) and is repeated: the run continues exactly.
 #pragma once
 
 #include <ros/ros.h>
@@ -37,6 +39,8 @@ class RemoteTask : public surf::Task {
   // The simulator state before the last step (at the observation the action was taken in).
   const surf_msgs::SimState& state_before_last_step() const { return previous_state_; }
 
+  // Times sim_node was found dead and replaced by a new one put into the last state.
+  int reconnects() const { return reconnects_; }
   // Step calls so far and the mean wall time the caller waited for each in finish_step() / step() [ms].
   int64_t steps_called() const { return steps_; }
   double mean_wait_ms() const { return steps_ ? 1e3 * wait_s_ / steps_ : 0.0; }
@@ -44,8 +48,14 @@ class RemoteTask : public surf::Task {
  private:
   template <typename Service>
   void call(ros::ServiceClient& client, Service& srv, const char* what);
+  void connect();
+  void reconnect(const char* what);
+  bool try_restore(const surf_msgs::SimState& state);  // false: no answer (the node is gone)
 
+  ros::NodeHandle nh_;
   std::string namespace_;
+  double timeout_ = 0.0;
+  int reconnects_ = 0;
   int64_t steps_ = 0;
   double wait_s_ = 0.0;
   ros::ServiceClient reset_, step_;

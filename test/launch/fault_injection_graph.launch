@@ -1,4 +1,4 @@
-<!-- The graph of test/scripts/agent_restart_test.py: a smoke SURF run in fp32 whose agent sends transitions in
+<!-- The graph of test/scripts/fault_injection_test.py: a smoke SURF run in fp32 whose agent sends transitions in
      batches of 100, so that reward_node holds steps past the agent's checkpoints when the agent is killed. -->
 <launch>
   <arg name="results_dir" />

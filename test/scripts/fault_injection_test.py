@@ -1,0 +1,223 @@
+#!/usr/bin/python3
+"""Fault injection (issue 19, items 1-2), on rostest's master. Every run is a smoke SURF experiment in fp32 (seed 5,
+checkpoints every 500 steps and after each feedback round, transitions in batches of 100) through
+test/launch/fault_injection_graph.launch, compared with the same run in one process.
+
+- One run per node (sim_node, agent_node, reward_node, scripted_teacher): the node is SIGKILLed when the run reaches
+  each of three seeded steps. reward_node, the teacher and sim_node are respawned by the launch (the agent puts a
+  new sim_node into its last state); agent_node is restarted by this test with ~resume (as a user would with
+  `rosrun surf_agent agent_node __name:=agent_node _resume:=<run>`), and continues from its checkpoint.
+- One run whose whole launch gets SIGTERM at a seeded step, resumed with `experiment.launch resume:=<run>`.
+
+Per run: faults injected, the run completed, labels lost (20 expected), queries asked twice (distinct query ids
+published on /surf/queries beyond the queries asked), budget overrun, and whether eval.csv and the agent, replay and
+reward checkpoints equal the in-process run's byte for byte. The table is printed and written to
+$ROS_HOME/fault_injection.md; every fault row must read 3 / yes / 0 / 0 / 0 / yes (the launch row 1 / ...)."""
+import os
+import random
+import shutil
+import signal
+import subprocess
+import threading
+import time
+import unittest
+import xmlrpc.client
+
+import rosgraph
+import rospy
+from surf_msgs.msg import ExperimentStatus, QueryRound, RewardLearnerStatus
+
+HERE = os.path.dirname(os.path.realpath(__file__))
+GRAPH = os.path.normpath(os.path.join(HERE, "..", "launch", "fault_injection_graph.launch"))
+ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+BUDGET, STEPS = 20, 3000
+NODES = {"sim_node": "/sim_node", "agent_node": "/agent_node", "reward_node": "/reward_node",
+         "scripted_teacher": "/scripted_teacher"}
+SEED = 19
+
+
+def eval_rows(folder):
+    """eval.csv without its wall-time column."""
+    with open(os.path.join(folder, "eval.csv")) as f:
+        return [",".join(line.strip().split(",")[:-1]) for line in f if line.strip()]
+
+
+def read(path):
+    with open(path, "rb") as f:
+        return f.read()
+
+
+def stop(process, sig=signal.SIGINT, grace=30.0):
+    if process is None or process.poll() is not None:
+        return
+    os.killpg(process.pid, sig)
+    try:
+        process.wait(grace)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait(10)
+
+
+def fault_steps(name):
+    """Three seeded steps of the 3000, at least 300 apart (a recovery fits in between)."""
+    rng = random.Random("%d-%s" % (SEED, name))
+    while True:
+        points = sorted(rng.sample(range(300, STEPS - 200, 50), 3))
+        if all(b - a >= 300 for a, b in zip(points, points[1:])):
+            return points
+
+
+class FaultInjection(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("fault_injection_test", anonymous=True)
+        cls.lock = threading.Lock()
+        cls.status, cls.learner, cls.query_ids = None, None, set()
+
+        def on_status(m):
+            with cls.lock:
+                cls.status = m
+
+        def on_learner(m):
+            with cls.lock:
+                cls.learner = m
+
+        def on_round(m):
+            with cls.lock:
+                cls.query_ids.update(q.query_id for q in m.queries)
+
+        cls.subs = [rospy.Subscriber("/surf/status", ExperimentStatus, on_status, queue_size=100),
+                    rospy.Subscriber("/surf/learner_status", RewardLearnerStatus, on_learner, queue_size=100),
+                    rospy.Subscriber("/surf/queries", QueryRound, on_round, queue_size=100)]
+        cls.home = os.path.join(os.environ.get("ROS_HOME", "/tmp"), "fault_injection_%d" % os.getpid())
+        shutil.rmtree(cls.home, ignore_errors=True)
+        os.makedirs(cls.home)
+        cls.reference = os.path.join(cls.home, "inprocess")
+        exe = os.path.join(ROOT, "devel", "lib", "surf_core", "surf_run")
+        subprocess.run([exe, "--preset", "smoke", "--method", "surf", "--precision", "fp32", "--seed", "5",
+                        "--commit", "test", "--set", "schedule.checkpoint_every=500", "--progress-every", "0",
+                        "--out", cls.reference], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+        cls.rows = []
+
+    @classmethod
+    def tearDownClass(cls):
+        header = ("| fault | faults injected | run completed | labels lost | queries asked twice | budget overrun | "
+                  "equals in process |\n|---|---|---|---|---|---|---|\n")
+        table = header + "".join("| %s | %d | %s | %s | %s | %s | %s |\n" % r for r in cls.rows)
+        print("\nfault injection (smoke SURF, fp32, seed 5):\n" + table)
+        with open(os.path.join(os.environ.get("ROS_HOME", "/tmp"), "fault_injection.md"), "w") as f:
+            f.write(table)
+
+    def setUp(self):
+        self.processes = []
+        with self.lock:
+            type(self).status, type(self).learner = None, None
+            type(self).query_ids = set()
+
+    def tearDown(self):
+        for p in reversed(self.processes):
+            stop(p)
+
+    def start(self, args, log):
+        out = open(os.path.join(self.home, log), "w")
+        p = subprocess.Popen(args, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+        self.processes.append(p)
+        return p
+
+    def launch(self, run, log, *args):
+        return self.start(["roslaunch", GRAPH, "results_dir:=" + os.path.join(self.home, "results"),
+                           "run_name:=" + run] + list(args), log)
+
+    def wait_for(self, predicate, what, timeout=300.0):
+        end = time.time() + timeout
+        while time.time() < end:
+            with self.lock:
+                status, learner = self.status, self.learner
+            if predicate(status, learner):
+                return status
+            time.sleep(0.05)
+        self.fail("timed out waiting for " + what)
+
+    def pid(self, node):
+        """The process of `node`, from its own XML-RPC server (None while it is not registered)."""
+        try:
+            uri = rosgraph.Master("/fault_injection_test").lookupNode(node)
+            code, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/fault_injection_test")
+            return int(pid) if code == 1 else None
+        except Exception:
+            return None
+
+    def result_row(self, fault, injected, folder):
+        completed = os.path.exists(os.path.join(folder, "summary.txt"))
+        time.sleep(1.5)  # the learner's last status
+        with self.lock:
+            learner, ids = self.learner, set(self.query_ids)
+        self.assertIsNotNone(learner, "no /surf/learner_status seen")
+        equal = completed and eval_rows(folder) == eval_rows(self.reference) and all(
+            read(os.path.join(folder, "checkpoint", n)) == read(os.path.join(self.reference, "checkpoint", n))
+            for n in ("agent.ckpt", "replay.ckpt", "reward.ckpt"))
+        row = (fault, injected, "yes" if completed else "no", BUDGET - learner.labelled_feedback,
+               max(0, len(ids) - learner.total_feedback), max(0, learner.total_feedback - BUDGET),
+               "yes" if equal else "no")
+        type(self).rows.append(row)
+        self.assertEqual(row[2:], ("yes", 0, 0, 0, "yes"), "%s: %s (refusals: %s)" % (fault, row, learner.last_refusal))
+        self.assertEqual((learner.labels_refused, learner.transitions_refused, learner.rounds_refused), (0, 0, 0),
+                         "reward_node refused something: " + learner.last_refusal)
+
+    def kill_node_three_times(self, name):
+        run = name.replace("_", "-")
+        folder = os.path.join(self.home, "results", run)
+        self.launch(run, run + ".log", "required:=false")
+        node = NODES[name]
+        agent = None
+        for k, step in enumerate(fault_steps(name)):
+            self.wait_for(lambda s, _: s is not None and s.step >= step and not s.finished, "step %d" % step)
+            old = self.pid(node)
+            self.assertIsNotNone(old, node + " is not running")
+            os.kill(old, signal.SIGKILL)
+            if name == "agent_node":
+                if agent is not None:
+                    agent.wait(30)
+                with self.lock:
+                    type(self).status = None
+                agent = self.start(["rosrun", "surf_agent", "agent_node", "__name:=agent_node",
+                                    "_resume:=" + folder], "%s_resumed_%d.log" % (run, k))
+            end = time.time() + 60
+            while time.time() < end and self.pid(node) in (None, old):
+                time.sleep(0.1)
+            self.assertNotIn(self.pid(node), (None, old), node + " did not come back")
+        self.wait_for(lambda s, _: s is not None and s.finished, "the run's end", timeout=400)
+        if agent is not None:
+            self.assertEqual(agent.wait(60), 0, "the resumed agent failed")
+        time.sleep(2.0)  # the summary is written after the final status
+        self.result_row(name + " SIGKILL", 3, folder)
+
+    def test_1_sim_node(self):
+        self.kill_node_three_times("sim_node")
+
+    def test_2_agent_node(self):
+        self.kill_node_three_times("agent_node")
+
+    def test_3_reward_node(self):
+        self.kill_node_three_times("reward_node")
+
+    def test_4_scripted_teacher(self):
+        self.kill_node_three_times("scripted_teacher")
+
+    def test_5_launch_terminated_and_resumed(self):
+        folder = os.path.join(self.home, "results", "launch")
+        launch = self.launch("launch", "launch.log")
+        step = fault_steps("launch")[1]
+        self.wait_for(lambda s, _: s is not None and s.step >= step, "step %d" % step)
+        stop(launch, signal.SIGTERM, grace=60.0)
+        with self.lock:
+            type(self).status, type(self).learner = None, None
+        resumed = self.launch("launch", "launch_resumed.log", "resume:=" + folder)
+        self.assertEqual(resumed.wait(400), 0, "the resumed launch failed (launch_resumed.log)")
+        self.result_row("whole launch SIGTERM + resume:=", 1, folder)
+        self.assertTrue(any(n.startswith("run.resumed-") for n in os.listdir(folder)), "no bag of the resumed part")
+
+
+if __name__ == "__main__":
+    import rostest
+    rostest.rosrun("surf_integration_tests", "fault_injection", FaultInjection)
