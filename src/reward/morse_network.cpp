@@ -91,6 +91,20 @@ Matrix MorseNetwork::labelled_steps(const SegmentPairs& pairs) {
   return rows;
 }
 
+Matrix MorseNetwork::labelled_steps(const PairStore& labelled) {
+  require(labelled.size() > 0, "MorseNetwork labelled_steps: the pair store is empty");
+  const int64_t rows_per_segment = labelled.length();
+  Matrix rows(2 * labelled.size() * rows_per_segment, labelled.feature_dim());
+  int64_t row = 0;
+  for (int64_t i = 0; i < labelled.size(); ++i) {
+    for (int which = 0; which < 2; ++which, row += rows_per_segment) {
+      rows.middleRows(row, rows_per_segment) =
+          Eigen::Map<const Matrix>(labelled.segment(i, which), rows_per_segment, labelled.feature_dim());
+    }
+  }
+  return rows;
+}
+
 void MorseNetwork::draw_minibatch(const Matrix& features, Rng& rng) {
   const int b = config_.batch_size, m = config_.uniform_actions, obs = config_.obs_dim, act = config_.action_dim;
   const int64_t n = features.rows();

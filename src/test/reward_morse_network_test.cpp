@@ -255,6 +255,16 @@ TEST(MorseNetworkTest, LabelledStepsTakesBothSegments) {
   ASSERT_EQ(rows.rows(), 12);
   EXPECT_EQ(rows.topRows(6).sum(), 42.0f);
   EXPECT_EQ(rows.bottomRows(6).sum(), 84.0f);
+  // From the labelled store: pair 0's first then second segment, then pair 1's.
+  PairStore store(3, 7, 10, true);
+  pairs.first.row(3).setConstant(5.0f);  // pair 1, step 0 of its first segment
+  store.add(pairs, {0, 1});
+  const Matrix stored = MorseNetwork::labelled_steps(store);
+  ASSERT_EQ(stored.rows(), 12);
+  EXPECT_EQ(stored.row(0), pairs.first.row(0));
+  EXPECT_EQ(stored.row(3), pairs.second.row(0));
+  EXPECT_EQ(stored.row(6), pairs.first.row(3));
+  EXPECT_EQ(stored(6, 0), 5.0f);
 }
 
 TEST(MorseNetworkTest, BadInputIsAClearError) {

@@ -11,6 +11,7 @@
 #include "surf/common/rng.h"
 #include "surf/nn/adam.h"
 #include "surf/nn/mlp.h"
+#include "surf/reward/pair_store.h"
 #include "surf/reward/segment_pairs.h"
 
 namespace surf::reward {
@@ -63,6 +64,8 @@ class MorseNetwork {
   MorseTrainStats train(const Matrix& features, int iterations, Rng& rng);
   // Every step of both segments of every labelled pair, rows in pair order (the training set of PPE, D_p).
   static Matrix labelled_steps(const SegmentPairs& pairs);
+  // The same over every pair of the labelled store (oldest first), what the loop passes to train().
+  static Matrix labelled_steps(const PairStore& labelled);
 
   // M(s, a) for feature rows [n, obs+act] -> [n]. Uses the inference path (training state untouched).
   Eigen::VectorXf uncertainty(const Matrix& features);
