@@ -4,7 +4,8 @@ checkpoints every 500 steps and after each feedback round, transitions in batche
 test/launch/fault_injection_graph.launch, compared with the same run in one process.
 
 - One run per node (sim_node, agent_node, reward_node, scripted_teacher): the node is SIGKILLed when the run reaches
-  each of three seeded steps. reward_node, the teacher and sim_node are respawned by the launch (the agent puts a
+  each of two seeded steps (one before round 0 at step 1000, one between the rounds) and a third time while round 1
+  (step 2000) is open. reward_node, the teacher and sim_node are respawned by the launch (the agent puts a
   new sim_node into its last state); agent_node is restarted by this test with ~resume (as a user would with
   `rosrun surf_agent agent_node __name:=agent_node _resume:=<run>`), and continues from its checkpoint.
 - One run whose whole launch gets SIGTERM at a seeded step, resumed with `experiment.launch resume:=<run>`.
@@ -59,12 +60,10 @@ def stop(process, sig=signal.SIGINT, grace=30.0):
 
 
 def fault_steps(name):
-    """Three seeded steps of the 3000, at least 300 apart (a recovery fits in between)."""
+    """Two seeded steps (one in [300, 900), one in [1200, 1800): between the smoke run's rounds at steps 1000 and
+    2000) for the first two faults; the third hits while round 1 (step 2000) is open."""
     rng = random.Random("%d-%s" % (SEED, name))
-    while True:
-        points = sorted(rng.sample(range(300, STEPS - 200, 50), 3))
-        if all(b - a >= 300 for a, b in zip(points, points[1:])):
-            return points
+    return [rng.randrange(300, 900, 10), rng.randrange(1200, 1800, 10)]
 
 
 class FaultInjection(unittest.TestCase):
@@ -73,6 +72,7 @@ class FaultInjection(unittest.TestCase):
         rospy.init_node("fault_injection_test", anonymous=True)
         cls.lock = threading.Lock()
         cls.status, cls.learner, cls.query_ids = None, None, set()
+        cls.armed, cls.killed_in_round = None, None
 
         def on_status(m):
             with cls.lock:
@@ -81,6 +81,11 @@ class FaultInjection(unittest.TestCase):
         def on_learner(m):
             with cls.lock:
                 cls.learner = m
+                # The third fault: at once, from this callback, when round 1's queries are out (the round lasts
+                # only a fraction of a second in a smoke run).
+                if cls.armed is not None and m.round_open and m.feedback_round == 1:
+                    os.kill(cls.armed, signal.SIGKILL)
+                    cls.killed_in_round, cls.armed = cls.armed, None
 
         def on_round(m):
             with cls.lock:
@@ -103,7 +108,7 @@ class FaultInjection(unittest.TestCase):
     def tearDownClass(cls):
         header = ("| fault | faults injected | run completed | labels lost | queries asked twice | budget overrun | "
                   "equals in process |\n|---|---|---|---|---|---|---|\n")
-        table = header + "".join("| %s | %d | %s | %s | %s | %s | %s |\n" % r for r in cls.rows)
+        table = header + "".join("| %s | %s | %s | %s | %s | %s | %s |\n" % r for r in cls.rows)
         print("\nfault injection (smoke SURF, fp32, seed 5):\n" + table)
         with open(os.path.join(os.environ.get("ROS_HOME", "/tmp"), "fault_injection.md"), "w") as f:
             f.write(table)
@@ -164,13 +169,24 @@ class FaultInjection(unittest.TestCase):
         self.assertEqual((learner.labels_refused, learner.transitions_refused, learner.rounds_refused), (0, 0, 0),
                          "reward_node refused something: " + learner.last_refusal)
 
+    def restart_agent(self, folder, run, k):
+        return self.start(["rosrun", "surf_agent", "agent_node", "__name:=agent_node", "_resume:=" + folder],
+                          "%s_resumed_%d.log" % (run, k))
+
+    def wait_back(self, node, old):
+        end = time.time() + 60
+        while time.time() < end and self.pid(node) in (None, old):
+            time.sleep(0.1)
+        self.assertNotIn(self.pid(node), (None, old), node + " did not come back")
+
     def kill_node_three_times(self, name):
         run = name.replace("_", "-")
         folder = os.path.join(self.home, "results", run)
         self.launch(run, run + ".log", "required:=false")
         node = NODES[name]
         agent = None
-        for k, step in enumerate(fault_steps(name)):
+        points = fault_steps(name)
+        for k, step in enumerate(points):
             self.wait_for(lambda s, _: s is not None and s.step >= step and not s.finished, "step %d" % step)
             old = self.pid(node)
             self.assertIsNotNone(old, node + " is not running")
@@ -180,17 +196,25 @@ class FaultInjection(unittest.TestCase):
                     agent.wait(30)
                 with self.lock:
                     type(self).status = None
-                agent = self.start(["rosrun", "surf_agent", "agent_node", "__name:=agent_node",
-                                    "_resume:=" + folder], "%s_resumed_%d.log" % (run, k))
-            end = time.time() + 60
-            while time.time() < end and self.pid(node) in (None, old):
-                time.sleep(0.1)
-            self.assertNotIn(self.pid(node), (None, old), node + " did not come back")
+                agent = self.restart_agent(folder, run, k)
+            self.wait_back(node, old)
+        old = self.pid(node)
+        with self.lock:
+            type(self).armed = old
+        self.wait_for(lambda s, _: self.killed_in_round is not None or (s is not None and s.step > 2000),
+                      "round 1 to open")
+        with self.lock:
+            hit, type(self).armed, type(self).killed_in_round = self.killed_in_round, None, None
+        self.assertIsNotNone(hit, "round 1 was over before it was seen open: the fault inside a round was not injected")
+        if name == "agent_node":
+            agent.wait(30)
+            agent = self.restart_agent(folder, run, len(points))
+        self.wait_back(node, old)
         self.wait_for(lambda s, _: s is not None and s.finished, "the run's end", timeout=400)
         if agent is not None:
             self.assertEqual(agent.wait(60), 0, "the resumed agent failed")
         time.sleep(2.0)  # the summary is written after the final status
-        self.result_row(name + " SIGKILL", 3, folder)
+        self.result_row("%s SIGKILL at steps %d, %d and in round 1" % (name, points[0], points[1]), 3, folder)
 
     def test_1_sim_node(self):
         self.kill_node_three_times("sim_node")
@@ -207,14 +231,14 @@ class FaultInjection(unittest.TestCase):
     def test_5_launch_terminated_and_resumed(self):
         folder = os.path.join(self.home, "results", "launch")
         launch = self.launch("launch", "launch.log")
-        step = fault_steps("launch")[1]
+        step = fault_steps("launch")[1]  # past round 0
         self.wait_for(lambda s, _: s is not None and s.step >= step, "step %d" % step)
         stop(launch, signal.SIGTERM, grace=60.0)
         with self.lock:
             type(self).status, type(self).learner = None, None
         resumed = self.launch("launch", "launch_resumed.log", "resume:=" + folder)
         self.assertEqual(resumed.wait(400), 0, "the resumed launch failed (launch_resumed.log)")
-        self.result_row("whole launch SIGTERM + resume:=", 1, folder)
+        self.result_row("whole launch SIGTERM at step %d, then resume:=" % step, 1, folder)
         self.assertTrue(any(n.startswith("run.resumed-") for n in os.listdir(folder)), "no bag of the resumed part")
 
 
