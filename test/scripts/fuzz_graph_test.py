@@ -16,7 +16,8 @@ import unittest
 import rospy
 import rostest
 from surf_msgs.msg import PreferenceLabel, QueryRound, RewardLearnerStatus, RewardModel, SimState, Transition
-from surf_msgs.srv import (AddTransitions, EnvStep, LoadRewardModel, PredictReward, RenderSegment, RunFeedbackRound,
+from surf_msgs.srv import (AddTransitions, EnvStep, LoadRewardModel, PredictReward, RenderSegment, RestoreState,
+                            RunFeedbackRound,
                            SubmitLabels)
 
 SEED = 19
@@ -110,13 +111,14 @@ class FuzzGraph(unittest.TestCase):
         rospy.Subscriber("/surf/learner_status", RewardLearnerStatus, keep("status"), queue_size=100)
         rospy.Subscriber("/surf/reward_model", RewardModel, keep("models"), queue_size=10)
         for name in ("/surf/submit_labels", "/surf/add_transitions", "/surf/feedback_round", "/sim_node/step",
-                     "/sim_node/render", "/reward_model/load", "/reward_model/predict"):
+                     "/sim_node/render", "/sim_node/restore", "/reward_model/load", "/reward_model/predict"):
             rospy.wait_for_service(name, timeout=120)
         submit = rospy.ServiceProxy("/surf/submit_labels", SubmitLabels, persistent=True)
         add = rospy.ServiceProxy("/surf/add_transitions", AddTransitions, persistent=True)
         round_call = rospy.ServiceProxy("/surf/feedback_round", RunFeedbackRound, persistent=True)
         env_step = rospy.ServiceProxy("/sim_node/step", EnvStep, persistent=True)
         render = rospy.ServiceProxy("/sim_node/render", RenderSegment, persistent=True)
+        restore = rospy.ServiceProxy("/sim_node/restore", RestoreState, persistent=True)
         load = rospy.ServiceProxy("/reward_model/load", LoadRewardModel, persistent=True)
         predict = rospy.ServiceProxy("/reward_model/predict", PredictReward, persistent=True)
 
@@ -208,6 +210,28 @@ class FuzzGraph(unittest.TestCase):
             self.assertFalse(res.ok, defect)
             self.assertTrue(res.error)
             self.assertEqual(len(res.frames), 0)
+
+        for _ in range(PER_KIND // 2):  # RestoreState: foreign tasks, wrong sizes, NaN / Inf, episode steps
+            s = SimState()
+            for field in SimState.__slots__:
+                setattr(s, field, getattr(good_state, field))
+            defect = rng.randrange(5)
+            if defect == 0:
+                s.task = rng.choice(["cheetah-run", "", "no-such-task"])
+            elif defect == 1:
+                field = rng.choice(["qpos", "qvel", "act", "ctrl", "qacc_warmstart", "mocap_pos", "sensordata"])
+                setattr(s, field, [0.0] * bad_size(rng, len(getattr(s, field))))
+            elif defect == 2:
+                s.qvel = list(s.qvel)
+                s.qvel[rng.randrange(len(s.qvel))] = bad_float(rng)
+            elif defect == 3:
+                s.time = bad_float(rng)
+            else:
+                s.episode_step = rng.choice([1001, 10 ** 6, 2 ** 32 - 1])
+            res = restore(state=s)
+            self.assertFalse(res.ok, defect)
+            self.assertTrue(res.error)
+            self.assertEqual(len(res.observation), 0)
 
         deadline = rospy.Time.now() + rospy.Duration(20)  # the status after the last refusal
         while not rospy.is_shutdown() and rospy.Time.now() < deadline:
