@@ -7,6 +7,9 @@
     <freejoint name="root"/>
     <!-- The renderer's camera: follows the torso's subtree centre of mass, does not turn with it. -->
     <camera name="side" pos="0 -3 1" xyaxes="1 0 0 0 1 3" mode="trackcom" fovy="45"/>
+    <!-- Pixel observations (docs/rendering.md): DMControl's "y" camera (its camera_id 2 for the quadruped, the one
+         DrQ-v2 and SURF-pixel use): 4 m to the +y side and 2 m up, looking back and down at the torso. -->
+    <camera name="y" pos="0 4 2" xyaxes="-1 0 0 0 -0.5 1" mode="trackcom"/>
     <light name="top" pos="0 0 4" dir="0 0 -1" mode="trackcom" diffuse="0.6 0.6 0.6"/>
     <geom name="eye_r" type="cylinder" size="0.05" fromto="0.1 -0.07 0.12 0.31 -0.07 0.08" mass="0" material="eye"/>
     <site name="pupil_r" type="sphere" size="0.033" pos="0.3 -0.07 0.08" zaxis="1 0 0" group="0" material="eye"/>
