@@ -1,5 +1,6 @@
 // surf_bench_tasks: per task, control steps/s through the Task interface next to the same physics done with
-// raw mj_step calls on the same model (the limit), and offscreen render frames/s at 256x256.
+// raw mj_step calls on the same model (the limit), offscreen render frames/s at 256x256, and for the DMC tasks the
+// pixel observations' figures (84x84 from the pixel camera; docs/rendering.md).
 #include "bench_report.h"
 #include <mujoco/mujoco.h>
 
@@ -20,6 +21,7 @@
 #include "tasks/mujoco_task.h"
 
 #if __has_include("surf/render/renderer.h")
+#include "surf/render/pixel_observation.h"
 #include "surf/render/renderer.h"
 #define SURF_BENCH_HAS_RENDER 1
 #else
@@ -37,13 +39,15 @@ struct Options {
   std::string json;
   std::vector<std::string> tasks;  // empty: all
   bool render = true;
+  bool pixels = true;  // pixel observation figures for the DMC tasks
   int size = 256;
   int success_episodes = 50;  // Meta-world tasks: episodes per success-rate record (0: none)
 };
 
 void usage() {
   std::cout
-      << "usage: surf_bench_tasks [--json FILE] [--seconds S] [--tasks a,b,...] [--no-render] [--size N]\n"
+      << "usage: surf_bench_tasks [--json FILE] [--seconds S] [--tasks a,b,...] [--no-render] [--no-pixels] "
+         "[--size N]\n"
          "\n"
          "For each task (default: all of surf::task_names()) measures, in one run on this machine:\n"
          "  env_steps_per_s/<task>    control steps/s through Task::step (random actions, resets at episode "
@@ -53,6 +57,13 @@ void usage() {
          "                            (same physics work, no interface): the limit for the first figure\n"
          "  render_fps/<task>/<N>     offscreen frames/s at NxN (camera 'side', fast look) from saved "
          "states\n"
+         "For the DMC tasks (not mw-*) also, unless --no-pixels:\n"
+         "  pixel_render_fps/<task>   frames/s at 84x84 from the task's pixel camera (walker, cheetah 'side', "
+         "quadruped 'y'),\n"
+         "                            fast look, from saved states (the render alone)\n"
+         "  pixel_agent_steps_per_s/<task>  PixelTask agent steps/s: 2 control steps + one 84x84 render + the "
+         "3-frame\n"
+         "                            stack, random actions, resets included\n"
          "Env and raw loops alternate in 0.25 s slices for 2S seconds in all (load changes hit both alike), "
          "render\n"
          "runs S seconds; each figure is the median slice rate. S defaults to 2. The env figure includes "
@@ -88,6 +99,8 @@ Options parse(int argc, char** argv) {
         if (!name.empty()) o.tasks.push_back(name);
     } else if (a == "--no-render") {
       o.render = false;
+    } else if (a == "--no-pixels") {
+      o.pixels = false;
     } else if (a == "--success-episodes") {
       o.success_episodes = std::stoi(value());
       if (o.success_episodes < 0) throw std::invalid_argument("--success-episodes must be >= 0");
@@ -217,9 +230,11 @@ class RawLoop {
 };
 
 #if SURF_BENCH_HAS_RENDER
-double render_fps(surf::Task& task, const std::vector<Eigen::VectorXd>& actions, int size, double seconds) {
+double render_fps(surf::Task& task, const std::vector<Eigen::VectorXd>& actions, int size, double seconds,
+                  const std::string& camera = "side") {
   surf::RenderOptions options;
   options.width = options.height = size;
+  options.camera = camera;
   surf::Renderer renderer(task, options);
   std::vector<surf::SimState> states;
   task.reset(1);
@@ -232,6 +247,18 @@ double render_fps(surf::Task& task, const std::vector<Eigen::VectorXd>& actions,
                        for (int i = 0; i < 5; ++i) renderer.render(states[k++ % states.size()]);
                      }})[0];
 }
+
+// Agent steps/s of the pixel observation wrapper with its defaults (84x84, action repeat 2, 3-frame stack).
+double pixel_agent_steps_per_s(const std::string& name, const std::vector<Eigen::VectorXd>& actions, double seconds) {
+  surf::PixelTask pixels(name);
+  uint64_t episode = 0;
+  size_t k = 0;
+  pixels.reset(episode);
+  return interleaved(seconds, 5, {[&] {
+                       for (int i = 0; i < 5; ++i)
+                         if (pixels.step(actions[k++ % actions.size()]).done()) pixels.reset(++episode);
+                     }})[0];
+}
 #endif
 
 }  // namespace
@@ -242,8 +269,10 @@ int main(int argc, char** argv) {
     if (o.tasks.empty()) o.tasks = surf::task_names();
 #if !SURF_BENCH_HAS_RENDER
     o.render = false;
+    o.pixels = false;
 #endif
     std::vector<Record> records;
+    std::vector<std::string> pixel_lines;
     std::printf("%-16s %9s %14s %14s %8s %12s\n", "task", "substeps", "env steps/s", "mj_step ctl/s",
                 "env/raw", o.render ? ("render fps " + std::to_string(o.size)).c_str() : "render fps");
     for (const auto& name : o.tasks) {
@@ -263,10 +292,24 @@ int main(int argc, char** argv) {
         fps = render_fps(*task, actions, o.size, o.seconds);
         records.push_back({"render_fps/" + name + "/" + std::to_string(o.size), fps, "frames/s"});
       }
+      if (o.pixels && name.rfind("mw-", 0) != 0) {
+        const double pixel_fps = render_fps(*task, actions, 84, o.seconds, surf::pixel_camera(name));
+        const double agent = pixel_agent_steps_per_s(name, actions, o.seconds);
+        records.push_back({"pixel_render_fps/" + name, pixel_fps, "frames/s"});
+        records.push_back({"pixel_agent_steps_per_s/" + name, agent, "steps/s"});
+        char line[160];
+        std::snprintf(line, sizeof(line), "%-16s %-8s %18.0f %22.0f", name.c_str(), surf::pixel_camera(name).c_str(),
+                      pixel_fps, agent);
+        pixel_lines.push_back(line);
+      }
 #endif
       std::printf("%-16s %9d %14.0f %14.0f %8.3f %12s\n", name.c_str(), task->spec().substeps, env, raw,
                   env / raw, o.render ? std::to_string(static_cast<int>(fps + 0.5)).c_str() : "-");
       std::fflush(stdout);
+    }
+    if (!pixel_lines.empty()) {
+      std::printf("\n%-16s %-8s %18s %22s\n", "task", "camera", "pixel render fps", "pixel agent steps/s");
+      for (const auto& line : pixel_lines) std::printf("%s\n", line.c_str());
     }
     if (o.success_episodes > 0) {
       std::printf("\n%-16s %10s %10s   (%d randomised episodes each, seeds 1000..)\n", "task", "scripted", "random",
