@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <utility>
 
 #include "surf/common/check.h"
+#include "surf/common/fnv1a.h"
 #include "surf/nn/serialize.h"
 
 namespace surf::rl {
@@ -218,7 +220,26 @@ void FrameReplay::relabel(const FrameRewardFunction& f, int chunk) {
   flush();
 }
 
+std::string FrameReplay::frames_file(const std::string& path, size_t k) { return str(path, ".frames", k); }
+
 void FrameReplay::save(const std::string& path) const {
+  // Frames go to files of a few episodes each, so that saving (and loading) holds at most one such file's
+  // payload in memory besides the buffer; a single framed file would need the buffer's size again.
+  const size_t per_file = kEpisodesPerFramesFile;
+  const size_t files = (episodes_.size() + per_file - 1) / per_file;
+  for (size_t k = 0; k < files; ++k) {
+    nn::BinaryWriter out;
+    const size_t first = k * per_file, last = std::min(episodes_.size(), first + per_file);
+    out.u64("episodes", last - first);
+    for (size_t i = first; i < last; ++i) {
+      const Episode& e = episodes_[i];
+      out.u64("id", e.id);
+      out.u64("steps", static_cast<uint64_t>(e.steps()));
+      out.bytes("frames", std::string(reinterpret_cast<const char*>(e.frames.data()), e.frames.size()));
+    }
+    out.save(frames_file(path, k), "frame_replay_frames", kFrameReplayFileVersion);
+  }
+  // The index last: a complete index names frames files that are all written.
   nn::BinaryWriter out;
   out.u32("channels", config_.channels);
   out.u32("height", config_.height);
@@ -228,36 +249,48 @@ void FrameReplay::save(const std::string& path) const {
   out.u64("next_id", next_id_);
   out.u32("open", open_ ? 1 : 0);
   out.u64("episodes", episodes_.size());
+  out.u64("frames_files", files);
+  out.u64("episodes_per_file", per_file);
   for (const Episode& e : episodes_) {
     out.u64("id", e.id);
     out.u32("complete", e.complete ? 1 : 0);
     out.u64("steps", static_cast<uint64_t>(e.steps()));
-    out.bytes("frames", std::string(reinterpret_cast<const char*>(e.frames.data()), e.frames.size()));
+    // Ties each frames file to this index: a stale or foreign frames file is refused on load.
+    out.u64("frames_fnv1a", fnv1a(e.frames.data(), e.frames.size()));
     out.floats("action", e.action.data(), e.action.size());
     out.floats("reward", e.reward.data(), e.reward.size());
     out.floats("true_reward", e.true_reward.data(), e.true_reward.size());
     out.floats("discount", e.discount.data(), e.discount.size());
   }
   out.save(path, "frame_replay", kFrameReplayFileVersion);
+  // Frames files left by an earlier, larger save to the same path belong to no index any more.
+  for (size_t k = files; std::remove(frames_file(path, k).c_str()) == 0; ++k) {
+  }
 }
 
 void FrameReplay::load(const std::string& path) {
   nn::BinaryReader in(path, "frame_replay", kFrameReplayFileVersion);
-  auto fail = [&](const std::string& what) { throw std::runtime_error(str("frame replay checkpoint '", path, "': ", what)); };
+  auto fail = [&](const std::string& what) {
+    throw std::runtime_error(str("frame replay checkpoint '", path, "': ", what));
+  };
   const uint32_t channels = in.u32("channels"), height = in.u32("height"), width = in.u32("width");
   const uint32_t action_dim = in.u32("action_dim"), frame_stack = in.u32("frame_stack");
   if (static_cast<int>(channels) != config_.channels || static_cast<int>(height) != config_.height ||
       static_cast<int>(width) != config_.width || static_cast<int>(action_dim) != config_.action_dim ||
       static_cast<int>(frame_stack) != config_.frame_stack) {
-    fail(str("frames ", channels, "x", height, "x", width, ", action_dim ", action_dim, ", frame_stack ", frame_stack,
-             "; this buffer has frames ", config_.channels, "x", config_.height, "x", config_.width, ", action_dim ",
-             config_.action_dim, ", frame_stack ", config_.frame_stack));
+    fail(str("frames ", channels, "x", height, "x", width, ", action_dim ", action_dim, ", frame_stack ",
+             frame_stack, "; this buffer has frames ", config_.channels, "x", config_.height, "x", config_.width,
+             ", action_dim ", config_.action_dim, ", frame_stack ", config_.frame_stack));
   }
   const uint64_t next_id = in.u64("next_id");
   const bool open = in.u32("open") != 0;
   const uint64_t count = in.u64("episodes");
+  const uint64_t files = in.u64("frames_files"), per_file = in.u64("episodes_per_file");
   if (open && count == 0) fail("an open episode is flagged but no episode is stored");
+  if (per_file == 0 || files != (count + per_file - 1) / per_file)
+    fail(str(files, " frames files for ", count, " episodes at ", per_file, " per file"));
   std::deque<Episode> episodes;
+  std::vector<uint64_t> checksums;
   int64_t steps = 0;
   for (uint64_t i = 0; i < count; ++i) {
     Episode e;
@@ -268,10 +301,7 @@ void FrameReplay::load(const std::string& path) {
       fail(str("episode ", e.id, " has ", t, " steps, more than this buffer's capacity ", config_.capacity));
     if (e.complete != (!open || i + 1 < count)) fail(str("episode ", e.id, ": only the last episode may be open"));
     if ((i > 0 && e.id <= episodes.back().id) || e.id >= next_id) fail(str("episode ids out of order at ", e.id));
-    const std::string frames = in.bytes("frames");
-    if (frames.size() != (t + 1) * frame_bytes_)
-      fail(str("episode ", e.id, " has ", frames.size(), " frame bytes, expected ", (t + 1) * frame_bytes_));
-    e.frames.assign(frames.begin(), frames.end());
+    checksums.push_back(in.u64("frames_fnv1a"));
     e.action.resize((t + 1) * config_.action_dim);
     in.floats("action", e.action.data(), e.action.size());
     for (auto* column : {&e.reward, &e.true_reward, &e.discount}) column->resize(t + 1);
@@ -284,6 +314,25 @@ void FrameReplay::load(const std::string& path) {
   in.expect_end();
   if (steps > config_.capacity)
     fail(str("holds ", steps, " transitions, this buffer's capacity is ", config_.capacity));
+
+  for (uint64_t k = 0; k < files; ++k) {
+    const std::string name = frames_file(path, k);
+    nn::BinaryReader frames_in(name, "frame_replay_frames", kFrameReplayFileVersion);
+    const uint64_t first = k * per_file, last = std::min<uint64_t>(count, first + per_file);
+    if (frames_in.u64("episodes") != last - first) fail(str("'", name, "' holds other episodes than the index"));
+    for (uint64_t i = first; i < last; ++i) {
+      Episode& e = episodes[i];
+      const uint64_t id = frames_in.u64("id"), t = frames_in.u64("steps");
+      if (id != e.id || t != static_cast<uint64_t>(e.steps()))
+        fail(str("'", name, "' has episode ", id, " of ", t, " steps where the index has episode ", e.id, " of ",
+                 e.steps(), " steps (a frames file of another save)"));
+      const std::string frames = frames_in.bytes("frames");
+      if (frames.size() != (t + 1) * frame_bytes_ || fnv1a(frames.data(), frames.size()) != checksums[i])
+        fail(str("'", name, "': the frames of episode ", id, " are not the ones the index was saved with"));
+      e.frames.assign(frames.begin(), frames.end());
+    }
+    frames_in.expect_end();
+  }
   if (open) {
     // The open episode continues: give it the usual reservation again.
     Episode& e = episodes.back();

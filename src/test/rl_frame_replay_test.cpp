@@ -301,15 +301,33 @@ TEST(FrameReplay, RelabelGivesEveryStepTheStackBeforeItsActionAndTheAction) {
                std::invalid_argument);
 }
 
+// The index and every frames file, in order.
+std::vector<std::string> checkpoint_bytes(const std::string& path) {
+  std::vector<std::string> files{file_bytes(path)};
+  for (size_t k = 0;; ++k) {
+    const std::string name = FrameReplay::frames_file(path, k);
+    if (!std::ifstream(name)) break;
+    files.push_back(file_bytes(name));
+  }
+  return files;
+}
+
+void remove_checkpoint(const std::string& path) {
+  std::remove(path.c_str());
+  for (size_t k = 0; k < 100; ++k) std::remove(FrameReplay::frames_file(path, k).c_str());
+}
+
 TEST(FrameReplay, SaveLoadRoundTripIsByteIdentical) {
   FrameReplayConfig c = small_config(3);
-  c.capacity = 60;
+  c.capacity = 90;
   FrameReplay replay(c);
-  for (int e = 0; e < 5; ++e) add_episode(replay, e, 14);  // evictions happen: ids start at 1
-  add_episode(replay, 5, 6, false);
+  for (int e = 0; e < 24; ++e) add_episode(replay, e, 3 + e % 3);  // evictions happen: ids do not start at 0
+  add_episode(replay, 24, 6, false);
   ASSERT_GT(replay.episodes().front().id, 0u);
+  ASSERT_GT(replay.episodes().size(), 2 * FrameReplay::kEpisodesPerFramesFile) << "several frames files";
   const std::string first = temp_path("first"), second = temp_path("second");
   replay.save(first);
+  EXPECT_EQ(checkpoint_bytes(first).size(), 1 + (replay.episodes().size() + 7) / 8);
 
   FrameReplay loaded(c);
   loaded.load(first);
@@ -317,7 +335,7 @@ TEST(FrameReplay, SaveLoadRoundTripIsByteIdentical) {
   EXPECT_EQ(loaded.frames(), replay.frames());
   EXPECT_TRUE(loaded.episode_open());
   loaded.save(second);
-  EXPECT_EQ(file_bytes(first), file_bytes(second));
+  EXPECT_EQ(checkpoint_bytes(first), checkpoint_bytes(second));
   FrameBatch a, b;
   Rng r1(3), r2(3);
   replay.sample(32, r1, a);
@@ -327,14 +345,13 @@ TEST(FrameReplay, SaveLoadRoundTripIsByteIdentical) {
   EXPECT_TRUE(a.reward == b.reward && a.discount == b.discount && a.action == b.action);
   // Both continue the open episode and new episode ids alike.
   for (FrameReplay* r : {&replay, &loaded}) {
-    r->add(frame_of(r->frame_bytes(), 5, 7).data(), action_of(5, 7), 1, 1);
+    r->add(frame_of(r->frame_bytes(), 24, 7).data(), action_of(24, 7), 1, 1);
     r->end_episode();
-    add_episode(*r, 6, 3);
+    add_episode(*r, 25, 3);
   }
   replay.save(first);
   loaded.save(second);
-  EXPECT_EQ(file_bytes(first), file_bytes(second));
-  std::remove(second.c_str());
+  EXPECT_EQ(checkpoint_bytes(first), checkpoint_bytes(second));
 
   // Mismatched files are clear errors and leave the buffer as it was.
   FrameReplayConfig other = c;
@@ -356,8 +373,37 @@ TEST(FrameReplay, SaveLoadRoundTripIsByteIdentical) {
   const std::string truncated = temp_path("truncated");
   std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() - 100);
   EXPECT_THROW(loaded.load(truncated), std::runtime_error);
+  // A frames file of another save (same ids, other pictures), and a missing one.
+  FrameReplay foreign(c);
+  for (int e = 0; e < 26; ++e) add_episode(foreign, e + 100, 3 + e % 3);
+  foreign.save(second);
+  const std::string kept = temp_path("kept");
+  std::rename(FrameReplay::frames_file(first, 1).c_str(), kept.c_str());
+  std::rename(FrameReplay::frames_file(second, 1).c_str(), FrameReplay::frames_file(first, 1).c_str());
+  try {
+    loaded.load(first);
+    FAIL() << "loaded a frames file of another save";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("frames1"), std::string::npos) << e.what();
+  }
+  std::remove(FrameReplay::frames_file(first, 1).c_str());
+  try {
+    loaded.load(first);
+    FAIL() << "loaded without a frames file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(".frames1"), std::string::npos) << e.what();
+  }
+  // None of that changed the buffer; with its own file back, the checkpoint loads again.
   EXPECT_EQ(loaded.size(), replay.size());
-  std::remove(first.c_str());
+  std::rename(kept.c_str(), FrameReplay::frames_file(first, 1).c_str());
+  FrameReplay again(c);
+  again.load(first);
+  again.save(second);
+  EXPECT_EQ(checkpoint_bytes(first), checkpoint_bytes(second));
+  EXPECT_EQ(loaded.size(), replay.size());
+  EXPECT_EQ(loaded.episodes().back().id, replay.episodes().back().id);
+  remove_checkpoint(first);
+  remove_checkpoint(second);
   std::remove(truncated.c_str());
 }
 

@@ -117,13 +117,18 @@ class FrameReplay {
   // Bytes per stored entry: frame_bytes + 4 * action_dim + 12.
   static size_t bytes_per_entry(int channels, int height, int width, int action_dim);
 
-  // Versioned "frame_replay" checkpoint file holding every episode, the open one included (nn/serialize).
-  // The whole payload is built in memory first, so saving needs about the buffer's size again in RAM.
+  // Versioned checkpoint (nn/serialize) of every episode, the open one included: the index file `path`
+  // ("frame_replay": settings, actions, rewards, discounts, a checksum per episode's frames) and the frames in
+  // frames_file(path, 0 ..) ("frame_replay_frames", kEpisodesPerFramesFile episodes each), so that saving and
+  // loading need only one such file's size of extra memory (about 85 MB at 3x84x84), not the buffer's again.
   void save(const std::string& path) const;
   // Requires the same frame geometry, action_dim and frame_stack, and that the stored transitions fit this
   // buffer's capacity; n_step and gamma are this buffer's (sampling settings, not data). Throws
-  // std::runtime_error naming the file and the mismatch; the buffer is unchanged on any error.
+  // std::runtime_error naming the file and the mismatch (also for a missing frames file or one of another
+  // save); the buffer is unchanged on any error.
   void load(const std::string& path);
+  static std::string frames_file(const std::string& path, size_t k);  // path + ".frames<k>"
+  static constexpr size_t kEpisodesPerFramesFile = 8;
 
  private:
   void evict();
