@@ -16,8 +16,9 @@
 //
 // Memory: per entry frame_bytes + 4 * action_dim + 12 bytes (three floats), i.e. 21,168 + 4 * da + 12 at
 // 3x84x84: 21,204 B for walker and cheetah (da 6), 21,228 B for the quadruped (da 12); plus one extra entry per
-// episode (its reset frame: 501 entries per 500 steps) and about 200 bytes per episode of bookkeeping. At
-// capacity: 100k steps 2.13 GB, 500k steps 10.65 GB, 1M steps 21.3 GB (walker; docs/rendering.md).
+// episode (its reset frame: 501 entries per 500 steps) and about 200 bytes per episode of bookkeeping, so
+// 21,246 B per agent step (walker). At capacity: 100k steps 2.12 GB, 500k steps (a 1M-frame run) 10.6 GB,
+// 1M steps 21.2 GB (docs/rendering.md).
 #pragma once
 
 #include <Eigen/Core>
