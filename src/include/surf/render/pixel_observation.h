@@ -80,6 +80,8 @@ class PixelTask {
   // naming the mismatch (the current state is then unchanged).
   void restore_state(const PixelState& state);
 
+  // The state task (teacher, logs, rendering other views). Stepping or restoring it directly leaves frame()
+  // and stack() showing the old state: go through step() / restore_state() to keep them in line.
   Task& task() { return *task_; }
   const Task& task() const { return *task_; }
   const std::string& camera() const { return camera_; }
