@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -161,6 +162,15 @@ std::string label_field_error(const surf_msgs::PreferenceLabel& label) {
   if (label.teacher_id.size() > kMaxTeacherIdLength)
     return str("teacher_id of ", label.teacher_id.size(), " bytes (at most ", kMaxTeacherIdLength, ")");
   return "";
+}
+
+surf::RoundRequest to_round_request(const surf_msgs::RunFeedbackRound::Request& request) {
+  surf::RoundRequest r;
+  r.step = request.step;
+  r.max_queries = static_cast<int>(std::min<uint32_t>(request.max_queries, 1u << 30));
+  r.recent_true_returns = request.recent_true_returns;
+  r.wait = request.wait;
+  return r;
 }
 
 std::string round_request_error(const surf_msgs::RunFeedbackRound::Request& request) {

@@ -61,6 +61,7 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
   episode_length_ = task->spec().episode_length;
   learner_ = std::make_unique<surf::PreferenceLearner>(config_, obs_dim_, action_dim_, episode_length_,
                                                        surf::learner_stream_seed(config_.seed));
+  session_ = std::make_unique<surf::LearnerSession>(*learner_, config_.feedback.budget);
   const auto initial = reward_node_param<std::string>(p, "initial_model");
   if (!initial.empty()) {  // e.g. a train_offline folder: version 0 is that model instead of a random one
     const surf::ExperimentConfig trained = surf::load_resolved_config(initial + "/config.yaml");
@@ -97,8 +98,8 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
       // The labels stored just before a crash may not have reached the bag: publish the latest round's again
       // (a bag reader drops identical resends).
       const int latest = learner_->round_open() ? learner_->rounds() : learner_->rounds() - 1;
-      for (const auto& [id, label] : stored_)
-        if (int(issued_.at(id).round) == latest) labels_pub_.publish(label);
+      for (const auto& [id, label] : label_msgs_)
+        if (int(session_->issued(id)->round) == latest) labels_pub_.publish(label);
     }
   }
   transitions_srv_ = nh.advertiseService(reward_node_param<std::string>(p, "transitions_service"),
@@ -126,8 +127,7 @@ void RewardLearnerBridge::attach_states(surf_msgs::SegmentPairQuery& q) const {
 }
 
 void RewardLearnerBridge::refuse(const std::string& reason, Refused what) {
-  (what == Refused::kLabel ? labels_refused_ : what == Refused::kTransitions ? transitions_refused_ : rounds_refused_) += 1;
-  last_refusal_ = reason;
+  session_->refuse(reason, what);
   ROS_WARN("reward_node: refused: %s", reason.c_str());
   publish_status();
 }
@@ -139,24 +139,21 @@ bool RewardLearnerBridge::add_transitions(surf_msgs::AddTransitions::Request& re
   if (!error.empty()) refuse(error, Refused::kTransitions);
   res.ok = error.empty();
   res.error = error;
-  res.next_step = next_step_;
+  res.next_step = session_->next_step();
   return true;
 }
 
 std::string RewardLearnerBridge::store_transitions(const surf_msgs::AddTransitions::Request& req, bool live) {
   // Every transition must be well-formed; those already stored (a resend) are skipped, the rest must follow
-  // on without a gap.
+  // on without a gap (the session's rule).
   size_t first = 0;
-  while (first < req.transitions.size() && req.transitions[first].step < next_step_) ++first;
   try {
-    for (size_t i = 0; i < req.transitions.size(); ++i) {
-      const auto& t = req.transitions[i];
+    std::vector<uint64_t> steps;
+    for (const auto& t : req.transitions) {
       validate_transition(t, obs_dim_, action_dim_);
-      if (i < first) continue;
-      const uint64_t expected = next_step_ + (i - first);
-      surf::require(t.step == expected, surf::str("transition of step ", t.step, " where step ", expected,
-                                                  " was expected (a gap or a reordering)"));
+      steps.push_back(t.step);
     }
+    if (std::string error = session_->check_steps(steps, &first); !error.empty()) return error;
   } catch (const std::exception& e) {
     return e.what();
   }
@@ -183,8 +180,7 @@ std::string RewardLearnerBridge::store_transitions(const surf_msgs::AddTransitio
   }
   for (size_t i = first; i < req.transitions.size(); ++i) {
     const auto& t = req.transitions[i];
-    const Eigen::Map<const Eigen::VectorXf> obs(t.obs.data(), obs_dim_), action(t.action.data(), action_dim_);
-    learner_->add_step(obs, action, static_cast<float>(t.true_reward), t.done);
+    session_->store_step(t.obs.data(), t.action.data(), static_cast<float>(t.true_reward), t.done);
     current_states_.push_back(send_states_ ? t.state : surf_msgs::SimState());
     if (t.done) {
       episode_states_.push_back(std::move(current_states_));
@@ -196,7 +192,6 @@ std::string RewardLearnerBridge::store_transitions(const surf_msgs::AddTransitio
         ++states_evicted_;
       }
     }
-    ++next_step_;
   }
   return "";
 }
@@ -204,44 +199,37 @@ std::string RewardLearnerBridge::store_transitions(const surf_msgs::AddTransitio
 bool RewardLearnerBridge::feedback_round(surf_msgs::RunFeedbackRound::Request& req,
                                          surf_msgs::RunFeedbackRound::Response& res) {
   std::unique_lock<std::mutex> lock(mutex_);
-  if (req.wait && have_result_ && req.step == result_step_ && !learner_->round_open()) {
-    res = last_result_;  // a resend of a completed round
-    return true;
-  }
   auto fail = [&](const std::string& why) {
     res.ok = false;
     res.error = why;
     refuse(surf::str("feedback round at step ", req.step, ": ", why), Refused::kRound);
     return true;
   };
-  const bool known = requested_steps_.count(req.step) > 0;
-  if (!req.wait && known) {  // a resend of an asynchronous request: already queued, open or done
-    res.ok = true;
-    res.result.asked = req.max_queries;
-    return true;
-  }
-  if (req.wait && !queued_rounds_.empty())
-    return fail("asynchronous rounds are still queued: a synchronous round cannot overtake them");
-  if (req.wait && learner_->round_open() && req.step != open_step_)
-    return fail(surf::str("round ", learner_->rounds(), " asked at step ", open_step_, " is still open"));
-  if (!known) {
-    if (req.step != next_step_)
-      return fail(surf::str("asked at step ", req.step, " but the learner has transitions up to step ",
-                            next_step_, " (send them first)"));
-    if (req.max_queries == 0 || int(req.max_queries) > budget_left())
-      return fail(surf::str(req.max_queries, " queries asked, ", budget_left(), " left in the budget"));
-    if (const std::string malformed = round_request_error(req); !malformed.empty()) return fail(malformed);
-    // A request that cannot open (e.g. no complete episode yet) is refused before the journal records it.
-    if (!learner_->round_open())
-      if (const std::string why = learner_->round_refusal(int(req.max_queries)); !why.empty()) return fail(why);
-    if (journal_) journal_->append(req);  // on disk before anything happens
-    const std::string error = request_round(req, true);
-    if (!error.empty()) return fail(error);
-  }
-  if (!req.wait) {
-    res.ok = true;
-    res.result.asked = req.max_queries;
-    return true;
+  std::string why;
+  switch (session_->decide(to_round_request(req), &why)) {
+    case surf::RoundDecision::kAnswerLast:  // a resend of a completed round
+      res = last_result_;
+      return true;
+    case surf::RoundDecision::kAcknowledge:  // a resend of an asynchronous request: already queued, open or done
+      res.ok = true;
+      res.result.asked = req.max_queries;
+      return true;
+    case surf::RoundDecision::kRefuse:
+      return fail(why);
+    case surf::RoundDecision::kOpen: {
+      if (const std::string malformed = round_request_error(req); !malformed.empty()) return fail(malformed);
+      if (journal_) journal_->append(req);  // on disk before anything happens
+      const std::string error = request_round(req, true);
+      if (!error.empty()) return fail(error);
+      if (!req.wait) {
+        res.ok = true;
+        res.result.asked = req.max_queries;
+        return true;
+      }
+      break;
+    }
+    case surf::RoundDecision::kWait:  // the open round this request asked for before
+      break;
   }
   const int round = learner_->rounds();
   while (ros::ok() && learner_->rounds() <= round) round_done_.wait_for(lock, std::chrono::seconds(1));
@@ -250,87 +238,64 @@ bool RewardLearnerBridge::feedback_round(surf_msgs::RunFeedbackRound::Request& r
   return true;
 }
 
-int RewardLearnerBridge::budget_left() const {
-  int asked = learner_->total_feedback() + (learner_->round_open() ? int(open_ids_.size()) : 0);
-  for (const auto& q : queued_rounds_) asked += int(q.max_queries);
-  return config_.feedback.budget - asked;
-}
-
 std::string RewardLearnerBridge::request_round(const surf_msgs::RunFeedbackRound::Request& req, bool live) {
-  requested_steps_.insert(req.step);
-  if (learner_->round_open()) {  // asynchronous: it opens when the open one is complete
-    queued_rounds_.push_back(req);
-    if (live)
-      ROS_INFO("reward_node: round request at step %lu queued behind the open round",
-               static_cast<unsigned long>(req.step));
-    return "";
-  }
-  return open_round(req, live);
-}
-
-std::string RewardLearnerBridge::open_round(const surf_msgs::RunFeedbackRound::Request& req, bool live) {
-  try {
-    const int budget_left = config_.feedback.budget - learner_->total_feedback();
-    const surf::reward::SegmentPairs& pairs = learner_->begin_round(int(req.max_queries));
-    open_step_ = req.step;
-    surf_msgs::QueryRound round;
-    round.header.stamp = ros::Time::now();
-    round.feedback_round = learner_->rounds();
-    round.first_round = learner_->rounds() == 0;
-    round.recent_true_returns = req.recent_true_returns;
-    round.episode_length = episode_length_;
-    round.budget_left = budget_left - pairs.size();
-    open_ids_.clear();
-    for (int i = 0; i < pairs.size(); ++i) {
-      surf_msgs::SegmentPairQuery q = to_query_msg(pairs, i, obs_dim_, send_true_rewards_);
-      q.header.stamp = round.header.stamp;
-      q.query_id = next_query_id_++;
-      q.feedback_round = round.feedback_round;
-      q.task = config_.task;
-      surf_msgs::set_segment_geometry(q, learner_->segment());
-      if (send_states_) attach_states(q);
-      issued_[q.query_id] = Issued{round.feedback_round, i};
-      open_ids_.push_back(q.query_id);
-      round.queries.push_back(std::move(q));
-    }
-    open_round_msg_ = round;
-    if (live) {
-      queries_pub_.publish(round);
-      ROS_INFO("reward_node: round %u at step %lu: %zu queries out", round.feedback_round,
-               static_cast<unsigned long>(req.step), open_ids_.size());
-      publish_status();
-      teacher_stage_start_ = ros::WallTime::now();
-      progress_.publish(teacher_progress(), true);
-    }
-  } catch (const std::exception& e) {
-    return e.what();
+  bool opened = false;
+  const std::string error = session_->request_round(to_round_request(req), &opened);
+  if (!error.empty()) return error;
+  if (opened) {
+    build_open_round(live);
+  } else if (live) {
+    ROS_INFO("reward_node: round request at step %lu queued behind the open round",
+             static_cast<unsigned long>(req.step));
   }
   return "";
+}
+
+void RewardLearnerBridge::build_open_round(bool live) {
+  const surf::reward::SegmentPairs& pairs = learner_->open_queries();
+  surf_msgs::QueryRound round;
+  round.header.stamp = ros::Time::now();
+  round.feedback_round = learner_->rounds();
+  round.first_round = learner_->rounds() == 0;
+  round.recent_true_returns = session_->open_request().recent_true_returns;
+  round.episode_length = episode_length_;
+  round.budget_left = config_.feedback.budget - learner_->total_feedback() - pairs.size();
+  for (int i = 0; i < pairs.size(); ++i) {
+    surf_msgs::SegmentPairQuery q = to_query_msg(pairs, i, obs_dim_, send_true_rewards_);
+    q.header.stamp = round.header.stamp;
+    q.query_id = session_->open_ids().at(size_t(i));
+    q.feedback_round = round.feedback_round;
+    q.task = config_.task;
+    surf_msgs::set_segment_geometry(q, learner_->segment());
+    if (send_states_) attach_states(q);
+    round.queries.push_back(std::move(q));
+  }
+  open_round_msg_ = round;
+  if (live) {
+    queries_pub_.publish(round);
+    ROS_INFO("reward_node: round %u at step %lu: %zu queries out", round.feedback_round,
+             static_cast<unsigned long>(session_->open_step()), round.queries.size());
+    publish_status();
+    teacher_stage_start_ = ros::WallTime::now();
+    progress_.publish(teacher_progress(), true);
+  }
 }
 
 std::string RewardLearnerBridge::check_label(const surf_msgs::PreferenceLabel& label) const {
-  const auto issued = issued_.find(label.query_id);
-  if (issued == issued_.end()) return surf::str("unknown query id ", label.query_id);
+  if (!session_->issued(label.query_id)) return surf::str("unknown query id ", label.query_id);
   if (const std::string malformed = label_field_error(label); !malformed.empty()) return malformed;
-  if (label.feedback_round != issued->second.round)
-    return surf::str("query ", label.query_id, " belongs to round ", issued->second.round, ", not ",
-                     label.feedback_round);
-  const auto stored = stored_.find(label.query_id);
-  if (stored != stored_.end()) {
-    if (stored->second.choice == label.choice) return "";  // a resend: acknowledged again
-    return surf::str("query ", label.query_id, " already has a different stored answer (", int(stored->second.choice),
-                     ")");
-  }
-  if (!learner_->round_open() || int(issued->second.round) != learner_->rounds())
-    return surf::str("round ", issued->second.round, " of query ", label.query_id, " is closed");
-  return "";
+  return session_->check_label(label.query_id, label.feedback_round, from_choice(label.choice));
 }
 
 void RewardLearnerBridge::accept_label(const surf_msgs::PreferenceLabel& label, bool live) {
-  ++labels_accepted_;
-  if (stored_.count(label.query_id)) return;  // a resend of a stored label
-  if (live && journal_) journal_->append(label);  // on disk before the answer
-  stored_[label.query_id] = label;
+  const auto choice = from_choice(label.choice);
+  if (session_->stored(label.query_id)) {  // a resend of a stored label
+    session_->accept_label(label.query_id, choice);
+    return;
+  }
+  if (live && journal_) journal_->append(label);  // on disk before the answer (and before it counts as stored)
+  session_->accept_label(label.query_id, choice);
+  label_msgs_[label.query_id] = label;
   if (live) {
     labels_pub_.publish(label);
     // Fault injection for the restart test: die after storing, before answering (once per marker file).
@@ -340,9 +305,7 @@ void RewardLearnerBridge::accept_label(const surf_msgs::PreferenceLabel& label, 
       std::_Exit(3);
     }
   }
-  const bool complete = learner_->round_open() &&
-                        std::all_of(open_ids_.begin(), open_ids_.end(), [&](uint64_t id) { return stored_.count(id); });
-  if (complete) complete_open_round(live);
+  if (session_->all_answered()) complete_open_round(live);
 }
 
 bool RewardLearnerBridge::submit_labels(surf_msgs::SubmitLabels::Request& req, surf_msgs::SubmitLabels::Response& res) {
@@ -372,49 +335,40 @@ surf::LearnerProgress RewardLearnerBridge::teacher_progress() const {
   surf::LearnerProgress p;
   p.round = learner_->rounds();
   p.stage = surf::LearnerStage::kTeacher;
-  p.asked = static_cast<int>(open_ids_.size());
-  p.answered = static_cast<int>(
-      std::count_if(open_ids_.begin(), open_ids_.end(), [&](uint64_t id) { return stored_.count(id) > 0; }));
+  p.asked = static_cast<int>(session_->open_ids().size());
+  p.answered = session_->answered();
   p.stage_seconds = (ros::WallTime::now() - teacher_stage_start_).toSec();
   return p;
 }
 
 
 void RewardLearnerBridge::complete_open_round(bool live) {
-  std::vector<surf::teacher::Preference> answers;
-  for (uint64_t id : open_ids_) answers.push_back(from_choice(stored_.at(id).choice));
   if (live) {
     progress_.publish(teacher_progress(), true);  // all answers in: the teacher stage's length
     learner_->set_progress_sink([this](const surf::LearnerProgress& p) { progress_.publish(p, false); });
   }
-  const surf::FeedbackRoundStats stats = learner_->complete_round(answers);
+  const uint64_t step = session_->open_step();
+  const surf::FeedbackRoundStats stats = session_->complete_round();
   learner_->set_progress_sink(nullptr);
-  model_step_ = open_step_;
-  ++model_version_;
   if (live) publish_model();
   last_result_ = surf_msgs::RunFeedbackRound::Response();
   last_result_.ok = true;
-  last_result_.result = to_result_msg(stats, open_step_);
+  last_result_.result = to_result_msg(stats, step);
   last_result_.result.header.stamp = ros::Time::now();
-  last_result_.model = to_model_msg(learner_->ensemble(), model_version_, stats.round, open_step_, config_.task);
-  have_result_ = true;
-  result_step_ = open_step_;
-  open_ids_.clear();
+  last_result_.model = to_model_msg(learner_->ensemble(), session_->model_version(), stats.round, step, config_.task);
   if (live && !run_folder_.empty()) {  // its own folder: the agent's checkpoint/ is replaced as a whole
     std::filesystem::create_directories(run_folder_ + "/reward_node");
     learner_->save(run_folder_ + "/reward_node/");
   }
-  if (!queued_rounds_.empty()) {  // the next asynchronous round
-    const auto next = queued_rounds_.front();
-    queued_rounds_.pop_front();
-    const std::string error = open_round(next, live);
-    if (!error.empty())
-      ROS_ERROR("reward_node: the queued round of step %lu cannot open: %s",
-                static_cast<unsigned long>(next.step), error.c_str());
+  // The next asynchronous round, if one is queued.
+  if (const std::string error = session_->open_queued(); !error.empty()) {
+    ROS_ERROR("reward_node: the queued round cannot open: %s", error.c_str());
+  } else if (learner_->round_open()) {
+    build_open_round(live);
   }
   if (live)
     ROS_INFO("reward_node: round %d complete: %d labelled of %d, model version %u (%.2f s)", stats.round,
-             stats.labelled, stats.asked, model_version_, stats.seconds);
+             stats.labelled, stats.asked, session_->model_version(), stats.seconds);
   round_done_.notify_all();
 }
 
@@ -431,8 +385,8 @@ void RewardLearnerBridge::save_model_folder(const std::string& folder) {
 }
 
 void RewardLearnerBridge::publish_model() {
-  surf_msgs::RewardModel m = to_model_msg(learner_->ensemble(), model_version_,
-                                          learner_->rounds() > 0 ? learner_->rounds() - 1 : 0, model_step_,
+  surf_msgs::RewardModel m = to_model_msg(learner_->ensemble(), session_->model_version(),
+                                          learner_->rounds() > 0 ? learner_->rounds() - 1 : 0, session_->model_step(),
                                           config_.task);
   m.header.stamp = ros::Time::now();
   model_pub_.publish(m);
@@ -443,19 +397,19 @@ void RewardLearnerBridge::publish_status() {
   s.header.stamp = ros::Time::now();
   s.feedback_round = learner_->rounds();
   s.round_open = learner_->round_open();
-  s.pending_queries = static_cast<uint32_t>(
-      std::count_if(open_ids_.begin(), open_ids_.end(), [&](uint64_t id) { return !stored_.count(id); }));
-  s.total_feedback = learner_->total_feedback() + (learner_->round_open() ? open_ids_.size() : 0);
+  const auto& open = session_->open_ids();
+  s.pending_queries = static_cast<uint32_t>(open.size()) - static_cast<uint32_t>(session_->answered());
+  s.total_feedback = learner_->total_feedback() + (learner_->round_open() ? open.size() : 0);
   s.labelled_feedback = learner_->labelled_feedback();
   s.budget = config_.feedback.budget;
-  s.model_version = model_version_;
-  s.transitions_stored = next_step_;
+  s.model_version = session_->model_version();
+  s.transitions_stored = session_->next_step();
   s.complete_episodes = learner_->complete_episodes();
-  s.labels_accepted = labels_accepted_;
-  s.labels_refused = labels_refused_;
-  s.transitions_refused = transitions_refused_;
-  s.rounds_refused = rounds_refused_;
-  s.last_refusal = last_refusal_;
+  s.labels_accepted = session_->labels_accepted();
+  s.labels_refused = session_->refused(Refused::kLabel);
+  s.transitions_refused = session_->refused(Refused::kTransitions);
+  s.rounds_refused = session_->refused(Refused::kRound);
+  s.last_refusal = session_->last_refusal();
   status_pub_.publish(s);
 }
 

@@ -1,6 +1,7 @@
-// Translates the reward learner's ROS interface into surf_core PreferenceLearner calls: transitions in
-// (acknowledged), feedback rounds on the agent's request (queries out, labels in, training), reward-model
-// snapshots out. No learning logic here. Thread-safe: services run on an AsyncSpinner.
+// Translates the reward learner's ROS interface into surf_core LearnerSession calls (the protocol state and its
+// rules live there): transitions in (acknowledged), feedback rounds on the agent's request (queries out, labels in,
+// training), reward-model snapshots out. Here: parameters, messages, publishers, services, the journal and the
+// simulator states of the held episodes. Thread-safe: services run on an AsyncSpinner.
 #pragma once
 
 #include <ros/ros.h>
@@ -24,6 +25,7 @@
 
 #include "surf/loop/experiment_config.h"
 #include "surf/loop/feedback_plan.h"
+#include "surf/loop/learner_session.h"
 #include "surf/loop/preference_learner.h"
 #include "episode_state_log.h"
 #include "learner_progress_publisher.h"
@@ -49,16 +51,11 @@ class RewardLearnerBridge {
   bool submit_labels(surf_msgs::SubmitLabels::Request& req, surf_msgs::SubmitLabels::Response& res);
 
  private:
-  struct Issued {  // a query sent to the teacher
-    uint32_t round = 0;
-    int index = 0;  // position in its round
-  };
   // All under mutex_. `live` false: replaying the journal (nothing journaled, published or acknowledged).
   void replay(const std::string& path, const std::string& run_config);
   std::string store_transitions(const surf_msgs::AddTransitions::Request& req, bool live);  // "" = stored
   std::string request_round(const surf_msgs::RunFeedbackRound::Request& req, bool live);    // open or queue
-  std::string open_round(const surf_msgs::RunFeedbackRound::Request& req, bool live);       // "" = opened
-  int budget_left() const;  // queries not yet asked, open or queued
+  void build_open_round(bool live);  // open_round_msg_ from the session's open round (published when live)
   std::string check_label(const surf_msgs::PreferenceLabel& label) const;                  // "" = storable
   void accept_label(const surf_msgs::PreferenceLabel& label, bool live);
   void complete_open_round(bool live);
@@ -68,7 +65,7 @@ class RewardLearnerBridge {
   void restore_states_from_log();
   void publish_model();
   void publish_status();
-  enum class Refused { kLabel, kTransitions, kRound };
+  using Refused = surf::LearnerSession::Refused;
   void refuse(const std::string& reason, Refused what);
 
   ros::NodeHandle nh_;
@@ -81,33 +78,19 @@ class RewardLearnerBridge {
 
   std::mutex mutex_;
   std::condition_variable round_done_;
-  uint64_t next_step_ = 0;
+  std::unique_ptr<surf::LearnerSession> session_;
   uint32_t current_episode_ = 0;
   // Simulator states of the episode store's episodes (same FIFO), for the queries; episode e is
   // episode_states_[e - states_evicted_].
   std::deque<std::vector<surf_msgs::SimState>> episode_states_;
   std::vector<surf_msgs::SimState> current_states_;
   int64_t states_evicted_ = 0;
-
-  uint64_t next_query_id_ = 1;
-  std::map<uint64_t, Issued> issued_;                       // every query id of the run
-  std::map<uint64_t, surf_msgs::PreferenceLabel> stored_;   // every stored label of the run
-  std::vector<uint64_t> open_ids_;                          // the open round's queries, in order
-  uint64_t open_step_ = 0;
-  bool have_result_ = false;
-  uint64_t result_step_ = 0;
+  std::map<uint64_t, surf_msgs::PreferenceLabel> label_msgs_;  // the stored labels as they came (republished)
   surf_msgs::RunFeedbackRound::Response last_result_;  // the last completed round (answers a resend)
-  uint32_t model_version_ = 0;
-  uint64_t model_step_ = 0;
-
-  uint32_t labels_accepted_ = 0, labels_refused_ = 0, transitions_refused_ = 0, rounds_refused_ = 0;
-  std::string last_refusal_;
   std::unique_ptr<LearnerJournal> journal_;
   std::unique_ptr<EpisodeStateLog> state_log_;  // with a journal and send_states: <journal>.states/
   bool replayed_ = false;
   surf_msgs::QueryRound open_round_msg_;
-  std::deque<surf_msgs::RunFeedbackRound::Request> queued_rounds_;  // asynchronous requests behind the open one
-  std::set<uint64_t> requested_steps_;
   int fault_after_ = 0, fault_count_ = 0;  // tests: exit after that many stored labels (once per marker)
   std::string fault_marker_;
 

@@ -36,8 +36,8 @@ void RewardLearnerBridge::replay(const std::string& path, const std::string& run
   }
   replayed_ = true;
   ROS_INFO("reward_node: replayed in %.1f s: step %lu, %d rounds done%s, model version %u",
-           (ros::WallTime::now() - start).toSec(), static_cast<unsigned long>(next_step_), learner_->rounds(),
-           learner_->round_open() ? " and one open" : "", model_version_);
+           (ros::WallTime::now() - start).toSec(), static_cast<unsigned long>(session_->next_step()),
+           learner_->rounds(), learner_->round_open() ? " and one open" : "", session_->model_version());
 }
 
 void RewardLearnerBridge::restore_states_from_log() {

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "surf/loop/learner_session.h"
 #include "surf/loop/reward_learning.h"
 #include "surf/reward/reward_ensemble.h"
 #include "surf/reward/segment_pairs.h"
@@ -46,6 +47,8 @@ std::string label_field_error(const surf_msgs::PreferenceLabel& label);
 // Why a feedback-round request's fields are malformed ("" = they are not): more than kMaxRecentReturns returns,
 // or NaN / infinite ones. Its step and query count are the learner's to judge.
 std::string round_request_error(const surf_msgs::RunFeedbackRound::Request& request);
+// The request as surf_core's LearnerSession takes it (max_queries clamped to int).
+surf::RoundRequest to_round_request(const surf_msgs::RunFeedbackRound::Request& request);
 
 constexpr size_t kMaxStateValues = 1 << 16;    // per SimState array; the largest task state has a few hundred
 constexpr size_t kMaxTeacherIdLength = 256;    // bytes, journaled with every label
