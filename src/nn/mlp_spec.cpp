@@ -1,39 +1,23 @@
 #include <sstream>
 
 #include "surf/common/check.h"
+#include "surf/common/enum_names.h"
 #include "surf/nn/mlp.h"
 
 namespace surf::nn {
 
-Activation parse_activation(const std::string& text) {
-  if (text == "identity") return Activation::kIdentity;
-  if (text == "relu") return Activation::kRelu;
-  if (text == "leaky_relu") return Activation::kLeakyRelu;
-  if (text == "tanh") return Activation::kTanh;
-  throw std::invalid_argument(str("unknown activation '", text, "' (identity, relu, leaky_relu, tanh)"));
-}
+namespace {
+constexpr EnumTable<Activation, 4> kActivations = {{{Activation::kIdentity, "identity"},
+                                                    {Activation::kRelu, "relu"},
+                                                    {Activation::kLeakyRelu, "leaky_relu"},
+                                                    {Activation::kTanh, "tanh"}}};
+constexpr EnumTable<Init, 2> kInits = {{{Init::kOrthogonal, "orthogonal"}, {Init::kTorchDefault, "torch_default"}}};
+}  // namespace
 
-std::string to_string(Activation activation) {
-  switch (activation) {
-    case Activation::kIdentity:
-      return "identity";
-    case Activation::kRelu:
-      return "relu";
-    case Activation::kLeakyRelu:
-      return "leaky_relu";
-    case Activation::kTanh:
-      return "tanh";
-  }
-  return "?";
-}
-
-Init parse_init(const std::string& text) {
-  if (text == "orthogonal") return Init::kOrthogonal;
-  if (text == "torch_default") return Init::kTorchDefault;
-  throw std::invalid_argument(str("unknown init '", text, "' (orthogonal, torch_default)"));
-}
-
-std::string to_string(Init init) { return init == Init::kOrthogonal ? "orthogonal" : "torch_default"; }
+Activation parse_activation(const std::string& text) { return parse_enum(kActivations, text, "activation"); }
+std::string to_string(Activation activation) { return enum_name(kActivations, activation); }
+Init parse_init(const std::string& text) { return parse_enum(kInits, text, "init"); }
+std::string to_string(Init init) { return enum_name(kInits, init); }
 
 void MlpSpec::validate() const {
   require(input_dim > 0, str("MlpSpec: input_dim must be > 0, got ", input_dim));

@@ -3,27 +3,17 @@
 #include <oneapi/dnnl/dnnl.hpp>
 
 #include "surf/common/check.h"
+#include "surf/common/enum_names.h"
 
 namespace surf::nn {
 
-Precision parse_precision(const std::string& text) {
-  if (text == "auto") return Precision::kAuto;
-  if (text == "fp32") return Precision::kFp32;
-  if (text == "bf16") return Precision::kBf16;
-  throw std::invalid_argument(str("unknown precision '", text, "' (expected auto, fp32 or bf16)"));
-}
+namespace {
+constexpr EnumTable<Precision, 3> kPrecisions = {
+    {{Precision::kAuto, "auto"}, {Precision::kFp32, "fp32"}, {Precision::kBf16, "bf16"}}};
+}  // namespace
 
-std::string to_string(Precision precision) {
-  switch (precision) {
-    case Precision::kAuto:
-      return "auto";
-    case Precision::kFp32:
-      return "fp32";
-    case Precision::kBf16:
-      return "bf16";
-  }
-  return "?";
-}
+Precision parse_precision(const std::string& text) { return parse_enum(kPrecisions, text, "precision"); }
+std::string to_string(Precision precision) { return enum_name(kPrecisions, precision); }
 
 bool cpu_supports_bf16() {
   // oneDNN's own ISA detection: avx512_core_bf16 covers AVX512-BF16; AMX implies it on the CPUs that have it.

@@ -8,35 +8,28 @@
 #include <numeric>
 
 #include "surf/common/check.h"
+#include "surf/common/enum_names.h"
 
 namespace surf::reward {
 
+namespace {
+// In the reference's feed_type order: the index is also accepted as a name (0..5).
+constexpr EnumTable<QueryScheme, 6> kSchemes = {{{QueryScheme::kUniform, "uniform"},
+                                                 {QueryScheme::kDisagreement, "disagreement"},
+                                                 {QueryScheme::kEntropy, "entropy"},
+                                                 {QueryScheme::kKCenter, "kcenter"},
+                                                 {QueryScheme::kKCenterDisagreement, "kcenter_disagreement"},
+                                                 {QueryScheme::kKCenterEntropy, "kcenter_entropy"}}};
+}  // namespace
+
 QueryScheme parse_query_scheme(const std::string& text) {
-  static const std::vector<std::string> names = {"uniform", "disagreement", "entropy",
-                                                  "kcenter", "kcenter_disagreement", "kcenter_entropy"};
-  for (size_t i = 0; i < names.size(); ++i)
-    if (text == names[i] || text == std::to_string(i)) return static_cast<QueryScheme>(i);
-  throw std::invalid_argument(str("unknown query scheme '", text,
-                                  "' (uniform|disagreement|entropy|kcenter|kcenter_disagreement|kcenter_entropy|0..5)"));
+  for (size_t i = 0; i < kSchemes.size(); ++i)
+    if (text == kSchemes[i].second || text == std::to_string(i)) return kSchemes[i].first;
+  throw std::invalid_argument("unknown query scheme '" + text + "' (" + enum_names(kSchemes) + "|0.." +
+                              std::to_string(kSchemes.size() - 1) + ")");
 }
 
-std::string to_string(QueryScheme scheme) {
-  switch (scheme) {
-    case QueryScheme::kUniform:
-      return "uniform";
-    case QueryScheme::kDisagreement:
-      return "disagreement";
-    case QueryScheme::kEntropy:
-      return "entropy";
-    case QueryScheme::kKCenter:
-      return "kcenter";
-    case QueryScheme::kKCenterDisagreement:
-      return "kcenter_disagreement";
-    case QueryScheme::kKCenterEntropy:
-      return "kcenter_entropy";
-  }
-  return "?";
-}
+std::string to_string(QueryScheme scheme) { return enum_name(kSchemes, scheme); }
 
 int candidate_count(QueryScheme scheme, int num_queries, int large_batch) {
   require(num_queries >= 0 && large_batch >= 1, "candidate_count: num_queries >= 0 and large_batch >= 1");

@@ -1,6 +1,7 @@
 #include "surf/teacher/preference.h"
 
 #include "surf/common/check.h"
+#include "surf/common/enum_names.h"
 
 namespace surf::teacher {
 
@@ -25,26 +26,14 @@ Preference preference_from_label(int label) {
   throw std::invalid_argument(str("preference label must be 0, 1 or -1, got ", label));
 }
 
-std::string to_string(Preference preference) {
-  switch (preference) {
-    case Preference::kFirst:
-      return "first";
-    case Preference::kSecond:
-      return "second";
-    case Preference::kEqual:
-      return "equal";
-    case Preference::kSkip:
-      return "skip";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumTable<Preference, 4> kPreferences = {{{Preference::kFirst, "first"},
+                                                   {Preference::kSecond, "second"},
+                                                   {Preference::kEqual, "equal"},
+                                                   {Preference::kSkip, "skip"}}};
+}  // namespace
 
-Preference parse_preference(const std::string& text) {
-  if (text == "first") return Preference::kFirst;
-  if (text == "second") return Preference::kSecond;
-  if (text == "equal") return Preference::kEqual;
-  if (text == "skip") return Preference::kSkip;
-  throw std::invalid_argument(str("unknown preference '", text, "' (expected first|second|equal|skip)"));
-}
+std::string to_string(Preference preference) { return enum_name(kPreferences, preference); }
+Preference parse_preference(const std::string& text) { return parse_enum(kPreferences, text, "preference"); }
 
 }  // namespace surf::teacher

@@ -7,6 +7,7 @@
 #include <surf_msgs/FeedbackRoundResult.h>
 #include <surf_msgs/Transition.h>
 
+#include "surf/common/check.h"
 #include "surf/loop/config_flags.h"
 #include "surf_reward/message_conversion.h"
 #include "surf_sim/sim_state_conversion.h"
@@ -171,7 +172,9 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
       o.feedback_service = required_param<std::string>(p, "feedback_service");
       o.model_topic = required_param<std::string>(p, "model_topic");
       o.timeout = timeout;
-      o.batch_steps = static_cast<size_t>(required_param<int>(p, "transition_batch"));
+      const int batch = required_param<int>(p, "transition_batch");
+      if (batch < 1) throw std::invalid_argument(surf::str("~transition_batch must be >= 1, got ", batch));
+      o.batch_steps = static_cast<size_t>(batch);
       const auto feedback = required_param<std::string>(p, "feedback");
       if (feedback != "sync" && feedback != "async")
         throw std::invalid_argument("~feedback must be sync or async, got '" + feedback + "'");

@@ -20,17 +20,18 @@
 
 namespace surf_agent {
 
+// Every field comes from surf_agent/config/agent_node.yaml (the single source of the node's defaults).
 struct RemoteLearnerOptions {
-  std::string transitions_service = "/surf/add_transitions";
-  std::string feedback_service = "/surf/feedback_round";
-  std::string model_topic = "/surf/reward_model";
-  double timeout = 120.0;   // [s] to wait for the learner at start and after a lost connection (0: forever)
-  size_t batch_steps = 1000;  // transitions per AddTransitions call (and at every episode end)
+  std::string transitions_service;  // reward_node's AddTransitions
+  std::string feedback_service;     // reward_node's RunFeedbackRound
+  std::string model_topic;          // reward_node's latched RewardModel
+  double timeout = 0.0;     // [s] to wait for the learner at start and after a lost connection (0: forever)
+  size_t batch_steps = 0;   // transitions per AddTransitions call (and at every episode end)
   // After the first round (always synchronous: PEBBLE's critic reset needs its model), ask for rounds without
   // waiting; each model is installed when it arrives and the loop relabels then.
   bool asynchronous = false;
-  std::string status_topic = "/surf/learner_status";
-  std::string progress_topic = "/surf/learner_progress";  // RewardLearnerProgress, forwarded to the progress sink
+  std::string status_topic;    // RewardLearnerStatus
+  std::string progress_topic;  // RewardLearnerProgress, forwarded to the progress sink
   // The agent resumes a run (load() follows): the learner may be past model version 0.
   bool resuming = false;
 };

@@ -110,26 +110,6 @@ surf::reward::SegmentPairs from_query_msgs(const std::vector<surf_msgs::SegmentP
   return pairs;
 }
 
-surf::teacher::Preference from_choice(uint8_t choice) {
-  switch (choice) {
-    case surf_msgs::PreferenceLabel::FIRST: return surf::teacher::Preference::kFirst;
-    case surf_msgs::PreferenceLabel::SECOND: return surf::teacher::Preference::kSecond;
-    case surf_msgs::PreferenceLabel::EQUAL: return surf::teacher::Preference::kEqual;
-    case surf_msgs::PreferenceLabel::SKIP: return surf::teacher::Preference::kSkip;
-  }
-  throw std::invalid_argument(str("label choice ", int(choice), " is none of FIRST=0, SECOND=1, EQUAL=2, SKIP=3"));
-}
-
-uint8_t to_choice(surf::teacher::Preference preference) {
-  switch (preference) {
-    case surf::teacher::Preference::kFirst: return surf_msgs::PreferenceLabel::FIRST;
-    case surf::teacher::Preference::kSecond: return surf_msgs::PreferenceLabel::SECOND;
-    case surf::teacher::Preference::kEqual: return surf_msgs::PreferenceLabel::EQUAL;
-    case surf::teacher::Preference::kSkip: return surf_msgs::PreferenceLabel::SKIP;
-  }
-  throw std::invalid_argument("unknown preference");
-}
-
 void validate_transition(const surf_msgs::Transition& t, int obs_dim, int action_dim) {
   require(t.obs.size() == size_t(obs_dim) && t.next_obs.size() == size_t(obs_dim) &&
               t.action.size() == size_t(action_dim),

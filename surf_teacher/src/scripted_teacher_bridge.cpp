@@ -1,6 +1,7 @@
 #include "scripted_teacher_bridge.h"
 #include "query_round_check.h"
 
+#include <surf_msgs/preference_choice.h>
 #include <surf_msgs/node_support.h>
 #include <surf_msgs/SubmitLabels.h>
 #include <surf_msgs/segment_geometry.h>
@@ -45,16 +46,6 @@ surf::teacher::TeacherConfig config_from(const TeacherSettings& s, ros::NodeHand
   config.threshold_double_multiplication = s.double_multiplication;
   config.skip_recomputes_whole_segment = required_param<bool>(p, "skip_recomputes_whole_segment");
   return config;
-}
-
-uint8_t to_choice(surf::teacher::Preference p) {
-  switch (p) {
-    case surf::teacher::Preference::kFirst: return surf_msgs::PreferenceLabel::FIRST;
-    case surf::teacher::Preference::kSecond: return surf_msgs::PreferenceLabel::SECOND;
-    case surf::teacher::Preference::kEqual: return surf_msgs::PreferenceLabel::EQUAL;
-    case surf::teacher::Preference::kSkip: break;
-  }
-  return surf_msgs::PreferenceLabel::SKIP;
 }
 
 }  // namespace
@@ -124,7 +115,7 @@ void ScriptedTeacherBridge::on_round(const surf_msgs::QueryRound::ConstPtr& roun
     label.header.stamp = ros::Time::now();
     label.query_id = round->queries[i].query_id;
     label.feedback_round = round->feedback_round;
-    label.choice = to_choice(preferences[i]);
+    label.choice = surf_msgs::to_choice(preferences[i]);
     label.teacher_kind = surf_msgs::PreferenceLabel::TEACHER_SCRIPTED;
     label.teacher_id = teacher_id_;
     label.shown_stamp = shown;

@@ -10,6 +10,7 @@
 #include <surf_msgs/RunFeedbackRound.h>
 #include <surf_msgs/SegmentPairQuery.h>
 #include <surf_msgs/Transition.h>
+#include <surf_msgs/preference_choice.h>
 
 #include <cstdint>
 #include <string>
@@ -32,9 +33,9 @@ surf_msgs::SegmentPairQuery to_query_msg(const surf::reward::SegmentPairs& pairs
 // segments' episode / start_step.
 surf::reward::SegmentPairs from_query_msgs(const std::vector<surf_msgs::SegmentPairQuery>& queries);
 
-// PreferenceLabel choice <-> core preference; an unknown choice throws.
-surf::teacher::Preference from_choice(uint8_t choice);
-uint8_t to_choice(surf::teacher::Preference preference);
+// PreferenceLabel choice <-> core preference (an unknown choice throws): shared with the teacher packages.
+using surf_msgs::from_choice;
+using surf_msgs::to_choice;
 
 // Checks a transition against the dimensions (obs, action, next_obs sizes, finite values, |action| <= 1 + eps)
 // and its simulator state, when it carries one (finite, each array at most kMaxStateValues).
