@@ -1,13 +1,14 @@
 # The single source of defaults of an experiment (in-process runner `scripts/run` and `roslaunch launch/experiment.launch`).
 # Values are the paper's / reference code's (spec: SURF + PEBBLE on B-Pref), unless a comment says otherwise.
-# Resolution order: this `defaults` block -> `tasks.<task>` -> `presets.<preset>` -> command-line / launch arguments.
+# Resolution order: this `defaults` block -> `methods.<method>` (method presets, e.g. qpa) -> `tasks.<task>` ->
+# `presets.<preset>` -> command-line / launch arguments.
 # Units: steps are environment (control) steps; learning rates per Adam step.
 
 default_preset: fast         # the preset of a run that names none (scripts/run, scripts/experiment, roslaunch)
 
 defaults:
   task: walker-walk          # walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run|mw-<name>
-  method: surf               # sac (true reward) | pebble | surf
+  method: surf               # sac (true reward) | pebble | surf | qpa (= pebble + the values of methods.qpa below)
   seed: 12345                # the B-Pref / SURF README seed
   steps: 500000              # total environment steps (num_train_steps)
   precision: auto            # auto (bf16 where the CPU has it, else fp32) | fp32 | bf16, for every network
@@ -26,6 +27,7 @@ defaults:
     interval: 20000          # num_interact: steps between feedback rounds (first round at seed_steps + unsup_steps)
     sampler: disagreement    # uniform|disagreement|entropy|kcenter|kcenter_disagreement|kcenter_entropy (first round: uniform)
     oversampling: 10         # large_batch: candidates per query for the non-uniform samplers
+    pool: 100                # query pool: the last N complete episodes (max_reward_buffer_size; QPA: 10 on DMC)
     segment: 50              # steps the teacher judges (size_segment)
     teacher: oracle          # oracle|noisy|myopic|mistake|skip|equal (B-Pref presets)
     teacher_threshold_quirk: true  # reference: skip/equal thresholds use margin*eps^2 after the first round
@@ -62,6 +64,29 @@ defaults:
     window: 5                # dataaug_window: segment = segment + 2*window = 60
     crop: 5                  # crop_range: cropped length in [segment - crop, segment + crop]
     augmentation: none       # none | ras (amplitude U[0.8,1.2]) | gaussian (state noise), the paper's ablations
+
+  # Beyond SURF (docs/beyond_surf.md): each component is off by default and composes with pebble and surf.
+  qpa:                       # QPA, Hu et al. ICLR 2024 (huxiao09/QPA); its query pool is feedback.pool
+    augmentation: false      # labelled loss over `crops` crops per pair (length U{H-15..H-5}); excludes surf.tda
+    crops: 20                # data_aug_ratio
+    schedule: false          # ceil(update * N_labelled / reward.batch) steps per round, stop at running accuracy
+    update: 2000             # reward_update of the schedule (DMC)
+    stop_accuracy: 0.98      # early stop: running training accuracy of the round >= this
+    hybrid_replay: false     # while feedback < budget: floor(B(1-omega)) uniform + floor(B omega) of the last n episodes
+    omega: 0.5               # her_ratio; n = min(feedback.pool, complete episodes)
+  rune:                      # RUNE, Liang et al. ICLR 2022 (rll-research/rune)
+    bonus: false             # critic target + beta_t * population std of the members' r_hat (reward.ensemble >= 2)
+    beta0: 0.05              # beta_0
+    decay: 1.0e-5            # rho: beta_t = beta0 * (1 - rho)^t, t = global environment step
+
+# Method presets: `method: <name>` applies these values on the defaults (before the task, preset and overrides).
+# Their reward learning is PEBBLE's (segments of feedback.segment steps); SURF combinations are `method: surf`
+# with the options set (e.g. --set feedback.pool=10 --set qpa.hybrid_replay=true).
+methods:
+  qpa:                       # QPA on PEBBLE [QPA-code run_QPA.sh, DMC]; SAC settings: the task's (see docs)
+    feedback: {pool: 10, sampler: uniform}
+    reward: {ensemble: 1}
+    qpa: {augmentation: true, schedule: true, hybrid_replay: true, omega: 0.5}
 
 # Per-task settings (paper Table 1, SURF/B-Pref READMEs). The SURF README gives reward_update (surf_update) and
 # inv_label_ratio (unlabelled_ratio) for Walker (1000, 100) and Hammer (20, 10) only: cheetah and quadruped take
@@ -131,6 +156,7 @@ presets:
     steps: 3000
     sac: {hidden: [64, 64], batch: 64}
     reward: {hidden: [64, 64, 64], pebble_epochs: 5, surf_update: 20}
+    qpa: {update: 40}
     schedule: {seed_steps: 200, unsup_steps: 800, eval_every: 1000, eval_episodes: 1, checkpoint_every: 0}
     feedback: {budget: 20, per_round: 10, interval: 1000}
     surf: {unlabelled_ratio: 10}

@@ -7,7 +7,7 @@ namespace surf {
 SegmentGeometry segment_geometry(const ExperimentConfig& c) {
   SegmentGeometry g;
   g.label_steps = c.feedback.segment;
-  g.margin = c.method == "surf" ? c.surf.window : 0;
+  g.margin = c.learner_method() == "surf" ? c.surf.window : 0;
   g.validate();
   return g;
 }
@@ -51,12 +51,29 @@ teacher::TeacherConfig teacher_config(const ExperimentConfig& c, const SegmentGe
   return t;
 }
 
-reward::PebbleUpdateConfig pebble_update_config(const ExperimentConfig& c) {
+reward::QpaCropConfig qpa_crop_config(const ExperimentConfig& c, const SegmentGeometry& segment) {
+  reward::QpaCropConfig q;
+  q.segment_length = segment.stored_steps();
+  q.window_start = segment.label_start();
+  q.window_steps = segment.label_steps;
+  q.crops = c.qpa.crops;
+  return q;
+}
+
+bool uses_iteration_walk(const ExperimentConfig& c) { return c.learner_method() == "surf" || c.qpa.schedule; }
+
+reward::PebbleUpdateConfig pebble_update_config(const ExperimentConfig& c, const SegmentGeometry& segment) {
   reward::PebbleUpdateConfig u;
   u.max_epochs = c.reward.pebble_epochs;
   u.batch_size = c.reward.batch;
   u.label_margin = c.reward.label_margin;
+  u.qpa_crops = c.qpa.augmentation;
+  if (u.qpa_crops) u.qpa = qpa_crop_config(c, segment);
   return u;
+}
+
+reward::PebbleUpdateConfig pebble_update_config(const ExperimentConfig& c) {
+  return pebble_update_config(c, segment_geometry(c));
 }
 
 reward::SurfUpdateConfig surf_update_config(const ExperimentConfig& c, const SegmentGeometry& segment) {
@@ -74,6 +91,16 @@ reward::SurfUpdateConfig surf_update_config(const ExperimentConfig& c, const Seg
   if (c.surf.augmentation == "ras") u.augmentation.kind = reward::StateAugmentation::kRandomAmplitudeScaling;
   if (c.surf.augmentation == "gaussian") u.augmentation.kind = reward::StateAugmentation::kGaussianNoise;
   u.label_margin = c.reward.label_margin;
+  if (c.learner_method() != "surf") {  // QPA's schedule on PEBBLE: the walk without SURF's parts
+    u.ssl = u.tda = false;
+    u.crop.crop_range = 0;
+  }
+  if (c.qpa.schedule) {
+    u.reward_update = c.qpa.update;
+    u.stop_accuracy = c.qpa.stop_accuracy;
+  }
+  u.qpa_crops = c.qpa.augmentation;
+  if (u.qpa_crops) u.qpa = qpa_crop_config(c, segment);
   return u;
 }
 

@@ -1,5 +1,6 @@
 #include "surf/loop/experiment.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -49,7 +50,7 @@ Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
           str("experiment: the task objects serve ", spec.name, " / ", eval_task().spec().name, ", the config says ",
               config_.task));
   agent_ = std::make_unique<rl::Sac>(sac_config(config_, spec.obs_dim, spec.action_dim), rng_.split());
-  replay_ = std::make_unique<rl::ReplayBuffer>(spec.obs_dim, spec.action_dim, config_.steps);
+  replay_ = std::make_unique<rl::ReplayBuffer>(spec.obs_dim, spec.action_dim, config_.steps, config_.rune.bonus);
   require(config_.method != "sac" || !parts.learner, "experiment: method sac takes no reward learner");
   if (config_.method != "sac") {
     const uint64_t learner_seed = rng_.split();  // == learner_stream_seed(config.seed)
@@ -116,6 +117,20 @@ void Experiment::feedback_round(ExperimentObserver* observer, int queries) {
   if (observer) observer->on_feedback_round(step_, round);
 }
 
+rl::SacUpdateOptions Experiment::update_options(bool after_reset) const {
+  rl::SacUpdateOptions options;
+  // RUNE: beta_t at the global environment step, also in the updates after the critic reset.
+  if (config_.rune.bonus) options.bonus_weight = static_cast<float>(config_.rune.beta(step_));
+  // QPA's hybrid replay while feedback remains to be asked; the updates after the reset sample uniformly.
+  if (config_.qpa.hybrid_replay && !after_reset && learner_->total_feedback() < config_.feedback.budget) {
+    const int64_t complete = episode_ - (done_ ? 0 : 1);  // training episodes that have ended
+    const int64_t n = std::min<int64_t>(config_.feedback.pool, complete);
+    options.recent_steps = std::min<int64_t>(n * task_->spec().episode_length, replay_->size());
+    options.omega = config_.qpa.omega;
+  }
+  return options;
+}
+
 void Experiment::learning_block(ExperimentObserver* observer) {
   const rl::SacUpdateStats* reported = nullptr;
   rl::SacUpdateStats stats;
@@ -135,7 +150,8 @@ void Experiment::learning_block(ExperimentObserver* observer) {
     if (queries > 0) feedback_round(observer, queries);
     learner_->relabel(*replay_);
     agent_->reset_critic();
-    for (int i = 0; i < kUpdatesAfterReset; ++i) stats = agent_->update(*replay_, i);
+    const rl::SacUpdateOptions after_reset = update_options(/*after_reset=*/true);
+    for (int i = 0; i < kUpdatesAfterReset; ++i) stats = agent_->update(*replay_, i, after_reset);
     interact_count_ = 0;
     reported = &stats;
   } else if (step_ > first_round_step) {
@@ -144,7 +160,7 @@ void Experiment::learning_block(ExperimentObserver* observer) {
       learner_->relabel(*replay_);
       interact_count_ = 0;
     }
-    stats = agent_->update(*replay_, step_);
+    stats = agent_->update(*replay_, step_, update_options(/*after_reset=*/false));
     reported = &stats;
   } else if (step_ > seed_steps) {
     stats = agent_->update(*replay_, step_, intrinsic_ ? &intrinsic_ : nullptr);
@@ -181,10 +197,13 @@ void Experiment::step(ExperimentObserver* observer) {
   time_.agent_updates += (t2 - t1) - (time_.feedback_rounds - rounds_before);
   const Eigen::VectorXf next_obs = result.observation.cast<float>();
   const float true_reward = static_cast<float>(result.reward);
-  const float reward = learner_ ? learner_->predict(obs_, action) : true_reward;
+  float bonus = 0.0f;  // RUNE's r_int, stored beside r_hat
+  const float reward = !learner_            ? true_reward
+                       : config_.rune.bonus ? learner_->predict_with_bonus(obs_, action, bonus)
+                                            : learner_->predict(obs_, action);
   done_ = result.done();
   // DMC tasks end only at the time limit (or a divergence, which is no true terminal): always bootstrap.
-  replay_->add(obs_, action, reward, next_obs, done_, /*done_no_max=*/false);
+  replay_->add(obs_, action, reward, next_obs, done_, /*done_no_max=*/false, bonus);
   if (learner_) learner_->add_step(obs_, action, true_reward, done_);
   if (observer) {
     TransitionRecord t;

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -142,6 +143,7 @@ ExperimentConfig read_config(const YAML::Node& root) {
   c.feedback.interval = r.get<int64_t>("feedback.interval");
   c.feedback.sampler = r.get<std::string>("feedback.sampler");
   c.feedback.oversampling = r.get<int>("feedback.oversampling");
+  c.feedback.pool = r.get_or<int>("feedback.pool", 100);
   c.feedback.segment = r.get<int>("feedback.segment");
   c.feedback.teacher = r.get<std::string>("feedback.teacher");
   c.feedback.teacher_threshold_quirk = r.get<bool>("feedback.teacher_threshold_quirk");
@@ -178,6 +180,20 @@ ExperimentConfig read_config(const YAML::Node& root) {
   c.surf.window = r.get<int>("surf.window");
   c.surf.crop = r.get<int>("surf.crop");
   c.surf.augmentation = r.get<std::string>("surf.augmentation");
+
+  // Added with issue 18: resolved configurations written before read as "off" (what those runs did).
+  const QpaSettings qpa_off;
+  c.qpa.augmentation = r.get_or<bool>("qpa.augmentation", false);
+  c.qpa.crops = r.get_or<int>("qpa.crops", qpa_off.crops);
+  c.qpa.schedule = r.get_or<bool>("qpa.schedule", false);
+  c.qpa.update = r.get_or<int>("qpa.update", qpa_off.update);
+  c.qpa.stop_accuracy = r.get_or<double>("qpa.stop_accuracy", qpa_off.stop_accuracy);
+  c.qpa.hybrid_replay = r.get_or<bool>("qpa.hybrid_replay", false);
+  c.qpa.omega = r.get_or<double>("qpa.omega", qpa_off.omega);
+  const RuneSettings rune_off;
+  c.rune.bonus = r.get_or<bool>("rune.bonus", false);
+  c.rune.beta0 = r.get_or<double>("rune.beta0", rune_off.beta0);
+  c.rune.decay = r.get_or<double>("rune.decay", rune_off.decay);
   r.require_all_consumed();
   return c;
 }
@@ -200,10 +216,25 @@ void require_one_of(const std::string& key, const std::string& value, const std:
   throw std::invalid_argument(str("config: ", key, " = '", value, "' is not one of: ", list));
 }
 
+bool uses_disagreement(const std::string& sampler) {
+  return sampler == "disagreement" || sampler == "kcenter_disagreement";
+}
+
 }  // namespace
 
+const std::vector<std::string>& known_methods() {
+  static const std::vector<std::string> methods = {"sac", "pebble", "surf", "qpa"};
+  return methods;
+}
+
+std::string ExperimentConfig::learner_method() const { return method == "qpa" ? "pebble" : method; }
+
+double RuneSettings::beta(int64_t step) const {
+  return beta0 * std::pow(1.0 - decay, static_cast<double>(step));
+}
+
 void ExperimentConfig::validate() const {
-  require_one_of("method", method, {"sac", "pebble", "surf"});
+  require_one_of("method", method, known_methods());
   require_one_of("precision", precision, {"auto", "fp32", "bf16"});
   require_one_of("feedback.sampler", feedback.sampler,
                  {"uniform", "disagreement", "entropy", "kcenter", "kcenter_disagreement", "kcenter_entropy"});
@@ -228,6 +259,26 @@ void ExperimentConfig::validate() const {
   require(surf.mu > 0 && surf.lambda >= 0 && surf.unlabelled_ratio >= 0, "config: bad surf weights");
   require(surf.window >= 0 && surf.crop >= 0 && surf.crop <= feedback.segment,
           "config: surf.window >= 0 and 0 <= surf.crop <= feedback.segment");
+  require(feedback.pool > 0, "config: feedback.pool (episodes in the query pool) must be > 0");
+  // Disagreement is a spread over members: with one member it is 0 for every candidate.
+  require(!uses_disagreement(feedback.sampler) || reward.ensemble >= 2 || method == "sac",
+          str("config: feedback.sampler = '", feedback.sampler, "' needs reward.ensemble >= 2 (got ",
+              reward.ensemble, "); use uniform, entropy or kcenter"));
+  require(qpa.crops > 0, "config: qpa.crops must be > 0");
+  require(!qpa.augmentation || feedback.segment > 15,
+          "config: qpa.augmentation needs feedback.segment > 15 (its crops are H-15 .. H-5 steps)");
+  require(qpa.update > 0 && qpa.stop_accuracy > 0 && qpa.stop_accuracy <= 1,
+          "config: qpa.update must be > 0 and qpa.stop_accuracy in (0, 1]");
+  require(qpa.omega > 0 && qpa.omega < 1, "config: qpa.omega must lie in (0, 1)");
+  // SURF's TDA and QPA's augmentation both crop the labelled pairs: one of them, never both.
+  require(!(qpa.augmentation && learner_method() == "surf" && surf.tda),
+          "config: qpa.augmentation and surf.tda are both temporal crops of the labelled pairs; set one of them "
+          "to false");
+  require(rune.beta0 >= 0 && rune.decay >= 0 && rune.decay < 1, "config: rune.beta0 >= 0 and rune.decay in [0, 1)");
+  require(!rune.bonus || method == "sac" || reward.ensemble >= 2,
+          str("config: rune.bonus is the std over reward members: needs reward.ensemble >= 2 (got ", reward.ensemble,
+              ")"));
+  require(!rune.bonus || method != "sac", "config: rune.bonus needs a learnt reward (method pebble, surf or qpa)");
 }
 
 std::string ExperimentConfig::to_yaml() const {
@@ -255,6 +306,7 @@ std::string ExperimentConfig::to_yaml() const {
   out << YAML::Key << "interval" << YAML::Value << feedback.interval;
   out << YAML::Key << "sampler" << YAML::Value << feedback.sampler;
   out << YAML::Key << "oversampling" << YAML::Value << feedback.oversampling;
+  out << YAML::Key << "pool" << YAML::Value << feedback.pool;
   out << YAML::Key << "segment" << YAML::Value << feedback.segment;
   out << YAML::Key << "teacher" << YAML::Value << feedback.teacher;
   out << YAML::Key << "teacher_threshold_quirk" << YAML::Value << feedback.teacher_threshold_quirk << YAML::EndMap;
@@ -284,6 +336,18 @@ std::string ExperimentConfig::to_yaml() const {
   out << YAML::Key << "unlabelled_ratio" << YAML::Value << surf.unlabelled_ratio;
   out << YAML::Key << "window" << YAML::Value << surf.window << YAML::Key << "crop" << YAML::Value << surf.crop;
   out << YAML::Key << "augmentation" << YAML::Value << surf.augmentation << YAML::EndMap;
+  out << YAML::Key << "qpa" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "augmentation" << YAML::Value << qpa.augmentation;
+  out << YAML::Key << "crops" << YAML::Value << qpa.crops;
+  out << YAML::Key << "schedule" << YAML::Value << qpa.schedule;
+  out << YAML::Key << "update" << YAML::Value << qpa.update;
+  out << YAML::Key << "stop_accuracy" << YAML::Value << qpa.stop_accuracy;
+  out << YAML::Key << "hybrid_replay" << YAML::Value << qpa.hybrid_replay;
+  out << YAML::Key << "omega" << YAML::Value << qpa.omega << YAML::EndMap;
+  out << YAML::Key << "rune" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "bonus" << YAML::Value << rune.bonus;
+  out << YAML::Key << "beta0" << YAML::Value << rune.beta0;
+  out << YAML::Key << "decay" << YAML::Value << rune.decay << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
@@ -306,7 +370,19 @@ ExperimentConfig load_experiment_config(const std::string& path, const std::stri
   YAML::Node presets = file["presets"];
   require(presets && presets[preset].IsDefined(), str("config: unknown preset '", preset, "'"));
 
-  YAML::Node resolved = merged(defaults, tasks[task], defaults, "tasks." + task, "");
+  // A method preset (e.g. qpa) is a set of option values applied first, so tasks, presets and overrides refine it.
+  const std::string method =
+      from_overrides["method"] ? from_overrides["method"].as<std::string>() : defaults["method"].as<std::string>();
+  require_one_of("method", method, known_methods());
+  YAML::Node resolved = YAML::Clone(defaults);
+  if (method != "sac" && method != "pebble" && method != "surf") {
+    YAML::Node methods = file["methods"];
+    require(methods && methods[method].IsDefined(),
+            str("config: method '", method, "' is a preset but ", path, " has no methods.", method));
+    require(!methods[method]["method"].IsDefined(), str("config: methods.", method, " cannot set 'method'"));
+    resolved = merged(resolved, methods[method], defaults, "methods." + method, "");
+  }
+  resolved = merged(resolved, tasks[task], defaults, "tasks." + task, "");
   resolved = merged(resolved, presets[preset], defaults, "presets." + preset, "");
   resolved = merged(resolved, from_overrides, defaults, "override", "");
   ExperimentConfig config = read_config(resolved);

@@ -23,6 +23,11 @@ double LearnerProgress::eta_seconds() const {
   return stage_seconds / double(steps_done) * double(steps_planned - steps_done);
 }
 
+float RewardLearning::predict_with_bonus(const Eigen::VectorXf&, const Eigen::VectorXf&, float&) {
+  throw std::runtime_error("this reward learner does not provide per-member rewards: rune.bonus needs the learner "
+                           "in process (the reward node does not send them yet)");
+}
+
 void RewardLearning::load(const std::string& prefix) {
   throw std::runtime_error(str("this reward learner cannot be restored from a checkpoint (", prefix, ")"));
 }
@@ -44,20 +49,20 @@ uint64_t learner_stream_seed(uint64_t run_seed) {
 PreferenceLearner::PreferenceLearner(const ExperimentConfig& config, int obs_dim, int action_dim,
                                      int episode_length, uint64_t stream_seed)
     : config_(config),
-      surf_(config.method == "surf"),
+      surf_(config.learner_method() == "surf"),
       obs_dim_(obs_dim),
       action_dim_(action_dim),
       episode_length_(episode_length),
       segment_(segment_geometry(config)),
       segment_length_(segment_.stored_steps()),
       rng_(stream_seed),
-      episodes_(obs_dim, action_dim, 100),
+      episodes_(obs_dim, action_dim, config.feedback.pool),
       labelled_(segment_length_, obs_dim + action_dim, kPairCapacity, true),
       unlabelled_(segment_length_, obs_dim + action_dim, kPairCapacity, false),
       teacher_(teacher_config(config, segment_, episode_length)),
       scheme_(reward::parse_query_scheme(config.feedback.sampler)) {
-  require(config.method == "pebble" || config.method == "surf",
-          str("PreferenceLearner: method must be pebble or surf, got ", config.method));
+  require(config.learner_method() == "pebble" || config.learner_method() == "surf",
+          str("PreferenceLearner: method must be pebble, surf or qpa, got ", config.method));
   require(segment_length_ < episode_length,
           str("segments of ", segment_length_, " steps do not fit episodes of ", episode_length));
   Rng init(rng_.split());
@@ -76,7 +81,27 @@ float PreferenceLearner::predict(const Eigen::VectorXf& obs, const Eigen::Vector
   return ensemble_->predict(step_features_)(0);  // one unpadded row per member
 }
 
+float PreferenceLearner::predict_with_bonus(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float& bonus) {
+  step_features_.resize(1, obs_dim_ + action_dim_);
+  step_features_.leftCols(obs_dim_) = obs.transpose();
+  step_features_.rightCols(action_dim_) = action.transpose();
+  Eigen::VectorXf mean, spread;
+  ensemble_->predict_mean_std(step_features_, mean, spread);
+  bonus = spread(0);
+  return mean(0);
+}
+
 void PreferenceLearner::relabel(rl::ReplayBuffer& buffer) {
+  if (buffer.has_bonus()) {  // RUNE: r_hat and the members' std together, over the whole buffer
+    buffer.relabel_with_bonus(
+        [this](const nn::Matrix& obs, const nn::Matrix& action, nn::Matrix& reward, nn::Matrix& bonus) {
+          reward.resize(obs.rows(), 1);
+          bonus.resize(obs.rows(), 1);
+          ensemble_->predict(obs.data(), action.data(), obs.rows(), reward.data(), bonus.data());
+        },
+        8192);
+    return;
+  }
   buffer.relabel(
       [this](const nn::Matrix& obs, const nn::Matrix& action, nn::Matrix& reward) {
         reward.resize(obs.rows(), 1);
@@ -176,13 +201,13 @@ FeedbackRoundStats PreferenceLearner::complete_round(const std::vector<teacher::
       p.stage_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - training_start).count();
       report(p);
     };
-    if (surf_) {
+    if (uses_iteration_walk(config_)) {
       reward::SurfUpdateConfig u = surf_update_config(config_, segment_);
       u.ssl = u.ssl && unlabelled_.size() > 0;
       u.progress = progress;
       stats.update = reward::surf_update(*ensemble_, labelled_, u.ssl ? &unlabelled_ : nullptr, u, rng_);
     } else {
-      reward::PebbleUpdateConfig u = pebble_update_config(config_);
+      reward::PebbleUpdateConfig u = pebble_update_config(config_, segment_);
       u.progress = progress;
       stats.update = reward::pebble_update(*ensemble_, labelled_, u, rng_);
     }

@@ -10,8 +10,9 @@ namespace surf {
 
 RunEta::RunEta(const ExperimentConfig& c)
     : plan_(FeedbackSchedule(c).rounds()),
-      surf_(c.method == "surf"),
-      surf_update_(c.reward.surf_update),
+      // Rounds of ceil(update * N / batch) steps (QPA's schedule may stop early: then an upper bound).
+      surf_(c.learner_method() == "surf" || c.qpa.schedule),
+      surf_update_(c.qpa.schedule ? c.qpa.update : c.reward.surf_update),
       batch_(c.reward.batch),
       steps_(c.steps) {}
 

@@ -1,6 +1,7 @@
 #include "surf/reward/reward_ensemble.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "surf/common/check.h"
 #include "surf/nn/loss.h"
@@ -83,7 +84,24 @@ Eigen::VectorXf RewardEnsemble::predict(const Matrix& features) {
   return out;
 }
 
-void RewardEnsemble::predict(const float* obs, const float* actions, int64_t n, float* rewards) {
+void RewardEnsemble::predict_mean_std(const Matrix& features, Eigen::VectorXf& mean, Eigen::VectorXf& spread) {
+  const int64_t n = features.rows();
+  Eigen::MatrixXf each(size(), n);
+  for_each_member_chunk(features, [&](int m, int64_t start, const Matrix& y, int64_t rows) {
+    each.row(m).segment(start, rows) = y.col(0).head(rows).transpose();
+  });
+  // The mean adds the members in predict()'s order, so r_hat is the same with or without the bonus.
+  mean = Eigen::VectorXf::Zero(n);
+  for (int m = 0; m < size(); ++m) mean += each.row(m).transpose();
+  mean /= float(size());
+  spread.resize(n);
+  for (int64_t i = 0; i < n; ++i) {
+    const double mu = each.col(i).cast<double>().mean();
+    spread(i) = static_cast<float>(std::sqrt((each.col(i).cast<double>().array() - mu).square().mean()));
+  }
+}
+
+void RewardEnsemble::predict(const float* obs, const float* actions, int64_t n, float* rewards, float* bonus) {
   require(n >= 0 && (n == 0 || (obs && actions && rewards)), "reward ensemble: null arrays");
   const int ds = config_.obs_dim, da = config_.action_dim;
   const int64_t chunk = config_.predict_chunk;
@@ -94,6 +112,13 @@ void RewardEnsemble::predict(const float* obs, const float* actions, int64_t n, 
     for (int64_t r = 0; r < rows; ++r) {
       std::copy_n(obs + (start + r) * ds, ds, features.row(r).data());
       std::copy_n(actions + (start + r) * da, da, features.row(r).data() + ds);
+    }
+    if (bonus) {
+      Eigen::VectorXf y, spread;
+      predict_mean_std(features, y, spread);
+      std::copy_n(y.data(), rows, rewards + start);
+      std::copy_n(spread.data(), rows, bonus + start);
+      continue;
     }
     const Eigen::VectorXf y = predict(features);
     std::copy_n(y.data(), rows, rewards + start);

@@ -27,6 +27,30 @@ constexpr int kMinCompactPairs = 32;
 }  // namespace
 
 using detail::Block;
+
+namespace {
+
+// QPA's labelled loss on a gathered block (qpa_crops.h): per-step outputs -> crop returns -> mean CE over the
+// crops (labels repeated) -> the block's output gradient. r0 / r1 receive the crop returns.
+PreferenceLoss qpa_labelled_loss(const Matrix& out, Block& b, const std::vector<int>& labels,
+                                 const QpaCropConfig& qpa, double label_margin, Rng& rng, Eigen::VectorXd& r0,
+                                 Eigen::VectorXd& r1) {
+  const std::vector<QpaCrop> crops = sample_qpa_crops(b.pairs, qpa, rng);
+  const int64_t s = b.length;
+  const Eigen::Map<const Matrix> first(out.data(), b.pairs, s), second(out.data() + b.padded * s, b.pairs, s);
+  qpa_crop_returns(first, second, crops, qpa.crops, r0, r1);
+  std::vector<int> repeated(crops.size());
+  for (size_t j = 0; j < crops.size(); ++j) repeated[j] = labels[j / qpa.crops];
+  const PreferenceLoss loss = preference_loss(r0, r1, repeated, label_margin);
+  if (b.grad.rows() != b.input.rows()) b.grad.resize(b.input.rows(), 1);
+  b.grad.setZero();  // padding and steps no crop covers
+  Eigen::Map<Matrix> grad_first(b.grad.data(), b.pairs, s), grad_second(b.grad.data() + b.padded * s, b.pairs, s);
+  qpa_crop_backward(loss.grad_first, loss.grad_second, crops, qpa.crops, 1.0, grad_first, grad_second);
+  return loss;
+}
+
+}  // namespace
+
 using detail::select_pairs;
 using detail::gather;
 using detail::padded_pairs;
@@ -36,6 +60,7 @@ using detail::sums;
 void PebbleUpdateConfig::validate() const {
   require(max_epochs >= 0, str("pebble update: max_epochs must be >= 0, got ", max_epochs));
   require(batch_size > 0, str("pebble update: batch_size must be > 0, got ", batch_size));
+  if (qpa_crops) qpa.validate();
 }
 
 RewardUpdateStats pebble_update(RewardEnsemble& ensemble, const PairStore& labelled, const PebbleUpdateConfig& config,
@@ -49,6 +74,7 @@ RewardUpdateStats pebble_update(RewardEnsemble& ensemble, const PairStore& label
   const int64_t n = labelled.size();
   const int members = ensemble.size();
   const int64_t batches = (n + config.batch_size - 1) / config.batch_size;
+  const int64_t per_pair = config.qpa_crops ? config.qpa.crops : 1;  // accuracy counts crops with QPA's
   RewardUpdateStats stats;
   Block block;
   Eigen::VectorXd r0, r1;
@@ -68,6 +94,14 @@ RewardUpdateStats pebble_update(RewardEnsemble& ensemble, const PairStore& label
         for (int i = 0; i < count; ++i) labels[i] = labelled.label(perms[m][start + i]);
         nn::Mlp& net = ensemble.member(m);
         const Matrix& out = net.forward(block.input);
+        if (config.qpa_crops) {
+          const PreferenceLoss loss =
+              qpa_labelled_loss(out, block, labels, config.qpa, config.label_margin, rng, r0, r1);
+          correct[m] += loss.correct;
+          step_loss += loss.loss;
+          net.backward(block.grad, nn::GradMode::kParamsOnly);
+          continue;
+        }
         sums(out, block, nullptr, r0, r1);
         const PreferenceLoss loss = preference_loss(r0, r1, labels, config.label_margin);
         correct[m] += loss.correct;
@@ -82,12 +116,12 @@ RewardUpdateStats pebble_update(RewardEnsemble& ensemble, const PairStore& label
         int64_t right = 0;
         for (int64_t c : correct) right += c;
         config.progress(stats.steps, int64_t(config.max_epochs) * batches,
-                        double(right) / double(members * std::min<int64_t>(n, start + count)));
+                        double(right) / double(members * per_pair * std::min<int64_t>(n, start + count)));
       }
     }
     ++stats.epochs;
     double accuracy = 0.0;
-    for (int m = 0; m < members; ++m) accuracy += double(correct[m]) / double(n);
+    for (int m = 0; m < members; ++m) accuracy += double(correct[m]) / double(n * per_pair);
     stats.accuracy = accuracy / members;
     stats.labelled_loss = loss_sum / double(batches);
     if (stats.accuracy > config.stop_accuracy) break;
@@ -101,7 +135,14 @@ void SurfUpdateConfig::validate() const {
                                          mu));
   require(lambda >= 0.0, str("surf update: lambda must be >= 0, got ", lambda));
   require(tau >= 0.5 && tau <= 1.0, str("surf update: tau must be in [0.5, 1], got ", tau));
+  require(stop_accuracy >= 0.0 && stop_accuracy <= 1.0,
+          str("surf update: stop_accuracy must be in [0, 1], got ", stop_accuracy));
+  require(!(qpa_crops && tda), "surf update: QPA's crops and TDA both crop the labelled pairs; turn one off");
   crop.validate();
+  if (qpa_crops) {
+    qpa.validate();
+    require(qpa.segment_length == crop.segment_length, "surf update: QPA crops and the stores differ in length");
+  }
 }
 
 int64_t surf_iterations(int reward_update, int64_t num_labelled, int batch_size) {
@@ -161,8 +202,17 @@ RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelle
       std::vector<int> labels(count_l);
       for (int i = 0; i < count_l; ++i) labels[i] = labelled.label(perm_l[m][start_l + i]);
       if (augment) augment_states(lab.input, s, obs_dim, config.augmentation, rng);
-      const CropMasks masks_l = config.tda ? sample_crop_masks(count_l, config.crop, rng) : centre_l;
-      {
+      if (config.qpa_crops) {
+        const Matrix& out = net.forward(lab.input);
+        const PreferenceLoss loss = qpa_labelled_loss(out, lab, labels, config.qpa, config.label_margin, rng, r0, r1);
+        correct += loss.correct;
+        seen += int64_t(count_l) * config.qpa.crops;
+        loss_l_sum += loss.loss;
+        net.backward(lab.grad, nn::GradMode::kParamsOnly);
+      }
+      const CropMasks masks_l =
+          config.qpa_crops ? CropMasks{} : config.tda ? sample_crop_masks(count_l, config.crop, rng) : centre_l;
+      if (!config.qpa_crops) {
         const Matrix& out = net.forward(lab.input);
         sums(out, lab, &masks_l, r0, r1);
         const PreferenceLoss loss = preference_loss(r0, r1, labels, config.label_margin);
@@ -232,6 +282,7 @@ RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelle
     ensemble.optimizer().step();
     ++stats.steps;
     if (config.progress) config.progress(stats.steps, iterations, double(correct) / double(std::max<int64_t>(seen, 1)));
+    const bool stop = config.stop_accuracy > 0.0 && seen > 0 && double(correct) / double(seen) >= config.stop_accuracy;
     // Walk the permutations; at the end of a pass every member is reshuffled (reference behaviour).
     start_l += count_l;
     if (start_l >= n_l) {
@@ -245,6 +296,7 @@ RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelle
         start_u = 0;
       }
     }
+    if (stop) break;
   }
   if (stats.steps > 0) {
     stats.accuracy = double(correct) / double(std::max<int64_t>(seen, 1));

@@ -8,11 +8,11 @@
 namespace surf::rl {
 
 namespace {
-constexpr uint32_t kReplayFileVersion = 1;
+constexpr uint32_t kReplayFileVersion = 2;  // 2: the bonus column (written only when there is one)
 }
 
-ReplayBuffer::ReplayBuffer(int obs_dim, int action_dim, int64_t capacity)
-    : obs_dim_(obs_dim), action_dim_(action_dim), capacity_(capacity) {
+ReplayBuffer::ReplayBuffer(int obs_dim, int action_dim, int64_t capacity, bool with_bonus)
+    : obs_dim_(obs_dim), action_dim_(action_dim), capacity_(capacity), with_bonus_(with_bonus) {
   require(obs_dim > 0 && action_dim > 0,
           str("ReplayBuffer: dims must be > 0, got obs ", obs_dim, " action ", action_dim));
   require(capacity > 0, str("ReplayBuffer: capacity must be > 0, got ", capacity));
@@ -22,10 +22,11 @@ ReplayBuffer::ReplayBuffer(int obs_dim, int action_dim, int64_t capacity)
   next_obs_.resize(capacity, obs_dim);
   not_done_.resize(capacity, 1);
   not_done_no_max_.resize(capacity, 1);
+  if (with_bonus_) bonus_.resize(capacity, 1);
 }
 
 void ReplayBuffer::add(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float reward,
-                       const Eigen::VectorXf& next_obs, bool done, bool done_no_max) {
+                       const Eigen::VectorXf& next_obs, bool done, bool done_no_max, float bonus) {
   require(
       obs.size() == obs_dim_ && next_obs.size() == obs_dim_,
       str("ReplayBuffer add: observation size ", obs.size(), "/", next_obs.size(), ", expected ", obs_dim_));
@@ -33,6 +34,9 @@ void ReplayBuffer::add(const Eigen::VectorXf& obs, const Eigen::VectorXf& action
           str("ReplayBuffer add: action size ", action.size(), ", expected ", action_dim_));
   require(obs.allFinite() && action.allFinite() && next_obs.allFinite() && std::isfinite(reward),
           "ReplayBuffer add: transition contains NaN or infinite values");
+  require(with_bonus_ ? std::isfinite(bonus) : bonus == 0.0f,
+          "ReplayBuffer add: the bonus must be finite, and 0 in a buffer without a bonus column");
+  if (with_bonus_) bonus_(next_, 0) = bonus;
   obs_.row(next_) = obs.transpose();
   action_.row(next_) = action.transpose();
   reward_(next_, 0) = reward;
@@ -45,43 +49,54 @@ void ReplayBuffer::add(const Eigen::VectorXf& obs, const Eigen::VectorXf& action
   }
 }
 
-void ReplayBuffer::gather(const std::vector<int64_t>& indices, Batch& out) const {
-  const int64_t n = static_cast<int64_t>(indices.size());
+void ReplayBuffer::resize_batch(int64_t n, Batch& out) const {
   out.obs.resize(n, obs_dim_);
   out.action.resize(n, action_dim_);
   out.reward.resize(n, 1);
   out.next_obs.resize(n, obs_dim_);
   out.not_done.resize(n, 1);
   out.not_done_no_max.resize(n, 1);
+  out.bonus.resize(with_bonus_ ? n : 0, 1);
+}
+
+void ReplayBuffer::copy_row(int64_t j, int64_t i, Batch& out) const {
+  out.obs.row(i) = obs_.row(j);
+  out.action.row(i) = action_.row(j);
+  out.reward(i, 0) = reward_(j, 0);
+  out.next_obs.row(i) = next_obs_.row(j);
+  out.not_done(i, 0) = not_done_(j, 0);
+  out.not_done_no_max(i, 0) = not_done_no_max_(j, 0);
+  if (with_bonus_) out.bonus(i, 0) = bonus_(j, 0);
+}
+
+void ReplayBuffer::gather(const std::vector<int64_t>& indices, Batch& out) const {
+  const int64_t n = static_cast<int64_t>(indices.size());
+  resize_batch(n, out);
   for (int64_t i = 0; i < n; ++i) {
     const int64_t j = indices[i];
     require(j >= 0 && j < size(), str("ReplayBuffer gather: index ", j, " outside [0, ", size(), ")"));
-    out.obs.row(i) = obs_.row(j);
-    out.action.row(i) = action_.row(j);
-    out.reward(i, 0) = reward_(j, 0);
-    out.next_obs.row(i) = next_obs_.row(j);
-    out.not_done(i, 0) = not_done_(j, 0);
-    out.not_done_no_max(i, 0) = not_done_no_max_(j, 0);
+    copy_row(j, i, out);
   }
 }
 
 void ReplayBuffer::sample(int batch, Rng& rng, Batch& out) const {
   require(size() > 0, "ReplayBuffer sample: the buffer is empty");
   require(batch > 0, str("ReplayBuffer sample: batch must be > 0, got ", batch));
-  out.obs.resize(batch, obs_dim_);
-  out.action.resize(batch, action_dim_);
-  out.reward.resize(batch, 1);
-  out.next_obs.resize(batch, obs_dim_);
-  out.not_done.resize(batch, 1);
-  out.not_done_no_max.resize(batch, 1);
-  for (int i = 0; i < batch; ++i) {
-    const int64_t j = rng.integer(0, size() - 1);
-    out.obs.row(i) = obs_.row(j);
-    out.action.row(i) = action_.row(j);
-    out.reward(i, 0) = reward_(j, 0);
-    out.next_obs.row(i) = next_obs_.row(j);
-    out.not_done(i, 0) = not_done_(j, 0);
-    out.not_done_no_max(i, 0) = not_done_no_max_(j, 0);
+  resize_batch(batch, out);
+  for (int i = 0; i < batch; ++i) copy_row(rng.integer(0, size() - 1), i, out);
+}
+
+void ReplayBuffer::sample_hybrid(int uniform, int recent, int64_t recent_steps, Rng& rng, Batch& out) const {
+  require(uniform >= 0 && recent >= 0 && uniform + recent > 0,
+          str("ReplayBuffer sample_hybrid: bad split ", uniform, " + ", recent));
+  require(recent_steps > 0 && recent_steps <= size(),
+          str("ReplayBuffer sample_hybrid: window of ", recent_steps, " steps in a buffer of ", size()));
+  resize_batch(uniform + recent, out);
+  for (int i = 0; i < uniform; ++i) copy_row(rng.integer(0, size() - 1), i, out);
+  // The window ends at the next write; once the buffer has wrapped it may continue at the end of the storage.
+  for (int i = 0; i < recent; ++i) {
+    const int64_t back = rng.integer(1, recent_steps);  // 1 = the newest transition
+    copy_row((next_ - back + capacity_) % capacity_, uniform + i, out);
   }
 }
 
@@ -101,6 +116,25 @@ void ReplayBuffer::relabel(const RewardFunction& f, int chunk) {
   }
 }
 
+void ReplayBuffer::relabel_with_bonus(const RewardBonusFunction& f, int chunk) {
+  require(with_bonus_, "ReplayBuffer relabel_with_bonus: this buffer has no bonus column");
+  require(chunk > 0, str("ReplayBuffer relabel: chunk must be > 0, got ", chunk));
+  Matrix obs, action, reward, bonus;
+  for (int64_t start = 0; start < size(); start += chunk) {
+    const int64_t n = std::min<int64_t>(chunk, size() - start);
+    obs = obs_.middleRows(start, n);
+    action = action_.middleRows(start, n);
+    f(obs, action, reward, bonus);
+    require(reward.rows() == n && reward.cols() == 1 && bonus.rows() == n && bonus.cols() == 1,
+            str("ReplayBuffer relabel: reward function returned ", reward.rows(), "x", reward.cols(), " and ",
+                bonus.rows(), "x", bonus.cols(), ", expected ", n, "x1"));
+    require(reward.allFinite() && bonus.allFinite(),
+            "ReplayBuffer relabel: reward function returned NaN or infinite values");
+    reward_.middleRows(start, n) = reward;
+    bonus_.middleRows(start, n) = bonus;
+  }
+}
+
 void ReplayBuffer::save(const std::string& path) const {
   nn::BinaryWriter out;
   out.u32("obs_dim", obs_dim_);
@@ -115,7 +149,8 @@ void ReplayBuffer::save(const std::string& path) const {
   out.matrix("next_obs", next_obs_.topRows(n));
   out.matrix("not_done", not_done_.topRows(n));
   out.matrix("not_done_no_max", not_done_no_max_.topRows(n));
-  out.save(path, "replay", kReplayFileVersion);
+  if (with_bonus_) out.matrix("bonus", bonus_.topRows(n));
+  out.save(path, "replay", with_bonus_ ? 2 : 1);
 }
 
 void ReplayBuffer::load(const std::string& path) {
@@ -142,7 +177,15 @@ void ReplayBuffer::load(const std::string& path) {
   in.matrix("next_obs", next_obs, n, obs_dim_);
   in.matrix("not_done", not_done, n, 1);
   in.matrix("not_done_no_max", not_done_no_max, n, 1);
+  const bool file_bonus = in.kind_version() >= 2;
+  if (file_bonus != with_bonus_) {
+    throw std::runtime_error(str("replay checkpoint '", path, "' ", file_bonus ? "has" : "has no",
+                                 " bonus column (rune.bonus), this buffer ", with_bonus_ ? "has one" : "none"));
+  }
+  Matrix bonus;
+  if (file_bonus) in.matrix("bonus", bonus, n, 1);
   in.expect_end();
+  if (file_bonus) bonus_.topRows(n) = bonus;
   obs_.topRows(n) = obs;
   action_.topRows(n) = action;
   reward_.topRows(n) = reward;

@@ -141,6 +141,7 @@ Mlp& Sac::target_critic1() { return *impl_->target1; }
 Mlp& Sac::target_critic2() { return *impl_->target2; }
 
 void Sac::reset_critic() { impl_->new_critic(); }
+const Batch& Sac::last_batch() const { return impl_->batch; }
 
 Matrix Sac::act_batch(const Matrix& obs, bool sample) {
   Impl& im = *impl_;
@@ -161,23 +162,53 @@ Eigen::VectorXf Sac::act(const Eigen::VectorXf& obs, bool sample) {
 }
 
 SacUpdateStats Sac::update(const ReplayBuffer& buffer, int64_t step, const IntrinsicReward* intrinsic) {
+  SacUpdateOptions options;
+  options.intrinsic = intrinsic;
+  return update(buffer, step, options);
+}
+
+SacUpdateStats Sac::update(const ReplayBuffer& buffer, int64_t step, const SacUpdateOptions& options) {
   Impl& im = *impl_;
   require(buffer.obs_dim() == im.config.obs_dim && buffer.action_dim() == im.config.action_dim,
           "Sac update: replay buffer dims do not match the agent");
-  buffer.sample(im.config.batch_size, im.rng, im.batch);
-  return update_on_batch(im.batch, step, intrinsic);
+  if (options.recent_steps > 0) {
+    require(options.omega > 0 && options.omega < 1, str("Sac update: omega must lie in (0, 1), got ", options.omega));
+    const int b = im.config.batch_size;
+    const int uniform = static_cast<int>(std::floor(b * (1.0 - options.omega)));
+    const int recent = static_cast<int>(std::floor(b * options.omega));
+    buffer.sample_hybrid(uniform, recent, options.recent_steps, im.rng, im.batch);
+  } else {
+    buffer.sample(im.config.batch_size, im.rng, im.batch);
+  }
+  return update_on_batch(im.batch, step, options);
 }
 
 SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const IntrinsicReward* intrinsic) {
+  SacUpdateOptions options;
+  options.intrinsic = intrinsic;
+  return update_on_batch(batch, step, options);
+}
+
+SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const SacUpdateOptions& options) {
   Impl& im = *impl_;
+  const IntrinsicReward* intrinsic = options.intrinsic;
   const SacConfig& c = im.config;
   const int64_t n = batch.size();
   require(n > 0 && batch.obs.cols() == c.obs_dim && batch.next_obs.cols() == c.obs_dim &&
               batch.next_obs.rows() == n && batch.action.cols() == c.action_dim && batch.action.rows() == n &&
               batch.reward.rows() == n && batch.not_done_no_max.rows() == n,
           "Sac update: batch shapes do not match the agent's dims");
+  require(!(intrinsic && options.bonus_weight != 0.0f), "Sac update: the RUNE bonus is not used in pre-training");
+  // RUNE: the critic's reward r_hat + beta_t r_int (the actor's loss takes no reward).
+  const Matrix* critic_reward = &batch.reward;
+  if (options.bonus_weight != 0.0f) {
+    require(batch.bonus.rows() == n && batch.bonus.cols() == 1,
+            "Sac update: a bonus weight needs the batch's bonus column (a replay buffer with_bonus)");
+    im.reward = batch.reward + options.bonus_weight * batch.bonus;
+    critic_reward = &im.reward;
+  }
   if (im.overlap) {
-    const Matrix* reward = &batch.reward;
+    const Matrix* reward = critic_reward;
     if (intrinsic) {
       (*intrinsic)(batch.obs, im.reward);
       require(im.reward.rows() == n && im.reward.cols() == 1,
@@ -202,7 +233,7 @@ SacUpdateStats Sac::update_on_batch(const Batch& batch, int64_t step, const Intr
   auto clock = std::chrono::steady_clock::now();
 
   // Critic (§7.3 step 2), with the temperature from before this step's alpha update.
-  const Matrix* reward = &batch.reward;
+  const Matrix* reward = critic_reward;
   if (intrinsic) {
     (*intrinsic)(batch.obs, im.reward);
     require(im.reward.rows() == n && im.reward.cols() == 1,

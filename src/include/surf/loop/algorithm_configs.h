@@ -25,11 +25,22 @@ reward::RewardEnsembleConfig reward_ensemble_config(const ExperimentConfig& conf
 teacher::TeacherConfig teacher_config(const ExperimentConfig& config, const SegmentGeometry& segment,
                                       int episode_length);
 
-// PEBBLE's round of epochs with early stop (spec §2.1).
+// QPA's crops (qpa.crops per pair) inside the labelled window of stored segments of `segment`.
+reward::QpaCropConfig qpa_crop_config(const ExperimentConfig& config, const SegmentGeometry& segment);
+
+// Which reward update a round runs: the iteration walk (surf_update: SURF, or any method with qpa.schedule) or
+// PEBBLE's epochs (pebble_update).
+bool uses_iteration_walk(const ExperimentConfig& config);
+
+// PEBBLE's round of epochs with early stop (spec §2.1); QPA's crops when qpa.augmentation.
+reward::PebbleUpdateConfig pebble_update_config(const ExperimentConfig& config, const SegmentGeometry& segment);
+// The same on segment_geometry(config).
 reward::PebbleUpdateConfig pebble_update_config(const ExperimentConfig& config);
 
-// SURF's semi-supervised update (spec §2.2, §5) on stored segments of `segment`: pseudo-labels when surf.ssl
-// (the caller also turns them off when it has no unlabelled pair), crops of feedback.segment +- surf.crop.
+// The iteration walk on stored segments of `segment`. SURF (spec §2.2, §5): pseudo-labels when surf.ssl (the
+// caller also turns them off when it has no unlabelled pair), crops of feedback.segment +- surf.crop. With
+// qpa.schedule: qpa.update steps per label and QPA's early stop; qpa.augmentation: QPA's crops instead of TDA.
+// For a PEBBLE-based method (no SURF): no pseudo-labels and no TDA.
 reward::SurfUpdateConfig surf_update_config(const ExperimentConfig& config, const SegmentGeometry& segment);
 
 }  // namespace surf

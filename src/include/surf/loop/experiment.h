@@ -145,6 +145,8 @@ class Experiment {
  private:
   void begin_episode(ExperimentObserver* observer);
   void learning_block(ExperimentObserver* observer);
+  // The SAC update's sampling and critic reward at this step (QPA's hybrid replay, RUNE's bonus weight).
+  rl::SacUpdateOptions update_options(bool after_reset) const;
   // One feedback round of the schedule's size at this step, reported to the observer.
   void feedback_round(ExperimentObserver* observer, int queries);
   bool uses_preferences() const { return learner_ != nullptr; }

@@ -22,6 +22,7 @@ struct FeedbackConfig {
   int64_t interval = 0;
   std::string sampler;
   int oversampling = 0;
+  int pool = 100;  // query pool: the last N complete episodes (reference 100, QPA 10)
   int segment = 0;
   std::string teacher;
   bool teacher_threshold_quirk = true;
@@ -54,6 +55,26 @@ struct SurfSettings {
   std::string augmentation;
 };
 
+// QPA's components (docs/beyond_surf.md); defaults = the yaml's (all off).
+struct QpaSettings {
+  bool augmentation = false;  // labelled loss over `crops` crops per pair, length U{H-15..H-5}
+  int crops = 20;
+  bool schedule = false;      // ceil(update * N_labelled / batch) steps, early stop at stop_accuracy
+  int update = 2000;
+  double stop_accuracy = 0.98;
+  bool hybrid_replay = false;  // SAC batches part uniform, part from the last n episodes, while budget remains
+  double omega = 0.5;
+};
+
+// RUNE's exploration bonus beta_t * std_i(r_hat_i) in the critic target.
+struct RuneSettings {
+  bool bonus = false;
+  double beta0 = 0.05;
+  double decay = 1e-5;  // rho
+  // beta_t = beta0 (1 - rho)^t at global environment step t.
+  double beta(int64_t step) const;
+};
+
 struct ExperimentConfig {
   std::string task, method, precision, results_dir, preset;
   uint64_t seed = 0;
@@ -63,14 +84,22 @@ struct ExperimentConfig {
   SacSettings sac;
   RewardSettings reward;
   SurfSettings surf;
+  QpaSettings qpa;
+  RuneSettings rune;
 
+  // The reward learning a method runs: "sac" (none), "pebble" or "surf". Method presets map to their base:
+  // qpa -> pebble (its other differences are the option values of `methods.qpa` in the yaml).
+  std::string learner_method() const;
   // The resolved configuration as yaml (written to each results folder and published by the nodes).
   std::string to_yaml() const;
   // Throws std::invalid_argument naming the first inconsistent value.
   void validate() const;
 };
 
-// Loads `path`, applies the `tasks.<task>` section of the task chosen (after overrides), then `presets.<preset>`,
+// The methods a configuration may name: the reward-learning bases and the presets of the yaml's `methods` table.
+const std::vector<std::string>& known_methods();
+
+// Loads `path`, applies the `methods.<method>` section of a method preset (qpa), then the `tasks.<task>` section of the task chosen (after overrides), then `presets.<preset>`,
 // then each override "dotted.key=value" (e.g. "feedback.budget=50", "sac.hidden=[256,256]"), and validates.
 // An empty `preset` is the file's default_preset.
 // An unknown key anywhere (file sections or overrides) is an error that names it, so typos never pass silently.

@@ -53,7 +53,10 @@ class PreferenceLearner : public RewardLearning {
 
   // r_hat(obs, action): the ensemble mean (inputs of one step).
   float predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) override;
-  // Rewrites every reward in the replay buffer with the ensemble mean.
+  // The same mean and, in `bonus`, the population std over members (RUNE).
+  float predict_with_bonus(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float& bonus) override;
+  // Rewrites every reward in the replay buffer with the ensemble mean (and its bonus column, if it has one, with
+  // the members' std).
   void relabel(rl::ReplayBuffer& buffer) override;
 
   int rounds() const override { return rounds_; }

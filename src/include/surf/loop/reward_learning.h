@@ -61,7 +61,11 @@ class RewardLearning {
   virtual FeedbackRoundStats feedback_round(int max_queries, const std::deque<double>& recent_true_returns) = 0;
   // r_hat(obs, action): the ensemble mean.
   virtual float predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) = 0;
-  // Rewrites every reward in the replay buffer with the ensemble mean.
+  // RUNE: the ensemble mean and, in `bonus`, the population std over the members' r_hat_i. Learners that do not
+  // provide per-member rewards throw (this default).
+  virtual float predict_with_bonus(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float& bonus);
+  // Rewrites every reward in the replay buffer with the ensemble mean; a buffer with a bonus column (RUNE) gets
+  // the members' std there too (learners without per-member rewards must refuse such a buffer).
   virtual void relabel(rl::ReplayBuffer& buffer) = 0;
   // Asynchronous learners: true once when a model trained since the last call has been installed (the loop then
   // relabels the replay buffer). In process and synchronous: always false.

@@ -49,9 +49,11 @@ class RewardEnsemble {
 
   // Per-step reward for the agent: mean over members of r_psi, for feature rows [n, obs_dim + action_dim].
   Eigen::VectorXf predict(const Matrix& features);
+  // The same mean (bit for bit) and the population std (ddof 0) over members of r_psi: RUNE's bonus.
+  void predict_mean_std(const Matrix& features, Eigen::VectorXf& mean, Eigen::VectorXf& spread);
   // Same from separate row-major obs [n, obs_dim] and actions [n, action_dim] arrays (e.g. a replay buffer);
-  // writes n rewards. Throws on NaN input.
-  void predict(const float* obs, const float* actions, int64_t n, float* rewards);
+  // writes n rewards, and n stds into `bonus` when it is given. Throws on NaN input.
+  void predict(const float* obs, const float* actions, int64_t n, float* rewards, float* bonus = nullptr);
   // One member's per-step rewards.
   Eigen::VectorXf member_rewards(int member, const Matrix& features);
   // Per-member returns over the WHOLE segments of every pair: [members, n] each (for query scores).

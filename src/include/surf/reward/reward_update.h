@@ -7,6 +7,7 @@
 
 #include "surf/common/rng.h"
 #include "surf/reward/pair_store.h"
+#include "surf/reward/qpa_crops.h"
 #include "surf/reward/reward_ensemble.h"
 #include "surf/reward/surf_augment.h"
 
@@ -31,6 +32,10 @@ struct PebbleUpdateConfig {
   int batch_size = 128;
   double stop_accuracy = 0.97;   // stop when the mean on-the-fly training accuracy is > this
   double label_margin = 0.0;
+  // QPA's augmentation (qpa_crops.h): the labelled loss is the mean over qpa.crops crops per pair; the accuracy
+  // then counts crops.
+  bool qpa_crops = false;
+  QpaCropConfig qpa;
   UpdateProgress progress;  // optional
   void validate() const;
 };
@@ -53,6 +58,13 @@ struct SurfUpdateConfig {
   CropConfig crop;          // S 60, H 50, c 5
   StateAugmentationConfig augmentation;  // ablations; applied to the strong views (labelled + unlabelled)
   double label_margin = 0.0;
+  // QPA's augmentation (qpa_crops.h) of the labelled loss instead of TDA (tda must then be off); the running
+  // accuracy then counts crops.
+  bool qpa_crops = false;
+  QpaCropConfig qpa;
+  // > 0: stop after the step at which the round's running training accuracy (all steps so far, all members)
+  // is >= this (QPA: 0.98). 0: no early stop (SURF).
+  double stop_accuracy = 0.0;
   // Speed only (same mathematics): unlabelled pairs below tau have exactly zero gradient, so when few pairs
   // were confident at a member's previous iteration, pseudo-label with an inference pass and run the
   // training pass on the confident pairs only. Off: one training pass over the whole unlabelled batch.
@@ -64,7 +76,7 @@ struct SurfUpdateConfig {
 int64_t surf_iterations(int reward_update, int64_t num_labelled, int batch_size);
 
 // SURF's update. The stores hold segments of crop.segment_length steps; the unlabelled store may be empty or
-// null only when ssl is off. No early stop.
+// null only when ssl is off. Early stop only with stop_accuracy > 0 (QPA's schedule on this walk).
 RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelled, const PairStore* unlabelled,
                               const SurfUpdateConfig& config, Rng& rng);
 

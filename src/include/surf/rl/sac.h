@@ -34,6 +34,18 @@ struct SacUpdateStats {
   double ms_target = 0, ms_critic = 0, ms_actor = 0, ms_polyak = 0;
 };
 
+// What one update samples and which reward its critic target uses (defaults: the plain SAC step).
+struct SacUpdateOptions {
+  const IntrinsicReward* intrinsic = nullptr;  // replaces the stored reward (PEBBLE pre-training)
+  // QPA's hybrid replay when recent_steps > 0: floor(B (1 - omega)) rows uniform over the buffer, then
+  // floor(B omega) uniform over its last recent_steps transitions; the one batch feeds critic, actor and alpha.
+  int64_t recent_steps = 0;
+  double omega = 0.5;
+  // RUNE: the critic target's reward is r_hat + bonus_weight * the batch's bonus column (beta_t * r_int); the
+  // actor's and alpha's losses do not see it. 0: the stored reward alone.
+  float bonus_weight = 0.0f;
+};
+
 class Sac {
  public:
   Sac(const SacConfig& config, uint64_t seed);
@@ -48,9 +60,14 @@ class Sac {
   // One gradient step (§7.3) on a batch sampled from `buffer`; `step` decides the actor and target updates
   // (step % frequency == 0, as the reference). `intrinsic` (may be null) replaces the stored reward.
   SacUpdateStats update(const ReplayBuffer& buffer, int64_t step, const IntrinsicReward* intrinsic = nullptr);
-  // The same step on a given batch (tests, benchmarks).
+  SacUpdateStats update(const ReplayBuffer& buffer, int64_t step, const SacUpdateOptions& options);
+  // The same step on a given batch (tests, benchmarks); options.recent_steps is ignored (no sampling).
   SacUpdateStats update_on_batch(const Batch& batch, int64_t step,
                                  const IntrinsicReward* intrinsic = nullptr);
+  SacUpdateStats update_on_batch(const Batch& batch, int64_t step, const SacUpdateOptions& options);
+
+  // The batch update(buffer, ...) sampled last (tests, diagnostics).
+  const Batch& last_batch() const;
 
   // PEBBLE after pre-training: fresh Q1, Q2 (new random init), target = copy, new critic Adam. The actor, its
   // Adam and log alpha are kept.
