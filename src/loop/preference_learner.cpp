@@ -24,8 +24,7 @@ double LearnerProgress::eta_seconds() const {
 }
 
 float RewardLearning::predict_with_bonus(const Eigen::VectorXf&, const Eigen::VectorXf&, float&) {
-  throw std::runtime_error("this reward learner does not provide per-member rewards: rune.bonus needs the learner "
-                           "in process (the reward node does not send them yet)");
+  throw std::runtime_error("this reward learner does not provide per-member rewards, which rune.bonus needs");
 }
 
 void RewardLearning::load(const std::string& prefix) {

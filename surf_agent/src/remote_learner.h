@@ -45,6 +45,8 @@ class RemoteLearner : public surf::RewardLearning {
 
   surf::FeedbackRoundStats feedback_round(int max_queries, const std::deque<double>& recent_true_returns) override;
   float predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) override;
+  // RUNE: the local copy of the model has every member, so the bonus is computed here as in process.
+  float predict_with_bonus(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float& bonus) override;
   void relabel(surf::rl::ReplayBuffer& buffer) override;
   bool take_new_model() override;
   int rounds() const override { return rounds_; }

@@ -50,7 +50,7 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
     for (const auto& o : overrides) list += " " + o;
     ROS_INFO("reward_node: replaying with the recorded configuration changed by:%s", list.c_str());
   }
-  if (config_.method != "pebble" && config_.method != "surf") {
+  if (config_.learner_method() != "pebble" && config_.learner_method() != "surf") {  // sac
     ROS_INFO("reward_node: method %s learns no reward; nothing to do", config_.method.c_str());
     return;
   }

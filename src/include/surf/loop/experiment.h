@@ -136,6 +136,10 @@ class Experiment {
   // between its renames; throws if neither holds a complete checkpoint.
   static std::string checkpoint_location(const std::string& folder);
 
+  // The sampling and critic reward of a training update at this step (QPA's hybrid replay while feedback
+  // remains, never in the updates after the critic reset; RUNE's beta_t); plain SAC with the options off.
+  rl::SacUpdateOptions update_options(bool after_reset) const;
+
   rl::Sac& agent() { return *agent_; }
   RewardLearning* learner() { return learner_.get(); }
   // The learner when it runs in this process (the default), else null.
@@ -145,8 +149,6 @@ class Experiment {
  private:
   void begin_episode(ExperimentObserver* observer);
   void learning_block(ExperimentObserver* observer);
-  // The SAC update's sampling and critic reward at this step (QPA's hybrid replay, RUNE's bonus weight).
-  rl::SacUpdateOptions update_options(bool after_reset) const;
   // One feedback round of the schedule's size at this step, reported to the observer.
   void feedback_round(ExperimentObserver* observer, int queries);
   bool uses_preferences() const { return learner_ != nullptr; }
