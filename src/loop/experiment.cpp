@@ -119,6 +119,7 @@ void Experiment::feedback_round(ExperimentObserver* observer, int queries) {
 
 rl::SacUpdateOptions Experiment::update_options(bool after_reset) const {
   rl::SacUpdateOptions options;
+  if (!uses_preferences()) return options;  // sac: the true reward, uniform replay
   // RUNE: beta_t at the global environment step, also in the updates after the critic reset.
   if (config_.rune.bonus) options.bonus_weight = static_cast<float>(config_.rune.beta(step_));
   // QPA's hybrid replay while feedback remains to be asked; the updates after the reset sample uniformly.

@@ -20,7 +20,8 @@ ExperimentConfig smoke(std::vector<std::string> overrides) {
 }
 
 TEST(BeyondSurfConfig, OptionsAreOffByDefaultAndQpaIsAPreset) {
-  const ExperimentConfig surf = smoke({"method=surf"});
+  // The paper preset changes nothing: the yaml's defaults block.
+  const ExperimentConfig surf = load_experiment_config(SURF_CONFIG_DEFAULT, "paper", {"method=surf"});
   EXPECT_EQ(surf.feedback.pool, 100);
   EXPECT_FALSE(surf.qpa.augmentation || surf.qpa.schedule || surf.qpa.hybrid_replay || surf.rune.bonus);
   // Struct defaults are the yaml's.
@@ -43,7 +44,8 @@ TEST(BeyondSurfConfig, OptionsAreOffByDefaultAndQpaIsAPreset) {
   EXPECT_TRUE(qpa.qpa.augmentation && qpa.qpa.schedule && qpa.qpa.hybrid_replay);
   EXPECT_EQ(qpa.qpa.omega, 0.5);
   EXPECT_FALSE(qpa.rune.bonus);
-  EXPECT_EQ(qpa.sac.lr, surf.sac.lr);  // the task's SAC settings
+  EXPECT_EQ(qpa.sac.lr, smoke({"method=surf"}).sac.lr);  // the task's SAC settings
+  EXPECT_EQ(qpa.qpa.update, 40);                            // the smoke preset refines the method preset
   // Overrides refine a preset; the resolved yaml round-trips (and carries the expanded values, not the name only).
   const ExperimentConfig qpa20 = smoke({"method=qpa", "feedback.pool=20"});
   EXPECT_EQ(qpa20.feedback.pool, 20);
