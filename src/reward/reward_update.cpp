@@ -202,17 +202,15 @@ RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelle
       std::vector<int> labels(count_l);
       for (int i = 0; i < count_l; ++i) labels[i] = labelled.label(perm_l[m][start_l + i]);
       if (augment) augment_states(lab.input, s, obs_dim, config.augmentation, rng);
-      if (config.qpa_crops) {
+      if (config.qpa_crops) {  // QPA: the mean loss over crops of the labelled window
         const Matrix& out = net.forward(lab.input);
         const PreferenceLoss loss = qpa_labelled_loss(out, lab, labels, config.qpa, config.label_margin, rng, r0, r1);
         correct += loss.correct;
         seen += int64_t(count_l) * config.qpa.crops;
         loss_l_sum += loss.loss;
         net.backward(lab.grad, nn::GradMode::kParamsOnly);
-      }
-      const CropMasks masks_l =
-          config.qpa_crops ? CropMasks{} : config.tda ? sample_crop_masks(count_l, config.crop, rng) : centre_l;
-      if (!config.qpa_crops) {
+      } else {
+        const CropMasks masks_l = config.tda ? sample_crop_masks(count_l, config.crop, rng) : centre_l;
         const Matrix& out = net.forward(lab.input);
         sums(out, lab, &masks_l, r0, r1);
         const PreferenceLoss loss = preference_loss(r0, r1, labels, config.label_margin);

@@ -110,6 +110,8 @@ void expect_identical_runs(const std::string& whole, const std::string& resumed)
 struct ResumeCase {
   std::string method;
   int64_t checkpoint, kill;  // smoke: rounds at 1000 and 2000, evaluations at 1000, 2000, 3000
+  std::vector<std::string> extra = {};  // other overrides
+  std::string tag = "";                 // names the case when `extra` is given
 };
 void PrintTo(const ResumeCase& c, std::ostream* out) {
   *out << c.method << " checkpoint " << c.checkpoint << " kill " << c.kill;
@@ -119,8 +121,9 @@ class ResumeTest : public ::testing::TestWithParam<ResumeCase> {};
 
 TEST_P(ResumeTest, ResumedRunEqualsTheUninterruptedOne) {
   const ResumeCase c = GetParam();
-  const ExperimentConfig config = smoke_config(c.method, c.checkpoint);
-  const std::string whole = fresh_folder(c.method + "_whole"), resumed = fresh_folder(c.method + "_resumed");
+  const ExperimentConfig config = smoke_config(c.method, c.checkpoint, c.extra);
+  const std::string name = c.method + c.tag;
+  const std::string whole = fresh_folder(name + "_whole"), resumed = fresh_folder(name + "_resumed");
   const std::vector<double> all = run_whole(config, whole);
   const std::vector<double> resumed_means = run_interrupted(config, resumed, c.kill);
   expect_identical_runs(whole, resumed);
@@ -138,9 +141,12 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(ResumeCase{"sac", 2000, 2400},  // at an episode end: evaluation right after the resume
                       ResumeCase{"pebble", 1500, 1900},  // between the two feedback rounds
                       ResumeCase{"surf", 1500, 2300},    // killed after the second round: it is redone
-                      ResumeCase{"pebble", 600, 1100}),  // in the state-entropy pre-training
+                      ResumeCase{"pebble", 600, 1100},   // in the state-entropy pre-training
+                      ResumeCase{"qpa", 1500, 1900},     // QPA: hybrid replay, one member, crops
+                      // RUNE's bonus column in the replay checkpoint
+                      ResumeCase{"surf", 1500, 1900, {"rune.bonus=true"}, "_rune"}),
     [](const ::testing::TestParamInfo<ResumeCase>& info) {
-      return info.param.method + "_at_" + std::to_string(info.param.checkpoint);
+      return info.param.method + info.param.tag + "_at_" + std::to_string(info.param.checkpoint);
     });
 
 // A short pebble run with a checkpoint at 300 (pre-training), for the error cases.
