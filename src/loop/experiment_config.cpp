@@ -436,6 +436,11 @@ ExperimentConfig with_overrides(const ExperimentConfig& config, const std::vecto
   for (const auto& text : overrides) root = merged(root, override_node(text), root, "override", "");
   ExperimentConfig out = read_config(root);
   out.preset = config.preset;
+  // A method preset's values come from experiment.yaml's methods table, which a resolved configuration does
+  // not carry: switching to one here would keep the old option values under the new name.
+  require(out.method == config.method || out.method == out.learner_method(),
+          str("config: method '", out.method, "' is a preset of options (experiment.yaml methods.", out.method,
+              "); set its options instead (docs/beyond_surf.md)"));
   out.validate();
   return out;
 }

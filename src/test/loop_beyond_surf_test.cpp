@@ -53,6 +53,10 @@ TEST(BeyondSurfConfig, OptionsAreOffByDefaultAndQpaIsAPreset) {
   EXPECT_EQ(again.to_yaml(), qpa20.to_yaml());
   EXPECT_EQ(again.feedback.pool, 20);
   EXPECT_TRUE(again.qpa.hybrid_replay);
+  // A recorded configuration cannot become a preset by name (its values are not in it), but stays one.
+  EXPECT_THROW(with_overrides(surf, {"method=qpa"}), std::invalid_argument);
+  EXPECT_EQ(with_overrides(qpa20, {"feedback.pool=30"}).feedback.pool, 30);
+  EXPECT_EQ(with_overrides(qpa20, {"method=surf", "surf.tda=false"}).method, "surf");
 }
 
 TEST(BeyondSurfConfig, BadCombinationsAreNamedErrors) {

@@ -210,8 +210,11 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   // The offline trainer on this run's bag: it rebuilds the labels and trains a model a run folder can serve.
   if (preferences) {
     const std::string offline = folder + "_offline";
-    const std::string train = std::string(TRAIN_OFFLINE_EXE) + " --bag " + folder + "/run.bag --method " + method +
-                              " --folds 2 --quiet --out " + offline + " > " + offline + ".log 2>&1";
+    // train_offline's methods are the reward-learning bases (a qpa run trains offline as pebble).
+    std::string offline_method = method;
+    ros::NodeHandle("~").getParam("offline_method", offline_method);
+    const std::string train = std::string(TRAIN_OFFLINE_EXE) + " --bag " + folder + "/run.bag --method " +
+                              offline_method + " --folds 2 --quiet --out " + offline + " > " + offline + ".log 2>&1";
     EXPECT_EQ(std::system(train.c_str()), 0) << train;
     EXPECT_TRUE(fs::exists(offline + "/checkpoint/reward.ckpt"));
     EXPECT_NE(read_file(offline + "/train_offline.json").find("\"labels\": 20"), std::string::npos);

@@ -114,7 +114,7 @@ ExperimentConfig parse_resolved_config_text(const std::string& yaml_text, const 
 
 // `config` with each override "dotted.key=value" applied (as load_experiment_config does), validated. Every key
 // must be one of the configuration's; the preset is kept. E.g. a replay that trains other reward settings on a
-// recorded run's experience.
+// recorded run's experience. Changing `method` to a preset (qpa) is an error: its values live in the yaml.
 ExperimentConfig with_overrides(const ExperimentConfig& config, const std::vector<std::string>& overrides);
 
 // Where the shipped experiment.yaml is: $SURF_CONFIG if set, else the source tree's launch/config/experiment.yaml.
