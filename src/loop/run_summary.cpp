@@ -64,8 +64,8 @@ std::string format_run_summary(const RunOutcome& o) {
       << "seeds.png   (or scripts/multiseed)\n";
   if (c.method != "sac") {
     if (std::filesystem::exists(o.folder + "/run.bag"))
-      out << "  train offline   rosrun surf_reward train_offline --bag " << o.folder << "/run.bag --method " << c.method
-          << " --out " << o.folder << "-offline\n";
+      out << "  train offline   rosrun surf_reward train_offline --bag " << o.folder << "/run.bag --method "
+          << c.learner_method() << " --out " << o.folder << "-offline\n";
     if (std::filesystem::exists(o.folder + "/checkpoint/episodes.ckpt"))
       out << "  score the model rosrun surf_core surf_score_reward --model " << o.folder << " --episodes " << o.folder
           << "/checkpoint/episodes.ckpt\n";

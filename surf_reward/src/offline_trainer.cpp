@@ -90,6 +90,8 @@ surf::ExperimentConfig training_config(const surf::ExperimentConfig& recorded, O
   for (std::string line; std::getline(body, line);)
     if (line.rfind("preset:", 0) != 0 && !line.empty()) file << "  " << line << "\n";
   file << "tasks:\n  " << recorded.task << ": {}\npresets:\n  recorded: {}\n";
+  // A method preset (qpa): its values are already expanded in the recorded configuration.
+  if (recorded.method != recorded.learner_method()) file << "methods:\n  " << recorded.method << ": {}\n";
   static int counter = 0;
   const fs::path path =
       fs::temp_directory_path() / str("surf_train_offline_", ::getpid(), "_", counter++, ".yaml");
