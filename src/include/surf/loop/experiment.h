@@ -136,6 +136,10 @@ class Experiment {
   // between its renames; throws if neither holds a complete checkpoint.
   static std::string checkpoint_location(const std::string& folder);
 
+  // The sampling and critic reward of a training update at this step (QPA's hybrid replay while feedback
+  // remains, never in the updates after the critic reset; RUNE's beta_t); plain SAC with the options off.
+  rl::SacUpdateOptions update_options(bool after_reset) const;
+
   rl::Sac& agent() { return *agent_; }
   RewardLearning* learner() { return learner_.get(); }
   // The learner when it runs in this process (the default), else null.
