@@ -276,17 +276,19 @@ struct ElsewhereLearner : RewardLearning {
   void save(const std::string&) const override {}
 };
 
-TEST(Resume, ALearnerElsewhereKeepsItsFilesAndCannotResume) {
+// Its checkpoint is swapped in as every other (reward_node keeps its own files in <run>/reward_node/, never in the
+// agent's checkpoint folder); a learner without load() cannot be resumed.
+TEST(Resume, ALearnerElsewhereIsCheckpointedAsAWholeAndCannotResumeWithoutLoad) {
   const ExperimentConfig config = smoke_config("pebble", 0);
   const std::string folder = fresh_folder("elsewhere");
   fs::create_directories(folder);
-  std::ofstream(folder + "/reward.ckpt") << "the reward node's file";
+  std::ofstream(folder + "/stale.ckpt") << "a file of an older save";
   ExperimentParts parts;
   parts.learner = std::make_unique<ElsewhereLearner>();
   Experiment experiment(config, std::move(parts));
   for (int i = 0; i < 250; ++i) experiment.step();
   experiment.save_checkpoint(folder);
-  EXPECT_EQ(read_bytes(folder + "/reward.ckpt"), "the reward node's file");  // written in place, not swapped
+  EXPECT_FALSE(fs::exists(folder + "/stale.ckpt"));  // swapped in as a whole
   EXPECT_TRUE(fs::exists(folder + "/agent.ckpt"));
   EXPECT_FALSE(fs::exists(folder + ".tmp"));
   ExperimentParts again;
