@@ -52,37 +52,32 @@ const OpenMp& openmp() {
   return api;
 }
 
-// Sets the calling thread's OpenMP team size for one scope (oneDNN plans and runs with
-// omp_get_max_threads()).
-class ScopedThreads {
- public:
-  explicit ScopedThreads(int threads) {
-    const OpenMp& omp = openmp();
-    if (omp.set_num_threads && omp.get_max_threads) {
-      previous_ = omp.get_max_threads();
-      if (previous_ != threads) omp.set_num_threads(threads);
-    }
-    wanted_ = threads;
-  }
-  ~ScopedThreads() {
-    if (previous_ > 0 && previous_ != wanted_) openmp().set_num_threads(previous_);
-  }
-  ScopedThreads(const ScopedThreads&) = delete;
-  ScopedThreads& operator=(const ScopedThreads&) = delete;
-
- private:
-  int previous_ = 0, wanted_ = 0;
-};
-
 }  // namespace
+
+ScopedThreads::ScopedThreads(int threads) {
+  const OpenMp& omp = openmp();
+  if (omp.set_num_threads && omp.get_max_threads) {
+    previous_ = omp.get_max_threads();
+    if (previous_ != threads) omp.set_num_threads(threads);
+  }
+  wanted_ = threads;
+}
+
+ScopedThreads::~ScopedThreads() {
+  if (previous_ > 0 && previous_ != wanted_) openmp().set_num_threads(previous_);
+}
+
+int threads_for_flops(double flops, int max_threads_cap) {
+  const int cap = max_threads_cap > 0 ? std::min(max_threads_cap, max_threads()) : max_threads();
+  return flops >= parallel_min_flops() ? cap : 1;
+}
 
 Gemm::Gemm(const GemmDesc& desc) : desc_(desc) {
   require(desc.m > 0 && desc.n > 0 && desc.k > 0,
           str("gemm: non-positive shape m=", desc.m, " n=", desc.n, " k=", desc.k));
   const double flops =
       2.0 * static_cast<double>(desc.m) * static_cast<double>(desc.n) * static_cast<double>(desc.k);
-  const int cap = desc.max_threads > 0 ? std::min(desc.max_threads, max_threads()) : max_threads();
-  threads_ = flops >= parallel_min_flops() ? cap : 1;
+  threads_ = threads_for_flops(flops, desc.max_threads);
   ScopedThreads scope(threads_);
   const memory::desc a_md = plain_desc(desc.m, desc.k, desc.trans_a, desc.type);
   const memory::desc b_md = plain_desc(desc.k, desc.n, desc.trans_b, desc.type);

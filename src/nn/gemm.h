@@ -30,6 +30,22 @@ struct GemmDesc {
 dnnl::engine& cpu_engine();
 dnnl::stream& cpu_stream();
 
+// Sets the calling thread's OpenMP team size for one scope (oneDNN plans and runs with omp_get_max_threads()).
+class ScopedThreads {
+ public:
+  explicit ScopedThreads(int threads);
+  ~ScopedThreads();
+  ScopedThreads(const ScopedThreads&) = delete;
+  ScopedThreads& operator=(const ScopedThreads&) = delete;
+
+ private:
+  int previous_ = 0, wanted_ = 0;
+};
+
+// Threads for a product of `flops` (threading.h): all allowed (capped by max_threads_cap when > 0) for large
+// ones, one below the parallel threshold.
+int threads_for_flops(double flops, int max_threads_cap);
+
 class Gemm {
  public:
   Gemm() = default;

@@ -1,0 +1,170 @@
+#include "conv_primitives.h"
+
+#include "surf/common/check.h"
+
+namespace surf::nn::detail {
+
+using dnnl::memory;
+using tag = dnnl::memory::format_tag;
+
+namespace {
+
+memory::data_type data_type(DType type) {
+  return type == DType::kBf16 ? memory::data_type::bf16 : memory::data_type::f32;
+}
+
+}  // namespace
+
+ConvPrimitives::Port ConvPrimitives::make_port(const memory::desc& user_md, const memory::desc& native_md,
+                                               bool input) {
+  Port port;
+  port.user = memory(user_md, cpu_engine(), DNNL_MEMORY_NONE);
+  if (user_md == native_md) {
+    port.native = port.user;
+    return port;
+  }
+  port.reorders = true;
+  port.native = memory(native_md, cpu_engine());  // owned by oneDNN, allocated once
+  if (input) {
+    port.to_native = dnnl::reorder(port.user, port.native);
+  } else {
+    port.to_user = dnnl::reorder(port.native, port.user);
+  }
+  return port;
+}
+
+void ConvPrimitives::load(Port& port, const void* data) {
+  port.user.set_data_handle(const_cast<void*>(data));
+  if (port.reorders) port.to_native.execute(cpu_stream(), port.user, port.native);
+}
+
+void ConvPrimitives::store(Port& port, void* data) {
+  port.user.set_data_handle(data);
+  if (port.reorders) port.to_user.execute(cpu_stream(), port.native, port.user);
+}
+
+ConvPrimitives::ConvPrimitives(const ConvShape& s, DType type, bool relu, ConvLayout layout,
+                               bool need_backward_data, int max_threads)
+    : shape_(s), layout_(layout), has_backward_data_(need_backward_data) {
+  require(s.batch > 0 && s.in_channels > 0 && s.out_channels > 0 && s.kernel > 0 && s.stride > 0,
+          str("conv: non-positive shape (batch ", s.batch, ", channels ", s.in_channels, "->", s.out_channels,
+              ", kernel ", s.kernel, ", stride ", s.stride, ")"));
+  require(s.height >= s.kernel && s.width >= s.kernel,
+          str("conv: input ", s.height, "x", s.width, " is smaller than the kernel ", s.kernel));
+  threads_ = threads_for_flops(2.0 * s.macs(), max_threads);
+  ScopedThreads scope(threads_);
+
+  const memory::data_type dt = data_type(type), f32 = memory::data_type::f32;
+  const memory::dims src_dims = {s.batch, s.in_channels, s.height, s.width};
+  const memory::dims weight_dims = {s.out_channels, s.in_channels, s.kernel, s.kernel};
+  const memory::dims bias_dims = {s.out_channels};
+  const memory::dims dst_dims = {s.batch, s.out_channels, s.out_height(), s.out_width()};
+  const memory::dims strides = {s.stride, s.stride}, padding = {0, 0};
+
+  // The caller's layouts.
+  const memory::desc user_src(src_dims, dt, tag::nchw), user_weights(weight_dims, dt, tag::oihw);
+  const memory::desc user_bias(bias_dims, f32, tag::x), user_dst(dst_dims, f32, tag::nchw);
+  const memory::desc user_diff_dst(dst_dims, dt, tag::nchw), user_diff_src(src_dims, f32, tag::nchw);
+  const memory::desc user_diff_weights(weight_dims, f32, tag::oihw);
+  // What the primitives are asked for: the same, or "any" so oneDNN picks its blocked layouts.
+  const bool blocked = layout == ConvLayout::kBlocked;
+  const memory::desc q_src = blocked ? memory::desc(src_dims, dt, tag::any) : user_src;
+  const memory::desc q_weights = blocked ? memory::desc(weight_dims, dt, tag::any) : user_weights;
+  const memory::desc q_dst = blocked ? memory::desc(dst_dims, f32, tag::any) : user_dst;
+  const memory::desc q_diff_dst = blocked ? memory::desc(dst_dims, dt, tag::any) : user_diff_dst;
+  const memory::desc q_diff_src = blocked ? memory::desc(src_dims, f32, tag::any) : user_diff_src;
+  const memory::desc q_diff_weights = blocked ? memory::desc(weight_dims, f32, tag::any) : user_diff_weights;
+
+  dnnl::post_ops ops;
+  if (relu) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_relu, 0.0f, 0.0f);
+  dnnl::primitive_attr attr;
+  attr.set_post_ops(ops);
+  const dnnl::convolution_forward::desc fwd_desc(dnnl::prop_kind::forward_training,
+                                                 dnnl::algorithm::convolution_direct, q_src, q_weights, user_bias,
+                                                 q_dst, strides, padding, padding);
+  const dnnl::convolution_forward::primitive_desc fwd_pd(fwd_desc, attr, cpu_engine());
+  forward_ = dnnl::convolution_forward(fwd_pd);
+  kernel_fwd_ = fwd_pd.impl_info_str();
+  fwd_src_ = make_port(user_src, fwd_pd.src_desc(), true);
+  fwd_weights_ = make_port(user_weights, fwd_pd.weights_desc(), true);
+  fwd_bias_ = make_port(user_bias, fwd_pd.bias_desc(), true);
+  fwd_dst_ = make_port(user_dst, fwd_pd.dst_desc(), false);
+
+  if (need_backward_data) {
+    const dnnl::convolution_backward_data::desc bwd_d_desc(dnnl::algorithm::convolution_direct, q_diff_src,
+                                                           q_weights, q_diff_dst, strides, padding, padding);
+    const dnnl::convolution_backward_data::primitive_desc bwd_d_pd(bwd_d_desc, cpu_engine(), fwd_pd);
+    backward_data_ = dnnl::convolution_backward_data(bwd_d_pd);
+    kernel_bwd_d_ = bwd_d_pd.impl_info_str();
+    bwd_d_diff_dst_ = make_port(user_diff_dst, bwd_d_pd.diff_dst_desc(), true);
+    bwd_d_weights_ = make_port(user_weights, bwd_d_pd.weights_desc(), true);
+    bwd_d_diff_src_ = make_port(user_diff_src, bwd_d_pd.diff_src_desc(), false);
+  }
+
+  const dnnl::convolution_backward_weights::desc bwd_w_desc(dnnl::algorithm::convolution_direct, q_src,
+                                                            q_diff_weights, user_bias, q_diff_dst, strides,
+                                                            padding, padding);
+  const dnnl::convolution_backward_weights::primitive_desc bwd_w_pd(bwd_w_desc, cpu_engine(), fwd_pd);
+  backward_weights_ = dnnl::convolution_backward_weights(bwd_w_pd);
+  kernel_bwd_w_ = bwd_w_pd.impl_info_str();
+  // The weight gradient reads the forward's input: reuse the forward's buffer when the layouts agree.
+  backward_src_is_forward_src_ = bwd_w_pd.src_desc() == fwd_pd.src_desc();
+  if (!backward_src_is_forward_src_) bwd_w_src_ = make_port(user_src, bwd_w_pd.src_desc(), true);
+  bwd_w_diff_dst_ = make_port(user_diff_dst, bwd_w_pd.diff_dst_desc(), true);
+  bwd_w_diff_weights_ = make_port(user_diff_weights, bwd_w_pd.diff_weights_desc(), false);
+  bwd_w_diff_bias_ = make_port(user_bias, bwd_w_pd.diff_bias_desc(), false);
+}
+
+void ConvPrimitives::forward(const void* src, const void* weights, const float* bias, float* dst) {
+  ScopedThreads scope(threads_);
+  load(fwd_src_, src);
+  load(fwd_weights_, weights);
+  load(fwd_bias_, bias);
+  fwd_dst_.user.set_data_handle(dst);
+  forward_.execute(cpu_stream(), {{DNNL_ARG_SRC, fwd_src_.native},
+                                  {DNNL_ARG_WEIGHTS, fwd_weights_.native},
+                                  {DNNL_ARG_BIAS, fwd_bias_.native},
+                                  {DNNL_ARG_DST, fwd_dst_.native}});
+  store(fwd_dst_, dst);
+  cpu_stream().wait();
+  src_forwarded_ = true;
+}
+
+void ConvPrimitives::backward_data(const void* diff_dst, const void* weights, float* diff_src) {
+  require(has_backward_data_, "conv: backward_data on a layer built without it");
+  ScopedThreads scope(threads_);
+  load(bwd_d_diff_dst_, diff_dst);
+  load(bwd_d_weights_, weights);
+  bwd_d_diff_src_.user.set_data_handle(diff_src);
+  backward_data_.execute(cpu_stream(), {{DNNL_ARG_DIFF_DST, bwd_d_diff_dst_.native},
+                                        {DNNL_ARG_WEIGHTS, bwd_d_weights_.native},
+                                        {DNNL_ARG_DIFF_SRC, bwd_d_diff_src_.native}});
+  store(bwd_d_diff_src_, diff_src);
+  cpu_stream().wait();
+}
+
+void ConvPrimitives::backward_weights(const void* diff_dst, float* diff_weights, float* diff_bias) {
+  require(src_forwarded_, "conv: backward_weights before any forward");
+  ScopedThreads scope(threads_);
+  // The forward's src port still points at (or holds a reordered copy of) the last forward input.
+  if (!backward_src_is_forward_src_) {
+    load(bwd_w_src_, fwd_src_.user.get_data_handle());
+  }
+  const memory& src = backward_src_is_forward_src_ ? fwd_src_.native : bwd_w_src_.native;
+  load(bwd_w_diff_dst_, diff_dst);
+  bwd_w_diff_weights_.user.set_data_handle(diff_weights);
+  bwd_w_diff_bias_.user.set_data_handle(diff_bias);
+  backward_weights_.execute(cpu_stream(), {{DNNL_ARG_SRC, src},
+                                           {DNNL_ARG_DIFF_DST, bwd_w_diff_dst_.native},
+                                           {DNNL_ARG_DIFF_WEIGHTS, bwd_w_diff_weights_.native},
+                                           {DNNL_ARG_DIFF_BIAS, bwd_w_diff_bias_.native}});
+  store(bwd_w_diff_weights_, diff_weights);
+  store(bwd_w_diff_bias_, diff_bias);
+  cpu_stream().wait();
+}
+
+std::string ConvPrimitives::kernels() const {
+  return kernel_fwd_ + " / " + (has_backward_data_ ? kernel_bwd_d_ : std::string("-")) + " / " + kernel_bwd_w_;
+}
+
+}  // namespace surf::nn::detail
