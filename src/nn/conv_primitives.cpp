@@ -46,6 +46,35 @@ void ConvPrimitives::store(Port& port, void* data) {
 ConvPrimitives::ConvPrimitives(const ConvShape& s, DType type, bool relu, ConvLayout layout,
                                bool need_backward_data, int max_threads)
     : shape_(s), layout_(layout), has_backward_data_(need_backward_data) {
+  try {
+    build(type, relu, max_threads);
+  } catch (const dnnl::error& e) {
+    // oneDNN 2.6 implements bf16 convolutions only for avx512_core and newer: say so instead of its generic
+    // "could not create a primitive descriptor iterator".
+    throw std::runtime_error(str("conv: oneDNN has no ", type == DType::kBf16 ? "bf16" : "fp32",
+                                 " convolution for this shape on this CPU (", e.what(), ")",
+                                 type == DType::kBf16 ? "; oneDNN 2.6 runs bf16 convolutions only on AVX-512 CPUs" : ""));
+  }
+}
+
+bool bf16_convolution_supported() {
+  static const bool supported = [] {
+    ConvShape s;
+    s.batch = 1, s.in_channels = 8, s.out_channels = 8, s.height = 5, s.width = 5, s.kernel = 3;
+    try {
+      ConvPrimitives probe(s, DType::kBf16, false, ConvLayout::kBlocked, true, 1);
+      return true;
+    } catch (const std::runtime_error&) {
+      return false;
+    }
+  }();
+  return supported;
+}
+
+void ConvPrimitives::build(DType type, bool relu, int max_threads) {
+  const ConvShape& s = shape_;
+  const ConvLayout layout = layout_;
+  const bool need_backward_data = has_backward_data_;
   require(s.batch > 0 && s.in_channels > 0 && s.out_channels > 0 && s.kernel > 0 && s.stride > 0,
           str("conv: non-positive shape (batch ", s.batch, ", channels ", s.in_channels, "->", s.out_channels,
               ", kernel ", s.kernel, ", stride ", s.stride, ")"));

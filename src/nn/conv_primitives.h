@@ -25,6 +25,9 @@ struct ConvShape {
   }
 };
 
+// Whether oneDNN can build bf16 convolutions on this CPU (2.6: AVX-512 only), probed once.
+bool bf16_convolution_supported();
+
 class ConvPrimitives {
  public:
   // `type` is the element type of src, weights and diff_dst (bf16: fp32 accumulation, outputs and
@@ -54,6 +57,7 @@ class ConvPrimitives {
     bool reorders = false;
     dnnl::reorder to_native, to_user;
   };
+  void build(DType type, bool relu, int max_threads);
   Port make_port(const dnnl::memory::desc& user_md, const dnnl::memory::desc& native_md, bool input);
   void load(Port& port, const void* data);  // input: caller -> native
   void store(Port& port, void* data);       // output: native -> caller
