@@ -68,6 +68,7 @@ struct Conv2d::Impl {
   Precision precision = Precision::kFp32;
   ConvLayout layout = ConvLayout::kBlocked;
   int thread_cap = 0;
+  bool native_input = false, native_output = false;
   Parameter weight, bias;
   std::vector<uint16_t> weight_bf16;
   uint64_t weight_bf16_version = 0;
@@ -106,7 +107,7 @@ struct Conv2d::Impl {
     shape.stride = spec.stride;
     // The backward-data primitive is built too: whether a caller wants the input gradient is per call.
     work->primitives = std::make_unique<ConvPrimitives>(shape, bf16() ? DType::kBf16 : DType::kF32, spec.relu,
-                                                        layout, true, thread_cap);
+                                                        layout, true, thread_cap, native_input, native_output);
     work->output.resize(batch, spec.output_size());
     return *cache.emplace(batch, std::move(work)).first->second;
   }
@@ -222,6 +223,21 @@ void Conv2d::copy_from(const Conv2d& other) {
   impl_->weight.mutable_value() = other.impl_->weight.value();
   impl_->bias.mutable_value() = other.impl_->bias.value();
 }
+
+void Conv2d::set_native_boundaries(bool input, bool output) {
+  impl_->native_input = input;
+  impl_->native_output = output;
+  release_workspaces();
+}
+
+bool Conv2d::chains_after(const Conv2d& previous) const {
+  const Impl::Workspace* mine = impl_->last;
+  const Impl::Workspace* theirs = previous.impl_->last;
+  if (!mine || !theirs || mine->batch != theirs->batch) return false;
+  return mine->primitives->io_src_desc() == theirs->primitives->io_dst_desc();
+}
+
+bool Conv2d::native_output() const { return impl_->last && impl_->last->primitives->dst_native(); }
 
 std::string Conv2d::kernels() const {
   if (impl_->cache.empty()) return "";

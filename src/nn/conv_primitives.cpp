@@ -44,10 +44,10 @@ void ConvPrimitives::store(Port& port, void* data) {
 }
 
 ConvPrimitives::ConvPrimitives(const ConvShape& s, DType type, bool relu, ConvLayout layout,
-                               bool need_backward_data, int max_threads)
+                               bool need_backward_data, int max_threads, bool native_src, bool native_dst)
     : shape_(s), layout_(layout), has_backward_data_(need_backward_data) {
   try {
-    build(type, relu, max_threads);
+    build(type, relu, max_threads, native_src, native_dst);
   } catch (const dnnl::error& e) {
     // oneDNN 2.6 implements bf16 convolutions only for avx512_core and newer: say so instead of its generic
     // "could not create a primitive descriptor iterator".
@@ -71,7 +71,7 @@ bool bf16_convolution_supported() {
   return supported;
 }
 
-void ConvPrimitives::build(DType type, bool relu, int max_threads) {
+void ConvPrimitives::build(DType type, bool relu, int max_threads, bool native_src, bool native_dst) {
   const ConvShape& s = shape_;
   const ConvLayout layout = layout_;
   const bool need_backward_data = has_backward_data_;
@@ -91,9 +91,11 @@ void ConvPrimitives::build(DType type, bool relu, int max_threads) {
   const memory::dims strides = {s.stride, s.stride}, padding = {0, 0};
 
   // The caller's layouts.
-  const memory::desc user_src(src_dims, dt, tag::nchw), user_weights(weight_dims, dt, tag::oihw);
-  const memory::desc user_bias(bias_dims, f32, tag::x), user_dst(dst_dims, f32, tag::nchw);
-  const memory::desc user_diff_dst(dst_dims, dt, tag::nchw), user_diff_src(src_dims, f32, tag::nchw);
+  memory::desc user_src(src_dims, dt, tag::nchw);
+  const memory::desc user_weights(weight_dims, dt, tag::oihw);
+  memory::desc user_dst(dst_dims, f32, tag::nchw);
+  const memory::desc user_bias(bias_dims, f32, tag::x);
+  memory::desc user_diff_dst(dst_dims, dt, tag::nchw), user_diff_src(src_dims, f32, tag::nchw);
   const memory::desc user_diff_weights(weight_dims, f32, tag::oihw);
   // What the primitives are asked for: the same, or "any" so oneDNN picks its blocked layouts.
   const bool blocked = layout == ConvLayout::kBlocked;
@@ -114,6 +116,19 @@ void ConvPrimitives::build(DType type, bool relu, int max_threads) {
   const dnnl::convolution_forward::primitive_desc fwd_pd(fwd_desc, attr, cpu_engine());
   forward_ = dnnl::convolution_forward(fwd_pd);
   kernel_fwd_ = fwd_pd.impl_info_str();
+  // Native boundaries: the caller's buffers take the forward's layouts (fp32, unpadded only: the ReLU mask
+  // and the Matrix sizes assume NCHW's element count).
+  const bool chainable = blocked && type == DType::kF32;
+  if (chainable && native_src && fwd_pd.src_desc().get_size() == user_src.get_size()) {
+    user_src = user_diff_src = fwd_pd.src_desc();
+    src_native_ = true;
+  }
+  if (chainable && native_dst && fwd_pd.dst_desc().get_size() == user_dst.get_size()) {
+    user_dst = user_diff_dst = fwd_pd.dst_desc();
+    dst_native_ = true;
+  }
+  io_src_ = user_src;
+  io_dst_ = user_dst;
   fwd_src_ = make_port(user_src, fwd_pd.src_desc(), true);
   fwd_weights_ = make_port(user_weights, fwd_pd.weights_desc(), true);
   fwd_bias_ = make_port(user_bias, fwd_pd.bias_desc(), true);
@@ -157,15 +172,20 @@ void ConvPrimitives::forward(const void* src, const void* weights, const float* 
   store(fwd_dst_, dst);
   cpu_stream().wait();
   src_forwarded_ = true;
+  last_weights_diff_dst_ = nullptr;
 }
 
 void ConvPrimitives::backward_data(const void* diff_dst, const void* weights, float* diff_src) {
   require(has_backward_data_, "conv: backward_data on a layer built without it");
   ScopedThreads scope(threads_);
-  load(bwd_d_diff_dst_, diff_dst);
+  // Right after backward_weights on the same gradient, its reordered copy serves here too.
+  const bool reuse = diff_dst == last_weights_diff_dst_ && bwd_d_diff_dst_.reorders && bwd_w_diff_dst_.reorders &&
+                     bwd_d_diff_dst_.native.get_desc() == bwd_w_diff_dst_.native.get_desc();
+  if (!reuse) load(bwd_d_diff_dst_, diff_dst);
+  last_weights_diff_dst_ = nullptr;
   load(bwd_d_weights_, weights);
   bwd_d_diff_src_.user.set_data_handle(diff_src);
-  backward_data_.execute(cpu_stream(), {{DNNL_ARG_DIFF_DST, bwd_d_diff_dst_.native},
+  backward_data_.execute(cpu_stream(), {{DNNL_ARG_DIFF_DST, reuse ? bwd_w_diff_dst_.native : bwd_d_diff_dst_.native},
                                         {DNNL_ARG_WEIGHTS, bwd_d_weights_.native},
                                         {DNNL_ARG_DIFF_SRC, bwd_d_diff_src_.native}});
   store(bwd_d_diff_src_, diff_src);
@@ -181,6 +201,7 @@ void ConvPrimitives::backward_weights(const void* diff_dst, float* diff_weights,
   }
   const memory& src = backward_src_is_forward_src_ ? fwd_src_.native : bwd_w_src_.native;
   load(bwd_w_diff_dst_, diff_dst);
+  last_weights_diff_dst_ = diff_dst;
   bwd_w_diff_weights_.user.set_data_handle(diff_weights);
   bwd_w_diff_bias_.user.set_data_handle(diff_bias);
   backward_weights_.execute(cpu_stream(), {{DNNL_ARG_SRC, src},

@@ -32,19 +32,28 @@ class ConvPrimitives {
  public:
   // `type` is the element type of src, weights and diff_dst (bf16: fp32 accumulation, outputs and
   // gradients stay fp32). `need_backward_data` false skips that primitive (a first layer on data).
+  // native_src / native_dst (fp32 blocked layout only): the caller's src and diff_src (dst and diff_dst)
+  // buffers hold the primitives' own layout, so consecutive layers chain without reorders. Honoured only
+  // where that layout has no padding (same element count as NCHW); see src_native() / dst_native().
   ConvPrimitives(const ConvShape& shape, DType type, bool relu, ConvLayout layout, bool need_backward_data,
-                 int max_threads);
+                 int max_threads, bool native_src = false, bool native_dst = false);
   ConvPrimitives(const ConvPrimitives&) = delete;
   ConvPrimitives& operator=(const ConvPrimitives&) = delete;
 
   // dst = act(conv(src, weights) + bias); src [N,C,H,W], weights [O,C,k,k], dst [N,O,OH,OW] fp32.
   void forward(const void* src, const void* weights, const float* bias, float* dst);
   // diff_src = conv_transpose(diff_dst, weights), fp32 out. diff_dst is what the ReLU mask already applied.
+  // Called right after backward_weights() with the same, unchanged diff_dst, it reuses that reorder.
   void backward_data(const void* diff_dst, const void* weights, float* diff_src);
   // diff_weights [O,C,k,k], diff_bias [O] (both fp32, overwritten). Uses the src of the last forward().
   void backward_weights(const void* diff_dst, float* diff_weights, float* diff_bias);
 
   const ConvShape& shape() const { return shape_; }
+  bool src_native() const { return src_native_; }
+  bool dst_native() const { return dst_native_; }
+  // The layouts of the caller's buffers (NCHW, or the native ones above).
+  const dnnl::memory::desc& io_src_desc() const { return io_src_; }
+  const dnnl::memory::desc& io_dst_desc() const { return io_dst_; }
   int threads() const { return threads_; }
   // oneDNN implementation names, "fwd / bwd_d / bwd_w", e.g. "jit:avx2 / jit:avx2 / jit:avx2".
   std::string kernels() const;
@@ -57,7 +66,7 @@ class ConvPrimitives {
     bool reorders = false;
     dnnl::reorder to_native, to_user;
   };
-  void build(DType type, bool relu, int max_threads);
+  void build(DType type, bool relu, int max_threads, bool native_src, bool native_dst);
   Port make_port(const dnnl::memory::desc& user_md, const dnnl::memory::desc& native_md, bool input);
   void load(Port& port, const void* data);  // input: caller -> native
   void store(Port& port, void* data);       // output: native -> caller
@@ -68,6 +77,9 @@ class ConvPrimitives {
   bool has_backward_data_ = false;
   bool backward_src_is_forward_src_ = false;  // bwd_w reads the forward's native src buffer directly
   bool src_forwarded_ = false;
+  const void* last_weights_diff_dst_ = nullptr;  // the gradient backward_weights just reordered
+  bool src_native_ = false, dst_native_ = false;
+  dnnl::memory::desc io_src_, io_dst_;
   dnnl::convolution_forward forward_;
   dnnl::convolution_backward_data backward_data_;
   dnnl::convolution_backward_weights backward_weights_;

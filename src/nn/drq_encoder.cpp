@@ -72,6 +72,26 @@ struct DrqEncoder::Impl {
   std::vector<Conv2d> convs;
   Matrix scaled;  // the first conv's input (it keeps a reference to it until backward)
   int64_t batch = 0;
+  // Blocked fp32: the convs hand activations and gradients to each other in oneDNN's blocked layout (no
+  // reorders in between; measured ~20 % of the encoder's time). Turned off if two layers ever disagree.
+  bool chained = false;
+
+  void set_chained(bool on) {
+    chained = on;
+    const size_t n = convs.size();
+    for (size_t i = 0; i < n; ++i) convs[i].set_native_boundaries(on && i > 0, on && i + 1 < n);
+  }
+  bool native_links() const {
+    for (size_t i = 0; i + 1 < convs.size(); ++i)
+      if (!convs[i].native_output()) return false;
+    return convs.size() > 1;
+  }
+  const Matrix& run(int64_t rows) {
+    const Matrix* h = &scaled;
+    for (Conv2d& c : convs) h = &c.forward(*h);
+    batch = rows;
+    return *h;
+  }
 };
 
 DrqEncoder::DrqEncoder(const DrqEncoderSpec& spec, Rng& rng, Precision precision, ConvLayout layout)
@@ -79,6 +99,7 @@ DrqEncoder::DrqEncoder(const DrqEncoderSpec& spec, Rng& rng, Precision precision
   spec.validate();
   impl_->spec = spec;
   for (int i = 0; i < spec.layers; ++i) impl_->convs.emplace_back(spec.conv(i), rng, std::sqrt(2.0), precision, layout);
+  if (layout == ConvLayout::kBlocked && impl_->convs.front().precision() == Precision::kFp32) impl_->set_chained(true);
 }
 
 DrqEncoder::~DrqEncoder() = default;
@@ -101,10 +122,16 @@ const Matrix& DrqEncoder::forward(const uint8_t* frames, int64_t batch) {
   float* x = im.scaled.data();
   const int64_t n = batch * size;
   for (int64_t i = 0; i < n; ++i) x[i] = static_cast<float>(frames[i]) * (1.0f / 255.0f) - 0.5f;
-  const Matrix* h = &im.scaled;
-  for (Conv2d& c : im.convs) h = &c.forward(*h);
-  im.batch = batch;
-  return *h;
+  const Matrix& out = im.run(batch);
+  if (im.chained) {
+    for (size_t i = 1; i < im.convs.size(); ++i) {
+      if (!im.convs[i].chains_after(im.convs[i - 1])) {
+        im.set_chained(false);  // correct but slower: NCHW between the layers
+        return im.run(batch);
+      }
+    }
+  }
+  return out;
 }
 
 const Matrix& DrqEncoder::forward(const std::vector<uint8_t>& frames, int64_t batch) {
@@ -152,6 +179,8 @@ void DrqEncoder::copy_from(const DrqEncoder& other) {
                                       spec().describe(), ")"));
   for (size_t i = 0; i < impl_->convs.size(); ++i) impl_->convs[i].copy_from(other.impl_->convs[i]);
 }
+
+bool DrqEncoder::chains_natively() const { return impl_->chained && impl_->batch > 0 && impl_->native_links(); }
 
 std::string DrqEncoder::kernels() const {
   std::string out;

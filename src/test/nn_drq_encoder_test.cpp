@@ -15,13 +15,14 @@ namespace {
 
 using test::Vec;
 
-// A small encoder with the DrQ-v2 structure: 3x19x17 -> 9x8 -> 7x6 -> 5x4 -> 3x2, 4 filters.
-DrqEncoderSpec small_spec() {
+// A small encoder with the DrQ-v2 structure: 3x19x17 -> 9x8 -> 7x6 -> 5x4 -> 3x2. With 8 filters the blocked
+// layers chain on oneDNN's 8-channel blocks (AVX2: nChw8c); with 4 they would be padded, so NCHW in between.
+DrqEncoderSpec small_spec(int filters = 4) {
   DrqEncoderSpec s;
   s.channels = 3;
   s.height = 19;
   s.width = 17;
-  s.filters = 4;
+  s.filters = filters;
   return s;
 }
 
@@ -93,10 +94,11 @@ TEST(DrqEncoderTest, SpecMatchesDrqV2) {
 }
 
 TEST(DrqEncoderTest, ForwardAndEveryGradientMatchTheReference) {
+  for (int filters : {4, 8})
   for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked}) {
-    SCOPED_TRACE(to_string(layout));
+    SCOPED_TRACE(to_string(layout) + " filters " + std::to_string(filters));
     Rng rng(21);
-    DrqEncoder enc(small_spec(), rng, Precision::kFp32, layout);
+    DrqEncoder enc(small_spec(filters), rng, Precision::kFp32, layout);
     randomise_biases(enc, rng);
     Trunk trunk(static_cast<int>(enc.spec().output_dim()), 5, rng, Precision::kFp32);
     const int64_t batch = 2;
@@ -110,6 +112,7 @@ TEST(DrqEncoderTest, ForwardAndEveryGradientMatchTheReference) {
     const Matrix out = trunk.forward(h);
     enc.backward(trunk.backward(weights));
 
+    EXPECT_EQ(enc.chains_natively(), layout == ConvLayout::kBlocked && filters == 8);
     Reference ref(enc, trunk);
     EXPECT_LT(test::relative_error(test::to_vec(out), ref.forward(frames, batch)), 1e-5);
     std::vector<const Parameter*> params = std::as_const(enc).parameters();
@@ -134,6 +137,7 @@ TEST(DrqEncoderTest, FullSizeShapesForwardAndBackward) {
   frames[0] = 0;
   frames[1] = 255;
   const Matrix& h = enc.forward(frames, batch);
+  EXPECT_TRUE(enc.chains_natively());  // 32 channels: the blocked layers hand over without reorders
   ASSERT_EQ(h.rows(), batch);
   ASSERT_EQ(h.cols(), 39200);
   EXPECT_GE(h.minCoeff(), 0.0f);  // after a ReLU

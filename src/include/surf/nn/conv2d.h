@@ -71,6 +71,15 @@ class Conv2d {
   std::vector<Parameter*> parameters();
   std::vector<const Parameter*> parameters() const;
   void copy_from(const Conv2d& other);
+  // For chaining layers without reorders (DrqEncoder, blocked fp32 only): the input (and its gradient) /
+  // the output (and its gradient) Matrix then holds oneDNN's blocked layout instead of NCHW, same element
+  // count. Drops cached primitives. Use only between layers that agree (chains_after()).
+  void set_native_boundaries(bool input, bool output);
+  // True when, at the batch size of the last forward, `previous`'s output layout is this layer's input
+  // layout (both native, or both NCHW).
+  bool chains_after(const Conv2d& previous) const;
+  // Whether the last forward's output was in the native layout (asked for and unpadded).
+  bool native_output() const;
   // oneDNN implementations of the cached primitives ("fwd / bwd_data / bwd_weights"), "" before forward.
   std::string kernels() const;
 

@@ -62,6 +62,9 @@ class DrqEncoder {
   std::vector<const Parameter*> parameters() const;
   void copy_from(const DrqEncoder& other);
   std::string kernels() const;  // per layer, one line each
+  // True when, at the last forward's batch size, the convs passed activations and gradients to each other in
+  // oneDNN's blocked layout without reorders (blocked fp32, channel counts that fill whole blocks).
+  bool chains_natively() const;
 
   void write(BinaryWriter& out) const;
   void read(BinaryReader& in);  // requires the same spec

@@ -1,0 +1,277 @@
+// surf_bench_pixels: the DrQ-v2 pixel encoder + trunk on this machine: one update's encoder work at batch 256
+// (fp32; bf16 where oneDNN has bf16 convolutions), its GFLOP and fraction of the matmul peak measured in the
+// same run, each conv layer's three primitives in both layouts, and the random shift.
+// Usage: surf_bench_pixels [--json FILE] [--quick] [--threads N] [--batch N]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <functional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bench_report.h"
+#include "nn/conv_primitives.h"
+#include "roofline.h"
+#include "surf/nn/adam.h"
+#include "surf/nn/drq_encoder.h"
+#include "surf/nn/random_shift.h"
+#include "surf/nn/threading.h"
+#include "surf/nn/trunk.h"
+
+using namespace surf;
+using bench::Record;
+using nn::ConvLayout;
+using nn::Matrix;
+using nn::Precision;
+
+namespace {
+
+double now_ms() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double cpu_ms() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+struct Timing {
+  double best, median, cpu_median;
+};
+
+Timing time_it(int warmup, int reps, const std::function<void()>& f) {
+  for (int i = 0; i < warmup; ++i) f();
+  std::vector<double> wall, cpu;
+  for (int i = 0; i < reps; ++i) {
+    const double start = now_ms(), cpu_start = cpu_ms();
+    f();
+    wall.push_back(now_ms() - start);
+    cpu.push_back(cpu_ms() - cpu_start);
+  }
+  std::sort(wall.begin(), wall.end());
+  std::sort(cpu.begin(), cpu.end());
+  return {wall.front(), wall[wall.size() / 2], cpu[cpu.size() / 2]};
+}
+
+// FLOP of the encoder work of one DrQ-v2 update (spec §2 step 1-2): encoder forward on next_obs (no
+// gradient) and on obs, the critic trunk forward and backward (weight and input gradients), the encoder
+// backward (every conv's weight gradient, the input gradient of all but the first).
+struct UpdateFlops {
+  double encoder_forward, encoder_backward, trunk_forward, trunk_backward;
+  double total() const { return 2 * encoder_forward + encoder_backward + trunk_forward + trunk_backward; }
+};
+
+UpdateFlops update_flops(const nn::DrqEncoderSpec& spec, int features, int64_t batch) {
+  UpdateFlops f{};
+  for (int l = 0; l < spec.layers; ++l) {
+    const double layer = 2.0 * static_cast<double>(spec.conv(l).macs_per_sample()) * batch;
+    f.encoder_forward += layer;
+    f.encoder_backward += l == 0 ? layer : 2 * layer;
+  }
+  const double linear = 2.0 * static_cast<double>(spec.output_dim()) * features * batch;
+  f.trunk_forward = linear;
+  f.trunk_backward = 2 * linear;
+  return f;
+}
+
+std::vector<uint8_t> random_frames(size_t bytes, Rng& rng) {
+  std::vector<uint8_t> v(bytes);
+  for (uint8_t& x : v) x = static_cast<uint8_t>(rng.integer(0, 255));
+  return v;
+}
+
+void usage() {
+  std::printf(
+      "usage: surf_bench_pixels [--json FILE] [--quick] [--threads N] [--batch N]\n"
+      "  Measures the DrQ-v2 encoder (9x84x84 -> 4 convs -> 39200) + trunk (-> LayerNorm -> tanh, 50) on this\n"
+      "  machine: the oneDNN matmul peak (as surf_bench_nn), each conv layer's forward / backward-data /\n"
+      "  backward-weights in the plain (NCHW) and blocked layouts, one update's encoder work (2 forwards, trunk\n"
+      "  forward + backward, encoder backward, Adam) per layout and precision with its GFLOP and fraction of\n"
+      "  the peak, the same on one thread, and the random shift. --batch (default 256, DrQ-v2's) sets the\n"
+      "  batch; --quick fewer repetitions; --threads N caps threads per product.\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string json_path;
+  bool quick = false;
+  int64_t batch = 256;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
+      usage();
+      return 0;
+    } else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) {
+      json_path = argv[++i];
+    } else if (!std::strcmp(argv[i], "--quick")) {
+      quick = true;
+    } else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
+      nn::set_max_threads(std::max(1, std::atoi(argv[++i])));
+    } else if (!std::strcmp(argv[i], "--batch") && i + 1 < argc) {
+      batch = std::max(1, std::atoi(argv[++i]));
+    } else {
+      std::fprintf(stderr, "surf_bench_pixels: unknown argument '%s'\n", argv[i]);
+      usage();
+      return 2;
+    }
+  }
+  const bool bf16 = nn::cpu_supports_bf16() && nn::detail::bf16_convolution_supported();
+  std::vector<Record> records;
+  std::printf("surf_bench_pixels: %u hardware threads, nn threads %d, batch %ld, load average (1 min) %s\n",
+              std::thread::hardware_concurrency(), nn::max_threads(), static_cast<long>(batch),
+              bench::load_average().c_str());
+  std::printf("bf16: cpu_supports_bf16 %s, oneDNN bf16 convolution %s\n", nn::cpu_supports_bf16() ? "yes" : "no",
+              nn::detail::bf16_convolution_supported() ? "yes" : "no (oneDNN 2.6 has none below AVX-512)");
+  const char* wait_policy = std::getenv("OMP_WAIT_POLICY");
+  if (!wait_policy || std::string(wait_policy) != "passive") {
+    std::printf("note: OMP_WAIT_POLICY is not 'passive' (scripts/bench sets it; see docs/nn.md)\n");
+  }
+  std::vector<Precision> precisions = {Precision::kFp32};
+  if (bf16) precisions.push_back(Precision::kBf16);
+  records.push_back({"drqv2_encoder_bf16_available", bf16 ? 1.0 : 0.0, "bool"});
+
+  std::printf("\n== matmul peak (oneDNN, as surf_bench_nn)\n");
+  double peak[3] = {0, 0, 0};
+  const int threads = nn::max_threads();
+  for (Precision p : precisions) {
+    const int i = static_cast<int>(p);
+    peak[i] = bench::matmul_peak(p, 4096, quick ? 2 : 4);
+    records.push_back({"matmul_peak_gflops/" + nn::to_string(p), peak[i], "GFLOP/s"});
+    nn::set_max_threads(1);
+    const double single = bench::matmul_peak(p, 2048, quick ? 2 : 3);
+    nn::set_max_threads(threads);
+    records.push_back({"matmul_peak_gflops_1thread/" + nn::to_string(p), single, "GFLOP/s"});
+    std::printf("  %-5s %8.1f GFLOP/s all threads, %8.1f on one\n", nn::to_string(p).c_str(), peak[i], single);
+    peak[i] = std::max(peak[i], single);  // another process on a core can push the all-thread figure below
+  }
+
+  const nn::DrqEncoderSpec spec;
+  const int features = 50;
+  std::printf("\n== conv layers alone, batch %ld (median ms and GFLOP/s; fwd / bwd_data / bwd_weights)\n",
+              static_cast<long>(batch));
+  for (Precision p : precisions) {
+    const nn::detail::DType type = p == Precision::kBf16 ? nn::detail::DType::kBf16 : nn::detail::DType::kF32;
+    for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked}) {
+      for (int l = 0; l < spec.layers; ++l) {
+        const nn::Conv2dSpec c = spec.conv(l);
+        nn::detail::ConvShape shape;
+        shape.batch = batch, shape.in_channels = c.in_channels, shape.out_channels = c.out_channels;
+        shape.height = c.height, shape.width = c.width, shape.kernel = c.kernel, shape.stride = c.stride;
+        nn::detail::ConvPrimitives prim(shape, type, true, layout, l > 0, 0);
+        const size_t elem = type == nn::detail::DType::kBf16 ? 2 : 4;
+        std::vector<char> src(static_cast<size_t>(batch * c.input_size()) * elem, 0);
+        std::vector<char> weights(static_cast<size_t>(c.num_parameters()) * elem, 0);
+        std::vector<char> diff_dst(static_cast<size_t>(batch * c.output_size()) * elem, 0);
+        std::vector<float> bias(c.out_channels, 0.1f), dst(static_cast<size_t>(batch * c.output_size()));
+        std::vector<float> diff_src(static_cast<size_t>(batch * c.input_size()));
+        std::vector<float> diff_w(static_cast<size_t>(c.num_parameters())), diff_b(c.out_channels);
+        const int reps = quick ? 3 : 5;
+        const double flops = 2.0 * static_cast<double>(c.macs_per_sample()) * batch;
+        const Timing f = time_it(1, reps, [&] { prim.forward(src.data(), weights.data(), bias.data(), dst.data()); });
+        Timing d{0, 0, 0};
+        if (l > 0) {
+          d = time_it(1, reps, [&] { prim.backward_data(diff_dst.data(), weights.data(), diff_src.data()); });
+        }
+        const Timing w = time_it(1, reps, [&] { prim.backward_weights(diff_dst.data(), diff_w.data(), diff_b.data()); });
+        std::printf("  %-5s %-7s conv%d %-28s %7.1f / %7.1f / %7.1f ms  %6.1f / %6.1f / %6.1f GFLOP/s  [%s, %d thr]\n",
+                    nn::to_string(p).c_str(), nn::to_string(layout).c_str(), l, c.describe().c_str(), f.median,
+                    d.median, w.median, flops / f.median / 1e6, l > 0 ? flops / d.median / 1e6 : 0.0,
+                    flops / w.median / 1e6, prim.kernels().c_str(), prim.threads());
+        const std::string suffix = "conv" + std::to_string(l) + "/" + nn::to_string(layout) + "/" + nn::to_string(p);
+        records.push_back({"conv_forward_ms/" + suffix, f.median, "ms"});
+        if (l > 0) records.push_back({"conv_backward_data_ms/" + suffix, d.median, "ms"});
+        records.push_back({"conv_backward_weights_ms/" + suffix, w.median, "ms"});
+      }
+    }
+  }
+
+  const UpdateFlops uf = update_flops(spec, features, batch);
+  std::printf("\n== encoder work of one DrQ-v2 update, batch %ld: %.1f GFLOP (encoder fwd %.1f x2, bwd %.1f;"
+              " trunk fwd %.2f, bwd %.2f)\n",
+              static_cast<long>(batch), uf.total() / 1e9, uf.encoder_forward / 1e9, uf.encoder_backward / 1e9,
+              uf.trunk_forward / 1e9, uf.trunk_backward / 1e9);
+  records.push_back({"drqv2_encoder_update_gflop", uf.total() / 1e9, "GFLOP"});
+  Rng data_rng(1);
+  const size_t stack = static_cast<size_t>(spec.input_size());
+  const std::vector<uint8_t> obs = random_frames(stack * batch, data_rng);
+  const std::vector<uint8_t> next_obs = random_frames(stack * batch, data_rng);
+  Matrix grad_features(batch, features);
+  for (int64_t i = 0; i < grad_features.size(); ++i) grad_features.data()[i] = 1e-3f * static_cast<float>(i % 7 - 3);
+  for (Precision p : precisions) {
+    for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked}) {
+      for (int t : {threads, 1}) {
+        nn::set_max_threads(t);
+        Rng rng(2);
+        nn::DrqEncoder encoder(spec, rng, p, layout);
+        nn::Trunk trunk(static_cast<int>(spec.output_dim()), features, rng, p);
+        std::vector<nn::Parameter*> params = encoder.parameters();
+        for (nn::Parameter* q : trunk.parameters()) params.push_back(q);
+        nn::AdamConfig adam_config;
+        adam_config.lr = 1e-4f;
+        nn::Adam adam(params, adam_config);
+        double phase[4] = {0, 0, 0, 0};  // encoder forwards, trunk, encoder backward, adam
+        int counted = 0;
+        const int reps = quick ? 3 : (t == 1 ? 3 : 7);
+        const Timing u = time_it(1, reps, [&] {
+          double mark = now_ms();
+          encoder.forward(next_obs, batch);  // the target's h' (no gradient), then obs
+          const Matrix& h = encoder.forward(obs, batch);
+          const double t_fwd = now_ms();
+          trunk.forward(h);
+          const Matrix& g = trunk.backward(grad_features);
+          const double t_trunk = now_ms();
+          encoder.backward(g);
+          const double t_bwd = now_ms();
+          adam.step();
+          adam.zero_grad();
+          const double t_adam = now_ms();
+          phase[0] += t_fwd - mark, phase[1] += t_trunk - t_fwd, phase[2] += t_bwd - t_trunk, phase[3] += t_adam - t_bwd;
+          ++counted;
+        });
+        for (double& x : phase) x /= counted;
+        const int i = static_cast<int>(p);
+        const double fraction = uf.total() / (u.median * 1e-3) / 1e9 / peak[i];
+        std::printf("  %-5s %-7s %d thr: %8.1f ms (best %7.1f, cpu %7.1f)  %5.1f%% of peak  [enc fwd x2 %.1f /"
+                    " trunk %.1f / enc bwd %.1f / adam %.1f ms]\n",
+                    nn::to_string(p).c_str(), nn::to_string(layout).c_str(), t, u.median, u.best, u.cpu_median,
+                    100 * fraction, phase[0], phase[1], phase[2], phase[3]);
+        const std::string suffix = nn::to_string(layout) + "/" + std::to_string(t) + "t/" + nn::to_string(p);
+        records.push_back({"drqv2_encoder_update_ms/" + suffix, u.median, "ms"});
+        records.push_back({"drqv2_encoder_update_cpu_ms/" + suffix, u.cpu_median, "ms"});
+        records.push_back({"drqv2_encoder_peak_fraction/" + suffix, fraction, "fraction"});
+        // The headline records: the default layout on all threads.
+        if (layout == ConvLayout::kBlocked && t == threads) {
+          records.push_back({"drqv2_encoder_update_ms/" + nn::to_string(p), u.median, "ms"});
+          records.push_back({"drqv2_encoder_peak_fraction/" + nn::to_string(p), fraction, "fraction"});
+        }
+        if (t == 1) break;
+      }
+      nn::set_max_threads(threads);
+    }
+  }
+
+  std::printf("\n== random shift (pad 4), batch %ld uint8 9x84x84\n", static_cast<long>(batch));
+  {
+    std::vector<uint8_t> out(obs.size());
+    Rng rng(3);
+    const nn::ShiftShape shape{batch, spec.channels, spec.height, spec.width};
+    const Timing s = time_it(2, quick ? 5 : 20, [&] { nn::random_shift(obs.data(), out.data(), shape, 4, rng); });
+    std::printf("  %.2f ms (best %.2f)\n", s.median, s.best);
+    records.push_back({"random_shift_ms/b" + std::to_string(batch), s.median, "ms"});
+  }
+  std::printf("\nload average (1 min) at the end: %s\n", bench::load_average().c_str());
+  if (!json_path.empty()) {
+    try {
+      bench::write_json(json_path, records);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "surf_bench_pixels: %s\n", e.what());
+      return 1;
+    }
+  }
+  return 0;
+}
