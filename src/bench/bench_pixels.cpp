@@ -79,6 +79,34 @@ UpdateFlops update_flops(const nn::DrqEncoderSpec& spec, int features, int64_t b
   return f;
 }
 
+// One thread's matmul rate per CPU-second (process CPU time, best of `reps`): unlike the wall-clock peak it
+// does not drop when other processes take the core.
+double cpu_peak_one_thread(Precision precision, int64_t n, int reps) {
+  const int saved = nn::max_threads();
+  nn::set_max_threads(1);
+  nn::detail::GemmDesc d;
+  d.m = d.n = d.k = n;
+  d.type = precision == Precision::kBf16 ? nn::detail::DType::kBf16 : nn::detail::DType::kF32;
+  nn::detail::Gemm gemm(d);
+  nn::set_max_threads(saved);
+  const size_t elements = static_cast<size_t>(n * n);
+  std::vector<float> a(elements, 0.5f), b(elements, 0.25f), c(elements);
+  std::vector<uint16_t> a16(elements), b16(elements);
+  nn::detail::to_bf16(a.data(), a16.data(), static_cast<int64_t>(elements));
+  nn::detail::to_bf16(b.data(), b16.data(), static_cast<int64_t>(elements));
+  const bool bf16 = d.type == nn::detail::DType::kBf16;
+  const void* pa = bf16 ? static_cast<const void*>(a16.data()) : a.data();
+  const void* pb = bf16 ? static_cast<const void*>(b16.data()) : b.data();
+  gemm.run(pa, pb, nullptr, c.data());
+  double best = 1e30;
+  for (int i = 0; i < reps; ++i) {
+    const double start = cpu_ms();
+    gemm.run(pa, pb, nullptr, c.data());
+    best = std::min(best, cpu_ms() - start);
+  }
+  return 2.0 * n * n * n / (best * 1e-3) / 1e9;
+}
+
 std::vector<uint8_t> random_frames(size_t bytes, Rng& rng) {
   std::vector<uint8_t> v(bytes);
   for (uint8_t& x : v) x = static_cast<uint8_t>(rng.integer(0, 255));
@@ -136,7 +164,7 @@ int main(int argc, char** argv) {
   records.push_back({"drqv2_encoder_bf16_available", bf16 ? 1.0 : 0.0, "bool"});
 
   std::printf("\n== matmul peak (oneDNN, as surf_bench_nn)\n");
-  double peak[3] = {0, 0, 0};
+  double peak[3] = {0, 0, 0}, cpu_peak[3] = {0, 0, 0};
   const int threads = nn::max_threads();
   for (Precision p : precisions) {
     const int i = static_cast<int>(p);
@@ -148,11 +176,16 @@ int main(int argc, char** argv) {
     records.push_back({"matmul_peak_gflops_1thread/" + nn::to_string(p), single, "GFLOP/s"});
     std::printf("  %-5s %8.1f GFLOP/s all threads, %8.1f on one\n", nn::to_string(p).c_str(), peak[i], single);
     peak[i] = std::max(peak[i], single);  // another process on a core can push the all-thread figure below
+    cpu_peak[i] = cpu_peak_one_thread(p, 2048, quick ? 2 : 3);
+    records.push_back({"matmul_peak_gflops_per_cpu_s/" + nn::to_string(p), cpu_peak[i], "GFLOP/cpu-s"});
+    std::printf("  %-5s %8.1f GFLOP per CPU-second on one thread (2048^3, process CPU time)\n",
+                nn::to_string(p).c_str(), cpu_peak[i]);
   }
 
   const nn::DrqEncoderSpec spec;
   const int features = 50;
-  std::printf("\n== conv layers alone, batch %ld (median ms and GFLOP/s; fwd / bwd_data / bwd_weights)\n",
+  std::printf("\n== conv layers alone, NCHW in and out (blocked: with its reorders), batch %ld (median ms and"
+              " GFLOP/s; fwd / bwd_data / bwd_weights)\n",
               static_cast<long>(batch));
   for (Precision p : precisions) {
     const nn::detail::DType type = p == Precision::kBf16 ? nn::detail::DType::kBf16 : nn::detail::DType::kF32;
@@ -215,7 +248,7 @@ int main(int argc, char** argv) {
         adam_config.lr = 1e-4f;
         nn::Adam adam(params, adam_config);
         double phase[4] = {0, 0, 0, 0};  // encoder forwards, trunk, encoder backward, adam
-        int counted = 0;
+        int counted = 0, calls = 0;
         const int reps = quick ? 3 : (t == 1 ? 3 : 7);
         const Timing u = time_it(1, reps, [&] {
           double mark = now_ms();
@@ -230,24 +263,31 @@ int main(int argc, char** argv) {
           adam.step();
           adam.zero_grad();
           const double t_adam = now_ms();
-          phase[0] += t_fwd - mark, phase[1] += t_trunk - t_fwd, phase[2] += t_bwd - t_trunk, phase[3] += t_adam - t_bwd;
-          ++counted;
+          if (++calls > 1) {  // the first call is the warm-up
+            phase[0] += t_fwd - mark, phase[1] += t_trunk - t_fwd, phase[2] += t_bwd - t_trunk, phase[3] += t_adam - t_bwd;
+            ++counted;
+          }
         });
         for (double& x : phase) x /= counted;
         const int i = static_cast<int>(p);
         const double fraction = uf.total() / (u.median * 1e-3) / 1e9 / peak[i];
-        std::printf("  %-5s %-7s %d thr: %8.1f ms (best %7.1f, cpu %7.1f)  %5.1f%% of peak  [enc fwd x2 %.1f /"
-                    " trunk %.1f / enc bwd %.1f / adam %.1f ms]\n",
+        // Load-robust companion: FLOP per CPU-second against one core's peak per CPU-second (time another
+        // process takes from us is not counted; OpenMP waiting is, so it still shows bad threading).
+        const double cpu_fraction = uf.total() / (u.cpu_median * 1e-3) / 1e9 / cpu_peak[i];
+        std::printf("  %-5s %-7s %d thr: %8.1f ms (best %7.1f, cpu %7.1f)  %5.1f%% of peak, %5.1f%% per cpu-s"
+                    "  [enc fwd x2 %.1f / trunk %.1f / enc bwd %.1f / adam %.1f ms]\n",
                     nn::to_string(p).c_str(), nn::to_string(layout).c_str(), t, u.median, u.best, u.cpu_median,
-                    100 * fraction, phase[0], phase[1], phase[2], phase[3]);
+                    100 * fraction, 100 * cpu_fraction, phase[0], phase[1], phase[2], phase[3]);
         const std::string suffix = nn::to_string(layout) + "/" + std::to_string(t) + "t/" + nn::to_string(p);
         records.push_back({"drqv2_encoder_update_ms/" + suffix, u.median, "ms"});
         records.push_back({"drqv2_encoder_update_cpu_ms/" + suffix, u.cpu_median, "ms"});
         records.push_back({"drqv2_encoder_peak_fraction/" + suffix, fraction, "fraction"});
+        records.push_back({"drqv2_encoder_cpu_fraction/" + suffix, cpu_fraction, "fraction"});
         // The headline records: the default layout on all threads.
         if (layout == ConvLayout::kBlocked && t == threads) {
           records.push_back({"drqv2_encoder_update_ms/" + nn::to_string(p), u.median, "ms"});
           records.push_back({"drqv2_encoder_peak_fraction/" + nn::to_string(p), fraction, "fraction"});
+          records.push_back({"drqv2_encoder_cpu_fraction/" + nn::to_string(p), cpu_fraction, "fraction"});
         }
         if (t == 1) break;
       }
