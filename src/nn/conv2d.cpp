@@ -58,7 +58,8 @@ struct Conv2d::Impl {
   struct Workspace {
     int64_t batch = 0;
     std::unique_ptr<ConvPrimitives> primitives;
-    const Matrix* input = nullptr;  // fp32: the caller's input (must outlive backward)
+    const Matrix* input = nullptr;  // fp32: what the forward read (input_copy, or the caller's)
+    Matrix input_copy;
     std::vector<uint16_t> input_bf16;
     Matrix output, dz, grad_input, grad_weight, grad_bias;
     std::vector<uint16_t> dz_bf16;
@@ -143,7 +144,11 @@ void Conv2d::set_max_threads(int threads) {
   release_workspaces();
 }
 
-const Matrix& Conv2d::forward(const Matrix& input) {
+const Matrix& Conv2d::forward(const Matrix& input) { return run_forward(input, true); }
+
+const Matrix& Conv2d::forward_no_copy(const Matrix& input) { return run_forward(input, false); }
+
+const Matrix& Conv2d::run_forward(const Matrix& input, bool copy) {
   Impl& im = *impl_;
   require(input.rows() > 0, "Conv2d forward: empty batch");
   require(input.cols() == im.spec.input_size(),
@@ -156,6 +161,10 @@ const Matrix& Conv2d::forward(const Matrix& input) {
     detail::to_bf16(input.data(), work.input_bf16.data(), input.size());
     src = work.input_bf16.data();
     work.input = nullptr;
+  } else if (copy) {
+    work.input_copy = input;
+    work.input = &work.input_copy;
+    src = work.input_copy.data();
   } else {
     work.input = &input;
   }

@@ -88,7 +88,7 @@ struct DrqEncoder::Impl {
   }
   const Matrix& run(int64_t rows) {
     const Matrix* h = &scaled;
-    for (Conv2d& c : convs) h = &c.forward(*h);
+    for (Conv2d& c : convs) h = &c.forward_no_copy(*h);  // every input is a buffer this encoder owns
     batch = rows;
     return *h;
   }

@@ -58,8 +58,12 @@ class Conv2d {
   // Caps the threads of this layer's primitives (0 = threading.h's global setting); drops cached primitives.
   void set_max_threads(int threads);
 
-  // input [batch, C*H*W] -> output [batch, O*OH*OW], valid until the next forward(). Caches what backward needs.
+  // input [batch, C*H*W] -> output [batch, O*OH*OW], valid until the next forward(). Caches what backward needs
+  // (a copy of the input, as Mlp does).
   const Matrix& forward(const Matrix& input);
+  // The same without the copy (tens of MB per layer at batch 256): `input` must stay alive and unchanged until
+  // backward() has run. For callers that own the buffers (DrqEncoder).
+  const Matrix& forward_no_copy(const Matrix& input);
   // Backward of the last forward(). Parameter gradients are ACCUMULATED. With want_input_grad, returns
   // dL/d(input) [batch, C*H*W] (valid until the next backward()); otherwise an empty matrix, and the
   // backward-data convolution is skipped (a first layer on data).
@@ -88,6 +92,7 @@ class Conv2d {
   void read(BinaryReader& in);
 
  private:
+  const Matrix& run_forward(const Matrix& input, bool copy);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
