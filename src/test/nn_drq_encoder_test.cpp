@@ -6,7 +6,9 @@
 #include <utility>
 
 #include "conv_reference.h"
+#include "surf/nn/adam.h"
 #include "surf/nn/drq_encoder.h"
+#include "surf/nn/loss.h"
 #include "surf/nn/serialize.h"
 #include "surf/nn/trunk.h"
 
@@ -200,6 +202,37 @@ TEST(DrqEncoderTest, TrunkCopyAndPolyak) {
   Trunk copy(online);
   online.parameters()[0]->mutable_value().setZero();
   EXPECT_GT(copy.parameters()[0]->value().cwiseAbs().maxCoeff(), 0.0f);
+}
+
+// The parameters wire into the project's Adam: encoder + trunk fit a fixed target from fixed frames.
+TEST(DrqEncoderTest, AdamOnEncoderAndTrunkReducesALoss) {
+  Rng rng(4);
+  DrqEncoder enc(small_spec(8), rng, Precision::kFp32, ConvLayout::kBlocked);
+  Trunk trunk(static_cast<int>(enc.spec().output_dim()), 5, rng, Precision::kFp32);
+  std::vector<Parameter*> params = enc.parameters();
+  for (Parameter* p : trunk.parameters()) params.push_back(p);
+  AdamConfig config;
+  config.lr = 3e-3f;
+  Adam adam(params, config);
+  const int64_t batch = 8;
+  const std::vector<uint8_t> frames = random_frames(batch * enc.spec().input_size(), rng);
+  Matrix target(batch, 5);
+  for (int64_t i = 0; i < target.size(); ++i) target.data()[i] = static_cast<float>(rng.uniform(-0.8, 0.8));
+  double first = 0, last = 0;
+  for (int step = 0; step < 150; ++step) {
+    adam.zero_grad();
+    Matrix grad;
+    const double loss = mse_loss(trunk.forward(enc.forward(frames, batch)), target, &grad);
+    enc.backward(trunk.backward(grad));
+    adam.step();
+    if (step == 0) first = loss;
+    last = loss;
+  }
+  EXPECT_LT(last, 0.2 * first) << "first " << first << " last " << last;
+  // The conv weights moved too, not only the trunk.
+  Rng fresh(4);
+  DrqEncoder initial(small_spec(8), fresh, Precision::kFp32, ConvLayout::kBlocked);
+  EXPECT_GT((enc.parameters()[0]->value() - initial.parameters()[0]->value()).cwiseAbs().maxCoeff(), 1e-3f);
 }
 
 TEST(DrqEncoderTest, BadInputsAreClearErrors) {
