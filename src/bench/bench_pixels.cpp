@@ -189,9 +189,10 @@ int main(int argc, char** argv) {
               static_cast<long>(batch));
   for (Precision p : precisions) {
     const nn::detail::DType type = p == Precision::kBf16 ? nn::detail::DType::kBf16 : nn::detail::DType::kF32;
-    for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked}) {
+    for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked, ConvLayout::kChannelsLast}) {
       for (int l = 0; l < spec.layers; ++l) {
         const nn::Conv2dSpec c = spec.conv(l);
+        if (layout == ConvLayout::kChannelsLast && l > 1) break;  // NHWC matters for the first conv only
         nn::detail::ConvShape shape;
         shape.batch = batch, shape.in_channels = c.in_channels, shape.out_channels = c.out_channels;
         shape.height = c.height, shape.width = c.width, shape.kernel = c.kernel, shape.stride = c.stride;
@@ -211,7 +212,7 @@ int main(int argc, char** argv) {
           d = time_it(1, reps, [&] { prim.backward_data(diff_dst.data(), weights.data(), diff_src.data()); });
         }
         const Timing w = time_it(1, reps, [&] { prim.backward_weights(diff_dst.data(), diff_w.data(), diff_b.data()); });
-        std::printf("  %-5s %-7s conv%d %-28s %7.1f / %7.1f / %7.1f ms  %6.1f / %6.1f / %6.1f GFLOP/s  [%s, %d thr]\n",
+        std::printf("  %-5s %-13s conv%d %-28s %7.1f / %7.1f / %7.1f ms  %6.1f / %6.1f / %6.1f GFLOP/s  [%s, %d thr]\n",
                     nn::to_string(p).c_str(), nn::to_string(layout).c_str(), l, c.describe().c_str(), f.median,
                     d.median, w.median, flops / f.median / 1e6, l > 0 ? flops / d.median / 1e6 : 0.0,
                     flops / w.median / 1e6, prim.kernels().c_str(), prim.threads());
@@ -235,12 +236,22 @@ int main(int argc, char** argv) {
   const std::vector<uint8_t> next_obs = random_frames(stack * batch, data_rng);
   Matrix grad_features(batch, features);
   for (int64_t i = 0; i < grad_features.size(); ++i) grad_features.data()[i] = 1e-3f * static_cast<float>(i % 7 - 3);
+  struct Variant {
+    const char* name;
+    ConvLayout layout;
+    bool first_nhwc;
+  };
+  // The default (blocked, chained, first conv on NHWC), the chain with a blocked first conv, and plain NCHW.
+  const Variant variants[] = {{"blocked", ConvLayout::kBlocked, true},
+                              {"blocked_first_blocked", ConvLayout::kBlocked, false},
+                              {"plain", ConvLayout::kPlain, false}};
   for (Precision p : precisions) {
-    for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked}) {
+    for (const Variant& v : variants) {
+      const ConvLayout layout = v.layout;
       for (int t : {threads, 1}) {
         nn::set_max_threads(t);
         Rng rng(2);
-        nn::DrqEncoder encoder(spec, rng, p, layout);
+        nn::DrqEncoder encoder(spec, rng, p, layout, v.first_nhwc);
         nn::Trunk trunk(static_cast<int>(spec.output_dim()), features, rng, p);
         std::vector<nn::Parameter*> params = encoder.parameters();
         for (nn::Parameter* q : trunk.parameters()) params.push_back(q);
@@ -274,17 +285,17 @@ int main(int argc, char** argv) {
         // Load-robust companion: FLOP per CPU-second against one core's peak per CPU-second (time another
         // process takes from us is not counted; OpenMP waiting is, so it still shows bad threading).
         const double cpu_fraction = uf.total() / (u.cpu_median * 1e-3) / 1e9 / cpu_peak[i];
-        std::printf("  %-5s %-7s %d thr: %8.1f ms (best %7.1f, cpu %7.1f)  %5.1f%% of peak, %5.1f%% per cpu-s"
+        std::printf("  %-5s %-21s %d thr: %8.1f ms (best %7.1f, cpu %7.1f)  %5.1f%% of peak, %5.1f%% per cpu-s"
                     "  [enc fwd x2 %.1f / trunk %.1f / enc bwd %.1f / adam %.1f ms]\n",
-                    nn::to_string(p).c_str(), nn::to_string(layout).c_str(), t, u.median, u.best, u.cpu_median,
+                    nn::to_string(p).c_str(), v.name, t, u.median, u.best, u.cpu_median,
                     100 * fraction, 100 * cpu_fraction, phase[0], phase[1], phase[2], phase[3]);
-        const std::string suffix = nn::to_string(layout) + "/" + std::to_string(t) + "t/" + nn::to_string(p);
+        const std::string suffix = std::string(v.name) + "/" + std::to_string(t) + "t/" + nn::to_string(p);
         records.push_back({"drqv2_encoder_update_ms/" + suffix, u.median, "ms"});
         records.push_back({"drqv2_encoder_update_cpu_ms/" + suffix, u.cpu_median, "ms"});
         records.push_back({"drqv2_encoder_peak_fraction/" + suffix, fraction, "fraction"});
         records.push_back({"drqv2_encoder_cpu_fraction/" + suffix, cpu_fraction, "fraction"});
         // The headline records: the default layout on all threads.
-        if (layout == ConvLayout::kBlocked && t == threads) {
+        if (layout == ConvLayout::kBlocked && v.first_nhwc && t == threads) {
           records.push_back({"drqv2_encoder_update_ms/" + nn::to_string(p), u.median, "ms"});
           records.push_back({"drqv2_encoder_peak_fraction/" + nn::to_string(p), fraction, "fraction"});
           records.push_back({"drqv2_encoder_cpu_fraction/" + nn::to_string(p), cpu_fraction, "fraction"});

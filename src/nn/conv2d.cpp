@@ -18,10 +18,21 @@ using detail::DType;
 ConvLayout parse_conv_layout(const std::string& text) {
   if (text == "plain") return ConvLayout::kPlain;
   if (text == "blocked") return ConvLayout::kBlocked;
-  throw std::invalid_argument(str("unknown conv layout '", text, "' (expected plain or blocked)"));
+  if (text == "channels_last") return ConvLayout::kChannelsLast;
+  throw std::invalid_argument(str("unknown conv layout '", text, "' (expected plain, blocked or channels_last)"));
 }
 
-std::string to_string(ConvLayout layout) { return layout == ConvLayout::kPlain ? "plain" : "blocked"; }
+std::string to_string(ConvLayout layout) {
+  switch (layout) {
+    case ConvLayout::kPlain:
+      return "plain";
+    case ConvLayout::kBlocked:
+      return "blocked";
+    case ConvLayout::kChannelsLast:
+      return "channels_last";
+  }
+  return "?";
+}
 
 void Conv2dSpec::validate() const {
   require(in_channels > 0, str("Conv2dSpec: in_channels must be > 0, got ", in_channels));
@@ -69,7 +80,7 @@ struct Conv2d::Impl {
   Precision precision = Precision::kFp32;
   ConvLayout layout = ConvLayout::kBlocked;
   int thread_cap = 0;
-  bool native_input = false, native_output = false;
+  ConvBoundary input_boundary = ConvBoundary::kNchw, output_boundary = ConvBoundary::kNchw;
   Parameter weight, bias;
   std::vector<uint16_t> weight_bf16;
   uint64_t weight_bf16_version = 0;
@@ -108,7 +119,7 @@ struct Conv2d::Impl {
     shape.stride = spec.stride;
     // The backward-data primitive is built too: whether a caller wants the input gradient is per call.
     work->primitives = std::make_unique<ConvPrimitives>(shape, bf16() ? DType::kBf16 : DType::kF32, spec.relu,
-                                                        layout, true, thread_cap, native_input, native_output);
+                                                        layout, true, thread_cap, input_boundary, output_boundary);
     work->output.resize(batch, spec.output_size());
     return *cache.emplace(batch, std::move(work)).first->second;
   }
@@ -233,9 +244,9 @@ void Conv2d::copy_from(const Conv2d& other) {
   impl_->bias.mutable_value() = other.impl_->bias.value();
 }
 
-void Conv2d::set_native_boundaries(bool input, bool output) {
-  impl_->native_input = input;
-  impl_->native_output = output;
+void Conv2d::set_boundaries(ConvBoundary input, ConvBoundary output) {
+  impl_->input_boundary = input;
+  impl_->output_boundary = output;
   release_workspaces();
 }
 
@@ -246,7 +257,8 @@ bool Conv2d::chains_after(const Conv2d& previous) const {
   return mine->primitives->io_src_desc() == theirs->primitives->io_dst_desc();
 }
 
-bool Conv2d::native_output() const { return impl_->last && impl_->last->primitives->dst_native(); }
+bool Conv2d::non_nchw_input() const { return impl_->last && impl_->last->primitives->src_native(); }
+bool Conv2d::non_nchw_output() const { return impl_->last && impl_->last->primitives->dst_native(); }
 
 std::string Conv2d::kernels() const {
   if (impl_->cache.empty()) return "";

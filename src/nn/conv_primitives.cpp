@@ -44,10 +44,10 @@ void ConvPrimitives::store(Port& port, void* data) {
 }
 
 ConvPrimitives::ConvPrimitives(const ConvShape& s, DType type, bool relu, ConvLayout layout,
-                               bool need_backward_data, int max_threads, bool native_src, bool native_dst)
+                               bool need_backward_data, int max_threads, ConvBoundary src_io, ConvBoundary dst_io)
     : shape_(s), layout_(layout), has_backward_data_(need_backward_data) {
   try {
-    build(type, relu, max_threads, native_src, native_dst);
+    build(type, relu, max_threads, src_io, dst_io);
   } catch (const dnnl::error& e) {
     // oneDNN 2.6 implements bf16 convolutions only for avx512_core and newer: say so instead of its generic
     // "could not create a primitive descriptor iterator".
@@ -71,7 +71,7 @@ bool bf16_convolution_supported() {
   return supported;
 }
 
-void ConvPrimitives::build(DType type, bool relu, int max_threads, bool native_src, bool native_dst) {
+void ConvPrimitives::build(DType type, bool relu, int max_threads, ConvBoundary src_io, ConvBoundary dst_io) {
   const ConvShape& s = shape_;
   const ConvLayout layout = layout_;
   const bool need_backward_data = has_backward_data_;
@@ -97,14 +97,13 @@ void ConvPrimitives::build(DType type, bool relu, int max_threads, bool native_s
   const memory::desc user_bias(bias_dims, f32, tag::x);
   memory::desc user_diff_dst(dst_dims, dt, tag::nchw), user_diff_src(src_dims, f32, tag::nchw);
   const memory::desc user_diff_weights(weight_dims, f32, tag::oihw);
-  // What the primitives are asked for: the same, or "any" so oneDNN picks its blocked layouts.
-  const bool blocked = layout == ConvLayout::kBlocked;
-  const memory::desc q_src = blocked ? memory::desc(src_dims, dt, tag::any) : user_src;
-  const memory::desc q_weights = blocked ? memory::desc(weight_dims, dt, tag::any) : user_weights;
-  const memory::desc q_dst = blocked ? memory::desc(dst_dims, f32, tag::any) : user_dst;
-  const memory::desc q_diff_dst = blocked ? memory::desc(dst_dims, dt, tag::any) : user_diff_dst;
-  const memory::desc q_diff_src = blocked ? memory::desc(src_dims, f32, tag::any) : user_diff_src;
-  const memory::desc q_diff_weights = blocked ? memory::desc(weight_dims, f32, tag::any) : user_diff_weights;
+  // What the primitives are asked for: NCHW, NHWC, or "any" so oneDNN picks its blocked layouts. Weights are
+  // "any" except in the plain layout.
+  const tag act = layout == ConvLayout::kBlocked ? tag::any : layout == ConvLayout::kChannelsLast ? tag::nhwc : tag::nchw;
+  const tag wei = layout == ConvLayout::kPlain ? tag::oihw : tag::any;
+  const memory::desc q_src(src_dims, dt, act), q_weights(weight_dims, dt, wei), q_dst(dst_dims, f32, act);
+  const memory::desc q_diff_dst(dst_dims, dt, act), q_diff_src(src_dims, f32, act);
+  const memory::desc q_diff_weights(weight_dims, f32, wei);
 
   dnnl::post_ops ops;
   if (relu) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_relu, 0.0f, 0.0f);
@@ -116,14 +115,22 @@ void ConvPrimitives::build(DType type, bool relu, int max_threads, bool native_s
   const dnnl::convolution_forward::primitive_desc fwd_pd(fwd_desc, attr, cpu_engine());
   forward_ = dnnl::convolution_forward(fwd_pd);
   kernel_fwd_ = fwd_pd.impl_info_str();
-  // Native boundaries: the caller's buffers take the forward's layouts (fp32, unpadded only: the ReLU mask
-  // and the Matrix sizes assume NCHW's element count).
-  const bool chainable = blocked && type == DType::kF32;
-  if (chainable && native_src && fwd_pd.src_desc().get_size() == user_src.get_size()) {
+  // Other boundaries: the caller's buffers take NHWC or the forward's own layouts (fp32; unpadded only: the
+  // ReLU mask and the Matrix sizes assume NCHW's element count).
+  const bool chainable = type == DType::kF32;
+  if (chainable && src_io == ConvBoundary::kNhwc) {
+    user_src = user_diff_src = memory::desc(src_dims, f32, tag::nhwc);
+    src_native_ = true;
+  } else if (chainable && src_io == ConvBoundary::kNative && layout != ConvLayout::kPlain &&
+             fwd_pd.src_desc().get_size() == user_src.get_size()) {
     user_src = user_diff_src = fwd_pd.src_desc();
     src_native_ = true;
   }
-  if (chainable && native_dst && fwd_pd.dst_desc().get_size() == user_dst.get_size()) {
+  if (chainable && dst_io == ConvBoundary::kNhwc) {
+    user_dst = user_diff_dst = memory::desc(dst_dims, f32, tag::nhwc);
+    dst_native_ = true;
+  } else if (chainable && dst_io == ConvBoundary::kNative && layout != ConvLayout::kPlain &&
+             fwd_pd.dst_desc().get_size() == user_dst.get_size()) {
     user_dst = user_diff_dst = fwd_pd.dst_desc();
     dst_native_ = true;
   }

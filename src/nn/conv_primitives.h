@@ -32,11 +32,12 @@ class ConvPrimitives {
  public:
   // `type` is the element type of src, weights and diff_dst (bf16: fp32 accumulation, outputs and
   // gradients stay fp32). `need_backward_data` false skips that primitive (a first layer on data).
-  // native_src / native_dst (fp32 blocked layout only): the caller's src and diff_src (dst and diff_dst)
-  // buffers hold the primitives' own layout, so consecutive layers chain without reorders. Honoured only
-  // where that layout has no padding (same element count as NCHW); see src_native() / dst_native().
+  // src_io / dst_io: the layout of the caller's src and diff_src (dst and diff_dst) buffers, so consecutive
+  // layers chain without reorders. Non-NCHW only for fp32; kNative only where the primitives' layout has no
+  // padding (same element count as NCHW), else NCHW; see src_native() / dst_native().
   ConvPrimitives(const ConvShape& shape, DType type, bool relu, ConvLayout layout, bool need_backward_data,
-                 int max_threads, bool native_src = false, bool native_dst = false);
+                 int max_threads, ConvBoundary src_io = ConvBoundary::kNchw,
+                 ConvBoundary dst_io = ConvBoundary::kNchw);
   ConvPrimitives(const ConvPrimitives&) = delete;
   ConvPrimitives& operator=(const ConvPrimitives&) = delete;
 
@@ -51,7 +52,7 @@ class ConvPrimitives {
   const ConvShape& shape() const { return shape_; }
   bool src_native() const { return src_native_; }
   bool dst_native() const { return dst_native_; }
-  // The layouts of the caller's buffers (NCHW, or the native ones above).
+  // The layouts of the caller's buffers (src_native / dst_native: not NCHW).
   const dnnl::memory::desc& io_src_desc() const { return io_src_; }
   const dnnl::memory::desc& io_dst_desc() const { return io_dst_; }
   int threads() const { return threads_; }
@@ -66,7 +67,7 @@ class ConvPrimitives {
     bool reorders = false;
     dnnl::reorder to_native, to_user;
   };
-  void build(DType type, bool relu, int max_threads, bool native_src, bool native_dst);
+  void build(DType type, bool relu, int max_threads, ConvBoundary src_io, ConvBoundary dst_io);
   Port make_port(const dnnl::memory::desc& user_md, const dnnl::memory::desc& native_md, bool input);
   void load(Port& port, const void* data);  // input: caller -> native
   void store(Port& port, void* data);       // output: native -> caller

@@ -75,15 +75,27 @@ struct DrqEncoder::Impl {
   // Blocked fp32: the convs hand activations and gradients to each other in oneDNN's blocked layout (no
   // reorders in between; measured ~20 % of the encoder's time). Turned off if two layers ever disagree.
   bool chained = false;
+  // The first conv (9 input channels, which blocked layouts pad to 16) computes on NHWC: the scaling pass
+  // writes its input as NHWC, and the second conv reorders NHWC to its blocks.
+  bool first_channels_last = false;
+  bool nhwc_input = false;
 
   void set_chained(bool on) {
     chained = on;
+    nhwc_input = on && first_channels_last;
     const size_t n = convs.size();
-    for (size_t i = 0; i < n; ++i) convs[i].set_native_boundaries(on && i > 0, on && i + 1 < n);
+    for (size_t i = 0; i < n; ++i) {
+      ConvBoundary in = on && i > 0 ? ConvBoundary::kNative : ConvBoundary::kNchw;
+      ConvBoundary out = on && i + 1 < n ? ConvBoundary::kNative : ConvBoundary::kNchw;
+      if (nhwc_input && i == 0) in = ConvBoundary::kNhwc;
+      if (nhwc_input && i == 0 && n > 1) out = ConvBoundary::kNhwc;
+      if (nhwc_input && i == 1) in = ConvBoundary::kNhwc;
+      convs[i].set_boundaries(in, out);
+    }
   }
   bool native_links() const {
     for (size_t i = 0; i + 1 < convs.size(); ++i)
-      if (!convs[i].native_output()) return false;
+      if (!convs[i].non_nchw_output()) return false;
     return convs.size() > 1;
   }
   const Matrix& run(int64_t rows) {
@@ -94,12 +106,18 @@ struct DrqEncoder::Impl {
   }
 };
 
-DrqEncoder::DrqEncoder(const DrqEncoderSpec& spec, Rng& rng, Precision precision, ConvLayout layout)
+DrqEncoder::DrqEncoder(const DrqEncoderSpec& spec, Rng& rng, Precision precision, ConvLayout layout,
+                       bool first_conv_channels_last)
     : impl_(std::make_unique<Impl>()) {
   spec.validate();
   impl_->spec = spec;
-  for (int i = 0; i < spec.layers; ++i) impl_->convs.emplace_back(spec.conv(i), rng, std::sqrt(2.0), precision, layout);
-  if (layout == ConvLayout::kBlocked && impl_->convs.front().precision() == Precision::kFp32) impl_->set_chained(true);
+  const bool chain = layout == ConvLayout::kBlocked && resolve(precision) == Precision::kFp32;
+  impl_->first_channels_last = chain && first_conv_channels_last;
+  for (int i = 0; i < spec.layers; ++i) {
+    const ConvLayout l = i == 0 && impl_->first_channels_last ? ConvLayout::kChannelsLast : layout;
+    impl_->convs.emplace_back(spec.conv(i), rng, std::sqrt(2.0), precision, l);
+  }
+  if (chain) impl_->set_chained(true);
 }
 
 DrqEncoder::~DrqEncoder() = default;
@@ -120,14 +138,26 @@ const Matrix& DrqEncoder::forward(const uint8_t* frames, int64_t batch) {
   const int64_t size = im.spec.input_size();
   im.scaled.resize(batch, size);
   float* x = im.scaled.data();
-  const int64_t n = batch * size;
-  for (int64_t i = 0; i < n; ++i) x[i] = static_cast<float>(frames[i]) * (1.0f / 255.0f) - 0.5f;
+  if (im.nhwc_input) {
+    // Scale and transpose each stack from C x H x W to H x W x C in one pass.
+    const int c_count = im.spec.channels;
+    const int64_t plane = static_cast<int64_t>(im.spec.height) * im.spec.width;
+    for (int64_t b = 0; b < batch; ++b) {
+      const uint8_t* src = frames + b * size;
+      float* dst = x + b * size;
+      for (int c = 0; c < c_count; ++c)
+        for (int64_t p = 0; p < plane; ++p) dst[p * c_count + c] = static_cast<float>(src[c * plane + p]) * (1.0f / 255.0f) - 0.5f;
+    }
+  } else {
+    const int64_t n = batch * size;
+    for (int64_t i = 0; i < n; ++i) x[i] = static_cast<float>(frames[i]) * (1.0f / 255.0f) - 0.5f;
+  }
   const Matrix& out = im.run(batch);
   if (im.chained) {
     for (size_t i = 1; i < im.convs.size(); ++i) {
       if (!im.convs[i].chains_after(im.convs[i - 1])) {
         im.set_chained(false);  // correct but slower: NCHW between the layers
-        return im.run(batch);
+        return forward(frames, batch);
       }
     }
   }

@@ -37,7 +37,7 @@ void randomise_bias(Conv2d& conv, Rng& rng) {
 }
 
 TEST(Conv2dTest, ForwardMatchesNaiveLoopInBothLayouts) {
-  for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked}) {
+  for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked, ConvLayout::kChannelsLast}) {
     for (int stride : {1, 2}) {
       for (bool relu : {false, true}) {
         SCOPED_TRACE(to_string(layout) + " stride " + std::to_string(stride) + (relu ? " relu" : ""));
@@ -83,7 +83,7 @@ void check_gradients(ConvLayout layout, int stride, bool relu) {
 }
 
 TEST(Conv2dTest, BackwardMatchesFiniteDifferences) {
-  for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked}) {
+  for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked, ConvLayout::kChannelsLast}) {
     for (int stride : {1, 2}) {
       for (bool relu : {false, true}) {
         SCOPED_TRACE(to_string(layout) + " stride " + std::to_string(stride) + (relu ? " relu" : ""));
@@ -115,15 +115,19 @@ TEST(Conv2dTest, GradientsAccumulateAndInputGradIsOptional) {
 TEST(Conv2dTest, LayoutsAgreeAndNewBatchSizesWork) {
   Rng a(3), b(3), data(4);
   const Conv2dSpec spec = small_spec(1, true);
+  Rng c(3);
   Conv2d plain(spec, a, 1.0, Precision::kFp32, ConvLayout::kPlain);
   Conv2d blocked(spec, b, 1.0, Precision::kFp32, ConvLayout::kBlocked);
+  Conv2d channels_last(spec, c, 1.0, Precision::kFp32, ConvLayout::kChannelsLast);
   for (int batch : {1, 6, 2}) {
     const Matrix x = random_matrix(batch, spec.input_size(), data);
     const Matrix g = random_matrix(batch, spec.output_size(), data);
-    const Matrix y1 = plain.forward(x), y2 = blocked.forward(x);
+    const Matrix y1 = plain.forward(x), y2 = blocked.forward(x), y3 = channels_last.forward(x);
     EXPECT_LT((y1 - y2).cwiseAbs().maxCoeff(), 1e-5f);
-    const Matrix d1 = plain.backward(g), d2 = blocked.backward(g);
+    EXPECT_LT((y1 - y3).cwiseAbs().maxCoeff(), 1e-5f);
+    const Matrix d1 = plain.backward(g), d2 = blocked.backward(g), d3 = channels_last.backward(g);
     EXPECT_LT((d1 - d2).cwiseAbs().maxCoeff(), 1e-5f);
+    EXPECT_LT((d1 - d3).cwiseAbs().maxCoeff(), 1e-5f);
   }
   EXPECT_LT((plain.parameters()[0]->grad() - blocked.parameters()[0]->grad()).cwiseAbs().maxCoeff(), 1e-4f);
 }
@@ -215,6 +219,7 @@ TEST(Conv2dTest, BadShapesAreClearErrors) {
   conv.forward(Matrix::Zero(2, conv.spec().input_size()));
   EXPECT_THROW(conv.backward(Matrix::Zero(3, conv.spec().output_size())), std::invalid_argument);
   EXPECT_THROW(parse_conv_layout("nhwc"), std::invalid_argument);
+  EXPECT_EQ(parse_conv_layout("channels_last"), ConvLayout::kChannelsLast);
 }
 
 TEST(Conv2dTest, SerialisationRoundTrip) {

@@ -97,10 +97,12 @@ TEST(DrqEncoderTest, SpecMatchesDrqV2) {
 
 TEST(DrqEncoderTest, ForwardAndEveryGradientMatchTheReference) {
   for (int filters : {4, 8})
-  for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked}) {
-    SCOPED_TRACE(to_string(layout) + " filters " + std::to_string(filters));
+  for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked})
+  for (bool first_nhwc : {false, true}) {
+    if (layout == ConvLayout::kPlain && first_nhwc) continue;  // the option applies to the blocked chain
+    SCOPED_TRACE(to_string(layout) + " filters " + std::to_string(filters) + (first_nhwc ? " first conv NHWC" : ""));
     Rng rng(21);
-    DrqEncoder enc(small_spec(filters), rng, Precision::kFp32, layout);
+    DrqEncoder enc(small_spec(filters), rng, Precision::kFp32, layout, first_nhwc);
     randomise_biases(enc, rng);
     Trunk trunk(static_cast<int>(enc.spec().output_dim()), 5, rng, Precision::kFp32);
     const int64_t batch = 2;

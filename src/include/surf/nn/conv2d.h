@@ -16,11 +16,17 @@ class BinaryWriter;
 class BinaryReader;
 
 // Where the convolution primitives compute. kPlain: on NCHW / OIHW directly. kBlocked: on the channel-blocked
-// layouts oneDNN prefers for this CPU (e.g. nChw8c on AVX2), with reorders to and from NCHW at the layer's
-// boundaries. Results agree to rounding; the speed differs (docs/nn.md).
-enum class ConvLayout { kPlain, kBlocked };
-ConvLayout parse_conv_layout(const std::string& text);  // "plain" | "blocked"
+// layouts oneDNN prefers for this CPU (e.g. nChw8c on AVX2). kChannelsLast: on NHWC (faster than padded blocks
+// for a first layer with few input channels). Reorders to and from NCHW at the layer's boundaries unless told
+// otherwise (ConvBoundary). Results agree to rounding; the speed differs (docs/nn.md).
+enum class ConvLayout { kPlain, kBlocked, kChannelsLast };
+ConvLayout parse_conv_layout(const std::string& text);  // "plain" | "blocked" | "channels_last"
 std::string to_string(ConvLayout layout);
+
+// The layout of the Matrix a layer reads (input and its gradient) or writes (output and its gradient), for
+// chaining layers without reorders: kNchw (the default), kNhwc, or kNative (whatever the primitives compute
+// on; fp32 and unpadded only, else NCHW). Same element count in every case.
+enum class ConvBoundary { kNchw, kNhwc, kNative };
 
 struct Conv2dSpec {
   int in_channels = 0, out_channels = 0;
@@ -75,15 +81,15 @@ class Conv2d {
   std::vector<Parameter*> parameters();
   std::vector<const Parameter*> parameters() const;
   void copy_from(const Conv2d& other);
-  // For chaining layers without reorders (DrqEncoder, blocked fp32 only): the input (and its gradient) /
-  // the output (and its gradient) Matrix then holds oneDNN's blocked layout instead of NCHW, same element
-  // count. Drops cached primitives. Use only between layers that agree (chains_after()).
-  void set_native_boundaries(bool input, bool output);
-  // True when, at the batch size of the last forward, `previous`'s output layout is this layer's input
-  // layout (both native, or both NCHW).
+  // For chaining layers without reorders (DrqEncoder; fp32 only, bf16 stays NCHW): the layouts of the input
+  // (and its gradient) and the output (and its gradient) Matrices. Drops cached primitives. Use only between
+  // layers that agree (chains_after()).
+  void set_boundaries(ConvBoundary input, ConvBoundary output);
+  // True when, at the batch size of the last forward, `previous`'s output layout is this layer's input layout.
   bool chains_after(const Conv2d& previous) const;
-  // Whether the last forward's output was in the native layout (asked for and unpadded).
-  bool native_output() const;
+  // Whether the last forward's input / output were in a layout other than NCHW.
+  bool non_nchw_input() const;
+  bool non_nchw_output() const;
   // oneDNN implementations of the cached primitives ("fwd / bwd_data / bwd_weights"), "" before forward.
   std::string kernels() const;
 
