@@ -306,6 +306,38 @@ int main(int argc, char** argv) {
     }
   }
 
+  // The first conv on NHWC against padded blocks, alternated update by update so both see the same load.
+  {
+    nn::set_max_threads(threads);
+    Rng rng_a(2), rng_b(2);
+    nn::DrqEncoder a(spec, rng_a, Precision::kFp32, ConvLayout::kBlocked, true);
+    nn::DrqEncoder b(spec, rng_b, Precision::kFp32, ConvLayout::kBlocked, false);
+    auto step = [&](nn::DrqEncoder& e) {
+      e.forward(next_obs, batch);
+      e.forward(obs, batch);
+      e.backward(Matrix::Constant(batch, spec.output_dim(), 1e-4f));
+    };
+    std::vector<double> ta, tb, ca, cb;
+    const int reps = quick ? 4 : 8;
+    for (int i = 0; i < reps + 1; ++i) {
+      double start = now_ms(), cpu = cpu_ms();
+      step(a);
+      if (i > 0) ta.push_back(now_ms() - start), ca.push_back(cpu_ms() - cpu);
+      start = now_ms(), cpu = cpu_ms();
+      step(b);
+      if (i > 0) tb.push_back(now_ms() - start), cb.push_back(cpu_ms() - cpu);
+    }
+    for (auto* v : {&ta, &tb, &ca, &cb}) std::sort(v->begin(), v->end());
+    const size_t m = ta.size() / 2;
+    std::printf("\n== encoder only (2 forwards + backward), interleaved, %d thr: first conv NHWC %.1f ms (cpu %.1f),"
+                " first conv blocked %.1f ms (cpu %.1f)\n",
+                threads, ta[m], ca[m], tb[m], cb[m]);
+    records.push_back({"drqv2_encoder_interleaved_ms/first_nhwc/fp32", ta[m], "ms"});
+    records.push_back({"drqv2_encoder_interleaved_ms/first_blocked/fp32", tb[m], "ms"});
+    records.push_back({"drqv2_encoder_interleaved_cpu_ms/first_nhwc/fp32", ca[m], "ms"});
+    records.push_back({"drqv2_encoder_interleaved_cpu_ms/first_blocked/fp32", cb[m], "ms"});
+  }
+
   std::printf("\n== random shift (pad 4), batch %ld uint8 9x84x84\n", static_cast<long>(batch));
   {
     std::vector<uint8_t> out(obs.size());
