@@ -241,9 +241,9 @@ int main(int argc, char** argv) {
     ConvLayout layout;
     bool first_nhwc;
   };
-  // The default (blocked, chained, first conv on NHWC), the chain with a blocked first conv, and plain NCHW.
-  const Variant variants[] = {{"blocked", ConvLayout::kBlocked, true},
-                              {"blocked_first_blocked", ConvLayout::kBlocked, false},
+  // The default (blocked, chained), the chain with the first conv on NHWC, and plain NCHW.
+  const Variant variants[] = {{"blocked", ConvLayout::kBlocked, false},
+                              {"blocked_first_nhwc", ConvLayout::kBlocked, true},
                               {"plain", ConvLayout::kPlain, false}};
   for (Precision p : precisions) {
     for (const Variant& v : variants) {
@@ -295,7 +295,7 @@ int main(int argc, char** argv) {
         records.push_back({"drqv2_encoder_peak_fraction/" + suffix, fraction, "fraction"});
         records.push_back({"drqv2_encoder_cpu_fraction/" + suffix, cpu_fraction, "fraction"});
         // The headline records: the default layout on all threads.
-        if (layout == ConvLayout::kBlocked && v.first_nhwc && t == threads) {
+        if (layout == ConvLayout::kBlocked && !v.first_nhwc && t == threads) {
           records.push_back({"drqv2_encoder_update_ms/" + nn::to_string(p), u.median, "ms"});
           records.push_back({"drqv2_encoder_peak_fraction/" + nn::to_string(p), fraction, "fraction"});
           records.push_back({"drqv2_encoder_cpu_fraction/" + nn::to_string(p), cpu_fraction, "fraction"});

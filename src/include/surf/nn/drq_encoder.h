@@ -38,9 +38,10 @@ class DrqEncoder {
  public:
   // Convs initialised orthogonal with gain sqrt(2), zero bias (DrQ-v2's weight_init).
   // Blocked fp32 chains the convs on oneDNN's layouts; first_conv_channels_last then runs the first conv
-  // on NHWC instead of channel blocks padded from 9 to 16 (docs/nn.md has the measurements).
+  // on NHWC instead of channel blocks padded from 9 to 16. Off by default: measured no faster here (the
+  // conv itself gains, the transposing scale pass and the second conv's reorders cost as much; docs/nn.md).
   DrqEncoder(const DrqEncoderSpec& spec, Rng& rng, Precision precision = Precision::kAuto,
-             ConvLayout layout = ConvLayout::kBlocked, bool first_conv_channels_last = true);
+             ConvLayout layout = ConvLayout::kBlocked, bool first_conv_channels_last = false);
   ~DrqEncoder();
   DrqEncoder(DrqEncoder&&) noexcept;
   DrqEncoder& operator=(DrqEncoder&&) noexcept;
