@@ -1,5 +1,7 @@
 #include "surf/loop/preference_learner.h"
 
+#include "surf/loop/ensemble_reward.h"
+
 #include "surf/reward/preference_score.h"
 
 #include <chrono>
@@ -74,40 +76,14 @@ void PreferenceLearner::add_step(const Eigen::VectorXf& obs, const Eigen::Vector
 }
 
 float PreferenceLearner::predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) {
-  step_features_.resize(1, obs_dim_ + action_dim_);
-  step_features_.leftCols(obs_dim_) = obs.transpose();
-  step_features_.rightCols(action_dim_) = action.transpose();
-  return ensemble_->predict(step_features_)(0);  // one unpadded row per member
+  return ensemble_reward(*ensemble_, obs, action, step_features_);
 }
 
 float PreferenceLearner::predict_with_bonus(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float& bonus) {
-  step_features_.resize(1, obs_dim_ + action_dim_);
-  step_features_.leftCols(obs_dim_) = obs.transpose();
-  step_features_.rightCols(action_dim_) = action.transpose();
-  Eigen::VectorXf mean, spread;
-  ensemble_->predict_mean_std(step_features_, mean, spread);
-  bonus = spread(0);
-  return mean(0);
+  return ensemble_reward(*ensemble_, obs, action, step_features_, &bonus);
 }
 
-void PreferenceLearner::relabel(rl::ReplayBuffer& buffer) {
-  if (buffer.has_bonus()) {  // RUNE: r_hat and the members' std together, over the whole buffer
-    buffer.relabel_with_bonus(
-        [this](const nn::Matrix& obs, const nn::Matrix& action, nn::Matrix& reward, nn::Matrix& bonus) {
-          reward.resize(obs.rows(), 1);
-          bonus.resize(obs.rows(), 1);
-          ensemble_->predict(obs.data(), action.data(), obs.rows(), reward.data(), bonus.data());
-        },
-        8192);
-    return;
-  }
-  buffer.relabel(
-      [this](const nn::Matrix& obs, const nn::Matrix& action, nn::Matrix& reward) {
-        reward.resize(obs.rows(), 1);
-        ensemble_->predict(obs.data(), action.data(), obs.rows(), reward.data());
-      },
-      8192);
-}
+void PreferenceLearner::relabel(rl::ReplayBuffer& buffer) { relabel_with_ensemble(*ensemble_, buffer); }
 
 FeedbackRoundStats PreferenceLearner::feedback_round(int max_queries, const std::deque<double>& recent_true_returns) {
   const reward::SegmentPairs& queries = begin_round(max_queries);

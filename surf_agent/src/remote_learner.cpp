@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "surf/common/check.h"
+#include "surf/loop/ensemble_reward.h"
 #include "surf/nn/serialize.h"
 #include "surf/loop/preference_learner.h"
 #include "surf_reward/message_conversion.h"
@@ -182,40 +183,13 @@ void RemoteLearner::load(const std::string& prefix) {
 }
 
 float RemoteLearner::predict(const Eigen::VectorXf& obs, const Eigen::VectorXf& action) {
-  step_features_.resize(1, obs_dim_ + action_dim_);
-  step_features_.leftCols(obs_dim_) = obs.transpose();
-  step_features_.rightCols(action_dim_) = action.transpose();
-  return ensemble_->predict(step_features_)(0);
+  return surf::ensemble_reward(*ensemble_, obs, action, step_features_);
 }
 
 float RemoteLearner::predict_with_bonus(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float& bonus) {
-  step_features_.resize(1, obs_dim_ + action_dim_);
-  step_features_.leftCols(obs_dim_) = obs.transpose();
-  step_features_.rightCols(action_dim_) = action.transpose();
-  Eigen::VectorXf mean, spread;
-  ensemble_->predict_mean_std(step_features_, mean, spread);
-  bonus = spread(0);
-  return mean(0);
+  return surf::ensemble_reward(*ensemble_, obs, action, step_features_, &bonus);
 }
 
-void RemoteLearner::relabel(surf::rl::ReplayBuffer& buffer) {
-  if (buffer.has_bonus()) {  // RUNE: r_hat and the members' std, as PreferenceLearner::relabel
-    buffer.relabel_with_bonus(
-        [this](const surf::nn::Matrix& obs, const surf::nn::Matrix& action, surf::nn::Matrix& reward,
-               surf::nn::Matrix& bonus) {
-          reward.resize(obs.rows(), 1);
-          bonus.resize(obs.rows(), 1);
-          ensemble_->predict(obs.data(), action.data(), obs.rows(), reward.data(), bonus.data());
-        },
-        8192);
-    return;
-  }
-  buffer.relabel(
-      [this](const surf::nn::Matrix& obs, const surf::nn::Matrix& action, surf::nn::Matrix& reward) {
-        reward.resize(obs.rows(), 1);
-        ensemble_->predict(obs.data(), action.data(), obs.rows(), reward.data());
-      },
-      8192);
-}
+void RemoteLearner::relabel(surf::rl::ReplayBuffer& buffer) { surf::relabel_with_ensemble(*ensemble_, buffer); }
 
 }  // namespace surf_agent
