@@ -1,7 +1,8 @@
 // surf_bench_pixels: the DrQ-v2 pixel encoder + trunk on this machine: one update's encoder work at batch 256
 // (fp32; bf16 where oneDNN has bf16 convolutions), its GFLOP and fraction of the matmul peak measured in the
-// same run, each conv layer's three primitives in both layouts, and the random shift.
-// Usage: surf_bench_pixels [--json FILE] [--quick] [--threads N] [--batch N]
+// same run, each conv layer's three primitives in both layouts, the random shift, and one full DrQ-v2 agent
+// update (encoder + actor + critic + target, surf/rl/drqv2.h) with its GFLOP and fraction of that peak.
+// Usage: surf_bench_pixels [--json FILE] [--quick] [--threads N] [--batch N] [--agent-only]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -21,6 +22,7 @@
 #include "surf/nn/random_shift.h"
 #include "surf/nn/threading.h"
 #include "surf/nn/trunk.h"
+#include "surf/rl/drqv2.h"
 
 using namespace surf;
 using bench::Record;
@@ -115,13 +117,15 @@ std::vector<uint8_t> random_frames(size_t bytes, Rng& rng) {
 
 void usage() {
   std::printf(
-      "usage: surf_bench_pixels [--json FILE] [--quick] [--threads N] [--batch N]\n"
+      "usage: surf_bench_pixels [--json FILE] [--quick] [--threads N] [--batch N] [--agent-only]\n"
       "  Measures the DrQ-v2 encoder (9x84x84 -> 4 convs -> 39200) + trunk (-> LayerNorm -> tanh, 50) on this\n"
       "  machine: the oneDNN matmul peak (as surf_bench_nn), each conv layer's forward / backward-data /\n"
       "  backward-weights in the plain (NCHW) and blocked layouts, one update's encoder work (2 forwards, trunk\n"
       "  forward + backward, encoder backward, Adam) per layout and precision with its GFLOP and fraction of\n"
       "  the peak, the same on one thread, and the random shift. --batch (default 256, DrQ-v2's) sets the\n"
-      "  batch; --quick fewer repetitions; --threads N caps threads per product.\n");
+      "  batch; --quick fewer repetitions; --threads N caps threads per product. Then one full DrQ-v2 agent\n"
+      "  update (fp32; walker's action dim 6) against the same peak; --agent-only measures the peak and that\n"
+      "  update alone.\n");
 }
 
 }  // namespace
@@ -130,6 +134,7 @@ int main(int argc, char** argv) {
   std::string json_path;
   bool quick = false;
   int64_t batch = 256;
+  bool agent_only = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
       usage();
@@ -140,6 +145,8 @@ int main(int argc, char** argv) {
       quick = true;
     } else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
       nn::set_max_threads(std::max(1, std::atoi(argv[++i])));
+    } else if (!std::strcmp(argv[i], "--agent-only")) {
+      agent_only = true;
     } else if (!std::strcmp(argv[i], "--batch") && i + 1 < argc) {
       batch = std::max(1, std::atoi(argv[++i]));
     } else {
@@ -181,6 +188,66 @@ int main(int argc, char** argv) {
     std::printf("  %-5s %8.1f GFLOP per CPU-second on one thread (2048^3, process CPU time)\n",
                 nn::to_string(p).c_str(), cpu_peak[i]);
   }
+
+  auto finish = [&] {
+    std::printf("\nload average (1 min) at the end: %s\n", bench::load_average().c_str());
+    if (!json_path.empty()) {
+      try {
+        bench::write_json(json_path, records);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "surf_bench_pixels: %s\n", e.what());
+        return 1;
+      }
+    }
+    return 0;
+  };
+
+  // One full agent update: shifts, encoder on next_obs and obs, target, critic + encoder step, actor step,
+  // Polyak. fp32 only (the agent refuses bf16). The batch is random data: the arithmetic does not depend on it.
+  {
+    rl::DrqV2Config config;
+    config.action_dim = 6;
+    config.batch = static_cast<int>(batch);
+    rl::DrqV2Agent agent(config, 1);
+    rl::FrameBatch fb;
+    fb.size = static_cast<int>(batch);
+    Rng data(4);
+    const size_t bytes = static_cast<size_t>(config.encoder.input_size() * batch);
+    fb.obs = random_frames(bytes, data);
+    fb.next_obs = random_frames(bytes, data);
+    fb.action.resize(batch, config.action_dim);
+    for (int64_t i = 0; i < fb.action.size(); ++i) fb.action.data()[i] = static_cast<float>(data.uniform(-1, 1));
+    fb.reward.resize(batch, 1);
+    for (int64_t i = 0; i < batch; ++i) fb.reward(i, 0) = static_cast<float>(data.normal());
+    fb.discount = Matrix::Constant(batch, 1, 0.99f);
+    const double flop = agent.update_flop(batch);
+    double phase[4] = {0, 0, 0, 0};  // encode (shifts + 2 encoder forwards + target), critic, actor, polyak
+    int calls = 0, counted = 0;
+    int64_t step = 0;
+    const Timing u = time_it(1, quick ? 3 : 5, [&] {
+      const rl::DrqV2UpdateStats s = agent.update(fb, step);
+      step += config.update_every;
+      if (++calls > 1) {  // the first call is the warm-up
+        phase[0] += s.ms_encode, phase[1] += s.ms_critic, phase[2] += s.ms_actor, phase[3] += s.ms_polyak;
+        ++counted;
+      }
+    });
+    for (double& x : phase) x /= std::max(1, counted);
+    const int fp32 = static_cast<int>(Precision::kFp32);
+    const double fraction = flop / (u.median * 1e-3) / 1e9 / peak[fp32];
+    const double cpu_fraction = flop / (u.cpu_median * 1e-3) / 1e9 / cpu_peak[fp32];
+    std::printf("\n== one DrQ-v2 agent update, batch %ld, fp32, %d thr: %.1f GFLOP\n"
+                "  %8.1f ms (best %.1f, cpu %.1f)  %5.1f%% of peak, %5.1f%% per cpu-s"
+                "  [shift + encode + target %.1f / critic + encoder step %.1f / actor %.1f / polyak %.1f ms]\n",
+                static_cast<long>(batch), threads, flop / 1e9, u.median, u.best, u.cpu_median, 100 * fraction,
+                100 * cpu_fraction, phase[0], phase[1], phase[2], phase[3]);
+    records.push_back({"drqv2_update_gflop", flop / 1e9, "GFLOP"});
+    records.push_back({"drqv2_update_ms/fp32", u.median, "ms"});
+    records.push_back({"drqv2_update_cpu_ms/fp32", u.cpu_median, "ms"});
+    records.push_back({"drqv2_update_peak_fraction/fp32", fraction, "fraction"});
+    records.push_back({"drqv2_update_cpu_fraction/fp32", cpu_fraction, "fraction"});
+  }
+  if (agent_only) return finish();
 
   const nn::DrqEncoderSpec spec;
   const int features = 50;
@@ -347,14 +414,5 @@ int main(int argc, char** argv) {
     std::printf("  %.2f ms (best %.2f)\n", s.median, s.best);
     records.push_back({"random_shift_ms/b" + std::to_string(batch), s.median, "ms"});
   }
-  std::printf("\nload average (1 min) at the end: %s\n", bench::load_average().c_str());
-  if (!json_path.empty()) {
-    try {
-      bench::write_json(json_path, records);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "surf_bench_pixels: %s\n", e.what());
-      return 1;
-    }
-  }
-  return 0;
+  return finish();
 }
