@@ -155,8 +155,12 @@ TEST(DrqV2Test, SameSeedSameBatchesByteIdenticalCheckpointsAndResumeContinuesIde
   DrqV2Config wider = c;
   wider.hidden = 65;
   DrqV2Agent mismatched(wider, 1);
+  const std::string pm = temp_path("m"), pm2 = temp_path("m2");
+  mismatched.save(pm);
   EXPECT_THROW(mismatched.load(pa), std::runtime_error);
-  for (const std::string& p : {pa, pb, po, pr}) std::remove(p.c_str());
+  mismatched.save(pm2);
+  EXPECT_EQ(file_bytes(pm2), file_bytes(pm));  // a refused load leaves the agent as it was
+  for (const std::string& p : {pa, pb, po, pr, pm, pm2}) std::remove(p.c_str());
 }
 
 TEST(DrqV2Test, TargetCriticIsPolyakAveragedIncludingItsTrunk) {

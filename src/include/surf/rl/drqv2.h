@@ -31,6 +31,7 @@ struct DrqV2Config {
   int64_t std_duration = 100000;
   float stddev_clip = 0.3f;  // noise clip of the target and actor samples (acting uses none)
   int64_t num_expl_steps = 2000;  // uniform random actions before this agent step (not in eval)
+  // (DrQ-v2 also makes no update before agent step 2000 = num_seed_frames / 2: the loop decides that.)
   int update_every = 2;           // update() acts when step % update_every == 0
   int shift_pad = 4;              // random shift: replicate-pad, integer crop
   // Sampling settings the agent does not apply itself (the FrameReplay does: its batch carries γ^n as the
