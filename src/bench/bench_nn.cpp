@@ -1,5 +1,6 @@
 // surf_bench_nn: matmul peak, MLP training-step throughput and SAC update time, fp32 and bf16.
 // Usage: surf_bench_nn [--json FILE] [--quick] [--threads N]
+#include "bench_timing.h"
 #include "bench_report.h"
 #include "roofline.h"
 #include <algorithm>
@@ -29,37 +30,10 @@ namespace {
 
 using bench::Record;
 
-double now_ms() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
-// CPU time of the whole process (all threads), ms: on a shared machine, for single-threaded work, a better
-// estimate of the uncontended time than the wall clock.
-double cpu_ms() {
-  timespec t;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
-
-// Best (minimum) and median wall time and median CPU time of `reps` timed calls after `warmup` untimed ones,
-// ms.
-struct Timing {
-  double best, median, cpu_median;
-};
-Timing time_it(int warmup, int reps, const std::function<void()>& f) {
-  for (int i = 0; i < warmup; ++i) f();
-  std::vector<double> times, cpu;
-  for (int i = 0; i < reps; ++i) {
-    const double start = now_ms(), cpu_start = cpu_ms();
-    f();
-    times.push_back(now_ms() - start);
-    cpu.push_back(cpu_ms() - cpu_start);
-  }
-  std::sort(times.begin(), times.end());
-  std::sort(cpu.begin(), cpu.end());
-  return {times.front(), times[times.size() / 2], cpu[cpu.size() / 2]};
-}
+using bench::cpu_ms;
+using bench::now_ms;
+using bench::time_it;
+using bench::Timing;
 
 using bench::load_average;
 

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench_timing.h"
 #include "bench_report.h"
 #include "nn/conv_primitives.h"
 #include "roofline.h"
@@ -32,33 +33,10 @@ using nn::Precision;
 
 namespace {
 
-double now_ms() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-double cpu_ms() {
-  timespec t;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
-
-struct Timing {
-  double best, median, cpu_median;
-};
-
-Timing time_it(int warmup, int reps, const std::function<void()>& f) {
-  for (int i = 0; i < warmup; ++i) f();
-  std::vector<double> wall, cpu;
-  for (int i = 0; i < reps; ++i) {
-    const double start = now_ms(), cpu_start = cpu_ms();
-    f();
-    wall.push_back(now_ms() - start);
-    cpu.push_back(cpu_ms() - cpu_start);
-  }
-  std::sort(wall.begin(), wall.end());
-  std::sort(cpu.begin(), cpu.end());
-  return {wall.front(), wall[wall.size() / 2], cpu[cpu.size() / 2]};
-}
+using bench::cpu_ms;
+using bench::now_ms;
+using bench::time_it;
+using bench::Timing;
 
 // FLOP of the encoder work of one DrQ-v2 update (spec §2 step 1-2): encoder forward on next_obs (no
 // gradient) and on obs, the critic trunk forward and backward (weight and input gradients), the encoder
