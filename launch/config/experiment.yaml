@@ -8,7 +8,7 @@ default_preset: fast         # the preset of a run that names none (scripts/run,
 
 defaults:
   task: walker-walk          # walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run|mw-<name>
-  method: surf               # sac (true reward) | pebble | surf | qpa (= pebble + the values of methods.qpa below)
+  method: surf               # sac (true reward) | pebble | surf | qpa | ppe (= pebble + the values of methods.<name> below)
   seed: 12345                # the B-Pref / SURF README seed
   steps: 500000              # total environment steps (num_train_steps)
   precision: auto            # auto (bf16 where the CPU has it, else fp32) | fp32 | bf16, for every network
@@ -78,6 +78,19 @@ defaults:
     bonus: false             # critic target + beta_t * population std of the members' r_hat (reward.ensemble >= 2)
     beta0: 0.05              # beta_0
     decay: 1.0e-5            # rho: beta_t = beta0 * (1 - rho)^t, t = global environment step
+  ppe:                       # PPE, Zhu et al. NeurIPS 2025 (docs/ppe.md); ext and mdq need morse
+    morse: false             # train the Morse coverage net after each reward update, on the labelled pairs' steps
+    iterations: 200          # its Adam steps per round (App. F.2)
+    lambda: 5.0              # RBF kernel scale (Tab. 11)
+    uniform_actions: 10      # uniform actions per labelled state in the loss's negative term (our choice)
+    batch: 256               # labelled steps per Adam step (our choice)
+    lr: 3.0e-4               # Adam (our choice, the reward model's)
+    hidden: [256, 256, 256]  # ReLU layers (Tab. 11)
+    ext: false               # data collection with EXT (actor's Gaussian moved up dM/da) once the Morse net is trained
+    epsilon: 0.01            # EXT's KL bound to the actor (Tab. 11)
+    mdq: false               # mixture-distribution queries from the second round on (the first keeps the sampler)
+    kappa: 0.5               # share of pairs from uncovered segments (Tab. 11)
+    candidates: 10           # uniform candidate pairs per query that MDQ filters (QPA's draw)
 
 # Method presets: `method: <name>` applies these values on the defaults (before the task, preset and overrides).
 # Their reward learning is PEBBLE's (segments of feedback.segment steps); SURF combinations are `method: surf`
@@ -87,6 +100,11 @@ methods:
     feedback: {pool: 10, sampler: uniform}
     reward: {ensemble: 1}
     qpa: {augmentation: true, schedule: true, hybrid_replay: true, omega: 0.5}
+  ppe:                       # "PPE" of the paper = QPA + its three components (PPE §4)
+    feedback: {pool: 10, sampler: uniform}
+    reward: {ensemble: 1}
+    qpa: {augmentation: true, schedule: true, hybrid_replay: true, omega: 0.5}
+    ppe: {morse: true, ext: true, mdq: true}
 
 # Per-task settings (paper Table 1, SURF/B-Pref READMEs). The SURF README gives reward_update (surf_update) and
 # inv_label_ratio (unlabelled_ratio) for Walker (1000, 100) and Hammer (20, 10) only: cheetah and quadruped take
@@ -167,6 +185,7 @@ presets:
     sac: {hidden: [64, 64], batch: 64}
     reward: {hidden: [64, 64, 64], pebble_epochs: 5, surf_update: 20}
     qpa: {update: 40}
+    ppe: {iterations: 20, batch: 64, hidden: [64, 64]}
     schedule: {seed_steps: 200, unsup_steps: 800, eval_every: 1000, eval_episodes: 1, checkpoint_every: 0}
     feedback: {budget: 20, per_round: 10, interval: 1000}
     surf: {unlabelled_ratio: 10}

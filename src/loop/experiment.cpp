@@ -8,6 +8,7 @@
 #include "loop/experiment_state.h"
 #include "surf/common/check.h"
 #include "surf/loop/algorithm_configs.h"
+#include "surf/loop/proximal_behaviour.h"
 
 namespace surf {
 namespace {
@@ -67,6 +68,12 @@ Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
         entropy_->reward->compute(obs, replay_->observations(), reward);
       };
     }
+    if (config_.ppe.ext) {
+      require(learner_->coverage_model() != nullptr,
+              "experiment: ppe.ext needs the reward learner's Morse network, and this learner provides none (the "
+              "ROS graph's reward node does not publish it yet): run ppe.ext in process or set ppe.ext=false");
+      behaviour_ = std::make_unique<ProximalBehaviour>(config_);
+    }
   }
   start_time_ = now_seconds();
 }
@@ -114,7 +121,12 @@ void Experiment::feedback_round(ExperimentObserver* observer, int queries) {
   const FeedbackRoundStats round = learner_->feedback_round(queries, recent_true_returns_);
   time_.feedback_rounds += now_seconds() - start;
   learner_->set_progress_sink(nullptr);
+  refresh_behaviour();
   if (observer) observer->on_feedback_round(step_, round);
+}
+
+void Experiment::refresh_behaviour() {
+  if (behaviour_) behaviour_->refresh(*learner_->coverage_model());
 }
 
 rl::SacUpdateOptions Experiment::update_options(bool after_reset) const {
@@ -145,7 +157,10 @@ void Experiment::learning_block(ExperimentObserver* observer) {
     return;
   }
   const int64_t first_round_step = schedule_.first_step();
-  if (learner_->take_new_model()) learner_->relabel(*replay_);  // an asynchronous round has finished
+  if (learner_->take_new_model()) {  // an asynchronous round has finished
+    learner_->relabel(*replay_);
+    refresh_behaviour();
+  }
   const int queries = schedule_.queries(step_, learner_->total_feedback());
   if (step_ == first_round_step) {
     if (queries > 0) feedback_round(observer, queries);
@@ -178,6 +193,8 @@ void Experiment::step(ExperimentObserver* observer) {
   Eigen::VectorXf action(spec.action_dim);
   if (step_ < config_.schedule.seed_steps) {
     for (int i = 0; i < spec.action_dim; ++i) action[i] = static_cast<float>(rng_.uniform(-1.0, 1.0));
+  } else if (behaviour_ && behaviour_->active()) {
+    action = behaviour_->act(*agent_, obs_);  // PPE's EXT: from the first Morse fit on, never in evaluation
   } else {
     action = agent_->act(obs_, /*sample=*/true);
   }

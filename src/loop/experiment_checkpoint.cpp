@@ -9,6 +9,7 @@
 #include "surf/common/check.h"
 #include "surf/loop/experiment.h"
 #include "surf/loop/preference_learner.h"
+#include "surf/loop/proximal_behaviour.h"
 #include "surf/nn/serialize.h"
 
 namespace surf {
@@ -120,6 +121,7 @@ void Experiment::save_checkpoint(const std::string& folder, const std::string& n
   agent_->save(prefix + "agent.ckpt");
   replay_->save(prefix + "replay.ckpt");
   if (learner_) learner_->save(prefix);
+  if (behaviour_) behaviour_->save(prefix + "behaviour.ckpt");
   const auto files = checkpoint_files(tmp);
 
   nn::BinaryWriter out;
@@ -231,6 +233,10 @@ void Experiment::load_checkpoint(const std::string& requested) {
       replay_->size() == std::min(step, replay_->capacity()),
       str("checkpoint ", folder, ": replay buffer holds ", replay_->size(), " transitions at step ", step));
   if (learner_) learner_->load(folder + "/");
+  if (behaviour_) {
+    behaviour_->load(folder + "/behaviour.ckpt");
+    refresh_behaviour();
+  }
   if (has_task_state) task_->restore_state(task_state);
 
   rng_.engine() = engine;

@@ -194,6 +194,19 @@ ExperimentConfig read_config(const YAML::Node& root) {
   c.rune.bonus = r.get_or<bool>("rune.bonus", false);
   c.rune.beta0 = r.get_or<double>("rune.beta0", rune_off.beta0);
   c.rune.decay = r.get_or<double>("rune.decay", rune_off.decay);
+  const PpeSettings ppe_off;
+  c.ppe.morse = r.get_or<bool>("ppe.morse", false);
+  c.ppe.iterations = r.get_or<int>("ppe.iterations", ppe_off.iterations);
+  c.ppe.lambda = r.get_or<double>("ppe.lambda", ppe_off.lambda);
+  c.ppe.uniform_actions = r.get_or<int>("ppe.uniform_actions", ppe_off.uniform_actions);
+  c.ppe.batch = r.get_or<int>("ppe.batch", ppe_off.batch);
+  c.ppe.lr = r.get_or<double>("ppe.lr", ppe_off.lr);
+  c.ppe.hidden = r.get_or<std::vector<int>>("ppe.hidden", ppe_off.hidden);
+  c.ppe.ext = r.get_or<bool>("ppe.ext", false);
+  c.ppe.epsilon = r.get_or<double>("ppe.epsilon", ppe_off.epsilon);
+  c.ppe.mdq = r.get_or<bool>("ppe.mdq", false);
+  c.ppe.kappa = r.get_or<double>("ppe.kappa", ppe_off.kappa);
+  c.ppe.candidates = r.get_or<int>("ppe.candidates", ppe_off.candidates);
   r.require_all_consumed();
   return c;
 }
@@ -223,11 +236,13 @@ bool uses_disagreement(const std::string& sampler) {
 }  // namespace
 
 const std::vector<std::string>& known_methods() {
-  static const std::vector<std::string> methods = {"sac", "pebble", "surf", "qpa"};
+  static const std::vector<std::string> methods = {"sac", "pebble", "surf", "qpa", "ppe"};
   return methods;
 }
 
-std::string ExperimentConfig::learner_method() const { return method == "qpa" ? "pebble" : method; }
+std::string ExperimentConfig::learner_method() const {
+  return method == "qpa" || method == "ppe" ? "pebble" : method;
+}
 
 double RuneSettings::beta(int64_t step) const {
   return beta0 * std::pow(1.0 - decay, static_cast<double>(step));
@@ -279,6 +294,16 @@ void ExperimentConfig::validate() const {
           str("config: rune.bonus is the std over reward members: needs reward.ensemble >= 2 (got ", reward.ensemble,
               ")"));
   require(!rune.bonus || method != "sac", "config: rune.bonus needs a learnt reward (method pebble, surf or qpa)");
+  require(!ppe.morse || method != "sac", "config: ppe.morse needs labelled pairs (method pebble, surf, qpa or ppe)");
+  require(!ppe.ext || ppe.morse, "config: ppe.ext moves the actor up the Morse network's uncertainty: needs ppe.morse");
+  require(!ppe.mdq || ppe.morse, "config: ppe.mdq scores segments with the Morse network: needs ppe.morse");
+  require(ppe.iterations > 0 && ppe.batch > 0 && ppe.uniform_actions > 0 && ppe.lr > 0 && ppe.lambda > 0,
+          "config: ppe.iterations, ppe.batch, ppe.uniform_actions, ppe.lr and ppe.lambda must be > 0");
+  require(!ppe.hidden.empty(), "config: ppe.hidden needs at least one layer");
+  for (int h : ppe.hidden) require(h > 0, "config: ppe.hidden sizes must be > 0");
+  require(ppe.epsilon > 0, "config: ppe.epsilon (EXT's KL bound) must be > 0");
+  require(ppe.kappa >= 0 && ppe.kappa <= 1, "config: ppe.kappa (MDQ's share of uncovered pairs) must lie in [0, 1]");
+  require(ppe.candidates >= 2, "config: ppe.candidates (candidate pairs per MDQ query) must be >= 2");
 }
 
 std::string ExperimentConfig::to_yaml() const {
@@ -348,6 +373,20 @@ std::string ExperimentConfig::to_yaml() const {
   out << YAML::Key << "bonus" << YAML::Value << rune.bonus;
   out << YAML::Key << "beta0" << YAML::Value << rune.beta0;
   out << YAML::Key << "decay" << YAML::Value << rune.decay << YAML::EndMap;
+  out << YAML::Key << "ppe" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "morse" << YAML::Value << ppe.morse;
+  out << YAML::Key << "iterations" << YAML::Value << ppe.iterations;
+  out << YAML::Key << "lambda" << YAML::Value << ppe.lambda;
+  out << YAML::Key << "uniform_actions" << YAML::Value << ppe.uniform_actions;
+  out << YAML::Key << "batch" << YAML::Value << ppe.batch;
+  out << YAML::Key << "lr" << YAML::Value << ppe.lr;
+  out << YAML::Key << "hidden" << YAML::Value;
+  seq(ppe.hidden);
+  out << YAML::Key << "ext" << YAML::Value << ppe.ext;
+  out << YAML::Key << "epsilon" << YAML::Value << ppe.epsilon;
+  out << YAML::Key << "mdq" << YAML::Value << ppe.mdq;
+  out << YAML::Key << "kappa" << YAML::Value << ppe.kappa;
+  out << YAML::Key << "candidates" << YAML::Value << ppe.candidates << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

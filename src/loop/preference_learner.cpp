@@ -66,6 +66,7 @@ PreferenceLearner::PreferenceLearner(const ExperimentConfig& config, int obs_dim
           str("segments of ", segment_length_, " steps do not fit episodes of ", episode_length));
   Rng init(rng_.split());
   ensemble_ = std::make_unique<reward::RewardEnsemble>(reward_ensemble_config(config, obs_dim, action_dim), init);
+  if (config.ppe.morse) coverage_ = std::make_unique<PpeCoverage>(config, obs_dim, action_dim, stream_seed);
 }
 
 void PreferenceLearner::add_step(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float true_reward,
@@ -144,7 +145,10 @@ const reward::SegmentPairs& PreferenceLearner::begin_round(int max_queries) {
   sampling.scheme = scheme_;
   sampling.segment_length = segment_length_;
   sampling.large_batch = config_.feedback.oversampling;
-  open_queries_ = reward::sample_queries(episodes_, *ensemble_, labelled_, sampling, max_queries, rounds_ == 0, rng_);
+  if (coverage_ && coverage_->replaces_sampler())  // PPE's MDQ; the first round (no labels yet) keeps the sampler
+    open_queries_ = coverage_->queries(episodes_, segment_length_, max_queries, rng_);
+  else
+    open_queries_ = reward::sample_queries(episodes_, *ensemble_, labelled_, sampling, max_queries, rounds_ == 0, rng_);
   round_open_ = true;
   return open_queries_;
 }
@@ -210,6 +214,7 @@ FeedbackRoundStats PreferenceLearner::complete_round(const std::vector<teacher::
       u.progress = progress;
       stats.update = reward::pebble_update(*ensemble_, labelled_, u, rng_);
     }
+    if (coverage_) coverage_->train(labelled_);  // PPE App. F.2: after the reward update
   }
   if (score) stats.model_accuracy_after = reward::score_preferences(*ensemble_, score_pairs).accuracy;
   ++rounds_;
@@ -227,6 +232,7 @@ void PreferenceLearner::save(const std::string& prefix) const {
   labelled_.save(prefix + "labelled_pairs.ckpt");
   if (surf_) unlabelled_.save(prefix + "unlabelled_pairs.ckpt");
   episodes_.save(prefix + "episodes.ckpt");
+  if (coverage_) coverage_->save(prefix + "morse.ckpt");
   nn::BinaryWriter out;
   out.text("method", config_.method);
   out.i64("obs_dim", obs_dim_);
@@ -270,6 +276,7 @@ void PreferenceLearner::load(const std::string& prefix) {
   labelled_.load(prefix + "labelled_pairs.ckpt");
   if (surf_) unlabelled_.load(prefix + "unlabelled_pairs.ckpt");
   episodes_.load(prefix + "episodes.ckpt");
+  if (coverage_) coverage_->load(prefix + "morse.ckpt");
   rng_.engine() = engine;
   rounds_ = static_cast<int>(rounds);
   total_feedback_ = static_cast<int>(total);

@@ -19,6 +19,8 @@
 
 namespace surf {
 
+class ProximalBehaviour;
+
 struct EpisodeSummary {
   int64_t step = 0;          // environment steps when the episode ended
   int episode = 0;           // 0-based
@@ -145,6 +147,8 @@ class Experiment {
   // The learner when it runs in this process (the default), else null.
   PreferenceLearner* in_process_learner() { return dynamic_cast<PreferenceLearner*>(learner_.get()); }
   const rl::ReplayBuffer& replay() const { return *replay_; }
+  // PPE's EXT behaviour policy (null without ppe.ext).
+  const ProximalBehaviour* behaviour() const { return behaviour_.get(); }
 
  private:
   void begin_episode(ExperimentObserver* observer);
@@ -152,6 +156,8 @@ class Experiment {
   // One feedback round of the schedule's size at this step, reported to the observer.
   void feedback_round(ExperimentObserver* observer, int queries);
   bool uses_preferences() const { return learner_ != nullptr; }
+  // EXT takes a copy of the learner's Morse network whenever a new model is installed.
+  void refresh_behaviour();
 
   ExperimentConfig config_;
   FeedbackSchedule schedule_;
@@ -161,6 +167,7 @@ class Experiment {
   std::unique_ptr<rl::Sac> agent_;
   std::unique_ptr<rl::ReplayBuffer> replay_;
   std::unique_ptr<RewardLearning> learner_;
+  std::unique_ptr<ProximalBehaviour> behaviour_;
   rl::IntrinsicReward intrinsic_;
   struct EntropyState;
   std::unique_ptr<EntropyState> entropy_;

@@ -75,6 +75,22 @@ struct RuneSettings {
   double beta(int64_t step) const;
 };
 
+// PPE's components (docs/ppe.md): the Morse coverage net, the EXT behaviour policy, MDQ queries; all off.
+struct PpeSettings {
+  bool morse = false;         // train the Morse network after each reward update, on the labelled pairs' steps
+  int iterations = 200;       // Adam steps per round (PPE App. F.2)
+  double lambda = 5.0;        // kernel scale
+  int uniform_actions = 10;   // uniform actions per state in the loss's negative term
+  int batch = 256;            // labelled steps per Adam step
+  double lr = 3e-4;
+  std::vector<int> hidden = {256, 256, 256};
+  bool ext = false;           // EXT behaviour policy for data collection once the Morse net is trained
+  double epsilon = 0.01;      // KL bound of EXT
+  bool mdq = false;           // mixture-distribution queries from the second round on
+  double kappa = 0.5;         // share of P_out pairs
+  int candidates = 10;        // uniform candidate pairs per query that MDQ filters
+};
+
 struct ExperimentConfig {
   std::string task, method, precision, results_dir, preset;
   uint64_t seed = 0;
@@ -86,9 +102,10 @@ struct ExperimentConfig {
   SurfSettings surf;
   QpaSettings qpa;
   RuneSettings rune;
+  PpeSettings ppe;
 
   // The reward learning a method runs: "sac" (none), "pebble" or "surf". Method presets map to their base:
-  // qpa -> pebble (its other differences are the option values of `methods.qpa` in the yaml).
+  // qpa, ppe -> pebble (their other differences are the option values of `methods.qpa` in the yaml).
   std::string learner_method() const;
   // The resolved configuration as yaml (written to each results folder and published by the nodes).
   std::string to_yaml() const;

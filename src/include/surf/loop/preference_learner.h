@@ -11,6 +11,7 @@
 #include "surf/common/segment_geometry.h"
 #include "surf/loop/algorithm_configs.h"
 #include "surf/loop/experiment_config.h"
+#include "surf/loop/ppe_coverage.h"
 #include "surf/loop/reward_learning.h"
 #include "surf/reward/episode_store.h"
 #include "surf/reward/pair_store.h"
@@ -66,6 +67,9 @@ class PreferenceLearner : public RewardLearning {
   const reward::EpisodeStore& episodes() const { return episodes_; }
   reward::RewardEnsemble& ensemble() { return *ensemble_; }
   const reward::PairStore& labelled() const { return labelled_; }
+  // PPE's Morse network (null without ppe.morse) and the MDQ side of the learner.
+  const reward::MorseNetwork* coverage_model() const override { return coverage_ ? &coverage_->morse() : nullptr; }
+  const PpeCoverage* coverage() const { return coverage_.get(); }
 
   // Reward model + labelled / unlabelled pairs + episode store + learner.ckpt (random stream, counters),
   // under `prefix` (prefix + "reward.ckpt", ...). Not while a round is open.
@@ -85,6 +89,7 @@ class PreferenceLearner : public RewardLearning {
   reward::PairStore labelled_, unlabelled_;
   teacher::ScriptedTeacher teacher_;
   reward::QueryScheme scheme_;
+  std::unique_ptr<PpeCoverage> coverage_;  // ppe.morse only
   int rounds_ = 0, total_feedback_ = 0, labelled_feedback_ = 0;
   bool round_open_ = false;
   reward::SegmentPairs open_queries_;

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "surf/reward/morse_network.h"
 #include "surf/reward/reward_update.h"
 #include "surf/rl/replay_buffer.h"
 
@@ -70,6 +71,8 @@ class RewardLearning {
   // Asynchronous learners: true once when a model trained since the last call has been installed (the loop then
   // relabels the replay buffer). In process and synchronous: always false.
   virtual bool take_new_model() { return false; }
+  // PPE: the Morse network as of the last installed model, for EXT (null: this learner provides none).
+  virtual const reward::MorseNetwork* coverage_model() const { return nullptr; }
   virtual int rounds() const = 0;
   virtual int total_feedback() const = 0;
   virtual int labelled_feedback() const = 0;
