@@ -144,7 +144,11 @@ INSTANTIATE_TEST_SUITE_P(
                       ResumeCase{"pebble", 600, 1100},   // in the state-entropy pre-training
                       ResumeCase{"qpa", 1500, 1900},     // QPA: hybrid replay, one member, crops
                       // RUNE's bonus column in the replay checkpoint
-                      ResumeCase{"surf", 1500, 1900, {"rune.bonus=true"}, "_rune"}),
+                      ResumeCase{"surf", 1500, 1900, {"rune.bonus=true"}, "_rune"},
+                      // PPE: the Morse net and its stream (morse.ckpt), EXT's stream (behaviour.ckpt), MDQ's
+                      // second round after the resume
+                      ResumeCase{"ppe", 1500, 1900},
+                      ResumeCase{"surf", 1500, 2300, {"ppe.morse=true", "ppe.ext=true", "ppe.mdq=true"}, "_ppe"}),
     [](const ::testing::TestParamInfo<ResumeCase>& info) {
       return info.param.method + info.param.tag + "_at_" + std::to_string(info.param.checkpoint);
     });
