@@ -235,6 +235,15 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     EXPECT_TRUE(read_file(folder + "/checkpoint/reward.ckpt") == read_file(reference + "/checkpoint/reward.ckpt"))
         << "the reward models differ after the run";
   }
+  // Learner files that live only in reward_node's folder (e.g. PPE's morse.ckpt), against the in-process run's.
+  std::string reward_node_files;
+  ros::NodeHandle("~").getParam("reward_node_files", reward_node_files);
+  std::istringstream names(reward_node_files);
+  for (std::string name; names >> name;) {
+    const std::string graph_file = read_file(folder + "/reward_node/" + name);
+    EXPECT_FALSE(graph_file.empty()) << name << " missing in reward_node/";
+    EXPECT_TRUE(graph_file == read_file(reference + "/checkpoint/" + name)) << name << " differs after the run";
+  }
 }
 
 }  // namespace
