@@ -91,26 +91,31 @@ std::vector<std::string> parse_name_list(const std::string& text) {
   return out;
 }
 
+int64_t parse_positive(const std::string& flag, const std::string& text) {
+  size_t used = 0;
+  long long value = 0;
+  try {
+    value = std::stoll(text, &used);
+  } catch (const std::exception&) {  // not a number at all, or out of range
+    used = 0;
+  }
+  require(used == text.size() && used > 0 && value > 0, str(flag, ": '", text, "' is not a positive integer"));
+  return value;
+}
+
 std::vector<int> parse_int_list(const std::string& text) {
   std::vector<int> out;
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ',')) {
-    size_t used = 0;
-    const int value = std::stoi(item, &used);
-    require(used == item.size() && value > 0, str("--labels: '", item, "' is not a positive integer"));
-    out.push_back(value);
+    const int64_t value = parse_positive("--labels", item);
+    require(value <= 1000000, str("--labels: ", value, " is more than 1000000"));
+    out.push_back(static_cast<int>(value));
   }
   require(!out.empty(), "--labels: empty list");
   return out;
 }
 
-int64_t parse_positive(const std::string& flag, const std::string& text) {
-  size_t used = 0;
-  const long long value = std::stoll(text, &used);
-  require(used == text.size() && value > 0, str(flag, ": '", text, "' is not a positive integer"));
-  return value;
-}
 
 Options parse_options(int argc, char** argv, bool& help) {
   Options o;
