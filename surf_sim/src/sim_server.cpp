@@ -83,7 +83,8 @@ SimServer::SimServer(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   if (!renderer_->available())
     ROS_ERROR("sim_node: no renderer (~render will refuse every call): %s",
               renderer_->unavailable_reason().c_str());
-  if (publish_clock_) clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  // A deep queue: on a loaded machine the sending thread lags behind fast steps, and a queue of 10 dropped clocks.
+  if (publish_clock_) clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 1000);
   info_srv_ = private_nh.advertiseService("info", &SimServer::info, this);
   reset_srv_ = private_nh.advertiseService("reset", &SimServer::reset, this);
   step_srv_ = private_nh.advertiseService("step", &SimServer::step, this);

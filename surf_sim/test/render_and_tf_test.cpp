@@ -225,6 +225,21 @@ TEST_F(SimRenderTf, PublishesBodyFramesStampedWithTheSimulatedTime) {
          ros::WallTime::now() < deadline)
     ros::WallDuration(0.05).sleep();
   ros::WallDuration(0.3).sleep();  // let the listener's own subscription connect too
+  // A message published before a subscriber's link has finished its handshake is lost (ROS 1 topics): step until
+  // one /clock arrives, so that every step counted below is received (on a loaded machine the first ones were not).
+  reset(36);
+  for (int k = 0; ros::WallTime::now() < deadline; ++k) {
+    step(action_at(k));
+    ros::WallDuration(0.05).sleep();
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!clocks.empty() && !torso_stamps.empty()) break;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    ASSERT_FALSE(clocks.empty()) << "no /clock message arrived";
+    clocks.clear();
+    torso_stamps.clear();
+  }
 
   reset(37);
   const int steps = 20;
