@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Summarise the JUnit XML files that catkin's run_tests leaves under a results folder.
 
-Prints every failing test case by name, then one closing line `N passed, N failed` (`, N skipped` when any).
+Prints every failing test case by name with the first lines of its message (so a CI log's tail says why), then one
+closing line `N passed, N failed` (`, N skipped` when any).
 Exit status: 0 when at least one test ran and none failed, 1 otherwise.
 
 Counting: each gtest / rosunit <testcase> is one test. A rostest wrapper file (rostest-*.xml) adds a test only when the
@@ -14,20 +15,35 @@ import sys
 import xml.etree.ElementTree as ET
 
 
+MESSAGE_LINES = 6
+
+
+def failure_message(element):
+    """The first lines of a <failure>/<error>: its message attribute, else its text (a traceback's last lines)."""
+    text = (element.get("message") or "").strip()
+    if not text:
+        lines = [l for l in (element.text or "").strip().splitlines() if l.strip()]
+        return lines[-MESSAGE_LINES:]
+    return text.splitlines()[:MESSAGE_LINES]
+
+
 def cases(path):
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as err:
-        yield ("%s (unreadable results: %s)" % (path, err), "failed")
+        yield ("%s (unreadable results: %s)" % (path, err), "failed", [])
         return
     for case in root.iter("testcase"):
         name = "%s.%s" % (case.get("classname", "?"), case.get("name", "?"))
-        if case.find("failure") is not None or case.find("error") is not None:
-            yield (name, "failed")
+        failure = case.find("failure")
+        if failure is None:
+            failure = case.find("error")
+        if failure is not None:
+            yield (name, "failed", failure_message(failure))
         elif case.find("skipped") is not None or case.get("status") == "notrun":
-            yield (name, "skipped")
+            yield (name, "skipped", [])
         else:
-            yield (name, "passed")
+            yield (name, "passed", [])
 
 
 def main():
@@ -44,14 +60,16 @@ def main():
             path = os.path.join(dirpath, name)
             package = os.path.relpath(dirpath, args.results_dir)
             wrapper = name.startswith("rostest-")
-            for case, status in cases(path):
+            for case, status, message in cases(path):
                 if wrapper and status != "failed":
                     continue
                 counts[status] += 1
                 if status == "failed":
-                    failures.append("%s: %s (%s)" % (package, case, name))
-    for line in failures:
+                    failures.append(("%s: %s (%s)" % (package, case, name), message))
+    for line, message in failures:
         print("FAILED  " + line)
+        for text in message:
+            print("        | " + text[:300])
     total = counts["passed"] + counts["failed"]
     summary = "%d passed, %d failed" % (counts["passed"], counts["failed"])
     if counts["skipped"]:
