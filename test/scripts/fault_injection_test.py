@@ -4,8 +4,8 @@ checkpoints every 500 steps and after each feedback round, transitions in batche
 test/launch/fault_injection_graph.launch, compared with the same run in one process.
 
 - One run per node (sim_node, agent_node, reward_node, scripted_teacher): the node is SIGKILLed when the run reaches
-  each of two seeded steps (one before round 0 at step 1000, one between the rounds) and a third time while round 1
-  (step 2000) is open. reward_node, the teacher and sim_node are respawned by the launch (the agent puts a
+  each of two seeded steps (one before round 0 at step 1000 and after the first checkpoint, one between the rounds) and a third time while round 1
+  (step 2000) is open (the graph's teacher holds each round 1.5 s, so the round is seen open). reward_node, the teacher and sim_node are respawned by the launch (the agent puts a
   new sim_node into its last state); agent_node is restarted by this test with ~resume (as a user would with
   `rosrun surf_agent agent_node __name:=agent_node _resume:=<run>`), and continues from its checkpoint.
 - One run whose whole launch gets SIGTERM at a seeded step, resumed with `experiment.launch resume:=<run>`.
@@ -60,10 +60,11 @@ def stop(process, sig=signal.SIGINT, grace=30.0):
 
 
 def fault_steps(name):
-    """Two seeded steps (one in [300, 900), one in [1200, 1800): between the smoke run's rounds at steps 1000 and
-    2000) for the first two faults; the third hits while round 1 (step 2000) is open."""
+    """Two seeded steps (one in [550, 950): after the first checkpoint at step 500, which a killed agent needs to resume
+    from, and before round 0 at step 1000; one in [1200, 1800): between the rounds) for the first two faults; the
+    third hits while round 1 (step 2000) is open."""
     rng = random.Random("%d-%s" % (SEED, name))
-    return [rng.randrange(300, 900, 10), rng.randrange(1200, 1800, 10)]
+    return [rng.randrange(550, 950, 10), rng.randrange(1200, 1800, 10)]
 
 
 class FaultInjection(unittest.TestCase):
@@ -81,11 +82,7 @@ class FaultInjection(unittest.TestCase):
         def on_learner(m):
             with cls.lock:
                 cls.learner = m
-                # The third fault: at once, from this callback, when round 1's queries are out (the round lasts
-                # only a fraction of a second in a smoke run).
-                if cls.armed is not None and m.round_open and m.feedback_round == 1:
-                    os.kill(cls.armed, signal.SIGKILL)
-                    cls.killed_in_round, cls.armed = cls.armed, None
+                cls.fire_if_round_open()
 
         def on_round(m):
             with cls.lock:
@@ -103,6 +100,17 @@ class FaultInjection(unittest.TestCase):
                         "--commit", "test", "--set", "schedule.checkpoint_every=500", "--progress-every", "0",
                         "--out", cls.reference], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
         cls.rows = []
+
+    @classmethod
+    def fire_if_round_open(cls):
+        """The third fault (the lock held): kill the armed node at once if the latest learner status shows round 1
+        open. Called from the status callback and right after arming: on a quiet machine round 1 can open while the
+        test still waits for the node of the second fault to come back, and no further status may arrive before the
+        round ends (CI of 2026-12-17)."""
+        m = cls.learner
+        if cls.armed is not None and m is not None and m.round_open and m.feedback_round == 1:
+            os.kill(cls.armed, signal.SIGKILL)
+            cls.killed_in_round, cls.armed = cls.armed, None
 
     @classmethod
     def tearDownClass(cls):
@@ -186,8 +194,10 @@ class FaultInjection(unittest.TestCase):
         node = NODES[name]
         agent = None
         points = fault_steps(name)
+        hit_steps = []
         for k, step in enumerate(points):
-            self.wait_for(lambda s, _: s is not None and s.step >= step and not s.finished, "step %d" % step)
+            hit_steps.append(self.wait_for(lambda s, _: s is not None and s.step >= step and not s.finished,
+                                           "step %d" % step).step)
             old = self.pid(node)
             self.assertIsNotNone(old, node + " is not running")
             os.kill(old, signal.SIGKILL)
@@ -201,11 +211,16 @@ class FaultInjection(unittest.TestCase):
         old = self.pid(node)
         with self.lock:
             type(self).armed = old
+            type(self).fire_if_round_open()
         self.wait_for(lambda s, _: self.killed_in_round is not None or (s is not None and s.step > 2000),
                       "round 1 to open")
         with self.lock:
             hit, type(self).armed, type(self).killed_in_round = self.killed_in_round, None, None
         self.assertIsNotNone(hit, "round 1 was over before it was seen open: the fault inside a round was not injected")
+        # The first two faults must land where they are meant to (before round 0, between the rounds): the status
+        # shows the step the run had reached when the node was killed.
+        self.assertLess(hit_steps[0], 1000, "the first fault came after round 0 (at step %d)" % hit_steps[0])
+        self.assertTrue(1000 < hit_steps[1] < 2000, "the second fault was not between the rounds (step %d)" % hit_steps[1])
         if name == "agent_node":
             agent.wait(30)
             agent = self.restart_agent(folder, run, len(points))
@@ -214,7 +229,7 @@ class FaultInjection(unittest.TestCase):
         if agent is not None:
             self.assertEqual(agent.wait(60), 0, "the resumed agent failed")
         time.sleep(2.0)  # the summary is written after the final status
-        self.result_row("%s SIGKILL at steps %d, %d and in round 1" % (name, points[0], points[1]), 3, folder)
+        self.result_row("%s SIGKILL at steps %d, %d and in round 1" % (name, hit_steps[0], hit_steps[1]), 3, folder)
 
     def test_1_sim_node(self):
         self.kill_node_three_times("sim_node")
