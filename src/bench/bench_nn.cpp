@@ -1,6 +1,7 @@
 // surf_bench_nn: matmul peak, MLP training-step throughput and SAC update time, fp32 and bf16.
 // Usage: surf_bench_nn [--json FILE] [--quick] [--threads N]
 #include "bench_timing.h"
+#include "bench_args.h"
 #include "bench_report.h"
 #include "roofline.h"
 #include <algorithm>
@@ -93,24 +94,12 @@ void usage() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string json_path;
-  bool quick = false;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
-      usage();
-      return 0;
-    } else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) {
-      json_path = argv[++i];
-    } else if (!std::strcmp(argv[i], "--quick")) {
-      quick = true;
-    } else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
-      nn::set_max_threads(std::max(1, std::atoi(argv[++i])));
-    } else {
-      std::fprintf(stderr, "surf_bench_nn: unknown argument '%s'\n", argv[i]);
-      usage();
-      return 2;
-    }
-  }
+  bench::CommonOptions common;
+  if (const int exit_code = bench::read_command_line("surf_bench_nn", argc, argv, usage, common, nn::set_max_threads);
+      exit_code >= 0)
+    return exit_code;
+  const std::string& json_path = common.json_path;
+  const bool quick = common.quick;
   const bool bf16 = nn::cpu_supports_bf16();
   std::vector<Record> records;
   std::printf(

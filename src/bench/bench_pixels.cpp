@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "bench_timing.h"
+#include "bench_args.h"
 #include "bench_report.h"
 #include "nn/conv_primitives.h"
 #include "roofline.h"
@@ -109,30 +110,23 @@ void usage() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string json_path;
-  bool quick = false;
   int64_t batch = 256;
   bool agent_only = false;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
-      usage();
-      return 0;
-    } else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) {
-      json_path = argv[++i];
-    } else if (!std::strcmp(argv[i], "--quick")) {
-      quick = true;
-    } else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
-      nn::set_max_threads(std::max(1, std::atoi(argv[++i])));
-    } else if (!std::strcmp(argv[i], "--agent-only")) {
+  bench::CommonOptions common;
+  auto own_options = [&](bench::ArgReader& a) {
+    if (a.is("--agent-only"))
       agent_only = true;
-    } else if (!std::strcmp(argv[i], "--batch") && i + 1 < argc) {
-      batch = std::max(1, std::atoi(argv[++i]));
-    } else {
-      std::fprintf(stderr, "surf_bench_pixels: unknown argument '%s'\n", argv[i]);
-      usage();
-      return 2;
-    }
-  }
+    else if (a.is("--batch"))
+      batch = a.positive();
+    else
+      return false;
+    return true;
+  };
+  const int exit_code =
+      bench::read_command_line("surf_bench_pixels", argc, argv, usage, common, nn::set_max_threads, own_options);
+  if (exit_code >= 0) return exit_code;
+  const std::string& json_path = common.json_path;
+  const bool quick = common.quick;
   const bool bf16 = nn::cpu_supports_bf16() && nn::detail::bf16_convolution_supported();
   std::vector<Record> records;
   std::printf("surf_bench_pixels: %u hardware threads, nn threads %d, batch %ld, load average (1 min) %s\n",

@@ -1,6 +1,7 @@
 // surf_bench_reward: one SURF reward step (100 labelled + 512 unlabelled pairs, 60 steps, 3 members) and one
 // PEBBLE epoch over 1000 labels (segment 50), fp32 and bf16; PEBBLE's k-NN state-entropy call.
 // Usage: surf_bench_reward [--json FILE] [--quick]
+#include "bench_args.h"
 #include "bench_report.h"
 #include "roofline.h"
 #include <algorithm>
@@ -85,22 +86,11 @@ double training_flops(const nn::MlpSpec& spec, const std::vector<int>& block_pai
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string json_path;
-  bool quick = false;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
-      usage();
-      return 0;
-    } else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) {
-      json_path = argv[++i];
-    } else if (!std::strcmp(argv[i], "--quick")) {
-      quick = true;
-    } else {
-      std::fprintf(stderr, "surf_bench_reward: unknown argument '%s'\n", argv[i]);
-      usage();
-      return 2;
-    }
-  }
+  bench::CommonOptions common;
+  if (const int exit_code = bench::read_command_line("surf_bench_reward", argc, argv, usage, common); exit_code >= 0)
+    return exit_code;
+  const std::string& json_path = common.json_path;
+  const bool quick = common.quick;
   std::printf("surf_bench_reward: %u hardware threads, bf16 %s, load average (1 min) %s\n",
               std::thread::hardware_concurrency(), nn::cpu_supports_bf16() ? "yes" : "no", load_average().c_str());
   std::vector<Record> records;

@@ -2,6 +2,8 @@
 // benchmark itself. Included by bench_label_efficiency.cpp only (its internal linkage is that file's).
 #pragma once
 
+#include "bench_args.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -91,17 +93,7 @@ std::vector<std::string> parse_name_list(const std::string& text) {
   return out;
 }
 
-int64_t parse_positive(const std::string& flag, const std::string& text) {
-  size_t used = 0;
-  long long value = 0;
-  try {
-    value = std::stoll(text, &used);
-  } catch (const std::exception&) {  // not a number at all, or out of range
-    used = 0;
-  }
-  require(used == text.size() && used > 0 && value > 0, str(flag, ": '", text, "' is not a positive integer"));
-  return value;
-}
+using bench::parse_positive;
 
 std::vector<int> parse_int_list(const std::string& text) {
   std::vector<int> out;
