@@ -116,12 +116,23 @@ surf_msgs::Segment segment_of(const Node& queries, const RecordedRun& run, const
   return s;
 }
 
+// The rows of a table group: the length of its one-dimensional `key` dataset.
+hsize_t table_rows(const Node& g, const char* key) {
+  const auto shape = g.shape(key);
+  if (shape.size() != 1) g.fail(str(g.child_path(key), " is not one-dimensional"));
+  return shape[0];
+}
+
+// The run a table row belongs to, checked against the file's runs; `row` names the row in the message.
+RecordedRun& run_of_row(const Node& g, std::vector<RecordedRun>& runs, int32_t run, const std::string& row) {
+  if (run < 0 || run >= int(runs.size())) g.fail(str(row, ": run ", run, ", the file has ", runs.size(), " runs"));
+  return runs[run];
+}
+
 void read_queries(const Node& file, const std::vector<EpisodeInfo>& episodes, int obs_dim, int action_dim,
                   std::vector<RecordedRun>& runs) {
   const Node g = file.group(kQueries);
-  const auto shape = g.shape("query_id");
-  if (shape.size() != 1) g.fail(str(g.child_path("query_id"), " is not one-dimensional"));
-  const hsize_t n = shape[0];
+  const hsize_t n = table_rows(g, "query_id");
   const auto run = g.read<int32_t>("run", {n});
   const auto id = g.read<uint64_t>("query_id", {n});
   const auto round = g.read<uint32_t>("round", {n});
@@ -142,9 +153,7 @@ void read_queries(const Node& file, const std::vector<EpisodeInfo>& episodes, in
     return episodes[k];
   };
   for (hsize_t i = 0; i < n; ++i) {
-    if (run[i] < 0 || run[i] >= int(runs.size()))
-      g.fail(str("query ", id[i], ": run ", run[i], ", the file has ", runs.size(), " runs"));
-    RecordedRun& r = runs[run[i]];
+    RecordedRun& r = run_of_row(g, runs, run[i], str("query ", id[i]));
     surf_msgs::SegmentPairQuery q;
     q.query_id = id[i];
     q.feedback_round = round[i];
@@ -162,9 +171,7 @@ void read_queries(const Node& file, const std::vector<EpisodeInfo>& episodes, in
 
 void read_labels(const Node& file, std::vector<RecordedRun>& runs) {
   const Node g = file.group(kLabels);
-  const auto shape = g.shape("query_id");
-  if (shape.size() != 1) g.fail(str(g.child_path("query_id"), " is not one-dimensional"));
-  const hsize_t n = shape[0];
+  const hsize_t n = table_rows(g, "query_id");
   const auto run = g.read<int32_t>("run", {n});
   const auto id = g.read<uint64_t>("query_id", {n});
   const auto round = g.read<uint32_t>("round", {n});
@@ -177,8 +184,7 @@ void read_labels(const Node& file, std::vector<RecordedRun>& runs) {
   g.read<int64_t>("query_index", {n});  // present and of the right length (the reader matches by query id)
   g.read_strings("teacher_kind_name", n);
   for (hsize_t i = 0; i < n; ++i) {
-    if (run[i] < 0 || run[i] >= int(runs.size()))
-      g.fail(str("label of query ", id[i], ": run ", run[i], ", the file has ", runs.size(), " runs"));
+    RecordedRun& r = run_of_row(g, runs, run[i], str("label of query ", id[i]));
     surf::teacher::Preference p;
     try {
       p = surf::teacher::parse_preference(choice[i]);
@@ -198,16 +204,14 @@ void read_labels(const Node& file, std::vector<RecordedRun>& runs) {
     l.teacher_id = teacher_id[i];
     l.shown_stamp.fromSec(shown[i]);
     l.answered_stamp.fromSec(answered[i]);
-    if (!runs[run[i]].labels.emplace(l.query_id, LabelRecord{l, file.file()}).second)
+    if (!r.labels.emplace(l.query_id, LabelRecord{l, file.file()}).second)
       g.fail(str("two labels of query ", id[i], " in run ", run[i]));
   }
 }
 
 void read_reward_models(const Node& file, std::vector<RecordedRun>& runs) {
   const Node g = file.group(kRewardModels);
-  const auto shape = g.shape("version");
-  if (shape.size() != 1) g.fail(str(g.child_path("version"), " is not one-dimensional"));
-  const hsize_t n = shape[0];
+  const hsize_t n = table_rows(g, "version");
   const auto run = g.read<int32_t>("run", {n});
   const auto version = g.read<uint32_t>("version", {n});
   const auto round = g.read<uint32_t>("round", {n});
@@ -217,9 +221,7 @@ void read_reward_models(const Node& file, std::vector<RecordedRun>& runs) {
   const auto time = g.read<double>("time", {n});
   const auto format = g.read_strings("format", n);
   for (hsize_t i = 0; i < n; ++i) {
-    if (run[i] < 0 || run[i] >= int(runs.size()))
-      g.fail(str("reward model version ", version[i], ": run ", run[i], ", the file has ", runs.size(), " runs"));
-    runs[run[i]].reward_models[version[i]] =
+    run_of_row(g, runs, run[i], str("reward model version ", version[i])).reward_models[version[i]] =
         RewardModelRecord{version[i], round[i], step[i], format[i], bytes[i], hash[i], time[i]};
   }
 }
