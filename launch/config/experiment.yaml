@@ -1,7 +1,8 @@
 # The single source of defaults of an experiment (in-process runner `scripts/run` and `roslaunch launch/experiment.launch`).
 # Values are the paper's / reference code's (spec: SURF + PEBBLE on B-Pref), unless a comment says otherwise.
 # Resolution order: this `defaults` block -> `methods.<method>` (method presets, e.g. qpa) -> `tasks.<task>` ->
-# `presets.<preset>` -> command-line / launch arguments.
+# `tasks.<task>.methods.<method>` (a preset refined for one task, e.g. QPA's Meta-world path) -> `presets.<preset>` ->
+# command-line / launch arguments.
 # Units: steps are environment (control) steps; learning rates per Adam step.
 
 default_preset: fast         # the preset of a run that names none (scripts/run, scripts/experiment, roslaunch)
@@ -144,36 +145,56 @@ tasks:
     reward: {pebble_epochs: 10, surf_update: 20}
     feedback: {budget: 400, per_round: 10, interval: 5000}
     surf: {threshold: 0.999, unlabelled_ratio: 100}
+    # tasks.<task>.methods refines a method preset on this task, after the task's values. QPA's Meta-world reward
+    # path [QPA-code train_reward, run_QPA.sh]: PEBBLE epochs (up to 200, stop at 0.97 mean accuracy), no crops, no
+    # iteration schedule; a pool of 30 episodes (run_QPA.sh: drawer-open 30, door-open 60; the other four tasks
+    # have no published value: 30 is our choice). SAC keeps the task's 3x256 (QPA ran 2x1024: docs/beyond_surf.md).
+    methods: &qpa_metaworld_30
+      qpa: &qpa_metaworld_pool_30
+        feedback: {pool: 30}
+        reward: {pebble_epochs: 200}
+        qpa: {augmentation: false, schedule: false}
+      ppe: *qpa_metaworld_pool_30  # PPE runs on QPA's path
   mw-door-open:
     steps: 1000000
     sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
     reward: {pebble_epochs: 10, surf_update: 20}
     feedback: {budget: 3000, per_round: 25, interval: 5000}
     surf: {threshold: 0.99, unlabelled_ratio: 10}
+    methods:                 # QPA's Meta-world path (see mw-window-open) with run_QPA.sh's door-open pool of 60
+      qpa: &qpa_metaworld_pool_60
+        feedback: {pool: 60}
+        reward: {pebble_epochs: 200}
+        qpa: {augmentation: false, schedule: false}
+      ppe: *qpa_metaworld_pool_60
   mw-button-press:
     steps: 1000000
     sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
     reward: {pebble_epochs: 10, surf_update: 20}
     feedback: {budget: 2000, per_round: 25, interval: 5000}
     surf: {threshold: 0.99, unlabelled_ratio: 10}
+    methods: *qpa_metaworld_30
   mw-drawer-open:
     steps: 1000000
     sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
     reward: {pebble_epochs: 10, surf_update: 20}
     feedback: {budget: 4000, per_round: 20, interval: 5000}
     surf: {threshold: 0.99, unlabelled_ratio: 10}
+    methods: *qpa_metaworld_30
   mw-sweep-into:
     steps: 2000000
     sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
     reward: {pebble_epochs: 10, surf_update: 20}
     feedback: {budget: 10000, per_round: 50, interval: 5000}
     surf: {threshold: 0.999, unlabelled_ratio: 10}
+    methods: *qpa_metaworld_30
   mw-hammer:
     steps: 2000000
     sac: {hidden: [256, 256, 256], batch: 512, lr: 3.0e-4}
     reward: {pebble_epochs: 10, surf_update: 20}
     feedback: {budget: 10000, per_round: 50, interval: 5000}
     surf: {threshold: 0.99, unlabelled_ratio: 10}
+    methods: *qpa_metaworld_30
 
 # Presets change scale, not protocol.
 presets:

@@ -421,7 +421,23 @@ ExperimentConfig load_experiment_config(const std::string& path, const std::stri
     require(!methods[method]["method"].IsDefined(), str("config: methods.", method, " cannot set 'method'"));
     resolved = merged(resolved, methods[method], defaults, "methods." + method, "");
   }
-  resolved = merged(resolved, tasks[task], defaults, "tasks." + task, "");
+  // A task block may refine method presets for that task (tasks.<task>.methods.<method>, e.g. QPA's Meta-world
+  // reward path): applied right after the task's own values.
+  YAML::Node task_block = YAML::Clone(tasks[task]);
+  const YAML::Node task_methods = task_block.IsMap() ? task_block["methods"] : YAML::Node();
+  if (task_methods) {
+    require(task_methods.IsMap(), str("config: tasks.", task, ".methods must be a mapping of method presets"));
+    for (const auto& item : task_methods) {
+      const std::string name = item.first.as<std::string>();
+      require_one_of(str("tasks.", task, ".methods"), name, {"qpa", "ppe"});
+      require(!item.second["method"] && !item.second["task"],
+              str("config: tasks.", task, ".methods.", name, " cannot set 'method' or 'task'"));
+    }
+    task_block.remove("methods");
+  }
+  resolved = merged(resolved, task_block, defaults, "tasks." + task, "");
+  if (task_methods && task_methods[method])
+    resolved = merged(resolved, task_methods[method], defaults, str("tasks.", task, ".methods.", method), "");
   resolved = merged(resolved, presets[preset], defaults, "presets." + preset, "");
   resolved = merged(resolved, from_overrides, defaults, "override", "");
   ExperimentConfig config = read_config(resolved);

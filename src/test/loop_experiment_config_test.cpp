@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 
 namespace surf {
@@ -70,6 +71,53 @@ TEST(ExperimentConfig, ErrorsNameTheProblem) {
   EXPECT_NE(message({"surf.threshold=1.5"}).find("surf.threshold"), std::string::npos);
   EXPECT_NE(message({"nonsense"}).find("key=value"), std::string::npos);
   EXPECT_THROW(load_experiment_config("/nonexistent/experiment.yaml", "paper", {}), std::invalid_argument);
+}
+
+// tasks.<task>.methods: QPA's Meta-world reward path refines the qpa / ppe presets on the mw tasks only, after the
+// task's own values and before the preset and overrides.
+TEST(ExperimentConfig, TaskBlocksRefineMethodPresets) {
+  const auto door = load_experiment_config(kShipped, "paper", {"task=mw-door-open", "method=qpa"});
+  EXPECT_EQ(door.feedback.pool, 60);
+  EXPECT_EQ(door.reward.pebble_epochs, 200);  // beats the task's 10
+  EXPECT_FALSE(door.qpa.augmentation);
+  EXPECT_FALSE(door.qpa.schedule);
+  EXPECT_TRUE(door.qpa.hybrid_replay);  // the preset's, untouched
+  EXPECT_EQ(door.reward.ensemble, 1);
+  EXPECT_EQ(door.feedback.sampler, "uniform");
+  const auto window_ppe = load_experiment_config(kShipped, "paper", {"task=mw-window-open", "method=ppe"});
+  EXPECT_EQ(window_ppe.feedback.pool, 30);
+  EXPECT_EQ(window_ppe.reward.pebble_epochs, 200);
+  EXPECT_TRUE(window_ppe.ppe.morse);
+  const auto window_pebble = load_experiment_config(kShipped, "paper", {"task=mw-window-open", "method=pebble"});
+  EXPECT_EQ(window_pebble.feedback.pool, 100);
+  EXPECT_EQ(window_pebble.reward.pebble_epochs, 10);
+  const auto walker = load_experiment_config(kShipped, "paper", {"method=qpa"});
+  EXPECT_EQ(walker.feedback.pool, 10);
+  EXPECT_TRUE(walker.qpa.augmentation);
+  const auto overridden =
+      load_experiment_config(kShipped, "paper", {"task=mw-hammer", "method=qpa", "feedback.pool=5"});
+  EXPECT_EQ(overridden.feedback.pool, 5);
+  EXPECT_EQ(overridden.reward.pebble_epochs, 200);
+
+  const std::string path = testing::TempDir() + "task_methods_experiment.yaml";
+  auto message_with = [&](const std::string& methods_block) {
+    std::ifstream in(kShipped);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string anchor = "  walker-walk: {}\n";
+    text.replace(text.find(anchor), anchor.size(), "  walker-walk:\n    methods: " + methods_block + "\n");
+    std::ofstream(path) << text;
+    try {
+      load_experiment_config(path, "paper", {"method=qpa"});
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message_with("{sac: {lr: 1.0e-3}}").find("tasks.walker-walk.methods = 'sac'"), std::string::npos);
+  EXPECT_NE(message_with("{qpa: {method: pebble}}").find("cannot set 'method'"), std::string::npos);
+  EXPECT_NE(message_with("{qpa: {feedback: {poool: 3}}}").find("feedback.poool"), std::string::npos);
+  EXPECT_NE(message_with("[qpa]").find("must be a mapping"), std::string::npos);
+  std::remove(path.c_str());
 }
 
 TEST(ExperimentConfig, ResolvedYamlRoundTrips) {
