@@ -311,7 +311,9 @@ int main(int argc, char** argv) {
       std::printf("\n%-16s %-8s %18s %22s\n", "task", "camera", "pixel render fps", "pixel agent steps/s");
       for (const auto& line : pixel_lines) std::printf("%s\n", line.c_str());
     }
-    if (o.success_episodes > 0) {
+    const bool any_metaworld =
+        std::any_of(o.tasks.begin(), o.tasks.end(), [](const std::string& n) { return n.rfind("mw-", 0) == 0; });
+    if (o.success_episodes > 0 && any_metaworld) {  // a header without rows when no mw task was asked for
       std::printf("\n%-16s %10s %10s   (%d randomised episodes each, seeds 1000..)\n", "task", "scripted", "random",
                   o.success_episodes);
       for (const auto& name : o.tasks) {
