@@ -216,6 +216,25 @@ surf::reward::RewardUpdateStats OfflineTrainer::train(surf::reward::RewardEnsemb
   return surf::reward::surf_update(ensemble, labelled, u.ssl ? unlabelled_.get() : nullptr, u, rng);
 }
 
+void OfflineTrainer::train_coverage(OfflineReport& report, uint64_t seed) {
+  const auto t0 = Clock::now();
+  coverage_ = std::make_unique<surf::PpeCoverage>(config_, data_.obs_dim(), data_.action_dim(), seed);
+  const int n = training_pairs_.size();
+  surf::reward::PairStore labelled(training_pairs_.length, training_pairs_.feature_dim, std::max(1, n), true);
+  std::vector<int> all(n);
+  for (int i = 0; i < n; ++i) all[i] = i;
+  labelled.add(training_pairs_.select(all), labels_);
+  const int per_round = std::max(1, config_.feedback.per_round);
+  report.morse_trainings = std::max(1, (n + per_round - 1) / per_round);
+  for (int k = 0; k < report.morse_trainings; ++k) report.morse = coverage_->train(labelled);
+  report.morse_seconds = seconds_since(t0);
+  if (options_.verbose)
+    std::printf("Morse coverage net (ppe.morse): %d x %d Adam steps on %d labelled pairs, %.1f s, loss %.4f -> "
+                "%.4f, mean M labelled %.3f / uniform actions %.3f\n",
+                report.morse_trainings, report.morse.iterations, n, report.morse_seconds, report.morse.first_loss,
+                report.morse.last_loss, report.morse.positive_uncertainty, report.morse.negative_uncertainty);
+}
+
 OfflineReport OfflineTrainer::run() {
   const auto start = Clock::now();
   OfflineReport report;
@@ -286,6 +305,8 @@ OfflineReport OfflineTrainer::run() {
     std::printf("\n");
   }
 
+  if (config_.ppe.morse) train_coverage(report, surf::Rng(final_update).split());
+
   report.agreement = kNaN;
   if (data_.episodes().num_episodes() > 0 && options_.agreement_pairs > 0) {
     const SegmentPairs pairs =
@@ -339,6 +360,7 @@ void OfflineTrainer::write(const std::string& dir, const OfflineReport& r,
     require(config.good(), str("cannot write ", dir, "/config.yaml"));
   }
   final_->save((fs::path(dir) / "checkpoint" / "reward.ckpt").string());
+  if (coverage_) coverage_->save((fs::path(dir) / "checkpoint" / "morse.ckpt").string());
 
   const auto& c = data_.counts();
   std::ostringstream j;
@@ -369,7 +391,15 @@ void OfflineTrainer::write(const std::string& dir, const OfflineReport& r,
     << ",\n  \"final_confident_fraction\": " << json_number(r.final_update.confident_fraction)
     << ",\n  \"final_seconds\": " << json_number(r.final_seconds)
     << ",\n  \"true_return_agreement\": " << json_number(r.agreement)
-    << ",\n  \"agreement_pairs\": " << r.agreement_pairs
+    << ",\n  \"agreement_pairs\": " << r.agreement_pairs;
+  if (coverage_)
+    j << ",\n  \"morse_trainings\": " << r.morse_trainings << ",\n  \"morse_iterations\": " << r.morse.iterations
+      << ",\n  \"morse_first_loss\": " << json_number(r.morse.first_loss)
+      << ",\n  \"morse_last_loss\": " << json_number(r.morse.last_loss)
+      << ",\n  \"morse_uncertainty_labelled\": " << json_number(r.morse.positive_uncertainty)
+      << ",\n  \"morse_uncertainty_uniform_actions\": " << json_number(r.morse.negative_uncertainty)
+      << ",\n  \"morse_seconds\": " << json_number(r.morse_seconds);
+  j
     << ",\n  \"total_seconds\": " << json_number(r.total_seconds) << "\n}\n";
   std::ofstream json(fs::path(dir) / "train_offline.json");
   json << j.str();

@@ -11,6 +11,7 @@
 
 #include "bag_dataset.h"
 #include "surf/loop/experiment_config.h"
+#include "surf/loop/ppe_coverage.h"
 #include "surf/reward/pair_store.h"
 #include "surf/reward/reward_ensemble.h"
 #include "surf/reward/reward_update.h"
@@ -59,6 +60,11 @@ struct OfflineReport {
   // predicted return order matches the true one; NaN when there are no episodes.
   double agreement = 0.0;
   int agreement_pairs = 0;
+  // PPE's Morse coverage net (ppe.morse only): trained after the final model on every labelled pair's steps,
+  // ppe.iterations Adam steps per feedback.per_round labels (as many steps as the recording run's learner took).
+  int morse_trainings = 0;
+  surf::reward::MorseTrainStats morse;
+  double morse_seconds = 0.0;
   double total_seconds = 0.0;
 };
 
@@ -76,8 +82,8 @@ class OfflineTrainer {
 
   // Throws unless `dir` is absent or an empty folder (a run's or an earlier output is never overwritten).
   static void check_output_folder(const std::string& dir);
-  // DIR/config.yaml (loadable with surf::load_resolved_config), DIR/checkpoint/reward.ckpt,
-  // DIR/train_offline.json.
+  // DIR/config.yaml (loadable with surf::load_resolved_config), DIR/checkpoint/reward.ckpt (and morse.ckpt with
+  // ppe.morse), DIR/train_offline.json.
   void write(const std::string& dir, const OfflineReport& report, const std::vector<std::string>& bags) const;
 
  private:
@@ -85,6 +91,8 @@ class OfflineTrainer {
   surf::reward::RewardUpdateStats train(surf::reward::RewardEnsemble& ensemble,
                                         const std::vector<int>& indices, uint64_t seed) const;
   std::unique_ptr<surf::reward::RewardEnsemble> new_ensemble(uint64_t seed) const;
+  // ppe.morse: PPE's coverage net on every labelled pair (its stream from `seed`), into coverage_ and `report`.
+  void train_coverage(OfflineReport& report, uint64_t seed);
 
   const BagDataset& data_;
   const surf::ExperimentConfig config_;
@@ -95,6 +103,7 @@ class OfflineTrainer {
   std::vector<int> labels_;                  // y: 0, 1 or -1
   std::unique_ptr<surf::reward::PairStore> unlabelled_;
   std::unique_ptr<surf::reward::RewardEnsemble> final_;
+  std::unique_ptr<surf::PpeCoverage> coverage_;  // ppe.morse: the final Morse net
 };
 
 // Fraction of pairs with label 0 / 1 whose predicted window-return order matches (a predicted tie counts as
