@@ -13,6 +13,7 @@ defaults:
   steps: 500000              # total environment steps (num_train_steps)
   precision: auto            # auto (bf16 where the CPU has it, else fp32) | fp32 | bf16, for every network
   results_dir: results       # run folders go to <results_dir>/<task>-<method>-s<seed>-<time>
+  observation: states        # states | pixels: DrQ-v2 from 84x84 renders (observations.pixels below; docs/pixels.md)
 
   schedule:
     seed_steps: 1000         # uniform random actions before learning (num_seed_steps)
@@ -92,6 +93,30 @@ defaults:
     kappa: 0.5               # share of pairs from uncovered segments (Tab. 11)
     candidates: 10           # uniform candidate pairs per query that MDQ filters (QPA's draw)
 
+  # DrQ-v2 from pixels (spec/pixels.md §1-3: D = facebookresearch/drqv2 c0c650b, its cfgs/config.yaml and
+  # cfgs/task/*.yaml). Read only when observation = pixels; then `steps` and `schedule` count AGENT steps: one
+  # agent step = action_repeat control steps and one render, so frames (DrQ-v2's unit) = action_repeat x steps.
+  pixels:
+    size: 84                 # frame side (D dmc.py: 84x84 RGB)
+    action_repeat: 2         # control steps per agent step, rewards summed (D cfgs/config.yaml)
+    frame_stack: 3           # frames on the channel axis, oldest first (D)
+    camera: ""               # empty: the task's (walker, cheetah "side" = camera_id 0; quadruped "y" = camera_id 2)
+    filters: 32              # encoder: 4 convs 3x3, 32 channels, strides 2,1,1,1 (D drqv2.py Encoder)
+    feature_dim: 50          # trunk Linear -> LayerNorm -> tanh width (D)
+    hidden: 1024             # actor / critic MLP width (D)
+    lr: 1.0e-4               # the three Adams (D)
+    batch: 256               # D cfgs/task medium (cheetah, quadruped); walker 512 (observations.pixels.tasks)
+    n_step: 3                # n-step returns (D medium); walker 1
+    discount: 0.99           # gamma (D)
+    tau: 0.01                # Polyak rate of the target critic (D critic_target_tau)
+    update_every: 2          # agent steps between updates (D update_every_steps)
+    shift_pad: 4             # random shift: replicate pad 4, integer crop (D RandomShiftsAug)
+    std_init: 1.0            # exploration std linear(1.0, 0.1, N) over agent steps (D stddev_schedule)
+    std_final: 0.1
+    std_duration: 500000     # N: D medium.yaml 500k; walker (easy.yaml) 100k
+    stddev_clip: 0.3         # noise clip of the target and actor samples (D)
+    replay_capacity: 1000000 # transitions (D replay_buffer_size); ~21.2 kB per agent step at 84x84 (docs/pixels.md)
+
 # Method presets: `method: <name>` applies these values on the defaults (before the task, preset and overrides).
 # Their reward learning is PEBBLE's (segments of feedback.segment steps); SURF combinations are `method: surf`
 # with the options set (e.g. --set feedback.pool=10 --set qpa.hybrid_replay=true).
@@ -105,6 +130,23 @@ methods:
     reward: {ensemble: 1}
     qpa: {augmentation: true, schedule: true, hybrid_replay: true, omega: 0.5}
     ppe: {morse: true, ext: true, mdq: true}
+
+# observation = pixels applies this after the task section (before presets and overrides): DrQ-v2's schedule in
+# agent steps (spec/pixels.md §1-2: D trains on 1M frames in SURF's pixel runs; seeding 4000 frames; evaluation
+# every 10,000 frames over 10 episodes), then `tasks.<task>` for the per-task values of D's cfgs/task/*.yaml.
+observations:
+  pixels:
+    steps: 500000            # agent steps = 1M frames (SURF's pixel runs; D itself trains 1.1M / 3.1M frames)
+    schedule:
+      seed_steps: 2000       # uniform actions (num_expl_steps) and no update before this step (num_seed_frames/2)
+      unsup_steps: 0         # SURF's pixel runs use no unsupervised pre-training
+      eval_every: 5000       # 10,000 frames
+      eval_episodes: 10
+      checkpoint_every: 10000  # our choice: a checkpoint of a full replay is ~10 GB at 500k steps
+    tasks:
+      walker-walk: {pixels: {batch: 512, n_step: 1, std_duration: 100000}}   # D walker_walk.yaml, easy.yaml
+      walker-stand: {pixels: {batch: 512, n_step: 1, std_duration: 100000}}  # as walker-walk (D easy.yaml)
+      walker-run: {pixels: {batch: 512, n_step: 1}}  # spec gives "walker" batch/n-step; N 500k (medium) ASSUMED
 
 # Per-task settings (paper Table 1, SURF/B-Pref READMEs). The SURF README gives reward_update (surf_update) and
 # inv_label_ratio (unlabelled_ratio) for Walker (1000, 100) and Hammer (20, 10) only: cheetah and quadruped take

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "loop/experiment_state.h"
+#include "loop/pixel_run.h"
 #include "surf/common/check.h"
 #include "surf/loop/algorithm_configs.h"
 #include "surf/loop/proximal_behaviour.h"
@@ -41,6 +42,16 @@ const char* to_string(Phase phase) {
 Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
     : config_(config), schedule_(config), rng_(config.seed), entropy_(std::make_unique<EntropyState>()) {
   config_.validate();
+  if (config_.pixels_run()) {  // DrQ-v2 from pixels, evaluated on its training task between episodes
+    require(!parts.eval_task && !parts.learner, "experiment: a pixel run takes no eval task or reward learner");
+    std::unique_ptr<Task> task = parts.task ? std::move(parts.task) : make_task(config_.task);
+    require(task->spec().name == config_.task,
+            str("experiment: the task object serves ", task->spec().name, ", the config says ", config_.task));
+    const uint64_t agent_seed = rng_.split(), sample_seed = rng_.split();
+    pixel_ = std::make_unique<PixelRun>(config_, std::move(task), agent_seed, sample_seed);
+    start_time_ = now_seconds();
+    return;
+  }
   task_ = parts.task ? std::move(parts.task) : make_task(config_.task);
   // Evaluation episodes run on the training environment between training episodes, as the reference's
   // evaluate() does (self.env): tasks whose reset keeps something of the previous episode (Meta-world's previous
@@ -105,7 +116,13 @@ void Experiment::begin_episode(ExperimentObserver* observer) {
       if (observer) observer->on_evaluation(summary);
     }
   }
-  obs_ = task_->reset(episode_seed(config_.seed, 0, static_cast<uint64_t>(episode_))).cast<float>();
+  const uint64_t seed = episode_seed(config_.seed, 0, static_cast<uint64_t>(episode_));
+  if (pixel_) {
+    pixel_->begin_episode(seed);
+    obs_ = pixel_->env().state().cast<float>();  // the true state, for observers (the agent sees the stack)
+  } else {
+    obs_ = task_->reset(seed).cast<float>();
+  }
   // The reference pushes the finished episode's true return at every reset, a 0 at the very first one.
   recent_true_returns_.push_back(step_ > 0 ? current_.true_return : 0.0);
   if (recent_true_returns_.size() > 10) recent_true_returns_.pop_front();
@@ -187,6 +204,7 @@ void Experiment::learning_block(ExperimentObserver* observer) {
 
 void Experiment::step(ExperimentObserver* observer) {
   require(!finished(), "experiment: already finished");
+  if (pixel_) return pixel_step(observer);
   if (done_) begin_episode(observer);
   const auto& spec = task_->spec();
 
@@ -271,17 +289,8 @@ EvaluationSummary Experiment::evaluate() {
   int successes = 0;
   for (int e = 0; e < config_.schedule.eval_episodes; ++e) {
     const uint64_t index = static_cast<uint64_t>(eval_round_) * config_.schedule.eval_episodes + e;
-    Eigen::VectorXf obs = eval_task().reset(episode_seed(config_.seed, 1, index)).cast<float>();
-    double total = 0.0;
     bool success = false;
-    while (true) {
-      const StepResult r = eval_task().step(agent_->act(obs, /*sample=*/false).cast<double>());
-      total += r.reward;
-      success |= r.success;
-      obs = r.observation.cast<float>();
-      if (r.done()) break;
-    }
-    s.returns.push_back(total);
+    s.returns.push_back(evaluation_episode(episode_seed(config_.seed, 1, index), success));
     successes += success ? 1 : 0;
   }
   ++eval_round_;
@@ -295,6 +304,19 @@ EvaluationSummary Experiment::evaluate() {
   s.wall_seconds = wall_seconds();
   time_.evaluation += now_seconds() - start;
   return s;
+}
+
+double Experiment::evaluation_episode(uint64_t seed, bool& success) {
+  if (pixel_) return pixel_evaluation_episode(seed);
+  Eigen::VectorXf obs = eval_task().reset(seed).cast<float>();
+  double total = 0.0;
+  while (true) {
+    const StepResult r = eval_task().step(agent_->act(obs, /*sample=*/false).cast<double>());
+    total += r.reward;
+    success |= r.success;
+    obs = r.observation.cast<float>();
+    if (r.done()) return total;
+  }
 }
 
 }  // namespace surf

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "loop/experiment_state.h"
+#include "loop/pixel_run.h"
 #include "surf/common/check.h"
 #include "surf/loop/experiment.h"
 #include "surf/loop/preference_learner.h"
@@ -32,6 +33,31 @@ std::vector<double> read_doubles(nn::BinaryReader& in, const std::string& tag, c
   std::copy(raw.begin(), raw.end(), reinterpret_cast<char*>(values.data()));
   return values;
 }
+
+// The first line where two yaml texts differ, for a readable mismatch message.
+std::string first_difference(const std::string& saved, const std::string& current) {
+  std::istringstream a(saved), b(current);
+  std::string la, lb;
+  while (true) {
+    const bool ga = static_cast<bool>(std::getline(a, la)), gb = static_cast<bool>(std::getline(b, lb));
+    if (!ga && !gb) return "?";
+    if (!ga || !gb || la != lb)
+      return str("checkpoint has '", ga ? la : "<end>", "', this run '", gb ? lb : "<end>", "'");
+  }
+}
+
+// Regular files of `folder` except the manifest, sorted, with their sizes (what one save wrote into a fresh
+// folder).
+std::vector<std::pair<std::string, uint64_t>> checkpoint_files(const std::string& folder) {
+  std::vector<std::pair<std::string, uint64_t>> files;
+  for (const auto& entry : fs::directory_iterator(folder))
+    if (entry.is_regular_file() && entry.path().filename() != kManifest)
+      files.emplace_back(entry.path().filename().string(), entry.file_size());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+}  // namespace
 
 void write_sim_state(nn::BinaryWriter& out, const SimState& s) {
   out.text("task", s.task);
@@ -71,31 +97,6 @@ SimState read_sim_state(nn::BinaryReader& in, const std::string& path) {
   return s;
 }
 
-// The first line where two yaml texts differ, for a readable mismatch message.
-std::string first_difference(const std::string& saved, const std::string& current) {
-  std::istringstream a(saved), b(current);
-  std::string la, lb;
-  while (true) {
-    const bool ga = static_cast<bool>(std::getline(a, la)), gb = static_cast<bool>(std::getline(b, lb));
-    if (!ga && !gb) return "?";
-    if (!ga || !gb || la != lb)
-      return str("checkpoint has '", ga ? la : "<end>", "', this run '", gb ? lb : "<end>", "'");
-  }
-}
-
-// Regular files of `folder` except the manifest, sorted, with their sizes (what one save wrote into a fresh
-// folder).
-std::vector<std::pair<std::string, uint64_t>> checkpoint_files(const std::string& folder) {
-  std::vector<std::pair<std::string, uint64_t>> files;
-  for (const auto& entry : fs::directory_iterator(folder))
-    if (entry.is_regular_file() && entry.path().filename() != kManifest)
-      files.emplace_back(entry.path().filename().string(), entry.file_size());
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
-}  // namespace
-
 std::string Experiment::checkpoint_location(const std::string& folder) {
   if (fs::exists(fs::path(folder) / kManifest)) return folder;
   const std::string old = folder + ".old";
@@ -118,8 +119,12 @@ void Experiment::save_checkpoint(const std::string& folder, const std::string& n
   fs::remove_all(tmp);
   fs::create_directories(tmp);
   const std::string prefix = tmp + "/";
-  agent_->save(prefix + "agent.ckpt");
-  replay_->save(prefix + "replay.ckpt");
+  if (pixel_) {
+    pixel_->save(prefix);  // agent.ckpt, replay.ckpt, pixel.ckpt
+  } else {
+    agent_->save(prefix + "agent.ckpt");
+    replay_->save(prefix + "replay.ckpt");
+  }
   if (learner_) learner_->save(prefix);
   if (behaviour_) behaviour_->save(prefix + "behaviour.ckpt");
   const auto files = checkpoint_files(tmp);
@@ -146,7 +151,7 @@ void Experiment::save_checkpoint(const std::string& folder, const std::string& n
   out.f64("wall_seconds", wall_seconds());
   const bool started = step_ > 0;  // the training task has no state before its first reset
   out.u32("has_task_state", started ? 1 : 0);
-  if (started) write_sim_state(out, task_->save_state());
+  if (started) write_sim_state(out, pixel_ ? pixel_->env().task().save_state() : task_->save_state());
   out.u32("has_entropy", entropy_->reward ? 1 : 0);
   if (entropy_->reward) entropy_->reward->write(out);
   out.u32("has_learner", learner_ ? 1 : 0);
@@ -218,7 +223,7 @@ void Experiment::load_checkpoint(const std::string& requested) {
   loaded_note_ = in.text("note");
   in.expect_end();
   if (step < 0 || step > config_.steps || episode < 0 || eval_round < 0 || interact_count < 0 ||
-      (step > 0) != has_task_state || (step > 0 && obs.size() != static_cast<size_t>(task_->spec().obs_dim)))
+      (step > 0) != has_task_state || (step > 0 && obs.size() != static_cast<size_t>(task_spec().obs_dim)))
     throw std::runtime_error(str("checkpoint '", path, "': inconsistent counters or observation"));
   for (const auto& [name, size] : listed) {
     const fs::path file = fs::path(folder) / name;
@@ -227,17 +232,24 @@ void Experiment::load_checkpoint(const std::string& requested) {
                                    kManifest, " lists (", size, " bytes)"));
   }
 
-  agent_->load(folder + "/agent.ckpt");
-  replay_->load(folder + "/replay.ckpt");
-  require(
-      replay_->size() == std::min(step, replay_->capacity()),
-      str("checkpoint ", folder, ": replay buffer holds ", replay_->size(), " transitions at step ", step));
+  if (pixel_) {
+    pixel_->load(folder + "/");  // also restores the rendered task and its frame stack
+    const auto& replay = pixel_->replay();
+    require(step > replay.capacity() ? replay.size() <= replay.capacity() : replay.size() == step,
+            str("checkpoint ", folder, ": frame replay holds ", replay.size(), " transitions at step ", step));
+  } else {
+    agent_->load(folder + "/agent.ckpt");
+    replay_->load(folder + "/replay.ckpt");
+    require(
+        replay_->size() == std::min(step, replay_->capacity()),
+        str("checkpoint ", folder, ": replay buffer holds ", replay_->size(), " transitions at step ", step));
+  }
   if (learner_) learner_->load(folder + "/");
   if (behaviour_) {
     behaviour_->load(folder + "/behaviour.ckpt");
     refresh_behaviour();
   }
-  if (has_task_state) task_->restore_state(task_state);
+  if (has_task_state && !pixel_) task_->restore_state(task_state);
 
   rng_.engine() = engine;
   step_ = step;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "surf/common/check.h"
+#include "loop/pixel_settings.h"
 #include "surf/loop/config_flags.h"
 
 #ifndef SURF_CONFIG_DEFAULT
@@ -122,9 +123,11 @@ class Reader {
   std::set<std::string> consumed_;
 };
 
-ExperimentConfig read_config(const YAML::Node& root) {
-  Reader r(root);
+ExperimentConfig read_config(const YAML::Node& given) {
   ExperimentConfig c;
+  YAML::Node root = YAML::Clone(given);
+  take_pixel_settings(root, c);
+  Reader r(root);
   c.task = r.get<std::string>("task");
   c.method = r.get<std::string>("method");
   c.seed = r.get<uint64_t>("seed");
@@ -304,6 +307,7 @@ void ExperimentConfig::validate() const {
   require(ppe.epsilon > 0, "config: ppe.epsilon (EXT's KL bound) must be > 0");
   require(ppe.kappa >= 0 && ppe.kappa <= 1, "config: ppe.kappa (MDQ's share of uncovered pairs) must lie in [0, 1]");
   require(ppe.candidates >= 2, "config: ppe.candidates (candidate pairs per MDQ query) must be >= 2");
+  validate_pixel_settings(*this);
 }
 
 std::string ExperimentConfig::to_yaml() const {
@@ -387,6 +391,7 @@ std::string ExperimentConfig::to_yaml() const {
   out << YAML::Key << "mdq" << YAML::Value << ppe.mdq;
   out << YAML::Key << "kappa" << YAML::Value << ppe.kappa;
   out << YAML::Key << "candidates" << YAML::Value << ppe.candidates << YAML::EndMap;
+  emit_pixel_settings(out, *this);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
@@ -422,6 +427,9 @@ ExperimentConfig load_experiment_config(const std::string& path, const std::stri
     resolved = merged(resolved, methods[method], defaults, "methods." + method, "");
   }
   resolved = merged(resolved, tasks[task], defaults, "tasks." + task, "");
+  const YAML::Node chosen = from_overrides["observation"] ? from_overrides["observation"] : defaults["observation"];
+  resolved = apply_observation_sections(resolved, file, chosen ? chosen.as<std::string>() : "states", task, path,
+      [&](const YAML::Node& b, const YAML::Node& o, const std::string& w) { return merged(b, o, defaults, w, ""); });
   resolved = merged(resolved, presets[preset], defaults, "presets." + preset, "");
   resolved = merged(resolved, from_overrides, defaults, "override", "");
   ExperimentConfig config = read_config(resolved);

@@ -20,6 +20,10 @@
 namespace surf {
 
 class ProximalBehaviour;
+class PixelRun;
+namespace rl {
+class DrqV2Agent;
+}
 
 struct EpisodeSummary {
   int64_t step = 0;          // environment steps when the episode ended
@@ -99,7 +103,9 @@ class Experiment {
   ~Experiment();
 
   const ExperimentConfig& config() const { return config_; }
-  const TaskSpec& task_spec() const { return task_->spec(); }
+  const TaskSpec& task_spec() const;
+  // observation = pixels: DrQ-v2 from rendered frames (docs/pixels.md) instead of SAC on states.
+  bool pixels() const { return pixel_ != nullptr; }
   int64_t step_count() const { return step_; }
   bool finished() const { return step_ >= config_.steps; }
   Phase phase() const;
@@ -142,17 +148,24 @@ class Experiment {
   // remains, never in the updates after the critic reset; RUNE's beta_t); plain SAC with the options off.
   rl::SacUpdateOptions update_options(bool after_reset) const;
 
-  rl::Sac& agent() { return *agent_; }
+  // The SAC agent of a state run (throws std::logic_error in a pixel run: pixel_agent()).
+  rl::Sac& agent();
+  rl::DrqV2Agent& pixel_agent();  // throws std::logic_error in a state run
   RewardLearning* learner() { return learner_.get(); }
   // The learner when it runs in this process (the default), else null.
   PreferenceLearner* in_process_learner() { return dynamic_cast<PreferenceLearner*>(learner_.get()); }
-  const rl::ReplayBuffer& replay() const { return *replay_; }
+  const rl::ReplayBuffer& replay() const;  // a state run's (throws std::logic_error in a pixel run)
   // PPE's EXT behaviour policy (null without ppe.ext).
   const ProximalBehaviour* behaviour() const { return behaviour_.get(); }
 
  private:
   void begin_episode(ExperimentObserver* observer);
   void learning_block(ExperimentObserver* observer);
+  // The pixel run's step (experiment_pixels.cpp) and one deterministic evaluation episode of either kind.
+  void pixel_step(ExperimentObserver* observer);
+  double evaluation_episode(uint64_t seed, bool& success);
+  double pixel_evaluation_episode(uint64_t seed);
+  Task& train_task();
   // One feedback round of the schedule's size at this step, reported to the observer.
   void feedback_round(ExperimentObserver* observer, int queries);
   bool uses_preferences() const { return learner_ != nullptr; }
@@ -168,6 +181,7 @@ class Experiment {
   std::unique_ptr<rl::ReplayBuffer> replay_;
   std::unique_ptr<RewardLearning> learner_;
   std::unique_ptr<ProximalBehaviour> behaviour_;
+  std::unique_ptr<PixelRun> pixel_;  // pixel runs: task, DrQ-v2, frame replay (task_, agent_, replay_ null)
   rl::IntrinsicReward intrinsic_;
   struct EntropyState;
   std::unique_ptr<EntropyState> entropy_;

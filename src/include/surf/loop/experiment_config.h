@@ -91,8 +91,22 @@ struct PpeSettings {
   int candidates = 10;        // uniform candidate pairs per query that MDQ filters
 };
 
+// DrQ-v2 from pixels (spec/pixels.md §1-3; docs/pixels.md). Used when observation = "pixels"; steps and the
+// schedule then count AGENT steps (one render, `action_repeat` control steps each: frames = 2 x steps).
+struct PixelSettings {
+  int size = 84, action_repeat = 2, frame_stack = 3;
+  std::string camera;  // empty: the task's (pixel_camera)
+  int filters = 32, feature_dim = 50, hidden = 1024;
+  double lr = 1e-4, discount = 0.99, tau = 0.01;
+  int batch = 256, n_step = 3, update_every = 2, shift_pad = 4;
+  double std_init = 1.0, std_final = 0.1, stddev_clip = 0.3;
+  int64_t std_duration = 500000;  // agent steps
+  int64_t replay_capacity = 1000000;  // transitions (agent steps)
+};
+
 struct ExperimentConfig {
   std::string task, method, precision, results_dir, preset;
+  std::string observation = "states";  // states | pixels
   uint64_t seed = 0;
   int64_t steps = 0;
   ScheduleConfig schedule;
@@ -103,7 +117,9 @@ struct ExperimentConfig {
   QpaSettings qpa;
   RuneSettings rune;
   PpeSettings ppe;
+  PixelSettings pixels;
 
+  bool pixels_run() const { return observation == "pixels"; }
   // The reward learning a method runs: "sac" (none), "pebble" or "surf". Method presets map to their base:
   // qpa, ppe -> pebble (their other differences are the option values of `methods.qpa` in the yaml).
   std::string learner_method() const;

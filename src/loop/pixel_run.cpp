@@ -1,0 +1,134 @@
+#include "loop/pixel_run.h"
+
+#include <sstream>
+#include <stdexcept>
+
+#include "surf/common/check.h"
+#include "surf/nn/precision.h"
+#include "loop/experiment_state.h"
+#include "surf/nn/serialize.h"
+
+namespace surf {
+namespace {
+
+constexpr uint32_t kPixelStateVersion = 1;
+
+}  // namespace
+
+rl::DrqV2Config drqv2_config(const ExperimentConfig& c, int action_dim) {
+  const PixelSettings& p = c.pixels;
+  rl::DrqV2Config d;
+  d.encoder.channels = 3 * p.frame_stack;
+  d.encoder.height = d.encoder.width = p.size;
+  d.encoder.filters = p.filters;
+  d.action_dim = action_dim;
+  d.feature_dim = p.feature_dim;
+  d.hidden = p.hidden;
+  d.lr = static_cast<float>(p.lr);
+  d.tau = static_cast<float>(p.tau);
+  d.std_init = p.std_init;
+  d.std_final = p.std_final;
+  d.std_duration = p.std_duration;
+  d.stddev_clip = static_cast<float>(p.stddev_clip);
+  d.num_expl_steps = c.schedule.seed_steps;  // D: num_expl_steps 2000 = num_seed_frames / 2
+  d.update_every = p.update_every;
+  d.shift_pad = p.shift_pad;
+  d.batch = p.batch;
+  d.n_step = p.n_step;
+  d.gamma = p.discount;
+  d.precision = nn::parse_precision(c.precision);
+  d.validate();
+  return d;
+}
+
+PixelOptions pixel_options(const ExperimentConfig& c) {
+  PixelOptions o;
+  o.size = c.pixels.size;
+  o.action_repeat = c.pixels.action_repeat;
+  o.frame_stack = c.pixels.frame_stack;
+  o.camera = c.pixels.camera;
+  return o;
+}
+
+PixelRun::PixelRun(const ExperimentConfig& config, std::unique_ptr<Task> task, uint64_t agent_seed,
+                   uint64_t sample_seed)
+    : seed_steps_(config.schedule.seed_steps),
+      env_(std::move(task), pixel_options(config)),
+      agent_(drqv2_config(config, env_.action_dim()), agent_seed),
+      replay_(agent_.config().replay_config(config.pixels.frame_stack, config.pixels.replay_capacity)),
+      sample_rng_(sample_seed) {}
+
+void PixelRun::begin_episode(uint64_t seed) {
+  env_.reset(seed);
+  started_ = true;
+  replay_.start_episode(env_.frame().data());
+}
+
+PixelStep PixelRun::step(const Eigen::VectorXf& action) {
+  const PixelStep r = env_.step(action.cast<double>());
+  const float reward = static_cast<float>(r.reward);
+  // DMC episodes end at the time limit (discount 1, D's extended time step), or a divergence (no true terminal).
+  replay_.add(env_.frame().data(), action, reward, reward, 1.0f);
+  if (r.done()) replay_.end_episode();
+  return r;
+}
+
+bool PixelRun::update(int64_t step, rl::DrqV2UpdateStats& stats) {
+  const auto& c = agent_.config();
+  if (step < seed_steps_ || step % c.update_every != 0) return false;
+  bool sampleable = false;  // before the first episode ends (short test runs) there is nothing to sample
+  for (const auto& e : replay_.episodes()) sampleable |= e.complete && e.steps() >= c.n_step;
+  if (!sampleable) return false;
+  replay_.sample(c.batch, sample_rng_, batch_);
+  stats = agent_.update(batch_, step);
+  return stats.updated;
+}
+
+void PixelRun::save(const std::string& prefix) const {
+  agent_.save(prefix + "agent.ckpt");
+  replay_.save(prefix + "replay.ckpt");
+  nn::BinaryWriter out;
+  out.u32("started", started_ ? 1 : 0);
+  if (started_) {
+    const PixelState s = env_.save_state();
+    write_sim_state(out, s.sim);
+    out.bytes("stack", std::string(s.stack.begin(), s.stack.end()));
+    out.i64("agent_step", s.agent_step);
+  }
+  std::ostringstream rng;
+  Rng copy = sample_rng_;
+  rng << copy.engine();
+  out.text("sample_rng", rng.str());
+  out.save(prefix + "pixel.ckpt", "pixel_run", kPixelStateVersion);
+}
+
+void PixelRun::load(const std::string& prefix) {
+  const std::string path = prefix + "pixel.ckpt";
+  nn::BinaryReader in(path, "pixel_run", kPixelStateVersion);
+  const bool started = in.u32("started") != 0;
+  PixelState state;
+  if (started) {
+    state.sim = read_sim_state(in, path);
+    const std::string stack = in.bytes("stack");
+    state.stack.assign(stack.begin(), stack.end());
+    state.agent_step = static_cast<int>(in.i64("agent_step"));
+  }
+  std::istringstream rng(in.text("sample_rng"));
+  std::mt19937_64 engine;
+  rng >> engine;
+  if (rng.fail()) throw std::runtime_error(str("checkpoint '", path, "': unreadable RNG state"));
+  in.expect_end();
+  agent_.load(prefix + "agent.ckpt");
+  replay_.load(prefix + "replay.ckpt");
+  if (started) {
+    try {
+      env_.restore_state(state);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(str("checkpoint '", path, "': ", e.what()));
+    }
+  }
+  started_ = started;
+  sample_rng_.engine() = engine;
+}
+
+}  // namespace surf

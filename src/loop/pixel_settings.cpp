@@ -1,0 +1,131 @@
+#include "loop/pixel_settings.h"
+
+#include <functional>
+#include <set>
+
+#include "surf/common/check.h"
+
+namespace surf {
+namespace {
+
+// Each pixel key with how it is read and written, so the three functions cannot drift apart.
+struct PixelKey {
+  const char* name;
+  std::function<void(const YAML::Node&, PixelSettings&)> read;
+  std::function<void(YAML::Emitter&, const PixelSettings&)> write;
+};
+
+template <typename T>
+PixelKey key(const char* name, T PixelSettings::*field) {
+  return {name, [field](const YAML::Node& n, PixelSettings& p) { p.*field = n.as<T>(); },
+          [field](YAML::Emitter& out, const PixelSettings& p) { out << p.*field; }};
+}
+
+const std::vector<PixelKey>& pixel_keys() {
+  static const std::vector<PixelKey> keys = {
+      key("size", &PixelSettings::size),
+      key("action_repeat", &PixelSettings::action_repeat),
+      key("frame_stack", &PixelSettings::frame_stack),
+      key("camera", &PixelSettings::camera),
+      key("filters", &PixelSettings::filters),
+      key("feature_dim", &PixelSettings::feature_dim),
+      key("hidden", &PixelSettings::hidden),
+      key("lr", &PixelSettings::lr),
+      key("batch", &PixelSettings::batch),
+      key("n_step", &PixelSettings::n_step),
+      key("discount", &PixelSettings::discount),
+      key("tau", &PixelSettings::tau),
+      key("update_every", &PixelSettings::update_every),
+      key("shift_pad", &PixelSettings::shift_pad),
+      key("std_init", &PixelSettings::std_init),
+      key("std_final", &PixelSettings::std_final),
+      key("std_duration", &PixelSettings::std_duration),
+      key("stddev_clip", &PixelSettings::stddev_clip),
+      key("replay_capacity", &PixelSettings::replay_capacity),
+  };
+  return keys;
+}
+
+}  // namespace
+
+void take_pixel_settings(YAML::Node& root, ExperimentConfig& config) {
+  config.observation = "states";
+  config.pixels = PixelSettings();
+  if (root["observation"].IsDefined()) {
+    try {
+      config.observation = root["observation"].as<std::string>();
+    } catch (const YAML::Exception&) {
+      throw std::invalid_argument("config: 'observation' has the wrong type");
+    }
+    root.remove("observation");
+  }
+  if (!root["pixels"].IsDefined()) return;
+  const YAML::Node pixels = root["pixels"];
+  require(pixels.IsMap(), "config: 'pixels' must be a mapping");
+  std::set<std::string> known;
+  for (const PixelKey& k : pixel_keys()) {
+    known.insert(k.name);
+    const YAML::Node value = pixels[k.name];
+    require(value.IsDefined(), str("config: missing key 'pixels.", k.name, "'"));
+    try {
+      k.read(value, config.pixels);
+    } catch (const YAML::Exception&) {
+      throw std::invalid_argument(str("config: 'pixels.", k.name, "' has the wrong type"));
+    }
+  }
+  for (const auto& item : pixels) {
+    const std::string name = item.first.as<std::string>();
+    require(known.count(name) > 0, str("config: key 'pixels.", name, "' is not used by this version"));
+  }
+  root.remove("pixels");
+}
+
+YAML::Node apply_observation_sections(const YAML::Node& resolved, const YAML::Node& file,
+                                      const std::string& observation, const std::string& task,
+                                      const std::string& path, const YamlMerge& merge) {
+  if (observation == "states") return resolved;
+  const std::string where = "observations." + observation;
+  const YAML::Node all = file["observations"];
+  require(all && all.IsMap() && all[observation] && all[observation].IsMap(),
+          str("config: observation '", observation, "' has no ", where, " in ", path));
+  YAML::Node section = YAML::Clone(all[observation]);
+  YAML::Node per_task;
+  if (section["tasks"] && section["tasks"][task]) per_task = YAML::Clone(section["tasks"][task]);
+  section.remove("tasks");
+  YAML::Node out = merge(resolved, section, where);
+  if (per_task && !per_task.IsNull()) out = merge(out, per_task, where + ".tasks." + task);
+  return out;
+}
+
+void validate_pixel_settings(const ExperimentConfig& c) {
+  require(c.observation == "states" || c.observation == "pixels",
+          str("config: observation = '", c.observation, "' is not one of: states, pixels"));
+  const PixelSettings& p = c.pixels;
+  require(p.size >= 16 && p.size <= 4096, "config: pixels.size must lie in [16, 4096]");
+  require(p.action_repeat >= 1 && p.frame_stack >= 1, "config: pixels.action_repeat and frame_stack must be >= 1");
+  require(p.filters >= 1 && p.feature_dim >= 1 && p.hidden >= 1,
+          "config: pixels.filters, feature_dim and hidden must be >= 1");
+  require(p.lr > 0 && p.batch >= 1 && p.n_step >= 1 && p.update_every >= 1 && p.shift_pad >= 0,
+          "config: pixels.lr > 0, batch, n_step, update_every >= 1 and shift_pad >= 0");
+  require(p.discount > 0 && p.discount <= 1 && p.tau > 0 && p.tau <= 1,
+          "config: pixels.discount and pixels.tau must lie in (0, 1]");
+  require(p.std_init >= 0 && p.std_final >= 0 && p.std_duration >= 1 && p.stddev_clip > 0,
+          "config: pixels.std_init, std_final >= 0, std_duration >= 1, stddev_clip > 0");
+  require(p.replay_capacity >= 1, "config: pixels.replay_capacity must be >= 1");
+  require(!c.pixels_run() || c.method == "sac",
+          str("config: observation = pixels with method '", c.method,
+              "': the pixel reward model is not built yet; only method sac (DrQ-v2 with the true reward) runs "
+              "from pixels (docs/pixels.md)"));
+}
+
+void emit_pixel_settings(YAML::Emitter& out, const ExperimentConfig& c) {
+  out << YAML::Key << "observation" << YAML::Value << c.observation;
+  out << YAML::Key << "pixels" << YAML::Value << YAML::BeginMap;
+  for (const PixelKey& k : pixel_keys()) {
+    out << YAML::Key << k.name << YAML::Value;
+    k.write(out, c.pixels);
+  }
+  out << YAML::EndMap;
+}
+
+}  // namespace surf
