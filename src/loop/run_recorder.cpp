@@ -218,7 +218,10 @@ void RunRecorder::progress_line() {
   std::ostream& out = options_.progress ? *options_.progress : std::cout;
   out << "[" << c.task << " " << c.method << " s" << c.seed << "] step " << step << "/" << c.steps << " ("
       << std::fixed << std::setprecision(1) << 100.0 * step / c.steps << "%) " << to_string(experiment_.phase())
-      << " | " << std::setprecision(0) << rate << " steps/s | elapsed " << format_duration(elapsed) << " | ETA "
+      << " | " << std::setprecision(0) << rate << " steps/s";
+  // A pixel run's steps are agent steps: DrQ-v2 counts frames (action_repeat control steps each).
+  if (c.pixels_run()) out << " (" << rate * c.pixels.action_repeat << " frames/s)";
+  out << " | elapsed " << format_duration(elapsed) << " | ETA "
       << format_duration(eta);
   if (std::isfinite(last_eval_mean_)) out << " | last eval " << std::setprecision(1) << last_eval_mean_;
   if (c.method != "sac") out << " | feedback " << experiment_.total_feedback() << "/" << c.feedback.budget;

@@ -1,0 +1,182 @@
+// observation = pixels in the experiment loop (docs/pixels.md): a small DrQ-v2 run from rendered walker frames
+// completes and writes eval.csv / train.csv with the state runs' columns; a run interrupted after a checkpoint
+// and resumed ends byte-identical (agent, frame replay, rendered task state, CSV rows) to the uninterrupted
+// one; the preference methods are refused with pixels; a states configuration does not change.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "surf/loop/experiment.h"
+#include "surf/loop/run_recorder.h"
+#include "surf/rl/drqv2.h"
+
+namespace surf {
+namespace {
+namespace fs = std::filesystem;
+
+// 32x32 frames and a tiny DrQ-v2, so that a run past the first 500-step episode (updates need a complete
+// one) fits a test: 700 agent steps, updates from step 100, an evaluation at step 500.
+ExperimentConfig tiny_pixel_config(int64_t checkpoint_every) {
+  return load_experiment_config(
+      SURF_CONFIG_DEFAULT, "smoke",
+      {"method=sac", "observation=pixels", "precision=fp32", "task=walker-walk", "steps=700",
+       "schedule.seed_steps=100", "schedule.eval_every=500", "schedule.eval_episodes=1",
+       "schedule.checkpoint_every=" + std::to_string(checkpoint_every), "pixels.size=32", "pixels.filters=8",
+       "pixels.feature_dim=8", "pixels.hidden=32", "pixels.batch=16", "pixels.shift_pad=2",
+       "pixels.replay_capacity=2000"});
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  EXPECT_TRUE(in.good()) << path;
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// CSV rows without their last column (wall_s).
+std::vector<std::string> rows_without_time(const std::string& path) {
+  std::istringstream lines(read_bytes(path));
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(lines, line);) rows.push_back(line.substr(0, line.rfind(',')));
+  return rows;
+}
+
+std::string fresh_folder(const std::string& name) {
+  const std::string folder = (fs::temp_directory_path() / ("surf_pixel_run_test_" + name)).string();
+  fs::remove_all(folder);
+  return folder;
+}
+
+RunRecorderOptions quiet(const std::string& folder, bool resume = false) {
+  RunRecorderOptions o;
+  o.folder = folder;
+  o.progress_every_s = 0;
+  o.resume = resume;
+  static std::ostringstream sink;
+  o.progress = &sink;
+  return o;
+}
+
+TEST(PixelRunTest, SmallRunCompletesAndWritesTheStateRunsColumns) {
+  const ExperimentConfig config = tiny_pixel_config(0);
+  ASSERT_TRUE(config.pixels_run());
+  const std::string folder = fresh_folder("smoke");
+  {
+    Experiment experiment(config);
+    EXPECT_TRUE(experiment.pixels());
+    EXPECT_THROW(experiment.agent(), std::logic_error);
+    RunRecorder recorder(experiment, quiet(folder));
+    experiment.run(&recorder);
+    recorder.checkpoint();
+    EXPECT_EQ(experiment.step_count(), 700);
+    EXPECT_GT(experiment.pixel_agent().updates(), 0);  // updates ran (every 2nd step from 500 to 700)
+    EXPECT_LE(experiment.pixel_agent().updates(), 100);
+  }
+  const auto eval = rows_without_time(folder + "/eval.csv");
+  ASSERT_EQ(eval.size(), 2u);
+  EXPECT_EQ(eval[0], "step,mean_return,std_return,success_rate,total_feedback,labelled_feedback");
+  EXPECT_EQ(eval[1].substr(0, 4), "500,");
+  const auto train = rows_without_time(folder + "/train.csv");
+  ASSERT_EQ(train.size(), 2u);  // one finished 500-step episode
+  EXPECT_EQ(train[0], "episode,step,true_return,model_return,success,diverged,critic_loss,alpha");
+  for (const char* name : {"agent.ckpt", "replay.ckpt", "pixel.ckpt", "experiment.ckpt"})
+    EXPECT_TRUE(fs::exists(folder + "/checkpoint/" + name)) << name;
+  fs::remove_all(folder);
+}
+
+TEST(PixelRunTest, ResumedRunIsByteIdenticalToTheUninterruptedOne) {
+  const ExperimentConfig config = tiny_pixel_config(300);  // checkpoints at 300 and 600
+  const std::string whole = fresh_folder("whole"), resumed = fresh_folder("resumed");
+  std::vector<double> whole_returns;
+  {
+    Experiment experiment(config);
+    RunRecorder recorder(experiment, quiet(whole));
+    experiment.run(&recorder);
+    recorder.checkpoint();
+  }
+  {
+    Experiment experiment(config);
+    RunRecorder recorder(experiment, quiet(resumed));
+    while (experiment.step_count() < 650) experiment.step(&recorder);  // past the checkpoint at 600: lost
+  }
+  {
+    Experiment experiment(config);
+    experiment.load_checkpoint(resumed + "/checkpoint");
+    ASSERT_EQ(experiment.step_count(), 600);
+    RunRecorder recorder(experiment, quiet(resumed, /*resume=*/true));
+    experiment.run(&recorder);
+    recorder.checkpoint();
+  }
+  // Everything but experiment.ckpt (it holds the wall time).
+  for (const char* name : {"agent.ckpt", "replay.ckpt", "replay.ckpt.frames0", "pixel.ckpt"}) {
+    const std::string a = read_bytes(whole + "/checkpoint/" + name), b = read_bytes(resumed + "/checkpoint/" + name);
+    EXPECT_FALSE(a.empty()) << name;
+    EXPECT_TRUE(a == b) << name << " differs after the resume";
+  }
+  for (const char* csv : {"eval.csv", "train.csv"})
+    EXPECT_EQ(rows_without_time(whole + "/" + csv), rows_without_time(resumed + "/" + csv)) << csv;
+  fs::remove_all(whole);
+  fs::remove_all(resumed);
+}
+
+TEST(PixelRunTest, PreferenceMethodsAreRefusedWithPixels) {
+  for (const char* method : {"pebble", "surf", "qpa", "ppe"}) {
+    try {
+      load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {std::string("method=") + method, "observation=pixels"});
+      ADD_FAILURE() << method << " with pixels was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("the pixel reward model is not built yet"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"method=sac", "observation=video"}),
+               std::invalid_argument);
+  EXPECT_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"method=sac", "pixels.sizes=32"}),
+               std::invalid_argument);
+}
+
+TEST(PixelRunTest, PixelSettingsComeFromTheObservationAndTaskSections) {
+  const ExperimentConfig walker =
+      load_experiment_config(SURF_CONFIG_DEFAULT, "paper", {"method=sac", "observation=pixels"});
+  EXPECT_EQ(walker.steps, 500000);  // agent steps = 1M frames
+  EXPECT_EQ(walker.schedule.seed_steps, 2000);
+  EXPECT_EQ(walker.schedule.eval_every, 5000);
+  EXPECT_EQ(walker.schedule.unsup_steps, 0);
+  EXPECT_EQ(walker.pixels.batch, 512);
+  EXPECT_EQ(walker.pixels.n_step, 1);
+  EXPECT_EQ(walker.pixels.std_duration, 100000);
+  const ExperimentConfig cheetah = load_experiment_config(SURF_CONFIG_DEFAULT, "paper",
+                                                          {"method=sac", "observation=pixels", "task=cheetah-run"});
+  EXPECT_EQ(cheetah.steps, 500000);  // the state section's 1M environment steps do not apply
+  EXPECT_EQ(cheetah.pixels.batch, 256);
+  EXPECT_EQ(cheetah.pixels.n_step, 3);
+  EXPECT_EQ(cheetah.pixels.std_duration, 500000);
+  // A resolved pixel configuration reads back as itself.
+  EXPECT_EQ(parse_resolved_config_text(walker.to_yaml(), "test").to_yaml(), walker.to_yaml());
+}
+
+TEST(PixelRunTest, StatesConfigurationIsUnchanged) {
+  const ExperimentConfig states = load_experiment_config(SURF_CONFIG_DEFAULT, "paper", {"method=surf"});
+  EXPECT_EQ(states.observation, "states");
+  EXPECT_FALSE(states.pixels_run());
+  EXPECT_EQ(states.steps, 500000);
+  EXPECT_EQ(states.schedule.seed_steps, 1000);
+  EXPECT_EQ(states.schedule.unsup_steps, 9000);
+  EXPECT_EQ(states.schedule.eval_every, 10000);
+  // A resolved configuration written before pixel runs existed (no observation, no pixels) reads as states.
+  std::string text = states.to_yaml();
+  text = text.substr(0, text.find("observation:"));
+  const ExperimentConfig legacy = parse_resolved_config_text(text, "legacy");
+  EXPECT_EQ(legacy.observation, "states");
+  EXPECT_EQ(legacy.to_yaml(), states.to_yaml());
+  Experiment experiment(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"method=sac", "precision=fp32"}));
+  EXPECT_FALSE(experiment.pixels());
+  EXPECT_THROW(experiment.pixel_agent(), std::logic_error);
+}
+
+}  // namespace
+}  // namespace surf
