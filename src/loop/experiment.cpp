@@ -43,12 +43,22 @@ Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
     : config_(config), schedule_(config), rng_(config.seed), entropy_(std::make_unique<EntropyState>()) {
   config_.validate();
   if (config_.pixels_run()) {  // DrQ-v2 from pixels, evaluated on its training task between episodes
-    require(!parts.eval_task && !parts.learner, "experiment: a pixel run takes no eval task or reward learner");
-    std::unique_ptr<Task> task = parts.task ? std::move(parts.task) : make_task(config_.task);
+    require(!parts.eval_task && !parts.learner,
+            "experiment: observation = pixels renders the task in this process and evaluates on it; the ROS "
+            "graph's simulator sends no frames yet: run in process (scripts/run, or graph:=false)");
+    const bool given = parts.task != nullptr;
+    std::unique_ptr<Task> task = given ? std::move(parts.task) : make_task(config_.task);
     require(task->spec().name == config_.task,
             str("experiment: the task object serves ", task->spec().name, ", the config says ", config_.task));
     const uint64_t agent_seed = rng_.split(), sample_seed = rng_.split();
-    pixel_ = std::make_unique<PixelRun>(config_, std::move(task), agent_seed, sample_seed);
+    try {
+      pixel_ = std::make_unique<PixelRun>(config_, std::move(task), agent_seed, sample_seed);
+    } catch (const std::invalid_argument& e) {
+      if (!given) throw;  // a remote simulator (the ROS graph) cannot be rendered here
+      throw std::invalid_argument(str("experiment: observation = pixels renders the task in this process and the "
+                                      "ROS graph's simulator sends no frames yet; run in process (scripts/run, or "
+                                      "graph:=false): ", e.what()));
+    }
     start_time_ = now_seconds();
     return;
   }

@@ -36,7 +36,7 @@ rl::DrqV2Config drqv2_config(const ExperimentConfig& c, int action_dim) {
   d.batch = p.batch;
   d.n_step = p.n_step;
   d.gamma = p.discount;
-  d.precision = nn::parse_precision(c.precision);
+  d.precision = nn::Precision::kFp32;  // the agent is fp32 only; "auto" means fp32 here (bf16 refused in validate)
   d.validate();
   return d;
 }

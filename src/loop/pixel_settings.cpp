@@ -112,6 +112,9 @@ void validate_pixel_settings(const ExperimentConfig& c) {
   require(p.std_init >= 0 && p.std_final >= 0 && p.std_duration >= 1 && p.stddev_clip > 0,
           "config: pixels.std_init, std_final >= 0, std_duration >= 1, stddev_clip > 0");
   require(p.replay_capacity >= 1, "config: pixels.replay_capacity must be >= 1");
+  require(!c.pixels_run() || c.precision != "bf16",
+          "config: observation = pixels runs in fp32 only (the DrQ-v2 agent has no bf16 path yet): set precision to "
+          "fp32 or auto");
   require(!c.pixels_run() || c.method == "sac",
           str("config: observation = pixels with method '", c.method,
               "': the pixel reward model is not built yet; only method sac (DrQ-v2 with the true reward) runs "

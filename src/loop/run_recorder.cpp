@@ -213,12 +213,18 @@ void RunRecorder::progress_line() {
   const auto& c = experiment_.config();
   const int64_t step = experiment_.step_count();
   const double elapsed = experiment_.wall_seconds();
-  const double rate = elapsed > 0 ? step / elapsed : 0.0;
+  double rate = elapsed > 0 ? step / elapsed : 0.0;
+  // A pixel run's step costs ~100x more once DrQ-v2 updates start (seed_steps): its rate is the one since the
+  // previous progress line, so the ETA follows the current phase instead of the run's average.
+  if (c.pixels_run() && last_rate_step_ >= 0 && step > last_rate_step_ && elapsed > last_rate_time_)
+    rate = (step - last_rate_step_) / (elapsed - last_rate_time_);
+  last_rate_step_ = step;
+  last_rate_time_ = elapsed;
   const double eta = rate > 0 ? (c.steps - step) / rate : NAN;
   std::ostream& out = options_.progress ? *options_.progress : std::cout;
   out << "[" << c.task << " " << c.method << " s" << c.seed << "] step " << step << "/" << c.steps << " ("
       << std::fixed << std::setprecision(1) << 100.0 * step / c.steps << "%) " << to_string(experiment_.phase())
-      << " | " << std::setprecision(0) << rate << " steps/s";
+      << " | " << std::setprecision(c.pixels_run() ? 2 : 0) << rate << " steps/s";
   // A pixel run's steps are agent steps: DrQ-v2 counts frames (action_repeat control steps each).
   if (c.pixels_run()) out << " (" << rate * c.pixels.action_repeat << " frames/s)";
   out << " | elapsed " << format_duration(elapsed) << " | ETA "

@@ -65,6 +65,8 @@ class RunRecorder : public ExperimentObserver {
   int64_t start_step_ = 0;  // the step this process began at (a resumed run times its own steps)
   double last_eval_mean_ = NAN;
   int64_t last_checkpoint_step_ = 0;
+  int64_t last_rate_step_ = -1;  // step and run time of the previous progress line (pixel runs' rate)
+  double last_rate_time_ = 0.0;
   double critic_loss_ = 0.0, alpha_ = 0.0;
 };
 
