@@ -1,8 +1,10 @@
 # The single source of defaults of an experiment (in-process runner `scripts/run` and `roslaunch launch/experiment.launch`).
 # Values are the paper's / reference code's (spec: SURF + PEBBLE on B-Pref), unless a comment says otherwise.
 # Resolution order: this `defaults` block -> `methods.<method>` (method presets, e.g. qpa) -> `tasks.<task>` ->
-# `presets.<preset>` -> command-line / launch arguments.
-# Units: steps are environment (control) steps; learning rates per Adam step.
+# `observations.<observation>` (pixels only) and its `tasks.<task>` -> `presets.<preset>` -> command-line / launch
+# arguments.
+# Units: steps are environment (control) steps (pixel runs: agent steps of 2 control steps, see `pixels`);
+# learning rates per Adam step.
 
 default_preset: fast         # the preset of a run that names none (scripts/run, scripts/experiment, roslaunch)
 

@@ -214,7 +214,7 @@ void RunRecorder::progress_line() {
   const int64_t step = experiment_.step_count();
   const double elapsed = experiment_.wall_seconds();
   double rate = elapsed > 0 ? step / elapsed : 0.0;
-  // A pixel run's step costs ~100x more once DrQ-v2 updates start (seed_steps): its rate is the one since the
+  // A full-size pixel step costs ~1000x more once DrQ-v2 updates start (seed_steps): its rate is the one since the
   // previous progress line, so the ETA follows the current phase instead of the run's average.
   if (c.pixels_run() && last_rate_step_ >= 0 && step > last_rate_step_ && elapsed > last_rate_time_)
     rate = (step - last_rate_step_) / (elapsed - last_rate_time_);
