@@ -1,0 +1,178 @@
+// The pixel reward model (spec/pixels.md §5): its gradients through the head and every conv against central
+// differences, each member's loss touching only that member, one Adam step per member per iteration, learning
+// preferences between segments of synthetic frames whose true reward is their brightness, and a checkpoint
+// that restores predictions and training exactly.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "surf/common/rng.h"
+#include "surf/reward/pixel_reward_model.h"
+
+namespace surf::reward {
+namespace {
+
+using nn::Matrix;
+
+PixelRewardConfig small_config() {
+  PixelRewardConfig c;
+  c.encoder.channels = 3;  // three stacked 1-channel frames
+  c.encoder.height = c.encoder.width = 20;  // 20 -> 9 -> 7 -> 5 -> 3
+  c.encoder.filters = 4;
+  c.action_dim = 2;
+  c.members = 2;
+  c.hidden = {16, 16};
+  return c;
+}
+
+// `pairs` pairs of `length` steps. Each step's stack is uniform grey of a random brightness b; its true reward is
+// b / 255, and the label says which segment has the larger sum.
+PixelSegmentPairs brightness_pairs(const PixelRewardConfig& c, int pairs, int length, Rng& rng) {
+  PixelSegmentPairs out;
+  out.pairs = pairs;
+  out.length = length;
+  const int64_t bytes = c.encoder.input_size(), rows = static_cast<int64_t>(pairs) * length;
+  out.first_stacks.resize(rows * bytes);
+  out.second_stacks.resize(rows * bytes);
+  out.first_actions = Matrix::Zero(rows, c.action_dim);
+  out.second_actions = Matrix::Zero(rows, c.action_dim);
+  for (int p = 0; p < pairs; ++p) {
+    double sums[2] = {0, 0};
+    for (int s = 0; s < 2; ++s) {
+      auto& stacks = s == 0 ? out.first_stacks : out.second_stacks;
+      Matrix& actions = s == 0 ? out.first_actions : out.second_actions;
+      for (int i = 0; i < length; ++i) {
+        const int64_t row = static_cast<int64_t>(p) * length + i;
+        const int b = static_cast<int>(rng.integer(0, 255));
+        std::fill(stacks.begin() + row * bytes, stacks.begin() + (row + 1) * bytes, static_cast<uint8_t>(b));
+        for (int a = 0; a < c.action_dim; ++a) actions(row, a) = static_cast<float>(rng.uniform(-1, 1));
+        sums[s] += b / 255.0;
+      }
+    }
+    out.labels.push_back(sums[1] > sums[0] ? 1 : 0);
+  }
+  return out;
+}
+
+// Random frames, for the gradient check (every pixel differs, so every conv weight matters).
+PixelSegmentPairs random_pairs(const PixelRewardConfig& c, int pairs, int length, Rng& rng) {
+  PixelSegmentPairs out = brightness_pairs(c, pairs, length, rng);
+  for (auto* stacks : {&out.first_stacks, &out.second_stacks})
+    for (uint8_t& v : *stacks) v = static_cast<uint8_t>(rng.integer(0, 255));
+  return out;
+}
+
+double accuracy(PixelRewardModel& model, const PixelSegmentPairs& pairs) {
+  Matrix first, second;
+  model.predict(pairs.first_stacks.data(), pairs.first_actions, first);
+  model.predict(pairs.second_stacks.data(), pairs.second_actions, second);
+  int correct = 0;
+  for (int p = 0; p < pairs.pairs; ++p) {
+    const double a = first.middleRows(p * pairs.length, pairs.length).sum();
+    const double b = second.middleRows(p * pairs.length, pairs.length).sum();
+    correct += (b > a ? 1 : 0) == pairs.labels[p];
+  }
+  return static_cast<double>(correct) / pairs.pairs;
+}
+
+TEST(PixelRewardModelTest, GradientsMatchCentralDifferences) {
+  const PixelRewardConfig c = small_config();
+  PixelRewardModel model(c, 3);
+  Rng rng(5);
+  const PixelSegmentPairs pairs = random_pairs(c, 3, 4, rng);
+  for (nn::Parameter* p : model.parameters(0)) p->zero_grad();
+  for (nn::Parameter* p : model.parameters(1)) p->zero_grad();
+  model.member_loss(0, pairs);
+  for (nn::Parameter* p : model.parameters(1)) EXPECT_EQ(p->grad().cwiseAbs().maxCoeff(), 0.0f) << p->name();
+  // The gradients first: the loss evaluations below accumulate into them.
+  std::vector<Matrix> grads;
+  for (nn::Parameter* p : model.parameters(0)) grads.push_back(p->grad());
+  int checked = 0;
+  for (nn::Parameter* p : model.parameters(0)) {
+    const Matrix& grad = grads[checked];
+    Eigen::Index r = 0, col = 0;
+    const float analytic = grad.cwiseAbs().maxCoeff(&r, &col) > 0 ? grad(r, col) : 0.0f;
+    const float eps = 1e-3f, saved = p->value()(r, col);
+    p->mutable_value()(r, col) = saved + eps;
+    const double up = model.member_loss(0, pairs).loss;
+    p->mutable_value()(r, col) = saved - eps;
+    const double down = model.member_loss(0, pairs).loss;
+    p->mutable_value()(r, col) = saved;
+    const double numeric = (up - down) / (2 * eps);
+    EXPECT_NEAR(numeric, analytic, 0.03 * std::max(std::abs(numeric), std::abs(double(analytic))) + 2e-4)
+        << p->name() << " [" << r << "," << col << "]";
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2 * 4 + 2 * 3);  // 4 convs and 3 Linears, weight and bias each
+}
+
+TEST(PixelRewardModelTest, OneAdamStepPerMemberPerIteration) {
+  PixelRewardModel model(small_config(), 3);
+  Rng rng(7);
+  const PixelSegmentPairs pairs = brightness_pairs(model.config(), 4, 3, rng);
+  const std::vector<float> before(model.parameters(1).back()->value().data(),
+                                  model.parameters(1).back()->value().data() + 1);
+  model.train_step(pairs);
+  EXPECT_EQ(model.adam_steps(), 2);
+  EXPECT_NE(model.parameters(1).back()->value()(0, 0), before[0]);  // member 1 learnt too
+}
+
+TEST(PixelRewardModelTest, LearnsPreferencesBetweenBrightnessSegments) {
+  PixelRewardConfig c = small_config();
+  c.lr = 1e-3f;  // the test's budget; S uses 3e-5 over far more iterations
+  PixelRewardModel model(c, 11);
+  Rng rng(13);
+  const PixelSegmentPairs held_out = brightness_pairs(c, 64, 4, rng);
+  const double before = accuracy(model, held_out);
+  for (int it = 0; it < 400; ++it) model.train_step(brightness_pairs(c, 16, 4, rng));
+  const double after = accuracy(model, held_out);
+  std::printf("[ learn    ] held-out pair accuracy %.3f before, %.3f after 400 iterations\n", before, after);
+  EXPECT_GE(after, 0.9);
+  EXPECT_GT(after, before + 0.2);
+}
+
+TEST(PixelRewardModelTest, CheckpointRestoresPredictionsAndTraining) {
+  const PixelRewardConfig c = small_config();
+  PixelRewardModel a(c, 21);
+  Rng rng(23);
+  a.train_step(brightness_pairs(c, 4, 3, rng));
+  const std::string path = testing::TempDir() + "pixel_reward_" + std::to_string(::getpid());
+  a.save(path);
+  PixelRewardModel b(c, 99);
+  b.load(path);
+  const PixelSegmentPairs next = brightness_pairs(c, 4, 3, rng);
+  Matrix ra, rb;
+  a.predict(next.first_stacks.data(), next.first_actions, ra);
+  b.predict(next.first_stacks.data(), next.first_actions, rb);
+  EXPECT_TRUE(ra == rb);
+  EXPECT_EQ(a.train_step(next).loss, b.train_step(next).loss);
+  a.predict(next.second_stacks.data(), next.second_actions, ra);
+  b.predict(next.second_stacks.data(), next.second_actions, rb);
+  EXPECT_TRUE(ra == rb);  // the Adam moments came back too
+  PixelRewardConfig other = c;
+  other.members = 3;
+  PixelRewardModel wrong(other, 1);
+  EXPECT_THROW(wrong.load(path), std::exception);
+  std::remove(path.c_str());
+}
+
+TEST(PixelRewardModelTest, RejectsBadInput) {
+  PixelRewardConfig c = small_config();
+  c.action_dim = 0;
+  EXPECT_THROW(PixelRewardModel(c, 1), std::invalid_argument);
+  PixelRewardModel model(small_config(), 1);
+  Rng rng(1);
+  PixelSegmentPairs pairs = brightness_pairs(model.config(), 2, 3, rng);
+  pairs.labels.pop_back();
+  EXPECT_THROW(model.train_step(pairs), std::invalid_argument);
+  EXPECT_THROW(model.member_loss(2, pairs), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace surf::reward
