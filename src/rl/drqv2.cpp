@@ -114,6 +114,15 @@ struct DrqV2Agent::Impl {
 };
 
 DrqV2Agent::DrqV2Agent(const DrqV2Config& config, uint64_t seed) : impl_(std::make_unique<Impl>(config, seed)) {}
+
+void DrqV2Agent::reset_critic() {
+  Impl& im = *impl_;
+  const DrqCritic fresh(im.config.net_shape(), im.rng, im.config.precision);
+  im.critic.copy_from(fresh);  // in place: the critic Adam's parameter pointers stay valid
+  im.critic.zero_grad();
+  im.target.copy_from(im.critic);
+  im.critic_opt = nn::Adam(im.critic.parameters(), adam(im.config.lr));
+}
 DrqV2Agent::~DrqV2Agent() = default;
 DrqV2Agent::DrqV2Agent(DrqV2Agent&&) noexcept = default;
 DrqV2Agent& DrqV2Agent::operator=(DrqV2Agent&&) noexcept = default;

@@ -213,6 +213,46 @@ TEST(DrqV2Test, EncoderLearnsFromTheCriticLossOnly) {
   EXPECT_EQ(flat(a.encoder().parameters()), flat(b.encoder().parameters()));
 }
 
+TEST(DrqV2Test, CriticResetDrawsNewQNetworksAndKeepsEncoderAndActor) {
+  const DrqV2Config c = small_config();
+  DrqV2Agent agent(c, 31);
+  FrameReplay replay = random_replay(c, 32);
+  Rng rng(33);
+  FrameBatch batch;
+  for (int64_t step = 0; step < 6; step += 2) {
+    replay.sample(c.batch, rng, batch);
+    agent.update(batch, step);
+  }
+  const std::vector<float> encoder = flat(agent.encoder().parameters()), actor = flat(agent.actor().parameters());
+  const std::vector<float> critic = flat(agent.critic().parameters());
+  agent.reset_critic();
+  EXPECT_EQ(flat(agent.encoder().parameters()), encoder);
+  EXPECT_EQ(flat(agent.actor().parameters()), actor);
+  EXPECT_NE(flat(agent.critic().parameters()), critic);
+  EXPECT_EQ(flat(agent.target_critic().parameters()), flat(agent.critic().parameters()));
+  // Deterministic and checkpointed: a copy resumed from a save after the reset continues identically.
+  const std::string path = temp_path("reset");
+  agent.save(path);
+  DrqV2Agent resumed(c, 99);
+  resumed.load(path);
+  replay.sample(c.batch, rng, batch);
+  const DrqV2UpdateStats a = agent.update(batch, 6), b = resumed.update(batch, 6);
+  EXPECT_TRUE(a.updated);
+  EXPECT_EQ(a.critic_loss, b.critic_loss);
+  EXPECT_EQ(flat(agent.critic().parameters()), flat(resumed.critic().parameters()));
+  DrqV2Agent twin(c, 31);  // the same seed and updates, then the reset: the same new critic
+  Rng rng2(33);
+  FrameReplay replay2 = random_replay(c, 32);
+  for (int64_t step = 0; step < 6; step += 2) {
+    replay2.sample(c.batch, rng2, batch);
+    twin.update(batch, step);
+  }
+  twin.reset_critic();
+  resumed.load(path);
+  EXPECT_EQ(flat(twin.critic().parameters()), flat(resumed.critic().parameters()));
+  std::remove(path.c_str());
+}
+
 TEST(DrqV2Test, BadInputsAreRefused) {
   DrqV2Config c = small_config();
   DrqV2Agent agent(c, 1);

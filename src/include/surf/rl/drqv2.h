@@ -74,6 +74,11 @@ class DrqV2Agent {
   // everything alone). The batch's obs / next_obs must match the encoder's input shape.
   DrqV2UpdateStats update(const FrameBatch& batch, int64_t step);
 
+  // SURF-pixel's critic reset after its first feedback session (spec/pixels.md §4): new Q networks (trunk
+  // included, drawn from the agent's RNG), the target a copy of them, a new critic Adam; the encoder, the actor
+  // and their Adams are kept.
+  void reset_critic();
+
   const DrqV2Config& config() const;
   int64_t updates() const;
   nn::DrqEncoder& encoder();
