@@ -145,10 +145,22 @@ observations:
       eval_every: 5000       # 10,000 frames
       eval_episodes: 10
       checkpoint_every: 10000  # our choice: a checkpoint of a full replay is ~10 GB at 500k steps
+    # method pebble from pixels (S pixel_train_PEBBLE.py; spec §5-7): the perfect teacher, uniform queries among
+    # the latest 20 episodes (reward_max_episodes), sessions as the paper's walker runs (200 queries, 10 per
+    # session, every 30,000 frames = 15,000 agent steps, the first at 4,000 frames = seed_steps).
+    feedback: {budget: 200, per_round: 10, interval: 15000, sampler: uniform, pool: 20}
+    reward:
+      lr: 1.0e-4             # PEBBLE-pixel's default (SURF-pixel's README runs use 3e-5)
+      batch: 16              # pairs per Adam step
+      hidden: [256, 256]     # Linear(256) ReLU Linear(256) ReLU Linear(1) tanh after each member's conv encoder
+      pebble_epochs: 200     # reward_update: passes over the labels, early stop above 97 % train accuracy
     tasks:
       walker-walk: {pixels: {batch: 512, n_step: 1, std_duration: 100000}}   # D walker_walk.yaml, easy.yaml
       walker-stand: {pixels: {batch: 512, n_step: 1, std_duration: 100000}}  # as walker-walk (D easy.yaml)
       walker-run: {pixels: {batch: 512, n_step: 1}}  # spec gives "walker" batch/n-step; N 500k (medium) ASSUMED
+      cheetah-run: {feedback: {budget: 1000, per_round: 25, interval: 10000}}     # spec §7: every 20k frames
+      quadruped-walk: {feedback: {budget: 1000, per_round: 50, interval: 15000}}  # spec §7: every 30k frames
+      quadruped-run: {feedback: {budget: 1000, per_round: 50, interval: 15000}}   # as quadruped-walk (ASSUMED)
 
 # Per-task settings (paper Table 1, SURF/B-Pref READMEs). The SURF README gives reward_update (surf_update) and
 # inv_label_ratio (unlabelled_ratio) for Walker (1000, 100) and Hammer (20, 10) only: cheetah and quadruped take

@@ -59,6 +59,10 @@ Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
                                       "ROS graph's simulator sends no frames yet; run in process (scripts/run, or "
                                       "graph:=false): ", e.what()));
     }
+    if (config_.method == "pebble") {
+      const uint64_t model_seed = rng_.split(), query_seed = rng_.split();
+      pixel_->enable_preferences(config_, model_seed, query_seed);
+    }
     start_time_ = now_seconds();
     return;
   }

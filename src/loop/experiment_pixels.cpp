@@ -10,11 +10,17 @@
 namespace surf {
 namespace {
 
+constexpr int kPixelUpdatesAfterReset = 100;  // S reset_update
+
 double seconds_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 }  // namespace
+
+int Experiment::pixel_feedback() const {
+  return pixel_ && pixel_->learns_reward() ? pixel_->total_feedback() : 0;
+}
 
 const TaskSpec& Experiment::task_spec() const { return pixel_ ? pixel_->env().task().spec() : task_->spec(); }
 
@@ -42,14 +48,42 @@ void Experiment::pixel_step(ExperimentObserver* observer) {
   // Uniform actions before seed_steps (num_expl_steps), then mu + sigma(step) noise, from the agent's own RNG.
   const Eigen::VectorXf action = run.agent().act(run.env().stack().data(), step_, /*eval=*/false);
   rl::DrqV2UpdateStats update;
-  const bool updated = run.update(step_, update);
-  const double t1 = seconds_now();
+  bool updated = false;
+  double round_seconds = 0.0;
+  if (run.learns_reward()) {  // PEBBLE from pixels: the state loop's schedule (spec/pixels.md §4)
+    const int64_t first = schedule_.first_step();
+    const int queries = schedule_.queries(step_, run.total_feedback());
+    auto round = [&] {
+      const FeedbackRoundStats r = run.feedback_round(queries);
+      round_seconds += r.seconds;
+      if (observer) observer->on_feedback_round(step_, r);
+    };
+    if (step_ == first) {
+      if (queries > 0) round();
+      run.agent().reset_critic();  // SURF-pixel: once, after the first session
+      run.updates_after_reset(step_, kPixelUpdatesAfterReset, update);
+      updated = true;
+      interact_count_ = 0;
+    } else if (step_ > first) {
+      if (queries > 0 && interact_count_ == schedule_.interval()) {
+        round();
+        interact_count_ = 0;
+      }
+      updated = run.update(step_, update);
+    }
+  } else {
+    updated = run.update(step_, update);
+  }
+  time_.feedback_rounds += round_seconds;
+  const double t1 = seconds_now() - round_seconds;
   SimState state_before;
   const bool with_state = observer && observer->wants_sim_states();
   if (with_state) state_before = run.env().task().save_state();
-  const PixelStep result = run.step(action);
+  const double t2 = seconds_now();
+  float model_reward = 0.0f;
+  const PixelStep result = run.step(action, model_reward);
   time_.agent_updates += t1 - t0;
-  time_.simulation += seconds_now() - t1;
+  time_.simulation += seconds_now() - t2;
   if (observer) {
     rl::SacUpdateStats stats;  // the recorder's columns: DrQ-v2 has no temperature (alpha stays 0)
     stats.critic_loss = update.critic_loss;
@@ -69,14 +103,14 @@ void Experiment::pixel_step(ExperimentObserver* observer) {
     t.action = &action;
     t.next_obs = &next_obs;
     t.true_reward = result.reward;
-    t.model_reward = static_cast<float>(result.reward);
+    t.model_reward = model_reward;
     t.time_limit = result.time_limit;
     t.done = done_;
     t.state_before = with_state ? &state_before : nullptr;
     observer->on_transition(t);
   }
   current_.true_return += result.reward;
-  current_.model_return += result.reward;
+  current_.model_return += model_reward;
   current_.diverged |= result.diverged;
   obs_ = next_obs;
   ++step_;

@@ -64,11 +64,16 @@ void PixelRun::begin_episode(uint64_t seed) {
   replay_.start_episode(env_.frame().data());
 }
 
-PixelStep PixelRun::step(const Eigen::VectorXf& action) {
+PixelStep PixelRun::step(const Eigen::VectorXf& action, float& model_reward) {
+  if (model_) {  // r̂ on the stack the action is taken on (S: every env step, also after feedback ends)
+    one_action_ = action.transpose();
+    model_->predict(env_.stack().data(), one_action_, one_reward_);
+  }
   const PixelStep r = env_.step(action.cast<double>());
   const float reward = static_cast<float>(r.reward);
+  model_reward = model_ ? one_reward_(0, 0) : reward;
   // DMC episodes end at the time limit (discount 1, D's extended time step), or a divergence (no true terminal).
-  replay_.add(env_.frame().data(), action, reward, reward, 1.0f);
+  replay_.add(env_.frame().data(), action, model_reward, reward, 1.0f);
   if (r.done()) replay_.end_episode();
   return r;
 }
@@ -82,6 +87,13 @@ bool PixelRun::update(int64_t step, rl::DrqV2UpdateStats& stats) {
   replay_.sample(c.batch, sample_rng_, batch_);
   stats = agent_.update(batch_, step);
   return stats.updated;
+}
+
+void PixelRun::updates_after_reset(int64_t step, int n, rl::DrqV2UpdateStats& stats) {
+  for (int i = 0; i < n; ++i) {
+    replay_.sample(agent_.config().batch, sample_rng_, batch_);
+    stats = agent_.update(batch_, step);
+  }
 }
 
 void PixelRun::save(const std::string& prefix) const {
@@ -99,6 +111,7 @@ void PixelRun::save(const std::string& prefix) const {
   Rng copy = sample_rng_;
   rng << copy.engine();
   out.text("sample_rng", rng.str());
+  save_preferences(out, prefix);
   out.save(prefix + "pixel.ckpt", "pixel_run", kPixelStateVersion);
 }
 
@@ -117,6 +130,7 @@ void PixelRun::load(const std::string& prefix) {
   std::mt19937_64 engine;
   rng >> engine;
   if (rng.fail()) throw std::runtime_error(str("checkpoint '", path, "': unreadable RNG state"));
+  load_preferences(in, prefix);
   in.expect_end();
   agent_.load(prefix + "agent.ckpt");
   replay_.load(prefix + "replay.ckpt");

@@ -6,9 +6,15 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
+
+#include "surf/nn/serialize.h"
 
 #include "surf/common/rng.h"
 #include "surf/loop/experiment_config.h"
+#include "surf/loop/pixel_preferences.h"
+#include "surf/loop/reward_learning.h"
+#include "surf/reward/pixel_reward_model.h"
 #include "surf/render/pixel_observation.h"
 #include "surf/rl/drqv2.h"
 #include "surf/rl/frame_replay.h"
@@ -30,12 +36,24 @@ class PixelRun {
 
   // A training episode: reset the task and open a replay episode with its first frame.
   void begin_episode(uint64_t seed);
-  // One training agent step with `action`: stored with its true reward (method sac), the episode closed at
-  // its end.
-  PixelStep step(const Eigen::VectorXf& action);
+  // One training agent step with `action`: stored with r̂ (the reward model's ensemble mean on the stack the
+  // action is taken on; the true reward without a model), the episode closed at its end. `model_reward` is r̂.
+  PixelStep step(const Eigen::VectorXf& action, float& model_reward);
   // The update of agent step `step` when it is due (step >= seed_steps, step % update_every == 0, a complete
   // episode stored); returns whether one ran and fills `stats`.
   bool update(int64_t step, rl::DrqV2UpdateStats& stats);
+
+  // The updates right after SURF-pixel's critic reset: `n` back to back at `step` (spec §4, reset_update).
+  void updates_after_reset(int64_t step, int n, rl::DrqV2UpdateStats& stats);
+
+  // PEBBLE from pixels (pixel_run_preferences.cpp): the reward model, its labelled pairs and their RNG.
+  void enable_preferences(const ExperimentConfig& config, uint64_t model_seed, uint64_t query_seed);
+  bool learns_reward() const { return model_ != nullptr; }
+  // One session: `queries` uniform pairs labelled by the perfect teacher, PEBBLE-pixel training on every label
+  // so far, then every stored step relabelled.
+  FeedbackRoundStats feedback_round(int queries);
+  int total_feedback() const { return static_cast<int>(labelled_.size()); }
+  int rounds() const { return rounds_; }
 
   // agent.ckpt, replay.ckpt and pixel.ckpt (the rendered task's state and stack, the sampling RNG) under
   // `prefix` (a folder path ending in '/'). load() throws std::runtime_error naming the file on a mismatch.
@@ -50,6 +68,15 @@ class PixelRun {
   Rng sample_rng_;
   rl::FrameBatch batch_;
   bool started_ = false;  // the task has been reset (it has a state to save)
+  // PEBBLE from pixels (null model: the true reward).
+  std::unique_ptr<reward::PixelRewardModel> model_;
+  PixelQuerySpec query_;
+  std::vector<PixelPair> labelled_;
+  Rng query_rng_;
+  int rounds_ = 0, max_passes_ = 0, reward_batch_ = 0;
+  nn::Matrix one_action_, one_reward_;
+  void save_preferences(nn::BinaryWriter& out, const std::string& prefix) const;
+  void load_preferences(nn::BinaryReader& in, const std::string& prefix);
 };
 
 }  // namespace surf

@@ -115,10 +115,19 @@ void validate_pixel_settings(const ExperimentConfig& c) {
   require(!c.pixels_run() || c.precision != "bf16",
           "config: observation = pixels runs in fp32 only (the DrQ-v2 agent has no bf16 path yet): set precision to "
           "fp32 or auto");
-  require(!c.pixels_run() || c.method == "sac",
+  require(!c.pixels_run() || c.method == "sac" || c.method == "pebble",
           str("config: observation = pixels with method '", c.method,
-              "': the pixel reward model is not built yet; only method sac (DrQ-v2 with the true reward) runs "
-              "from pixels (docs/pixels.md)"));
+              "': the pixel reward model is not built yet for it (SURF-pixel's crops and pseudo-labels); pixel "
+              "runs take method sac (DrQ-v2 with the true reward) or pebble (docs/pixels.md)"));
+  if (c.pixels_run() && c.method == "pebble") {  // what the pixel PEBBLE loop implements
+    require(c.schedule.unsup_steps == 0, "config: pixel PEBBLE has no unsupervised pre-training: set "
+                                         "schedule.unsup_steps=0");
+    require(c.feedback.sampler == "uniform", "config: pixel PEBBLE samples queries uniformly: set "
+                                             "feedback.sampler=uniform");
+    require(c.feedback.teacher == "oracle", "config: pixel PEBBLE has only the perfect teacher (feedback.teacher=oracle)");
+    require(!c.rune.bonus && !c.qpa.augmentation && !c.qpa.schedule && !c.qpa.hybrid_replay && !c.ppe.morse,
+            "config: pixel PEBBLE takes none of the beyond-SURF options (qpa.*, rune.bonus, ppe.*)");
+  }
 }
 
 void emit_pixel_settings(YAML::Emitter& out, const ExperimentConfig& c) {

@@ -123,16 +123,20 @@ TEST(PixelRunTest, ResumedRunIsByteIdenticalToTheUninterruptedOne) {
   fs::remove_all(resumed);
 }
 
-TEST(PixelRunTest, PreferenceMethodsAreRefusedWithPixels) {
-  for (const char* method : {"pebble", "surf", "qpa", "ppe"}) {
+TEST(PixelRunTest, PreferenceMethodsButPebbleAreRefusedWithPixels) {
+  for (const char* method : {"surf", "qpa", "ppe"}) {
     try {
       load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {std::string("method=") + method, "observation=pixels"});
       ADD_FAILURE() << method << " with pixels was accepted";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("the pixel reward model is not built yet"), std::string::npos)
-          << e.what();
+      EXPECT_NE(std::string(e.what()).find("not built yet"), std::string::npos) << e.what();
     }
   }
+  // pebble: the smoke preset's pre-training steps are refused (pixel PEBBLE has none), 0 is accepted.
+  EXPECT_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"method=pebble", "observation=pixels"}),
+               std::invalid_argument);
+  EXPECT_NO_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke",
+                                         {"method=pebble", "observation=pixels", "schedule.unsup_steps=0"}));
   EXPECT_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"method=sac", "observation=video"}),
                std::invalid_argument);
   EXPECT_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"method=sac", "pixels.sizes=32"}),

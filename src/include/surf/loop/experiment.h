@@ -109,8 +109,8 @@ class Experiment {
   int64_t step_count() const { return step_; }
   bool finished() const { return step_ >= config_.steps; }
   Phase phase() const;
-  int total_feedback() const { return learner_ ? learner_->total_feedback() : 0; }
-  int labelled_feedback() const { return learner_ ? learner_->labelled_feedback() : 0; }
+  int total_feedback() const { return learner_ ? learner_->total_feedback() : pixel_feedback(); }
+  int labelled_feedback() const { return learner_ ? learner_->labelled_feedback() : pixel_feedback(); }
   double wall_seconds() const;
   const TimeSplit& time_split() const { return time_; }
   // Step of the next feedback round, or -1 when no more will happen.
@@ -166,6 +166,7 @@ class Experiment {
   double evaluation_episode(uint64_t seed, bool& success);
   double pixel_evaluation_episode(uint64_t seed);
   Task& train_task();
+  int pixel_feedback() const;  // labels of a pixel PEBBLE run (perfect teacher: asked = labelled), else 0
   // One feedback round of the schedule's size at this step, reported to the observer.
   void feedback_round(ExperimentObserver* observer, int queries);
   bool uses_preferences() const { return learner_ != nullptr; }

@@ -1,0 +1,95 @@
+// PEBBLE from pixels inside a PixelRun (docs/pixels.md): the reward model on the 3-frame stack and the action,
+// uniform queries among the latest feedback.pool episodes answered by the perfect teacher, PEBBLE-pixel's
+// training passes, and the relabel of the frame replay; with their checkpoint fields.
+#include <chrono>
+#include <sstream>
+
+#include "loop/pixel_run.h"
+#include "surf/common/check.h"
+
+namespace surf {
+
+void PixelRun::enable_preferences(const ExperimentConfig& c, uint64_t model_seed, uint64_t query_seed) {
+  reward::PixelRewardConfig m;
+  m.encoder = agent_.config().encoder;  // the same input as the agent's: the stack before the action
+  m.encoder.filters = c.pixels.filters;
+  m.action_dim = env_.action_dim();
+  m.members = c.reward.ensemble;
+  m.hidden = c.reward.hidden;
+  m.lr = static_cast<float>(c.reward.lr);
+  model_ = std::make_unique<reward::PixelRewardModel>(m, model_seed);
+  query_.label_steps = c.feedback.segment;
+  query_.shift = 0;  // PEBBLE-pixel's time_shift
+  query_.recent_episodes = c.feedback.pool;
+  query_rng_ = Rng(query_seed);
+  max_passes_ = c.reward.pebble_epochs;
+  reward_batch_ = c.reward.batch;
+}
+
+FeedbackRoundStats PixelRun::feedback_round(int queries) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<PixelPair> asked = sample_pixel_pairs(replay_, queries, query_, query_rng_);
+  label_pixel_pairs(replay_, query_, asked);
+  labelled_.insert(labelled_.end(), asked.begin(), asked.end());
+  const PebblePixelStats trained =
+      train_pebble_pixel(*model_, replay_, query_, labelled_, max_passes_, reward_batch_, 0.97, query_rng_);
+  relabel_with_pixel_model(*model_, replay_);
+  FeedbackRoundStats r;
+  r.round = rounds_++;
+  r.asked = r.labelled = queries;
+  r.total_feedback = r.labelled_feedback = total_feedback();
+  r.teacher_agreement = 1.0;  // the perfect teacher labels by the true return
+  r.update.epochs = trained.passes;
+  r.update.steps = static_cast<int64_t>(trained.passes) *
+                   ((static_cast<int64_t>(labelled_.size()) + reward_batch_ - 1) / reward_batch_) *
+                   model_->config().members;
+  r.update.accuracy = trained.accuracy;
+  r.update.labelled_loss = trained.loss;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+void PixelRun::save_preferences(nn::BinaryWriter& out, const std::string& prefix) const {
+  out.u32("has_model", model_ ? 1 : 0);
+  if (!model_) return;
+  model_->save(prefix + "reward.ckpt");
+  out.i64("rounds", rounds_);
+  out.u64("pairs", labelled_.size());
+  for (const PixelPair& p : labelled_) {
+    out.u64("first.episode", p.first.episode_id);
+    out.i64("first.start", p.first.start);
+    out.u64("second.episode", p.second.episode_id);
+    out.i64("second.start", p.second.start);
+    out.i64("label", p.label);
+  }
+  std::ostringstream rng;
+  Rng copy = query_rng_;
+  rng << copy.engine();
+  out.text("query_rng", rng.str());
+}
+
+void PixelRun::load_preferences(nn::BinaryReader& in, const std::string& prefix) {
+  const bool has_model = in.u32("has_model") != 0;
+  require(has_model == (model_ != nullptr),
+          str("checkpoint ", prefix, "pixel.ckpt: pixel reward model ", has_model ? "present" : "missing"));
+  if (!model_) return;
+  const int rounds = static_cast<int>(in.i64("rounds"));
+  std::vector<PixelPair> pairs(in.u64("pairs"));
+  for (PixelPair& p : pairs) {
+    p.first.episode_id = in.u64("first.episode");
+    p.first.start = static_cast<int>(in.i64("first.start"));
+    p.second.episode_id = in.u64("second.episode");
+    p.second.start = static_cast<int>(in.i64("second.start"));
+    p.label = static_cast<int>(in.i64("label"));
+  }
+  std::istringstream rng(in.text("query_rng"));
+  std::mt19937_64 engine;
+  rng >> engine;
+  if (rng.fail()) throw std::runtime_error(str("checkpoint ", prefix, "pixel.ckpt: unreadable query RNG"));
+  model_->load(prefix + "reward.ckpt");
+  rounds_ = rounds;
+  labelled_ = std::move(pairs);
+  query_rng_.engine() = engine;
+}
+
+}  // namespace surf

@@ -1,0 +1,121 @@
+// PEBBLE from pixels in the experiment loop (docs/pixels.md): a small run asks its feedback rounds on schedule,
+// stores the reward model's r̂ (not the true reward), relabels, resets the critic once; a run resumed from a
+// checkpoint between its rounds ends byte-identical to the uninterrupted one (agent, frame replay, reward model,
+// labelled pairs, CSV rows).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "surf/loop/experiment.h"
+#include "surf/loop/run_recorder.h"
+#include "surf/rl/drqv2.h"
+
+namespace surf {
+namespace {
+namespace fs = std::filesystem;
+
+// 32x32 frames, tiny networks; the first round at step 500 (the first episode has ended), the second at 600.
+ExperimentConfig tiny_pebble_config(int64_t checkpoint_every) {
+  return load_experiment_config(
+      SURF_CONFIG_DEFAULT, "smoke",
+      {"method=pebble", "observation=pixels", "precision=fp32", "task=walker-walk", "steps=700",
+       "schedule.seed_steps=500", "schedule.unsup_steps=0", "schedule.eval_every=500", "schedule.eval_episodes=1",
+       "schedule.checkpoint_every=" + std::to_string(checkpoint_every), "feedback.budget=20",
+       "feedback.per_round=10", "feedback.interval=100", "feedback.segment=20", "pixels.size=32",
+       "pixels.filters=8", "pixels.feature_dim=8", "pixels.hidden=32", "pixels.batch=16", "pixels.shift_pad=2",
+       "pixels.replay_capacity=2000", "reward.hidden=[16,16]", "reward.pebble_epochs=3", "reward.ensemble=2"});
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  EXPECT_TRUE(in.good()) << path;
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::vector<std::string> rows_without_time(const std::string& path) {
+  std::istringstream lines(read_bytes(path));
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(lines, line);) rows.push_back(line.substr(0, line.rfind(',')));
+  return rows;
+}
+
+std::string fresh_folder(const std::string& name) {
+  const std::string folder = (fs::temp_directory_path() / ("surf_pixel_pebble_test_" + name)).string();
+  fs::remove_all(folder);
+  return folder;
+}
+
+RunRecorderOptions quiet(const std::string& folder, bool resume = false) {
+  RunRecorderOptions o;
+  o.folder = folder;
+  o.progress_every_s = 0;
+  o.resume = resume;
+  static std::ostringstream sink;
+  o.progress = &sink;
+  return o;
+}
+
+TEST(PixelPebbleTest, RoundsOnScheduleAndTheAgentLearnsFromTheModelReward) {
+  const std::string folder = fresh_folder("smoke");
+  {
+    Experiment experiment(tiny_pebble_config(0));
+    RunRecorder recorder(experiment, quiet(folder));
+    experiment.run(&recorder);
+    EXPECT_EQ(experiment.total_feedback(), 20);
+    // 100 updates after the critic reset at step 500, then one at each even step 502 .. 698.
+    EXPECT_EQ(experiment.pixel_agent().updates(), 100 + 99);
+  }
+  const auto feedback = rows_without_time(folder + "/feedback.csv");
+  ASSERT_EQ(feedback.size(), 3u);
+  EXPECT_EQ(feedback[1].substr(0, 16), "0,500,10,10,10,1");
+  EXPECT_EQ(feedback[2].substr(0, 16), "1,600,10,10,20,2");
+  const auto train = rows_without_time(folder + "/train.csv");
+  ASSERT_EQ(train.size(), 2u);
+  std::vector<std::string> fields;
+  std::stringstream row(train[1]);
+  for (std::string f; std::getline(row, f, ',');) fields.push_back(f);
+  EXPECT_NE(fields[2], fields[3]) << "the stored reward is the model's, not the true one: " << train[1];
+  fs::remove_all(folder);
+}
+
+TEST(PixelPebbleTest, ResumedRunIsByteIdenticalToTheUninterruptedOne) {
+  const ExperimentConfig config = tiny_pebble_config(300);  // checkpoints at 300 and 600 (before round 2)
+  const std::string whole = fresh_folder("whole"), resumed = fresh_folder("resumed");
+  {
+    Experiment experiment(config);
+    RunRecorder recorder(experiment, quiet(whole));
+    experiment.run(&recorder);
+    recorder.checkpoint();
+  }
+  {
+    Experiment experiment(config);
+    RunRecorder recorder(experiment, quiet(resumed));
+    while (experiment.step_count() < 650) experiment.step(&recorder);
+  }
+  {
+    Experiment experiment(config);
+    experiment.load_checkpoint(resumed + "/checkpoint");
+    ASSERT_EQ(experiment.step_count(), 600);
+    EXPECT_EQ(experiment.total_feedback(), 10);
+    RunRecorder recorder(experiment, quiet(resumed, /*resume=*/true));
+    experiment.run(&recorder);
+    recorder.checkpoint();
+  }
+  for (const char* name : {"agent.ckpt", "replay.ckpt", "replay.ckpt.frames0", "pixel.ckpt", "reward.ckpt"}) {
+    const std::string a = read_bytes(whole + "/checkpoint/" + name), b = read_bytes(resumed + "/checkpoint/" + name);
+    EXPECT_FALSE(a.empty()) << name;
+    EXPECT_TRUE(a == b) << name << " differs after the resume";
+  }
+  for (const char* csv : {"eval.csv", "train.csv", "feedback.csv"})
+    EXPECT_EQ(rows_without_time(whole + "/" + csv), rows_without_time(resumed + "/" + csv)) << csv;
+  fs::remove_all(whole);
+  fs::remove_all(resumed);
+}
+
+}  // namespace
+}  // namespace surf
