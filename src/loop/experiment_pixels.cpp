@@ -54,9 +54,18 @@ void Experiment::pixel_step(ExperimentObserver* observer) {
     const int64_t first = schedule_.first_step();
     const int queries = schedule_.queries(step_, run.total_feedback());
     auto round = [&] {
-      const FeedbackRoundStats r = run.feedback_round(queries);
+      double training_seconds = 0.0;
+      const FeedbackRoundStats r = run.feedback_round(queries, training_seconds);
       round_seconds += r.seconds;
-      if (observer) observer->on_feedback_round(step_, r);
+      if (!observer) return;
+      LearnerProgress trained;  // one report at the end of training, so the run's time split has it
+      trained.round = r.round;
+      trained.stage = LearnerStage::kTraining;
+      trained.steps_done = trained.steps_planned = r.update.steps;
+      trained.accuracy = r.update.accuracy;
+      trained.stage_seconds = training_seconds;
+      observer->on_learner_progress(trained);
+      observer->on_feedback_round(step_, r);
     };
     if (step_ == first) {
       if (queries > 0) round();

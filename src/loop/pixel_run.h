@@ -51,7 +51,8 @@ class PixelRun {
   bool learns_reward() const { return model_ != nullptr; }
   // One session: `queries` uniform pairs labelled by the perfect teacher, PEBBLE-pixel training on every label
   // so far, then every stored step relabelled.
-  FeedbackRoundStats feedback_round(int queries);
+  // `training_seconds`: the reward model's share of the round (for the run's time split).
+  FeedbackRoundStats feedback_round(int queries, double& training_seconds);
   int total_feedback() const { return static_cast<int>(labelled_.size()); }
   int rounds() const { return rounds_; }
 

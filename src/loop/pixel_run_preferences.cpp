@@ -26,13 +26,15 @@ void PixelRun::enable_preferences(const ExperimentConfig& c, uint64_t model_seed
   reward_batch_ = c.reward.batch;
 }
 
-FeedbackRoundStats PixelRun::feedback_round(int queries) {
+FeedbackRoundStats PixelRun::feedback_round(int queries, double& training_seconds) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<PixelPair> asked = sample_pixel_pairs(replay_, queries, query_, query_rng_);
   label_pixel_pairs(replay_, query_, asked);
   labelled_.insert(labelled_.end(), asked.begin(), asked.end());
+  const auto train_start = std::chrono::steady_clock::now();
   const PebblePixelStats trained =
       train_pebble_pixel(*model_, replay_, query_, labelled_, max_passes_, reward_batch_, 0.97, query_rng_);
+  training_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - train_start).count();
   relabel_with_pixel_model(*model_, replay_);
   FeedbackRoundStats r;
   r.round = rounds_++;
