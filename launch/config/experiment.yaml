@@ -15,7 +15,7 @@ defaults:
   steps: 500000              # total environment steps (num_train_steps)
   precision: auto            # auto (bf16 where the CPU has it, else fp32) | fp32 | bf16, for every network
   results_dir: results       # run folders go to <results_dir>/<task>-<method>-s<seed>-<time>
-  observation: states        # states | pixels: DrQ-v2 from 84x84 renders (observations.pixels below; docs/pixels.md)
+  observation: states        # states | pixels: DrQ-v2 from 84x84 renders, methods sac / pebble (observations.pixels; docs/pixels.md)
 
   schedule:
     seed_steps: 1000         # uniform random actions before learning (num_seed_steps)

@@ -1,7 +1,7 @@
 // SURF-pixel's and PEBBLE-pixel's queries on the frame replay (spec/pixels.md §6), for the pixel reward model:
 // segment pairs drawn uniformly from the latest complete episodes, kept as (episode id, start) indices rather
 // than pixels, labelled by the perfect scripted teacher on the central steps, assembled into the model's
-// PixelSegmentPairs, and PEBBLE-pixel's training passes. The loop does not call these yet (docs/pixels.md).
+// PixelSegmentPairs, and PEBBLE-pixel's training passes; used by pixel PEBBLE runs (docs/pixels.md).
 #pragma once
 
 #include <cstdint>

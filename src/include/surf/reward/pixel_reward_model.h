@@ -3,7 +3,7 @@
 // action, then Linear(256) ReLU Linear(256) ReLU Linear(1) tanh, so r̂ in (-1, 1) per agent step. One Adam over
 // every member (lr 3e-5). A training iteration takes each member in turn: zero ALL gradients, that member's
 // forward and backward of the Bradley-Terry loss on summed segment rewards, one Adam step; so the idle members
-// also move by their decaying Adam momentum, as S does under PyTorch 1.9. Not wired into the loop yet
+// also move by their decaying Adam momentum, as S does under PyTorch 1.9. Pixel PEBBLE uses it in the loop
 // (docs/pixels.md).
 #pragma once
 
