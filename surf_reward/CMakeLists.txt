@@ -7,7 +7,7 @@ catkin_package(INCLUDE_DIRS include LIBRARIES surf_reward_conversion
                CATKIN_DEPENDS roscpp rosbag std_msgs surf_msgs surf_core)
 
 # surf_core data <-> surf_msgs (queries, labels, transitions, reward-model snapshots); used by agent_node too.
-add_library(surf_reward_conversion src/message_conversion.cpp)
+add_library(surf_reward_conversion src/message_conversion.cpp src/coverage_model_conversion.cpp)
 target_compile_options(surf_reward_conversion PRIVATE -Wall -Wextra)
 target_include_directories(surf_reward_conversion PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(surf_reward_conversion ${catkin_LIBRARIES} Eigen3::Eigen)
@@ -22,7 +22,7 @@ add_dependencies(reward_model_server ${catkin_EXPORTED_TARGETS})
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/reward_node.cpp)
   add_executable(reward_node src/reward_node.cpp src/reward_learner_bridge.cpp src/learner_journal.cpp src/episode_state_log.cpp
                  src/transition_replay.cpp src/replay_overrides.cpp src/learner_progress_publisher.cpp
-                 src/reward_learner_restart.cpp)
+                 src/reward_learner_restart.cpp src/coverage_model_publisher.cpp)
   target_compile_options(reward_node PRIVATE -Wall -Wextra)
   target_include_directories(reward_node PRIVATE src ${catkin_INCLUDE_DIRS})
   target_link_libraries(reward_node surf_reward_conversion ${catkin_LIBRARIES} Eigen3::Eigen)

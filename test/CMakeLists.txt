@@ -5,7 +5,8 @@ find_package(catkin REQUIRED COMPONENTS roscpp rosbag surf_msgs surf_core surf_s
 find_package(Eigen3 REQUIRED NO_MODULE)
 catkin_package()
 catkin_install_python(PROGRAMS scripts/external_teacher_test.py scripts/fuzz_graph_test.py
-                      scripts/netns_hosts_test.py scripts/fault_injection_test.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+                      scripts/netns_hosts_test.py scripts/fault_injection_test.py
+                      scripts/coverage_fuzz_node.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

@@ -70,8 +70,8 @@ Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
     }
     if (config_.ppe.ext) {
       require(learner_->coverage_model() != nullptr,
-              "experiment: ppe.ext needs the reward learner's Morse network, and this learner provides none (the "
-              "ROS graph's reward node does not publish it yet): run ppe.ext in process or set ppe.ext=false");
+              "experiment: ppe.ext needs the reward learner's Morse network, and this learner provides none "
+              "(in the ROS graph the agent's RemoteLearner takes it from reward_node's CoverageModel topic)");
       behaviour_ = std::make_unique<ProximalBehaviour>(config_);
     }
   }

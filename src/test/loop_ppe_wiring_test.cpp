@@ -1,7 +1,7 @@
 // PPE wired into the loop (docs/ppe.md §6): the ppe.* keys and the ppe method preset (QPA + PPE), named errors,
 // a method ppe smoke run whose collected actions are EXT's and stay within its KL bound of the actor, MDQ's
 // kappa split in the second round, the Morse training schedule, SURF + PPE, and the refusal of EXT by a
-// learner without a Morse network (the ROS graph's remote learner).
+// learner without a Morse network.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -167,7 +167,7 @@ TEST(PpeRun, ExtIsRefusedByALearnerWithoutAMorseNetwork) {
       message = e.what();
     }
     if (std::string(ext) == "ppe.ext=true")
-      EXPECT_NE(message.find("does not publish it yet"), std::string::npos) << message;
+      EXPECT_NE(message.find("this learner provides none"), std::string::npos) << message;
     else
       EXPECT_EQ(message, "no error");  // MDQ and Morse training live in the learner
   }

@@ -22,6 +22,8 @@ connect_timeout: 120.0       # [s] to wait for the simulator and the reward lear
 transitions_service: /surf/add_transitions  # reward_node's AddTransitions
 feedback_service: /surf/feedback_round      # reward_node's RunFeedbackRound
 model_topic: /surf/reward_model             # reward_node's latched RewardModel
+coverage_topic: /surf/coverage_model       # reward_node's latched CoverageModel (ppe.ext: EXT's Morse network,
+                             #   installed with the RewardModel of the same version)
 transition_batch: 1000       # transitions per acknowledged batch (also sent at every episode end)
 feedback: sync               # sync: the agent waits for each round's model (the paper; a seeded run equals the
                              #   in-process one); async: after the first round (always waited for) the agent
@@ -33,5 +35,5 @@ learner_progress_topic: /surf/learner_progress  # what a synchronous round is do
 open_rounds_timeout: 0.0     # async: [s] the agent, its steps done, waits for rounds still being answered, so
                              #   that their labels train the final reward model (0: as long as it takes)
 record_topics: [/surf/config, /surf/status, /surf/evaluation, /surf/feedback_round, /surf/transitions,
-                /surf/queries, /surf/labels, /surf/reward_model, /surf/learner_status, /tf]
+                /surf/queries, /surf/labels, /surf/reward_model, /surf/coverage_model, /surf/learner_status, /tf]
                              # what run.bag holds (record_bag: true)

@@ -171,6 +171,7 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
       o.transitions_service = required_param<std::string>(p, "transitions_service");
       o.feedback_service = required_param<std::string>(p, "feedback_service");
       o.model_topic = required_param<std::string>(p, "model_topic");
+      o.coverage_topic = required_param<std::string>(p, "coverage_topic");
       o.timeout = timeout;
       const int batch = required_param<int>(p, "transition_batch");
       if (batch < 1) throw std::invalid_argument(surf::str("~transition_batch must be >= 1, got ", batch));

@@ -29,6 +29,9 @@ RemoteLearner::RemoteLearner(ros::NodeHandle& nh, const surf::ExperimentConfig& 
   surf::Rng unused(0);  // the weights come from the learner's model
   ensemble_ = std::make_unique<surf::reward::RewardEnsemble>(
       surf::reward_ensemble_config(config_, obs_dim_, action_dim_), unused);
+  // Subscribed before the first round, so that no round's network is missed.
+  if (config_.ppe.ext)
+    coverage_ = std::make_unique<RemoteCoverage>(nh_, options_.coverage_topic, config_, obs_dim_, action_dim_);
   load(*initial);
   if (initial->version != 0 && !options_.resuming)
     throw std::runtime_error(surf::str("reward node already at model version ", initial->version,
@@ -53,6 +56,8 @@ RemoteLearner::RemoteLearner(ros::NodeHandle& nh, const surf::ExperimentConfig& 
 
 bool RemoteLearner::take_new_model() {
   if (!latest_ || latest_->version <= model_version_) return false;
+  // EXT: the model waits for its Morse network (another topic: it may arrive a little later).
+  if (coverage_ && !coverage_->try_install(latest_->version, latest_->data)) return false;
   load(*latest_);
   ROS_INFO("agent: reward model version %u installed (asynchronous); relabelling", model_version_);
   return true;
@@ -78,7 +83,10 @@ bool RemoteLearner::wait_for_open_rounds(double timeout) {
     ros::spinOnce();
     ros::WallDuration(0.05).sleep();
   }
-  take_new_model();
+  if (!take_new_model() && coverage_ && latest_ && latest_->version > model_version_) {
+    coverage_->install(latest_->version, latest_->data, options_.timeout);
+    take_new_model();
+  }
   return done();
 }
 
@@ -137,6 +145,7 @@ surf::FeedbackRoundStats RemoteLearner::feedback_round(int max_queries, const st
     return s;
   }
   load(srv.response.model);
+  if (coverage_) coverage_->install(model_version_, srv.response.model.data, options_.timeout);
   const surf::FeedbackRoundStats s = surf_reward::from_result_msg(srv.response.result);
   rounds_ = s.round + 1;
   total_feedback_ = s.total_feedback;
@@ -147,6 +156,7 @@ surf::FeedbackRoundStats RemoteLearner::feedback_round(int max_queries, const st
 void RemoteLearner::save(const std::string& prefix) const {
   flush();
   ensemble_->save(prefix + "reward.ckpt");
+  if (coverage_) coverage_->save(prefix + "coverage.ckpt");
   surf::nn::BinaryWriter out;
   out.u64("sent_steps", sent_steps_);
   out.u32("rounds", static_cast<uint32_t>(rounds_));
@@ -168,6 +178,13 @@ void RemoteLearner::load(const std::string& prefix) {
   model_version_ = in.u32("model_version");
   in.expect_end();
   ensemble_->load(prefix + "reward.ckpt");
+  if (coverage_) {
+    coverage_->load(prefix + "coverage.ckpt");
+    if (coverage_->installed_version() != model_version_)
+      throw std::runtime_error(surf::str("cannot resume: coverage.ckpt holds the Morse network of reward model ",
+                                         coverage_->installed_version(), ", the checkpoint's model is version ",
+                                         model_version_));
+  }
   batch_.clear();
   // The reward node must hold at least what this checkpoint sent (the resend skips the rest).
   surf_msgs::AddTransitions probe;  // an empty batch: answers the learner's next step, stores nothing

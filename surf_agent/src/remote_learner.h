@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "remote_coverage.h"
 #include "surf/loop/experiment_config.h"
 #include "surf/loop/reward_learning.h"
 #include "surf/reward/reward_ensemble.h"
@@ -25,6 +26,7 @@ struct RemoteLearnerOptions {
   std::string transitions_service;  // reward_node's AddTransitions
   std::string feedback_service;     // reward_node's RunFeedbackRound
   std::string model_topic;          // reward_node's latched RewardModel
+  std::string coverage_topic;       // reward_node's latched CoverageModel (ppe.ext only)
   double timeout = 0.0;     // [s] to wait for the learner at start and after a lost connection (0: forever)
   size_t batch_steps = 0;   // transitions per AddTransitions call (and at every episode end)
   // After the first round (always synchronous: PEBBLE's critic reset needs its model), ask for rounds without
@@ -52,10 +54,15 @@ class RemoteLearner : public surf::RewardLearning {
   float predict_with_bonus(const Eigen::VectorXf& obs, const Eigen::VectorXf& action, float& bonus) override;
   void relabel(surf::rl::ReplayBuffer& buffer) override;
   bool take_new_model() override;
+  // ppe.ext: the Morse network installed with the reward model of the same version (untrained before).
+  const surf::reward::MorseNetwork* coverage_model() const override {
+    return coverage_ ? &coverage_->current() : nullptr;
+  }
   int rounds() const override { return rounds_; }
   int total_feedback() const override { return total_feedback_; }
   int labelled_feedback() const override { return labelled_feedback_; }
-  // The model the agent uses (prefix + "reward.ckpt") and this side's counters (prefix + "remote_learner.ckpt"),
+  // The model the agent uses (prefix + "reward.ckpt", with ppe.ext its Morse network "coverage.ckpt") and this
+  // side's counters (prefix + "remote_learner.ckpt"),
   // after sending every queued transition: a checkpoint never holds steps the learner lacks, so a resumed agent's
   // resend always joins on. The reward node saves the learner's own state into <run>/reward_node/ (and can
   // rebuild it from its journal).
@@ -88,6 +95,7 @@ class RemoteLearner : public surf::RewardLearning {
   RemoteLearnerOptions options_;
   int obs_dim_ = 0, action_dim_ = 0;
   std::unique_ptr<surf::reward::RewardEnsemble> ensemble_;
+  std::unique_ptr<RemoteCoverage> coverage_;  // ppe.ext
   // Sending is not part of the learner's observable state (save() flushes): mutable.
   mutable std::vector<surf_msgs::Transition> batch_;
   mutable uint64_t sent_steps_ = 0;

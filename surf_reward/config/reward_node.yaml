@@ -6,6 +6,8 @@ config_timeout: 120.0               # [s] to wait for /surf/config at start (0: 
 queries_topic: /surf/queries        # QueryRound out (latched), one per feedback round
 labels_topic: /surf/labels          # PreferenceLabel out: every label once it is stored (for the bag)
 model_topic: /surf/reward_model     # RewardModel out (latched): version 0 (untrained) at start, then one per round
+coverage_topic: /surf/coverage_model  # CoverageModel out (latched), ppe.morse only: the Morse network with
+                                    #   each RewardModel from version 1 on (the agent's EXT installs the pair)
 status_topic: /surf/learner_status  # RewardLearnerStatus out
 progress_topic: /surf/learner_progress  # RewardLearnerProgress out: inside a round, the teacher's answers and the
                                     #   reward model's training steps (the agent's progress line, the GUI)

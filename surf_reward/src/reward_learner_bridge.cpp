@@ -74,6 +74,8 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
   queries_pub_ = nh.advertise<surf_msgs::QueryRound>(reward_node_param<std::string>(p, "queries_topic"), 1, true);
   labels_pub_ = nh.advertise<surf_msgs::PreferenceLabel>(reward_node_param<std::string>(p, "labels_topic"), 1000);
   model_pub_ = nh.advertise<surf_msgs::RewardModel>(reward_node_param<std::string>(p, "model_topic"), 1, true);
+  if (config_.ppe.morse)
+    coverage_pub_ = CoverageModelPublisher(nh, reward_node_param<std::string>(p, "coverage_topic"));
   status_pub_ = nh.advertise<surf_msgs::RewardLearnerStatus>(reward_node_param<std::string>(p, "status_topic"), 10);
   progress_ = LearnerProgressPublisher(nh, reward_node_param<std::string>(p, "progress_topic"),
                                        reward_node_param<double>(p, "progress_period"),
@@ -390,6 +392,7 @@ void RewardLearnerBridge::publish_model() {
                                           config_.task);
   m.header.stamp = ros::Time::now();
   model_pub_.publish(m);
+  if (const auto* net = learner_->coverage_model()) coverage_pub_.publish(*net, m);  // PPE's EXT pairs the two
 }
 
 void RewardLearnerBridge::publish_status() {

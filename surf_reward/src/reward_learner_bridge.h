@@ -28,6 +28,7 @@
 #include "surf/loop/learner_session.h"
 #include "surf/loop/preference_learner.h"
 #include "episode_state_log.h"
+#include "coverage_model_publisher.h"
 #include "learner_progress_publisher.h"
 #include "learner_journal.h"
 
@@ -97,6 +98,7 @@ class RewardLearnerBridge {
   ros::Publisher queries_pub_, labels_pub_, model_pub_, status_pub_;
   // Progress inside a round (issue 22): the teacher's answers, then the reward model's training steps.
   LearnerProgressPublisher progress_;
+  CoverageModelPublisher coverage_pub_;  // ppe.morse: the Morse network with each reward model
   surf::LearnerProgress teacher_progress() const;  // the open round's answers so far
   ros::WallTime teacher_stage_start_;
   ros::ServiceServer transitions_srv_, feedback_srv_, submit_srv_;

@@ -6,6 +6,8 @@
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <rosgraph_msgs/Log.h>
+#include <surf_msgs/CoverageModel.h>
 #include <surf_msgs/ExperimentStatus.h>
 #include <surf_msgs/PreferenceLabel.h>
 #include <surf_msgs/QueryRound.h>
@@ -73,6 +75,13 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
         std::lock_guard<std::mutex> l(mutex);
         progress_seen.insert({m->feedback_round, m->stage});
       });
+  // PPE's EXT: the agent's refusals of malformed CoverageModel messages (test/scripts/coverage_fuzz_node.py).
+  std::vector<std::string> coverage_refusals;
+  auto rosout_sub = nh.subscribe<rosgraph_msgs::Log>("/rosout", 1000, [&](const rosgraph_msgs::Log::ConstPtr& m) {
+    if (m->name != "/agent_node" || m->msg.find("refused a CoverageModel") == std::string::npos) return;
+    std::lock_guard<std::mutex> l(mutex);
+    coverage_refusals.push_back(m->msg);
+  });
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(400.0);
   while (ros::WallTime::now() < deadline) {
     {
@@ -96,6 +105,7 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   std::vector<uint64_t> steps;
   std::vector<surf_msgs::PreferenceLabel> labels;
   std::set<uint32_t> rounds, versions;  // a restarted reward node publishes its latched round and model again
+  std::set<uint32_t> coverage_versions;  // reward_node's CoverageModel messages (ppe.morse)
   std::map<uint32_t, std::vector<surf_msgs::QueryRound>> round_msgs;  // every recorded publication of a round
   while (ros::WallTime::now() < deadline) {
     counts.clear();
@@ -103,6 +113,7 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     labels.clear();
     rounds.clear();
     versions.clear();
+    coverage_versions.clear();
     round_msgs.clear();
     if (fs::exists(folder + "/run.bag") && !fs::exists(folder + "/run.bag.active")) {
       try {
@@ -116,6 +127,10 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
             round_msgs[q->feedback_round].push_back(*q);
           }
           if (auto r = m.instantiate<surf_msgs::RewardModel>()) versions.insert(r->version);
+          if (auto c = m.instantiate<surf_msgs::CoverageModel>(); c && m.getCallerId() == "/reward_node") {
+            EXPECT_GT(c->iterations, 0) << "coverage model " << c->model_version << " untrained";
+            coverage_versions.insert(c->model_version);
+          }
         }
         break;
       } catch (const rosbag::BagException&) {
@@ -147,6 +162,9 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     EXPECT_EQ(rounds, (std::set<uint32_t>{0, 1}));                // rounds at 1000 and 2000
     EXPECT_EQ(counts["/surf/feedback_round"], 2);
     EXPECT_EQ(versions, (std::set<uint32_t>{0, 1, 2}));           // the untrained one and one per round
+    bool coverage = false;  // ppe.morse: a Morse network with each trained reward model
+    ros::NodeHandle("~").param("coverage_models", coverage, false);
+    EXPECT_EQ(coverage_versions, coverage ? std::set<uint32_t>{1, 2} : std::set<uint32_t>{});
     std::set<uint64_t> labelled_ids;  // a restarted reward node publishes its latest round's labels again
     for (const auto& l : labels) labelled_ids.insert(l.query_id);
     EXPECT_EQ(int(labelled_ids.size()), int(status.labelled_feedback));  // the oracle labels all: no skips
@@ -189,6 +207,13 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     }
   } else {
     for (const char* t : {"/surf/queries", "/surf/labels", "/surf/reward_model"}) EXPECT_EQ(counts[t], 0) << t;
+  }
+
+  int expected_refusals = 0;
+  if (ros::NodeHandle("~").getParam("expected_coverage_refusals", expected_refusals)) {
+    std::lock_guard<std::mutex> l(mutex);
+    EXPECT_EQ(int(coverage_refusals.size()), expected_refusals) << "each malformed CoverageModel refused once";
+    for (const auto& why : coverage_refusals) EXPECT_NE(why.find(": coverage model "), std::string::npos) << why;
   }
 
   // The restart test: the teacher really died once (its marker), and still nothing was lost or refused.
@@ -234,6 +259,15 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   if (preferences) {
     EXPECT_TRUE(read_file(folder + "/checkpoint/reward.ckpt") == read_file(reference + "/checkpoint/reward.ckpt"))
         << "the reward models differ after the run";
+  }
+  // The agent's other files (e.g. EXT's behaviour.ckpt: its stream drew as often as in process).
+  std::string agent_files;
+  ros::NodeHandle("~").getParam("agent_files", agent_files);
+  std::istringstream agent_names(agent_files);
+  for (std::string name; agent_names >> name;) {
+    const std::string graph_file = read_file(folder + "/checkpoint/" + name);
+    EXPECT_FALSE(graph_file.empty()) << name << " missing in checkpoint/";
+    EXPECT_TRUE(graph_file == read_file(reference + "/checkpoint/" + name)) << name << " differs after the run";
   }
   // Learner files that live only in reward_node's folder (e.g. PPE's morse.ckpt), against the in-process run's.
   std::string reward_node_files;
