@@ -41,6 +41,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(launch/netns_hosts.test DEPENDENCIES agent_node reward_node sim_node)
   # Fault injection: each node killed at three seeded points, the whole launch stopped and resumed (issue 19).
   add_rostest(launch/fault_injection.test DEPENDENCIES agent_node reward_node sim_node scripted_teacher_node surf_run)
+  add_rostest(launch/fault_injection_ppe.test DEPENDENCIES agent_node reward_node sim_node scripted_teacher_node surf_run)
   add_rostest(launch/graph_human_teacher.test DEPENDENCIES agent_node reward_node sim_node)
   add_rostest(launch/graph_replay_human.test DEPENDENCIES experiment_driver reward_node sim_node)
   add_rostest(launch/graph_teacher_restart.test DEPENDENCIES surf_integration_graph_run_test)

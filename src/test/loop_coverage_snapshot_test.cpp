@@ -32,7 +32,7 @@ std::string bytes_of(const reward::MorseNetwork& net) {
 reward::MorseNetwork trained(int iterations, uint64_t seed) {
   Rng init(seed), train(seed + 1);
   reward::MorseNetwork net(small_config(), init);
-  Matrix features(20, 5);
+  nn::Matrix features(20, 5);
   for (int i = 0; i < features.size(); ++i) features.data()[i] = static_cast<float>(train.uniform(-1.0, 1.0));
   net.train(features, iterations, train);
   return net;
@@ -66,7 +66,7 @@ TEST(CoverageSnapshot, ReadsBackTheSameNetworkBitForBit) {
   const auto read = read_coverage_snapshot(s, like, "walker-walk", kRounds);
   EXPECT_EQ(bytes_of(*read), bytes_of(net));
   EXPECT_EQ(bytes_of(like), like_before);
-  Matrix rows(4, 5);
+  nn::Matrix rows(4, 5);
   rows.setConstant(0.25f);
   const Eigen::VectorXf a = net.uncertainty(rows), b = read->uncertainty(rows);
   EXPECT_EQ(a, b);

@@ -1,4 +1,4 @@
-<!-- The graph of test/scripts/fault_injection_test.py: a smoke SURF run in fp32 whose agent sends transitions in
+<!-- The graph of test/scripts/fault_injection_test.py: a smoke SURF (or ~method) run in fp32 whose agent sends transitions in
      batches of 100, so that reward_node holds steps past the agent's checkpoints when the agent is killed, and whose
      teacher holds each round's labels for 1.5 s, so that the test sees round 1 open and kills inside it (without the
      hold a smoke round lasts a few milliseconds on a quiet machine and the test missed it: CI of 2026-12-17). The
@@ -9,9 +9,10 @@
   <arg name="run_name" />
   <arg name="required" default="true" />
   <arg name="resume" default="" />
+  <arg name="method" default="surf" />
   <include file="$(dirname)/../../launch/experiment.launch">
     <arg name="preset" value="smoke" />
-    <arg name="method" value="surf" />
+    <arg name="method" value="$(arg method)" />
     <arg name="precision" value="fp32" />
     <arg name="seed" value="5" />
     <arg name="set" value="schedule.checkpoint_every=500" />

@@ -10,6 +10,9 @@ test/launch/fault_injection_graph.launch, compared with the same run in one proc
   `rosrun surf_agent agent_node __name:=agent_node _resume:=<run>`), and continues from its checkpoint.
 - One run whose whole launch gets SIGTERM at a seeded step, resumed with `experiment.launch resume:=<run>`.
 
+Parameters: ~method (default surf; test/launch/fault_injection_ppe.test runs ppe, EXT through the graph) and
+~faults (default all: sim_node agent_node reward_node scripted_teacher launch).
+
 Per run: faults injected, the run completed, labels lost (20 expected), queries asked twice (distinct query ids
 published on /surf/queries beyond the queries asked), budget overrun, and whether eval.csv and the agent, replay and
 reward checkpoints equal the in-process run's byte for byte. The table is printed and written to
@@ -95,8 +98,12 @@ class FaultInjection(unittest.TestCase):
         shutil.rmtree(cls.home, ignore_errors=True)
         os.makedirs(cls.home)
         cls.reference = os.path.join(cls.home, "inprocess")
+        cls.method = rospy.get_param("~method", "surf")
+        cls.faults = rospy.get_param("~faults", "sim_node agent_node reward_node scripted_teacher launch").split()
+        # The agent's files compared with the in-process run's (PPE's EXT also has its stream).
+        cls.compared = ["agent.ckpt", "replay.ckpt", "reward.ckpt"] + (["behaviour.ckpt"] if cls.method == "ppe" else [])
         exe = os.path.join(ROOT, "devel", "lib", "surf_core", "surf_run")
-        subprocess.run([exe, "--preset", "smoke", "--method", "surf", "--precision", "fp32", "--seed", "5",
+        subprocess.run([exe, "--preset", "smoke", "--method", cls.method, "--precision", "fp32", "--seed", "5",
                         "--commit", "test", "--set", "schedule.checkpoint_every=500", "--progress-every", "0",
                         "--out", cls.reference], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
         cls.rows = []
@@ -117,8 +124,9 @@ class FaultInjection(unittest.TestCase):
         header = ("| fault | faults injected | run completed | labels lost | queries asked twice | budget overrun | "
                   "equals in process |\n|---|---|---|---|---|---|---|\n")
         table = header + "".join("| %s | %s | %s | %s | %s | %s | %s |\n" % r for r in cls.rows)
-        print("\nfault injection (smoke SURF, fp32, seed 5):\n" + table)
-        with open(os.path.join(os.environ.get("ROS_HOME", "/tmp"), "fault_injection.md"), "w") as f:
+        print("\nfault injection (smoke %s, fp32, seed 5):\n" % cls.method + table)
+        name = "fault_injection.md" if cls.method == "surf" else "fault_injection_%s.md" % cls.method
+        with open(os.path.join(os.environ.get("ROS_HOME", "/tmp"), name), "w") as f:
             f.write(table)
 
     def setUp(self):
@@ -139,7 +147,11 @@ class FaultInjection(unittest.TestCase):
 
     def launch(self, run, log, *args):
         return self.start(["roslaunch", GRAPH, "results_dir:=" + os.path.join(self.home, "results"),
-                           "run_name:=" + run] + list(args), log)
+                           "run_name:=" + run, "method:=" + self.method] + list(args), log)
+
+    def only(self, fault):
+        if fault not in self.faults:
+            self.skipTest("~faults does not list " + fault)
 
     def wait_for(self, predicate, what, timeout=300.0):
         end = time.time() + timeout
@@ -168,7 +180,7 @@ class FaultInjection(unittest.TestCase):
         self.assertIsNotNone(learner, "no /surf/learner_status seen")
         equal = completed and eval_rows(folder) == eval_rows(self.reference) and all(
             read(os.path.join(folder, "checkpoint", n)) == read(os.path.join(self.reference, "checkpoint", n))
-            for n in ("agent.ckpt", "replay.ckpt", "reward.ckpt"))
+            for n in self.compared)
         row = (fault, injected, "yes" if completed else "no", BUDGET - learner.labelled_feedback,
                max(0, len(ids) - learner.total_feedback), max(0, learner.total_feedback - BUDGET),
                "yes" if equal else "no")
@@ -188,6 +200,7 @@ class FaultInjection(unittest.TestCase):
         self.assertNotIn(self.pid(node), (None, old), node + " did not come back")
 
     def kill_node_three_times(self, name):
+        self.only(name)
         run = name.replace("_", "-")
         folder = os.path.join(self.home, "results", run)
         self.launch(run, run + ".log", "required:=false")
@@ -244,6 +257,7 @@ class FaultInjection(unittest.TestCase):
         self.kill_node_three_times("scripted_teacher")
 
     def test_5_launch_terminated_and_resumed(self):
+        self.only("launch")
         folder = os.path.join(self.home, "results", "launch")
         launch = self.launch("launch", "launch.log")
         step = fault_steps("launch")[1]  # past round 0
