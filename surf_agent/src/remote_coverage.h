@@ -41,10 +41,10 @@ class RemoteCoverage {
   void refuse(const std::string& why);
 
   std::string topic_;
-  ros::CallbackQueue queue_;  // drained only while installing: the main thread owns the inbox
-  ros::Subscriber sub_;
   surf::CoverageInbox inbox_;
   int refused_ = 0;
+  ros::CallbackQueue queue_;  // drained only while installing: the main thread owns the inbox
+  ros::Subscriber sub_;       // last: unsubscribed first
 };
 
 }  // namespace surf_agent

@@ -164,7 +164,8 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     EXPECT_EQ(versions, (std::set<uint32_t>{0, 1, 2}));           // the untrained one and one per round
     bool coverage = false;  // ppe.morse: a Morse network with each trained reward model
     ros::NodeHandle("~").param("coverage_models", coverage, false);
-    EXPECT_EQ(coverage_versions, coverage ? std::set<uint32_t>{1, 2} : std::set<uint32_t>{});
+    const std::set<uint32_t> expected_coverage = coverage ? std::set<uint32_t>({1, 2}) : std::set<uint32_t>();
+    EXPECT_EQ(coverage_versions, expected_coverage);
     std::set<uint64_t> labelled_ids;  // a restarted reward node publishes its latest round's labels again
     for (const auto& l : labels) labelled_ids.insert(l.query_id);
     EXPECT_EQ(int(labelled_ids.size()), int(status.labelled_feedback));  // the oracle labels all: no skips
