@@ -47,6 +47,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(launch/graph_teacher_restart.test DEPENDENCIES surf_integration_graph_run_test)
   add_rostest(launch/graph_reward_restart.test DEPENDENCIES surf_integration_graph_run_test)
   add_rostest(launch/graph_async.test DEPENDENCIES surf_integration_graph_run_test)
+  add_rostest(launch/graph_async_ppe.test DEPENDENCIES surf_integration_graph_run_test)
   # Every scripts/* entry point from a fresh shell (env -i): issue 22.
   catkin_run_tests_target("scripts" "fresh_shell" "scripts-fresh_shell.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/fresh_shell_test.py ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-fresh_shell.xml"

@@ -56,8 +56,9 @@ void RemoteCoverage::install(uint32_t version, const std::vector<uint8_t>& rewar
       throw std::runtime_error(surf::str("no valid CoverageModel for reward model version ", version, " on ", topic_,
                                          " after ", timeout, " s (", refused_, " refused so far; does reward_node "
                                          "publish it on that topic?)"));
-    ROS_INFO_THROTTLE(10.0, "agent: waiting for the Morse network of reward model version %u on %s", version,
-                      topic_.c_str());
+    if ((ros::WallTime::now() - start).toSec() > 1.0)  // it usually follows the round's answer within ms
+      ROS_INFO_THROTTLE(10.0, "agent: waiting for the Morse network of reward model version %u on %s", version,
+                        topic_.c_str());
     queue_.callAvailable(ros::WallDuration(0.05));
   }
   ROS_INFO("agent: Morse network of reward model version %u installed (%ld Adam steps)", version,
