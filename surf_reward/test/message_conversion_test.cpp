@@ -1,4 +1,5 @@
-// surf_core <-> surf_msgs conversions of the reward learner: queries, choices, transitions, model snapshots.
+// surf_core <-> surf_msgs conversions of the reward learner: queries, choices, transitions, model snapshots, PPE's
+// coverage model.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,6 +7,7 @@
 #include "surf/loop/experiment_config.h"
 #include "surf/loop/preference_learner.h"
 #include "surf/reward/episode_store.h"
+#include "surf_reward/coverage_model_conversion.h"
 #include "surf_reward/message_conversion.h"
 
 namespace surf_reward {
@@ -101,6 +103,37 @@ TEST(MessageConversion, ModelSnapshotsReproduceTheEnsemble) {
   auto wrong_dims = msg;
   wrong_dims.obs_dim = 4;
   EXPECT_THROW(load_model_msg(wrong_dims, "walker-walk", b), std::invalid_argument);
+}
+
+TEST(MessageConversion, CoverageModelsCarryTheNetworkAndItsChecks) {
+  surf::reward::MorseConfig config;
+  config.obs_dim = 3;
+  config.action_dim = 2;
+  config.hidden = {8};
+  config.batch_size = 4;
+  surf::Rng rng(4);
+  surf::reward::MorseNetwork net(config, rng);
+  surf::nn::Matrix features = surf::nn::Matrix::Constant(6, 5, 0.3f);
+  net.train(features, 2, rng);
+  const surf::CoverageSnapshot s = surf::make_coverage_snapshot(net, 1, 1000, "walker-walk", "reward bytes");
+  const surf_msgs::CoverageModel m = to_coverage_msg(s);
+  EXPECT_EQ(m.model_version, 1u);
+  EXPECT_EQ(m.iterations, 2);
+  EXPECT_EQ(m.data.size(), s.payload.size());
+  const surf::CoverageSnapshot back = from_coverage_msg(m);
+  EXPECT_EQ(back.payload, s.payload);
+  EXPECT_EQ(back.checksum, s.checksum);
+  EXPECT_EQ(back.reward_model_checksum, s.reward_model_checksum);
+  EXPECT_EQ(back.format, s.format);
+  EXPECT_EQ(back.task, s.task);
+  EXPECT_EQ(back.feedback_round, 0u);
+  EXPECT_EQ(back.step, 1000u);
+  EXPECT_EQ(back.obs_dim, 3u);
+  EXPECT_EQ(back.action_dim, 2u);
+  EXPECT_NO_THROW(surf::read_coverage_snapshot(back, net, "walker-walk", 2));
+  surf_msgs::CoverageModel cut = m;
+  cut.data.pop_back();
+  EXPECT_THROW(surf::read_coverage_snapshot(from_coverage_msg(cut), net, "walker-walk", 2), std::invalid_argument);
 }
 
 TEST(MessageConversion, FeedbackRoundFiguresRoundTrip) {
