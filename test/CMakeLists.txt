@@ -5,7 +5,8 @@ find_package(catkin REQUIRED COMPONENTS roscpp rosbag surf_msgs surf_core surf_s
 find_package(Eigen3 REQUIRED NO_MODULE)
 catkin_package()
 catkin_install_python(PROGRAMS scripts/external_teacher_test.py scripts/fuzz_graph_test.py
-                      scripts/netns_hosts_test.py scripts/fault_injection_test.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+                      scripts/netns_hosts_test.py scripts/fault_injection_test.py
+                      scripts/coverage_fuzz_node.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
@@ -40,11 +41,13 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(launch/netns_hosts.test DEPENDENCIES agent_node reward_node sim_node)
   # Fault injection: each node killed at three seeded points, the whole launch stopped and resumed (issue 19).
   add_rostest(launch/fault_injection.test DEPENDENCIES agent_node reward_node sim_node scripted_teacher_node surf_run)
+  add_rostest(launch/fault_injection_ppe.test DEPENDENCIES agent_node reward_node sim_node scripted_teacher_node surf_run)
   add_rostest(launch/graph_human_teacher.test DEPENDENCIES agent_node reward_node sim_node)
   add_rostest(launch/graph_replay_human.test DEPENDENCIES experiment_driver reward_node sim_node)
   add_rostest(launch/graph_teacher_restart.test DEPENDENCIES surf_integration_graph_run_test)
   add_rostest(launch/graph_reward_restart.test DEPENDENCIES surf_integration_graph_run_test)
   add_rostest(launch/graph_async.test DEPENDENCIES surf_integration_graph_run_test)
+  add_rostest(launch/graph_async_ppe.test DEPENDENCIES surf_integration_graph_run_test)
   # Every scripts/* entry point from a fresh shell (env -i): issue 22.
   catkin_run_tests_target("scripts" "fresh_shell" "scripts-fresh_shell.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/fresh_shell_test.py ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-fresh_shell.xml"
