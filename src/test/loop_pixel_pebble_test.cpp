@@ -13,10 +13,17 @@
 
 #include "surf/loop/experiment.h"
 #include "surf/loop/run_recorder.h"
+#include "run_test_util.h"
 #include "surf/rl/drqv2.h"
 
 namespace surf {
 namespace {
+using test::quiet;
+using test::read_bytes;
+using test::rows_without_times;
+
+std::string fresh_folder(const std::string& name) { return test::fresh_folder("surf_pixel_pebble_test_", name); }
+
 namespace fs = std::filesystem;
 
 // 32x32 frames, tiny networks; the first round at step 500 (the first episode has ended), the second at 600.
@@ -31,35 +38,6 @@ ExperimentConfig tiny_pebble_config(int64_t checkpoint_every) {
        "pixels.replay_capacity=2000", "reward.hidden=[16,16]", "reward.pebble_epochs=3", "reward.ensemble=2"});
 }
 
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  EXPECT_TRUE(in.good()) << path;
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-std::vector<std::string> rows_without_time(const std::string& path) {
-  std::istringstream lines(read_bytes(path));
-  std::vector<std::string> rows;
-  for (std::string line; std::getline(lines, line);) rows.push_back(line.substr(0, line.rfind(',')));
-  return rows;
-}
-
-std::string fresh_folder(const std::string& name) {
-  const std::string folder = (fs::temp_directory_path() / ("surf_pixel_pebble_test_" + name)).string();
-  fs::remove_all(folder);
-  return folder;
-}
-
-RunRecorderOptions quiet(const std::string& folder, bool resume = false) {
-  RunRecorderOptions o;
-  o.folder = folder;
-  o.progress_every_s = 0;
-  o.resume = resume;
-  static std::ostringstream sink;
-  o.progress = &sink;
-  return o;
-}
-
 TEST(PixelPebbleTest, RoundsOnScheduleAndTheAgentLearnsFromTheModelReward) {
   const std::string folder = fresh_folder("smoke");
   {
@@ -70,11 +48,11 @@ TEST(PixelPebbleTest, RoundsOnScheduleAndTheAgentLearnsFromTheModelReward) {
     // 100 updates after the critic reset at step 500, then one at each even step 502 .. 698.
     EXPECT_EQ(experiment.pixel_agent().updates(), 100 + 99);
   }
-  const auto feedback = rows_without_time(folder + "/feedback.csv");
+  const auto feedback = rows_without_times(folder + "/feedback.csv");
   ASSERT_EQ(feedback.size(), 3u);
   EXPECT_EQ(feedback[1].substr(0, 16), "0,500,10,10,10,1");
   EXPECT_EQ(feedback[2].substr(0, 16), "1,600,10,10,20,2");
-  const auto train = rows_without_time(folder + "/train.csv");
+  const auto train = rows_without_times(folder + "/train.csv");
   ASSERT_EQ(train.size(), 2u);
   std::vector<std::string> fields;
   std::stringstream row(train[1]);
@@ -112,7 +90,7 @@ TEST(PixelPebbleTest, ResumedRunIsByteIdenticalToTheUninterruptedOne) {
     EXPECT_TRUE(a == b) << name << " differs after the resume";
   }
   for (const char* csv : {"eval.csv", "train.csv", "feedback.csv"})
-    EXPECT_EQ(rows_without_time(whole + "/" + csv), rows_without_time(resumed + "/" + csv)) << csv;
+    EXPECT_EQ(rows_without_times(whole + "/" + csv), rows_without_times(resumed + "/" + csv)) << csv;
   fs::remove_all(whole);
   fs::remove_all(resumed);
 }

@@ -13,10 +13,17 @@
 
 #include "surf/loop/experiment.h"
 #include "surf/loop/run_recorder.h"
+#include "run_test_util.h"
 #include "surf/rl/drqv2.h"
 
 namespace surf {
 namespace {
+using test::quiet;
+using test::read_bytes;
+using test::rows_without_times;
+
+std::string fresh_folder(const std::string& name) { return test::fresh_folder("surf_pixel_run_test_", name); }
+
 namespace fs = std::filesystem;
 
 // 32x32 frames and a tiny DrQ-v2, so that a run past the first 500-step episode (updates need a complete
@@ -29,36 +36,6 @@ ExperimentConfig tiny_pixel_config(int64_t checkpoint_every) {
        "schedule.checkpoint_every=" + std::to_string(checkpoint_every), "pixels.size=32", "pixels.filters=8",
        "pixels.feature_dim=8", "pixels.hidden=32", "pixels.batch=16", "pixels.shift_pad=2",
        "pixels.replay_capacity=2000"});
-}
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  EXPECT_TRUE(in.good()) << path;
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-// CSV rows without their last column (wall_s).
-std::vector<std::string> rows_without_time(const std::string& path) {
-  std::istringstream lines(read_bytes(path));
-  std::vector<std::string> rows;
-  for (std::string line; std::getline(lines, line);) rows.push_back(line.substr(0, line.rfind(',')));
-  return rows;
-}
-
-std::string fresh_folder(const std::string& name) {
-  const std::string folder = (fs::temp_directory_path() / ("surf_pixel_run_test_" + name)).string();
-  fs::remove_all(folder);
-  return folder;
-}
-
-RunRecorderOptions quiet(const std::string& folder, bool resume = false) {
-  RunRecorderOptions o;
-  o.folder = folder;
-  o.progress_every_s = 0;
-  o.resume = resume;
-  static std::ostringstream sink;
-  o.progress = &sink;
-  return o;
 }
 
 TEST(PixelRunTest, SmallRunCompletesAndWritesTheStateRunsColumns) {
@@ -76,11 +53,11 @@ TEST(PixelRunTest, SmallRunCompletesAndWritesTheStateRunsColumns) {
     EXPECT_GT(experiment.pixel_agent().updates(), 0);  // updates ran (every 2nd step from 500 to 700)
     EXPECT_LE(experiment.pixel_agent().updates(), 100);
   }
-  const auto eval = rows_without_time(folder + "/eval.csv");
+  const auto eval = rows_without_times(folder + "/eval.csv");
   ASSERT_EQ(eval.size(), 2u);
   EXPECT_EQ(eval[0], "step,mean_return,std_return,success_rate,total_feedback,labelled_feedback");
   EXPECT_EQ(eval[1].substr(0, 4), "500,");
-  const auto train = rows_without_time(folder + "/train.csv");
+  const auto train = rows_without_times(folder + "/train.csv");
   ASSERT_EQ(train.size(), 2u);  // one finished 500-step episode
   EXPECT_EQ(train[0], "episode,step,true_return,model_return,success,diverged,critic_loss,alpha");
   for (const char* name : {"agent.ckpt", "replay.ckpt", "pixel.ckpt", "experiment.ckpt"})
@@ -118,7 +95,7 @@ TEST(PixelRunTest, ResumedRunIsByteIdenticalToTheUninterruptedOne) {
     EXPECT_TRUE(a == b) << name << " differs after the resume";
   }
   for (const char* csv : {"eval.csv", "train.csv"})
-    EXPECT_EQ(rows_without_time(whole + "/" + csv), rows_without_time(resumed + "/" + csv)) << csv;
+    EXPECT_EQ(rows_without_times(whole + "/" + csv), rows_without_times(resumed + "/" + csv)) << csv;
   fs::remove_all(whole);
   fs::remove_all(resumed);
 }

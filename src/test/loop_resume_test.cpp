@@ -13,9 +13,16 @@
 
 #include "surf/loop/experiment.h"
 #include "surf/loop/run_recorder.h"
+#include "run_test_util.h"
 
 namespace surf {
 namespace {
+using test::quiet;
+using test::read_bytes;
+using test::rows_without_times;
+
+std::string fresh_folder(const std::string& name) { return test::fresh_folder("surf_resume_test_", name); }
+
 namespace fs = std::filesystem;
 
 ExperimentConfig smoke_config(const std::string& method, int64_t checkpoint_every,
@@ -24,39 +31,6 @@ ExperimentConfig smoke_config(const std::string& method, int64_t checkpoint_ever
                                         "schedule.checkpoint_every=" + std::to_string(checkpoint_every)};
   overrides.insert(overrides.end(), extra.begin(), extra.end());
   return load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", overrides);
-}
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  EXPECT_TRUE(in.good()) << path;
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-// The CSV rows without the columns that are wall-clock times (wall_s, a round's seconds).
-std::vector<std::string> rows_without_times(const std::string& path, int drop_last_columns) {
-  std::istringstream lines(read_bytes(path));
-  std::vector<std::string> rows;
-  for (std::string line; std::getline(lines, line);) {
-    for (int i = 0; i < drop_last_columns; ++i) line = line.substr(0, line.rfind(','));
-    rows.push_back(line);
-  }
-  return rows;
-}
-
-std::string fresh_folder(const std::string& name) {
-  const std::string folder = (fs::temp_directory_path() / ("surf_resume_test_" + name)).string();
-  fs::remove_all(folder);
-  return folder;
-}
-
-RunRecorderOptions quiet(const std::string& folder, bool resume = false) {
-  static std::ostringstream sink;
-  RunRecorderOptions options;
-  options.folder = folder;
-  options.progress_every_s = 0;
-  options.progress = &sink;
-  options.resume = resume;
-  return options;
 }
 
 // A RunRecorder that also keeps the evaluation means as computed (the CSV has 6 digits).

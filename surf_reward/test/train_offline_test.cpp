@@ -1,6 +1,6 @@
 // train_offline without a master: a fixture bag of real walker-walk data is read back exactly, training beats
 // chance on held-out folds, the output folder loads, every bad input gives its message, and the command line
-// follows its exit-code contract.
+// follows its exit-code contract. (PPE's Morse net: train_offline_morse_test.cpp, the same suite.)
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -19,54 +19,13 @@
 #include "surf/loop/preference_learner.h"
 #include "surf/tasks/task.h"
 #include "train_offline_fixture.h"
+#include "train_offline_suite.h"
 
 namespace surf_reward::test {
 namespace {
 
 namespace fs = std::filesystem;
 using surf::teacher::Preference;
-
-class TrainOffline : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    fixture_ = new Fixture(make_fixture());
-    dir_ = scratch_folder("suite");
-    bag_ = dir_ + "/run.bag";
-    write_bag(bag_, *fixture_);
-  }
-  static void TearDownTestSuite() {
-    delete fixture_;
-    if (std::getenv("SURF_KEEP_TEST_FILES"))  // e.g. to run the tool on the fixture bag by hand
-      std::printf("kept %s\n", dir_.c_str());
-    else
-      fs::remove_all(fs::path(dir_).parent_path());
-  }
-  static BagDataset read(const std::vector<std::string>& bags) {
-    return BagDataset::read(bags, {false, 2.0});
-  }
-  // The message of the exception `f` throws ("" if none).
-  template <typename F>
-  static std::string error_of(F&& f) {
-    try {
-      f();
-    } catch (const std::exception& e) {
-      return e.what();
-    }
-    return "";
-  }
-  static Fixture* fixture_;
-  static std::string dir_, bag_;
-};
-Fixture* TrainOffline::fixture_ = nullptr;
-std::string TrainOffline::dir_, TrainOffline::bag_;
-
-OfflineTrainerOptions quiet_options(OfflineMethod method, int folds) {
-  OfflineTrainerOptions o;
-  o.method = method;
-  o.folds = folds;
-  o.verbose = false;
-  return o;
-}
 
 TEST_F(TrainOffline, RebuildsWhatWasWritten) {
   const Fixture& f = *fixture_;
@@ -257,57 +216,6 @@ TEST_F(TrainOffline, OutputFolderLoadsAsARunFolder) {
   EXPECT_NE(text.str().find("\"labelled_pairs\": 195"), std::string::npos) << text.str();
   // Never overwrites: a second write into the same folder is refused.
   EXPECT_NE(error_of([&] { trainer.write(out, report, {bag_}); }).find("not empty"), std::string::npos);
-}
-
-// ppe.morse (issue 18): the output folder also holds PPE's Morse coverage net, trained on every labelled
-// pair's steps for as many Adam steps as the recording learner would have taken; its checkpoint loads back to
-// the same net.
-TEST_F(TrainOffline, TrainsTheMorseCoverageNetWithPpeMorse) {
-  const BagDataset data = read({bag_});
-  const std::vector<std::string> settings = {"reward.pebble_epochs=2", "ppe.morse=true", "ppe.iterations=20"};
-  const auto config = training_config(data.config(), OfflineMethod::kPebble, settings, "fp32", 5);
-  OfflineTrainer trainer(data, config, quiet_options(OfflineMethod::kPebble, 0));
-  const auto report = trainer.run();
-  const int per_round = config.feedback.per_round;
-  EXPECT_EQ(report.morse_trainings, (report.labelled_pairs + per_round - 1) / per_round);
-  EXPECT_EQ(report.morse.iterations, 20);
-  // Coverage means low uncertainty on the labelled steps, high on the same states with uniform actions.
-  EXPECT_LT(report.morse.positive_uncertainty, report.morse.negative_uncertainty);
-  EXPECT_LT(report.morse.last_loss, report.morse.first_loss);
-  const std::string out = dir_ + "/out_morse";
-  trainer.write(out, report, {bag_});
-
-  const auto loaded = surf::load_resolved_config(out + "/config.yaml");
-  EXPECT_TRUE(loaded.ppe.morse);
-  const auto spec = surf::make_task(loaded.task)->spec();
-  surf::PpeCoverage coverage(loaded, spec.obs_dim, spec.action_dim, 1);
-  coverage.load(out + "/checkpoint/morse.ckpt");
-  const surf::reward::Matrix steps = surf::reward::MorseNetwork::labelled_steps(data.pairs()).topRows(200);
-  surf::reward::MorseNetwork again(coverage.morse());
-  OfflineTrainer same(data, config, quiet_options(OfflineMethod::kPebble, 0));
-  const auto report_same = same.run();
-  EXPECT_EQ(report_same.morse.last_loss, report.morse.last_loss);  // deterministic per seed
-  const std::string out_same = dir_ + "/out_morse_same";
-  same.write(out_same, report_same, {bag_});
-  surf::PpeCoverage coverage_same(loaded, spec.obs_dim, spec.action_dim, 2);
-  coverage_same.load(out_same + "/checkpoint/morse.ckpt");
-  surf::reward::MorseNetwork again_same(coverage_same.morse());
-  EXPECT_EQ(again.uncertainty(steps), again_same.uncertainty(steps));
-  EXPECT_EQ(again.iterations_trained(), int64_t(report.morse_trainings) * 20);
-
-  std::ifstream json(out + "/train_offline.json");
-  std::stringstream text;
-  text << json.rdbuf();
-  EXPECT_NE(text.str().find("\"morse_iterations\": 20"), std::string::npos) << text.str();
-
-  // Without ppe.morse: no net, no file, no keys.
-  OfflineTrainer plain(
-      data, training_config(data.config(), OfflineMethod::kPebble, {"reward.pebble_epochs=2"}, "fp32", 5),
-      quiet_options(OfflineMethod::kPebble, 0));
-  const auto plain_report = plain.run();
-  EXPECT_EQ(plain_report.morse_trainings, 0);
-  plain.write(dir_ + "/out_plain", plain_report, {bag_});
-  EXPECT_FALSE(std::ifstream(dir_ + "/out_plain/checkpoint/morse.ckpt").good());
 }
 
 TEST_F(TrainOffline, MissingFilesAndTopicsAreNamed) {
