@@ -91,6 +91,8 @@ defaults:
     lr: 3.0e-4               # Adam (our choice, the reward model's)
     hidden: [256, 256, 256]  # ReLU layers (Tab. 11)
     ext: false               # data collection with EXT (actor's Gaussian moved up dM/da) once the Morse net is trained
+    ext_after_budget: true   # EXT to the run's end; false: the actor's own samples once the budget is spent (the
+                             #   paper does not say which: docs/ppe.md)
     epsilon: 0.01            # EXT's KL bound to the actor (Tab. 11)
     mdq: false               # mixture-distribution queries from the second round on (the first keeps the sampler)
     kappa: 0.5               # share of pairs from uncovered segments (Tab. 11)

@@ -160,6 +160,11 @@ void Experiment::refresh_behaviour() {
   if (behaviour_) behaviour_->refresh(*learner_->coverage_model());
 }
 
+bool Experiment::collects_with_ext() const {
+  if (!behaviour_ || !behaviour_->active()) return false;
+  return config_.ppe.ext_after_budget || learner_->total_feedback() < config_.feedback.budget;
+}
+
 rl::SacUpdateOptions Experiment::update_options(bool after_reset) const {
   rl::SacUpdateOptions options;
   if (!uses_preferences()) return options;  // sac: the true reward, uniform replay
@@ -225,7 +230,7 @@ void Experiment::step(ExperimentObserver* observer) {
   Eigen::VectorXf action(spec.action_dim);
   if (step_ < config_.schedule.seed_steps) {
     for (int i = 0; i < spec.action_dim; ++i) action[i] = static_cast<float>(rng_.uniform(-1.0, 1.0));
-  } else if (behaviour_ && behaviour_->active()) {
+  } else if (collects_with_ext()) {
     action = behaviour_->act(*agent_, obs_);  // PPE's EXT: from the first Morse fit on, never in evaluation
   } else {
     action = agent_->act(obs_, /*sample=*/true);

@@ -206,6 +206,7 @@ ExperimentConfig read_config(const YAML::Node& given) {
   c.ppe.lr = r.get_or<double>("ppe.lr", ppe_off.lr);
   c.ppe.hidden = r.get_or<std::vector<int>>("ppe.hidden", ppe_off.hidden);
   c.ppe.ext = r.get_or<bool>("ppe.ext", false);
+  c.ppe.ext_after_budget = r.get_or<bool>("ppe.ext_after_budget", true);  // absent in runs before the option
   c.ppe.epsilon = r.get_or<double>("ppe.epsilon", ppe_off.epsilon);
   c.ppe.mdq = r.get_or<bool>("ppe.mdq", false);
   c.ppe.kappa = r.get_or<double>("ppe.kappa", ppe_off.kappa);

@@ -88,6 +88,7 @@ std::string ExperimentConfig::to_yaml() const {
   out << YAML::Key << "hidden" << YAML::Value;
   seq(ppe.hidden);
   out << YAML::Key << "ext" << YAML::Value << ppe.ext;
+  out << YAML::Key << "ext_after_budget" << YAML::Value << ppe.ext_after_budget;
   out << YAML::Key << "epsilon" << YAML::Value << ppe.epsilon;
   out << YAML::Key << "mdq" << YAML::Value << ppe.mdq;
   out << YAML::Key << "kappa" << YAML::Value << ppe.kappa;

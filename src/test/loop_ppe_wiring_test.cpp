@@ -39,6 +39,7 @@ TEST(PpeConfig, OffByDefaultStructDefaultsAreTheYamlsAndPpeIsQpaPlusPpe) {
   EXPECT_EQ(paper.ppe.lr, d.lr);
   EXPECT_EQ(paper.ppe.hidden, d.hidden);
   EXPECT_EQ(paper.ppe.epsilon, d.epsilon);
+  EXPECT_TRUE(paper.ppe.ext_after_budget && d.ext_after_budget);
   EXPECT_EQ(paper.ppe.kappa, d.kappa);
   EXPECT_EQ(paper.ppe.candidates, d.candidates);
   EXPECT_EQ(d.iterations, 200);
@@ -82,6 +83,7 @@ struct ExtWatcher : ExperimentObserver {
     const rl::BehaviourActions& last = experiment.behaviour()->last();
     ++ext_steps;
     first_ext_step = first_ext_step < 0 ? t.step : first_ext_step;
+    last_ext_step = t.step;
     const Eigen::VectorXf executed = last.action.row(0).transpose();
     if (!(executed.array() == t.action->array()).all()) ++mismatched;
     const double kl = rl::same_covariance_kl(last.behaviour_mean, last.target_mean, last.std)(0);
@@ -90,18 +92,20 @@ struct ExtWatcher : ExperimentObserver {
     if (kl > eps * (1 + 2e-3)) ++over_bound;
     shifted += last.shifted[0] ? 1 : 0;
   }
-  void on_feedback_round(int64_t, const FeedbackRoundStats& round) override {
+  void on_feedback_round(int64_t step, const FeedbackRoundStats& round) override {
+    round_steps.push_back(step);
     out_of_distribution.push_back(experiment.in_process_learner()->coverage()->last_out_of_distribution());
     asked.push_back(round.asked);
   }
   // The next step's action is chosen with the network installed by now.
-  void on_step_end(int64_t) override { active_when_acting = experiment.behaviour()->active(); }
+  void on_step_end(int64_t) override { active_when_acting = experiment.collects_with_ext(); }
 
   Experiment& experiment;
   bool active_when_acting = false;
-  int64_t ext_steps = 0, first_ext_step = -1, mismatched = 0, over_bound = 0, shifted = 0;
+  int64_t ext_steps = 0, first_ext_step = -1, last_ext_step = -1, mismatched = 0, over_bound = 0, shifted = 0;
   double max_kl = 0;
   std::vector<int> out_of_distribution, asked;
+  std::vector<int64_t> round_steps;
 };
 
 TEST(PpeRun, PpeSmokeRunCollectsWithExtWithinTheKlBoundAndSplitsMdqQueries) {
@@ -129,6 +133,24 @@ TEST(PpeRun, PpeSmokeRunCollectsWithExtWithinTheKlBoundAndSplitsMdqQueries) {
   EXPECT_EQ(watcher.out_of_distribution[0], -1);
   EXPECT_EQ(watcher.out_of_distribution[1], reward::out_of_distribution_pairs(config.ppe.kappa, watcher.asked[1]));
   EXPECT_EQ(watcher.out_of_distribution[1], 5);
+}
+
+// ppe.ext_after_budget = false: EXT collects from the first Morse fit until the round that spends the budget,
+// the actor's own samples after it. The default (true) keeps EXT to the run's end (the test above).
+TEST(PpeRun, ExtStopsWhenTheBudgetIsSpentWithoutExtAfterBudget) {
+  const ExperimentConfig config = smoke({"method=ppe", "ppe.ext_after_budget=false"});
+  Experiment experiment(config);
+  ExtWatcher watcher(experiment);
+  experiment.run(&watcher);
+  ASSERT_EQ(watcher.round_steps.size(), 2u);  // smoke: 2 rounds of 10, the budget of 20 spent by the second
+  const int64_t first_round = config.schedule.seed_steps + config.schedule.unsup_steps;
+  EXPECT_EQ(watcher.first_ext_step, first_round + 1);
+  EXPECT_EQ(watcher.last_ext_step, watcher.round_steps[1]);  // the step whose learning block ran the last round
+  EXPECT_EQ(watcher.ext_steps, watcher.round_steps[1] - first_round);
+  EXPECT_LT(watcher.last_ext_step, config.steps);
+  EXPECT_EQ(watcher.mismatched, 0);
+  EXPECT_EQ(watcher.over_bound, 0);
+  EXPECT_EQ(experiment.total_feedback(), config.feedback.budget);
 }
 
 TEST(PpeRun, KappaSetsTheSplitAndSurfComposesWithPpe) {

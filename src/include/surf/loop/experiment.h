@@ -157,6 +157,9 @@ class Experiment {
   const rl::ReplayBuffer& replay() const;  // a state run's (throws std::logic_error in a pixel run)
   // PPE's EXT behaviour policy (null without ppe.ext).
   const ProximalBehaviour* behaviour() const { return behaviour_.get(); }
+  // The next collected action is EXT's: its net is trained, and the budget is not spent unless
+  // ppe.ext_after_budget (pre-training's uniform actions come first regardless).
+  bool collects_with_ext() const;
 
  private:
   void begin_episode(ExperimentObserver* observer);

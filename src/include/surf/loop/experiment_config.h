@@ -85,6 +85,7 @@ struct PpeSettings {
   double lr = 3e-4;
   std::vector<int> hidden = {256, 256, 256};
   bool ext = false;           // EXT behaviour policy for data collection once the Morse net is trained
+  bool ext_after_budget = true;  // EXT also once the feedback budget is spent (false: the actor's samples then)
   double epsilon = 0.01;      // KL bound of EXT
   bool mdq = false;           // mixture-distribution queries from the second round on
   double kappa = 0.5;         // share of P_out pairs
