@@ -6,7 +6,7 @@ joined by a veth pair with 10.x addresses that exist only inside them (root only
     From B: the master and reward_node's service port (AddTransitions, SubmitLabels, RunFeedbackRound) do not
     accept connections, so no label or transition can be sent. What B CAN reach is measured and printed: the
     nodes' XML-RPC servers listen on every address, and a stranger's `shutdown` call stops a node (sim_node here).
-(b) With SURF_NETNS_TWO_HOST=1 (about two smoke runs long): the documented two-host setup, sim_node on B and the
+(b) Unless SURF_NETNS_TWO_HOST=0 (about two smoke runs long): the documented two-host setup, sim_node on B and the
     rest on A with explicit ROS_IP, runs a pebble smoke experiment to its end with the same evaluation returns and
     agent checkpoint as the same experiment on one host."""
 import os
@@ -216,7 +216,7 @@ class TwoHosts(unittest.TestCase):
                "with the firewall in A the XML-RPC port is closed to B and A still works" if not firewall
                else "firewall not checked", shutdown, "running" if sim_alive else "gone"))
 
-    @unittest.skipUnless(os.environ.get("SURF_NETNS_TWO_HOST") == "1", "SURF_NETNS_TWO_HOST=1 runs the two-host experiment")
+    @unittest.skipIf(os.environ.get("SURF_NETNS_TWO_HOST") == "0", "SURF_NETNS_TWO_HOST=0 skips the two-host experiment")
     def test_two_hosts_run_the_same_experiment_as_one(self):
         args = ["preset:=smoke", "method:=pebble", "precision:=fp32", "seed:=5", "record:=false", "commit:=test"]
         one = ros_env(os.path.join(self.home, "one"), ROS_HOSTNAME="localhost", ROS_MASTER_URI="http://localhost:%d" % PORT)
