@@ -97,6 +97,8 @@ defaults:
     mdq: false               # mixture-distribution queries from the second round on (the first keeps the sampler)
     kappa: 0.5               # share of pairs from uncovered segments (Tab. 11)
     candidates: 10           # uniform candidate pairs per query that MDQ filters (QPA's draw)
+    mdq_pool: false          # true: MDQ draws from every segment of the pool D_cp, scored from D_m (Alg. 2 as
+                             #   written); false: it filters the candidates above (§3.2's post-filter; docs/ppe.md §4)
 
   # DrQ-v2 from pixels (spec/pixels.md §1-3: D = facebookresearch/drqv2 c0c650b, its cfgs/config.yaml and
   # cfgs/task/*.yaml). Read only when observation = pixels; then `steps` and `schedule` count AGENT steps: one

@@ -211,6 +211,7 @@ ExperimentConfig read_config(const YAML::Node& given) {
   c.ppe.mdq = r.get_or<bool>("ppe.mdq", false);
   c.ppe.kappa = r.get_or<double>("ppe.kappa", ppe_off.kappa);
   c.ppe.candidates = r.get_or<int>("ppe.candidates", ppe_off.candidates);
+  c.ppe.mdq_pool = r.get_or<bool>("ppe.mdq_pool", false);  // absent in runs before the option
   r.require_all_consumed();
   return c;
 }
@@ -301,6 +302,7 @@ void ExperimentConfig::validate() const {
   require(!ppe.morse || method != "sac", "config: ppe.morse needs labelled pairs (method pebble, surf, qpa or ppe)");
   require(!ppe.ext || ppe.morse, "config: ppe.ext moves the actor up the Morse network's uncertainty: needs ppe.morse");
   require(!ppe.mdq || ppe.morse, "config: ppe.mdq scores segments with the Morse network: needs ppe.morse");
+  require(!ppe.mdq_pool || ppe.mdq, "config: ppe.mdq_pool chooses where MDQ draws from: needs ppe.mdq");
   require(ppe.iterations > 0 && ppe.batch > 0 && ppe.uniform_actions > 0 && ppe.lr > 0 && ppe.lambda > 0,
           "config: ppe.iterations, ppe.batch, ppe.uniform_actions, ppe.lr and ppe.lambda must be > 0");
   require(!ppe.hidden.empty(), "config: ppe.hidden needs at least one layer");
@@ -419,6 +421,58 @@ ExperimentConfig with_overrides(const ExperimentConfig& config, const std::vecto
   require(out.method == config.method || out.method == out.learner_method(),
           str("config: method '", out.method, "' is a preset of options (experiment.yaml methods.", out.method,
               "); set its options instead (docs/beyond_surf.md)"));
+  out.validate();
+  return out;
+}
+
+namespace {
+// The entries of `values` at the paths `mask` also has (mappings recursively); e.g. the preset's values of the
+// keys a method preset sets.
+YAML::Node masked(const YAML::Node& values, const YAML::Node& mask) {
+  YAML::Node out(YAML::NodeType::Map);
+  if (!values || !values.IsMap() || !mask || !mask.IsMap()) return out;
+  for (const auto& item : values) {
+    const std::string key = item.first.as<std::string>();
+    if (!mask[key]) continue;
+    if (item.second.IsMap() && mask[key].IsMap()) {
+      const YAML::Node inner = masked(item.second, mask[key]);
+      if (inner.size() > 0) out[key] = inner;
+    } else {
+      out[key] = item.second;
+    }
+  }
+  return out;
+}
+}  // namespace
+
+ExperimentConfig with_method_preset(const ExperimentConfig& config, const std::string& method,
+                                    const std::string& path) {
+  require_one_of("method preset", method, {"qpa", "ppe"});
+  const YAML::Node file = load_yaml_file(path);
+  const YAML::Node methods = file["methods"];
+  require(methods && methods[method].IsDefined(), str("config: ", path, " has no methods.", method));
+  YAML::Node root = YAML::Load(config.to_yaml());
+  root.remove("preset");
+  root = merged(root, methods[method], root, "methods." + method, "");
+  const YAML::Node tasks = file["tasks"];
+  const YAML::Node task_block = tasks && tasks.IsMap() ? tasks[config.task] : YAML::Node();
+  // A run's task block comes after its method preset too: it keeps its values for the keys both set.
+  if (task_block && task_block.IsMap())
+    root = merged(root, masked(task_block, methods[method]), root, "tasks." + config.task, "");
+  const YAML::Node task_method = task_block && task_block.IsMap() && task_block["methods"]
+                                     ? task_block["methods"][method] : YAML::Node();
+  if (task_method) root = merged(root, task_method, root, str("tasks.", config.task, ".methods.", method), "");
+  // A run's preset comes after its method preset: the config's preset keeps its values for the keys both set
+  // (e.g. smoke's qpa.update).
+  const YAML::Node presets = file["presets"];
+  const YAML::Node preset = presets && presets.IsMap() && !config.preset.empty() ? presets[config.preset] : YAML::Node();
+  if (preset) {
+    root = merged(root, masked(preset, methods[method]), root, "presets." + config.preset, "");
+    if (task_method) root = merged(root, masked(preset, task_method), root, "presets." + config.preset, "");
+  }
+  root["method"] = method;
+  ExperimentConfig out = read_config(root);
+  out.preset = config.preset;
   out.validate();
   return out;
 }

@@ -92,7 +92,8 @@ std::string ExperimentConfig::to_yaml() const {
   out << YAML::Key << "epsilon" << YAML::Value << ppe.epsilon;
   out << YAML::Key << "mdq" << YAML::Value << ppe.mdq;
   out << YAML::Key << "kappa" << YAML::Value << ppe.kappa;
-  out << YAML::Key << "candidates" << YAML::Value << ppe.candidates << YAML::EndMap;
+  out << YAML::Key << "candidates" << YAML::Value << ppe.candidates;
+  out << YAML::Key << "mdq_pool" << YAML::Value << ppe.mdq_pool << YAML::EndMap;
   emit_pixel_settings(out, *this);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";

@@ -27,6 +27,7 @@ reward::MorseConfig morse_config(const ExperimentConfig& c, int obs_dim, int act
 
 PpeCoverage::PpeCoverage(const ExperimentConfig& config, int obs_dim, int action_dim, uint64_t stream_seed)
     : mdq_enabled_(config.ppe.mdq),
+      mdq_pool_(config.ppe.mdq_pool),
       iterations_(config.ppe.iterations),
       candidates_(config.ppe.candidates),
       rng_(stream_seed * 1000003ull + 4099ull) {
@@ -44,10 +45,26 @@ reward::MorseTrainStats PpeCoverage::train(const reward::PairStore& labelled) {
 reward::SegmentPairs PpeCoverage::queries(const reward::EpisodeStore& episodes, int length, int max_queries,
                                           Rng& rng) {
   require(replaces_sampler(), "PpeCoverage: MDQ needs ppe.mdq and a trained Morse network");
+  if (mdq_pool_) return pool_queries(episodes, length, max_queries, rng);
   const reward::SegmentPairs candidates = episodes.sample_pairs(candidates_ * max_queries, length, rng);
   const Eigen::VectorXf m_first = morse_->uncertainty(candidates.first);
   const Eigen::VectorXf m_second = morse_->uncertainty(candidates.second);
   return reward::mixture_queries_from_pairs(candidates, m_first, m_second, max_queries, mdq_, rng, &last_out_);
+}
+
+reward::SegmentPairs PpeCoverage::pool_queries(const reward::EpisodeStore& episodes, int length, int max_queries,
+                                               Rng& rng) {
+  reward::StepUncertaintyCache d_m;
+  for (int i = 0; i < episodes.num_episodes(); ++i) {
+    if (episodes.episode_length(i) <= length) continue;  // a diverged episode too short for a segment
+    const Eigen::VectorXf m = morse_->uncertainty(episodes.episode_features(i));
+    d_m.set_episode(episodes.evicted() + i, std::vector<float>(m.data(), m.data() + m.size()));
+  }
+  const std::vector<reward::SegmentRef> segments = d_m.all_segments(length);
+  const reward::MixtureQueries chosen =
+      reward::mixture_queries(segments, d_m.segment_scores(segments, length), max_queries, mdq_, rng);
+  last_out_ = chosen.out_of_distribution;
+  return episodes.cut_pairs(chosen.pairs, length);
 }
 
 void PpeCoverage::save(const std::string& path) const {

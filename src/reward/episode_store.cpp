@@ -93,6 +93,33 @@ SegmentPairs EpisodeStore::sample_pairs(int n, int length, Rng& rng) const {
   return out;
 }
 
+Matrix EpisodeStore::episode_features(int i) const {
+  const int steps = episode_length(i);  // checks i
+  return Eigen::Map<const Matrix>(episodes_[i].features.data(), steps, feature_dim());
+}
+
+SegmentPairs EpisodeStore::cut_pairs(const std::vector<PairOrigin>& origins, int length) const {
+  require(length > 0, str("episode store: segment length must be > 0, got ", length));
+  const int n = static_cast<int>(origins.size());
+  SegmentPairs out(n, length, feature_dim());
+  out.origins = origins;
+  for (int i = 0; i < n; ++i)
+    for (int which = 0; which < 2; ++which) {
+      const int64_t number = which == 0 ? origins[i].episode_first : origins[i].episode_second;
+      const int64_t start = which == 0 ? origins[i].start_first : origins[i].start_second;
+      const int64_t k = number - evicted_;
+      require(k >= 0 && k < num_episodes(), str("episode store: episode ", number, " is not stored (episodes ",
+                                                evicted_, " .. ", evicted_ + num_episodes() - 1, " are)"));
+      const Episode& episode = episodes_[static_cast<size_t>(k)];
+      require(start >= 0 && start + length <= static_cast<int64_t>(episode.rewards.size()),
+              str("episode store: a segment of ", length, " steps at ", start, " does not fit episode ", number,
+                  " of ", episode.rewards.size(), " steps"));
+      cut(episode, static_cast<int>(start), length, which == 0 ? out.first : out.second, int64_t(i) * length,
+          which == 0 ? out.reward_first : out.reward_second, i);
+    }
+  return out;
+}
+
 uint64_t EpisodeStore::content_hash() const {
   const int64_t dims[3] = {obs_dim_, action_dim_, static_cast<int64_t>(episodes_.size())};
   uint64_t h = fnv1a(dims, sizeof(dims));

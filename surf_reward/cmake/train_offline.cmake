@@ -28,7 +28,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(surf_reward_offline_fixture surf_reward_offline)
 
   # Reading, training, output and every error case, plus the command line; no master.
-  catkin_add_gtest(surf_reward_train_offline_test test/train_offline_test.cpp test/train_offline_morse_test.cpp)
+  catkin_add_gtest(surf_reward_train_offline_test test/train_offline_test.cpp test/train_offline_morse_test.cpp
+                 test/train_offline_qpa_test.cpp)
   target_compile_options(surf_reward_train_offline_test PRIVATE -Wall -Wextra)
   target_compile_definitions(surf_reward_train_offline_test PRIVATE
     TRAIN_OFFLINE_BIN="$<TARGET_FILE:train_offline>")

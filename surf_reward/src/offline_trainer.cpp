@@ -60,7 +60,8 @@ OfflineMethod parse_offline_method(const std::string& name) {
   if (name == "surf") return OfflineMethod::kSurf;
   if (name == "pebble") return OfflineMethod::kPebble;
   if (name == "supervised") return OfflineMethod::kSupervised;
-  throw std::invalid_argument(str("method '", name, "' is none of surf, pebble, supervised"));
+  if (name == "qpa") return OfflineMethod::kQpa;
+  throw std::invalid_argument(str("method '", name, "' is none of surf, pebble, supervised, qpa"));
 }
 
 std::string to_string(OfflineMethod method) {
@@ -71,13 +72,21 @@ std::string to_string(OfflineMethod method) {
       return "pebble";
     case OfflineMethod::kSupervised:
       return "supervised";
+    case OfflineMethod::kQpa:
+      return "qpa";
   }
   return "?";
 }
 
-surf::ExperimentConfig training_config(const surf::ExperimentConfig& recorded, OfflineMethod method,
+surf::ExperimentConfig training_config(const surf::ExperimentConfig& recorded_run, OfflineMethod method,
                                        const std::vector<std::string>& overrides,
                                        const std::string& precision, std::optional<uint64_t> seed) {
+  // QPA's values: a qpa or ppe run recorded them; any other run takes the shipped preset's.
+  const bool has_qpa_values = recorded_run.method == "qpa" || recorded_run.method == "ppe";
+  const surf::ExperimentConfig recorded =
+      method == OfflineMethod::kQpa && !has_qpa_values
+          ? surf::with_method_preset(recorded_run, "qpa", surf::default_experiment_config_path())
+          : recorded_run;
   for (const auto& o : overrides) {
     require(o.rfind("task=", 0) != 0, str("--set ", o, ": the task is the bags' (", recorded.task, ")"));
     require(o.rfind("method=", 0) != 0, str("--set ", o, ": use --method"));
@@ -109,7 +118,7 @@ surf::ExperimentConfig training_config(const surf::ExperimentConfig& recorded, O
   }
   fs::remove(path);
   config.preset = recorded.preset;
-  config.method = method == OfflineMethod::kPebble ? "pebble" : "surf";
+  if (method != OfflineMethod::kQpa) config.method = method == OfflineMethod::kPebble ? "pebble" : "surf";
   if (method == OfflineMethod::kSupervised) config.surf.ssl = config.surf.tda = false;
   if (!precision.empty()) {
     surf::nn::parse_precision(precision);  // throws on an unknown name
@@ -202,6 +211,12 @@ surf::reward::RewardUpdateStats OfflineTrainer::train(surf::reward::RewardEnsemb
   surf::Rng rng(seed);
   if (options_.method == OfflineMethod::kPebble)
     return surf::reward::pebble_update(ensemble, labelled, surf::pebble_update_config(config_), rng);
+  if (options_.method == OfflineMethod::kQpa) {  // as PreferenceLearner trains a qpa run's model
+    const surf::SegmentGeometry window{training_pairs_.length, 0};
+    if (!surf::uses_iteration_walk(config_))
+      return surf::reward::pebble_update(ensemble, labelled, surf::pebble_update_config(config_, window), rng);
+    return surf::reward::surf_update(ensemble, labelled, nullptr, surf::surf_update_config(config_, window), rng);
+  }
   // supervised: SURF's update without pseudo-labels, crops or augmentation on the judged windows.
   const bool surf = options_.method == OfflineMethod::kSurf;
   const int judged = data_.label_window_steps();

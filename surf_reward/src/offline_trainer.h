@@ -21,14 +21,17 @@ namespace surf_reward {
 // surf: surf_update with SSL and TDA as the config says, on the recorded segments (60 steps).
 // pebble: pebble_update (epochs, early stop at 97 %) on the judged window.
 // supervised: surf_update with SSL and TDA off on the judged window: the labelled loss only, SURF's schedule.
-enum class OfflineMethod { kSurf, kPebble, kSupervised };
+// qpa: QPA's reward learning on the judged window: its crops and its iteration schedule (or PEBBLE's epochs where
+// a task's qpa preset turns the schedule off, as Meta-world's), ensemble of 1; docs/beyond_surf.md.
+enum class OfflineMethod { kSurf, kPebble, kSupervised, kQpa };
 OfflineMethod parse_offline_method(const std::string& name);  // throws std::invalid_argument
 std::string to_string(OfflineMethod method);
 
 // The configuration to train with: the recorded one, then each "dotted.key=value" override (the experiment
 // config's keys and checks; the task cannot change), then the precision (empty: keep) and the seed (none:
 // keep). For `supervised` the result has method surf with ssl and tda off, so the written folder says what
-// was trained. Throws std::invalid_argument naming a bad key or value.
+// was trained. For `qpa` a run of qpa or ppe keeps its recorded values; any other run gets the method preset
+// of the shipped experiment.yaml (with_method_preset) before the overrides. Throws std::invalid_argument naming a bad key or value.
 surf::ExperimentConfig training_config(const surf::ExperimentConfig& recorded, OfflineMethod method,
                                        const std::vector<std::string>& overrides,
                                        const std::string& precision, std::optional<uint64_t> seed);

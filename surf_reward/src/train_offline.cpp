@@ -15,7 +15,7 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: train_offline --bag FILE [--bag FILE ...] | --dataset FILE.h5  --method surf|pebble|supervised\n"
+    "usage: train_offline --bag FILE [--bag FILE ...] | --dataset FILE.h5  --method surf|pebble|supervised|qpa\n"
     "                     --out DIR\n"
     "                     [--folds K] [--seed N] [--precision auto|fp32|bf16] [--set key=value ...]\n"
     "                     [--agreement-pairs N] [--quiet] [--help]\n"

@@ -90,6 +90,7 @@ struct PpeSettings {
   bool mdq = false;           // mixture-distribution queries from the second round on
   double kappa = 0.5;         // share of P_out pairs
   int candidates = 10;        // uniform candidate pairs per query that MDQ filters
+  bool mdq_pool = false;      // MDQ over every segment of the pool, scored from D_m (instead of the candidates)
 };
 
 // DrQ-v2 from pixels (spec/pixels.md §1-3; docs/pixels.md). Used when observation = "pixels"; steps and the
@@ -150,6 +151,13 @@ ExperimentConfig parse_resolved_config_text(const std::string& yaml_text, const 
 // must be one of the configuration's; the preset is kept. E.g. a replay that trains other reward settings on a
 // recorded run's experience. Changing `method` to a preset (qpa) is an error: its values live in the yaml.
 ExperimentConfig with_overrides(const ExperimentConfig& config, const std::vector<std::string>& overrides);
+
+// `config` with the method preset `method` (qpa, ppe) of the file at `path` applied over it: methods.<method>, then
+// tasks.<task>.methods.<method>, then the file's presets.<config.preset> for the keys those set (as a run's
+// preset comes after its method preset), and `method` set. E.g. train_offline --method qpa on a SURF run's bag.
+// Unlike a run's loading, a key the method preset sets loses the config's own override of it.
+ExperimentConfig with_method_preset(const ExperimentConfig& config, const std::string& method,
+                                    const std::string& path);
 
 // Where the shipped experiment.yaml is: $SURF_CONFIG if set, else the source tree's launch/config/experiment.yaml.
 std::string default_experiment_config_path();

@@ -30,7 +30,8 @@ class PpeCoverage {
   // True when MDQ replaces the round's sampler: ppe.mdq and a trained Morse net (never the first round).
   bool replaces_sampler() const { return mdq_enabled_ && morse_->trained(); }
   // ppe.candidates * max_queries uniform pairs of `length` steps from the pool (drawn from `rng`, the
-  // learner's), filtered by MDQ to max_queries pairs, the floor(kappa b) uncovered ones first.
+  // learner's), filtered by MDQ to max_queries pairs, the floor(kappa b) uncovered ones first. With
+  // ppe.mdq_pool, MDQ draws from every segment of the pool instead, scored from D_m (docs/ppe.md §4).
   reward::SegmentPairs queries(const reward::EpisodeStore& episodes, int length, int max_queries, Rng& rng);
   // P_out pairs of the last queries() call (-1 before any).
   int last_out_of_distribution() const { return last_out_; }
@@ -40,7 +41,11 @@ class PpeCoverage {
   void load(const std::string& path);
 
  private:
-  bool mdq_enabled_;
+  // D_m = the per-step M of every pool episode, for the current net (computed when MDQ runs: the net trains
+  // only after a round's labels, so this equals a cache filled at collection and relabelled after training).
+  reward::SegmentPairs pool_queries(const reward::EpisodeStore& episodes, int length, int max_queries, Rng& rng);
+
+  bool mdq_enabled_, mdq_pool_;
   int iterations_, candidates_;
   reward::MixtureQueryConfig mdq_;
   Rng rng_;

@@ -43,6 +43,13 @@ class EpisodeStore {
   // evicted()) and start of every segment. Throws if no complete episode has L + 1 steps.
   SegmentPairs sample_pairs(int n, int length, Rng& rng) const;
 
+  // Every step of complete episode i (0 = oldest) as rows obs‖action, [steps, feature_dim].
+  Matrix episode_features(int i) const;
+  // The pairs `origins` name (episode numbers as sample_pairs gives them), cut again with features, true
+  // rewards and origins. Throws if an episode is not stored (evicted or not complete yet) or a segment of
+  // `length` does not fit in it.
+  SegmentPairs cut_pairs(const std::vector<PairOrigin>& origins, int length) const;
+
   // FNV-1a over the dimensions and every complete episode's length, features and rewards, oldest first (not the
   // in-progress episode, the capacity or the eviction count): equal stores hash equally whatever file version
   // they were read from. E.g. the label-efficiency benchmark's journal is valid only for the same episodes.
