@@ -26,6 +26,8 @@
   <arg name="feedback" default="sync" doc="sync (the agent waits for each round, as the paper) | async (keeps training while the teacher labels; for humans)" />
   <arg name="teacher_id" default="human" doc="teacher:=human: your name, written into every label" />
   <arg name="record" default="true" doc="record every topic into the run's run.bag" />
+  <arg name="observation" default="" doc="states | pixels (DrQ-v2 from 84x84 frames sim_node renders: method sac; pixel PEBBLE runs in process only) (yaml: states)" />
+  <arg name="record_frames" default="true" doc="observation:=pixels: record the frames (/surf/frames, ~21 kB per agent step) into run.bag; false: transitions without frames" />
   <arg name="results_dir" default="" doc="parent folder of the run folder (yaml: results, relative to the working directory)" />
   <arg name="run_name" default="" doc="run folder name (default: task-method-sSEED-UTCtime)" />
   <arg name="commit" default="unknown" doc="source commit recorded with the run (scripts/experiment passes git's)" />
@@ -58,6 +60,8 @@
     <param if="$(arg graph)" name="feedback" type="str" value="$(arg feedback)" />
     <!-- in process the driver writes run.bag; in the graph the agent also records the other nodes' topics into it -->
     <param name="record_bag" value="$(arg record)" />
+    <param name="record_frames" value="$(arg record_frames)" />
+    <param name="observation" type="str" value="$(arg observation)" />
     <param if="$(eval preset != '')" name="preset" type="str" value="$(arg preset)" />
     <param if="$(eval results_dir != '')" name="results_dir" type="str" value="$(arg results_dir)" />
     <param if="$(eval run_name != '')" name="run_name" type="str" value="$(arg run_name)" />

@@ -6,7 +6,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 catkin_package(CATKIN_DEPENDS roscpp rosbag topic_tools std_msgs surf_msgs surf_core surf_sim surf_reward)
 
 # The translating class (in process or split graph) and the clients of sim_node / reward_node.
-add_library(surf_agent_driver STATIC src/experiment_driver.cpp src/remote_task.cpp src/remote_learner.cpp
+add_library(surf_agent_driver STATIC src/experiment_driver.cpp src/remote_task.cpp src/remote_pixel_task.cpp src/remote_learner.cpp
             src/remote_coverage.cpp)
 target_compile_options(surf_agent_driver PRIVATE -Wall -Wextra)
 # The learning-curve plot the agent draws at the end of a run (the source tree's script; Debian python3 + matplotlib).

@@ -3,8 +3,8 @@ project(surf_msgs)
 
 find_package(catkin REQUIRED COMPONENTS message_generation std_msgs sensor_msgs roscpp rostest)
 
-add_message_files(FILES SimState.msg Segment.msg SegmentPairQuery.msg PreferenceLabel.msg QueryRound.msg ExperimentStatus.msg EvaluationResult.msg FeedbackRoundResult.msg Transition.msg RewardModel.msg RewardLearnerStatus.msg RewardLearnerProgress.msg CoverageModel.msg)
-add_service_files(FILES EnvInfo.srv EnvReset.srv EnvStep.srv SubmitLabels.srv PredictReward.srv LoadRewardModel.srv AddTransitions.srv RunFeedbackRound.srv RenderSegment.srv RestoreState.srv)
+add_message_files(FILES SimState.msg Segment.msg SegmentPairQuery.msg PreferenceLabel.msg QueryRound.msg ExperimentStatus.msg EvaluationResult.msg FeedbackRoundResult.msg Transition.msg RewardModel.msg RewardLearnerStatus.msg RewardLearnerProgress.msg CoverageModel.msg PixelSettings.msg PixelFrame.msg)
+add_service_files(FILES EnvInfo.srv EnvReset.srv EnvStep.srv SubmitLabels.srv PredictReward.srv LoadRewardModel.srv AddTransitions.srv RunFeedbackRound.srv RenderSegment.srv RestoreState.srv EnvResetPixels.srv EnvStepPixels.srv)
 generate_messages(DEPENDENCIES std_msgs sensor_msgs)
 
 # include/: the header-only helpers every node shares (parameters, the run's configuration).

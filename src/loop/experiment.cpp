@@ -42,23 +42,18 @@ const char* to_string(Phase phase) {
 Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
     : config_(config), schedule_(config), rng_(config.seed), entropy_(std::make_unique<EntropyState>()) {
   config_.validate();
-  if (config_.pixels_run()) {  // DrQ-v2 from pixels, evaluated on its training task between episodes
+  if (config_.pixels_run()) {  // DrQ-v2 from pixels, evaluated on its training environment between episodes
     require(!parts.eval_task && !parts.learner,
-            "experiment: observation = pixels renders the task in this process and evaluates on it; the ROS "
-            "graph's simulator sends no frames yet: run in process (scripts/run, or graph:=false)");
-    const bool given = parts.task != nullptr;
-    std::unique_ptr<Task> task = given ? std::move(parts.task) : make_task(config_.task);
-    require(task->spec().name == config_.task,
-            str("experiment: the task object serves ", task->spec().name, ", the config says ", config_.task));
+            "experiment: observation = pixels evaluates on its training environment and learns its reward in this "
+            "process (no eval_task, no learner part)");
+    require(!(parts.task && parts.pixel_env), "experiment: a pixel run takes a task or a pixel_env part, not both");
+    std::unique_ptr<PixelEnv> env = std::move(parts.pixel_env);
+    if (!env) env = std::make_unique<PixelTask>(parts.task ? std::move(parts.task) : make_task(config_.task),
+                                                pixel_options(config_));
+    require(env->task().spec().name == config_.task,
+            str("experiment: the task object serves ", env->task().spec().name, ", the config says ", config_.task));
     const uint64_t agent_seed = rng_.split(), sample_seed = rng_.split();
-    try {
-      pixel_ = std::make_unique<PixelRun>(config_, std::move(task), agent_seed, sample_seed);
-    } catch (const std::invalid_argument& e) {
-      if (!given) throw;  // a remote simulator (the ROS graph) cannot be rendered here
-      throw std::invalid_argument(str("experiment: observation = pixels renders the task in this process and the "
-                                      "ROS graph's simulator sends no frames yet; run in process (scripts/run, or "
-                                      "graph:=false): ", e.what()));
-    }
+    pixel_ = std::make_unique<PixelRun>(config_, std::move(env), agent_seed, sample_seed);
     if (config_.method == "pebble") {
       const uint64_t model_seed = rng_.split(), query_seed = rng_.split();
       pixel_->enable_preferences(config_, model_seed, query_seed);
@@ -66,6 +61,7 @@ Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
     start_time_ = now_seconds();
     return;
   }
+  require(!parts.pixel_env, "experiment: a pixel_env part needs observation = pixels");
   task_ = parts.task ? std::move(parts.task) : make_task(config_.task);
   // Evaluation episodes run on the training environment between training episodes, as the reference's
   // evaluate() does (self.env): tasks whose reset keeps something of the previous episode (Meta-world's previous
@@ -104,6 +100,8 @@ Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
 }
 
 Experiment::~Experiment() = default;
+
+const PixelEnv* Experiment::pixel_env() const { return pixel_ ? &pixel_->env() : nullptr; }
 
 double Experiment::wall_seconds() const { return now_seconds() - start_time_; }
 

@@ -128,7 +128,7 @@ void Experiment::pixel_step(ExperimentObserver* observer) {
 }
 
 double Experiment::pixel_evaluation_episode(uint64_t seed) {
-  PixelTask& env = pixel_->env();
+  PixelEnv& env = pixel_->env();
   env.reset(seed);
   double total = 0.0;
   while (true) {

@@ -50,10 +50,25 @@ PixelOptions pixel_options(const ExperimentConfig& c) {
   return o;
 }
 
-PixelRun::PixelRun(const ExperimentConfig& config, std::unique_ptr<Task> task, uint64_t agent_seed,
+namespace {
+
+std::unique_ptr<PixelEnv> checked_env(std::unique_ptr<PixelEnv> env, const ExperimentConfig& config) {
+  require(env != nullptr, "pixel run: no pixel environment");
+  const PixelOptions o = pixel_options(config);
+  require(env->size() == o.size && env->action_repeat() == o.action_repeat && env->frame_stack() == o.frame_stack,
+          str("pixel run: the pixel environment has ", env->size(), "x", env->size(), " frames, action repeat ",
+              env->action_repeat(), ", stack ", env->frame_stack(), "; the configuration says ", o.size, ", ",
+              o.action_repeat, ", ", o.frame_stack));
+  return env;
+}
+
+}  // namespace
+
+PixelRun::PixelRun(const ExperimentConfig& config, std::unique_ptr<PixelEnv> env, uint64_t agent_seed,
                    uint64_t sample_seed)
     : seed_steps_(config.schedule.seed_steps),
-      env_(std::move(task), pixel_options(config)),
+      owned_env_(checked_env(std::move(env), config)),
+      env_(*owned_env_),
       agent_(drqv2_config(config, env_.action_dim()), agent_seed),
       replay_(agent_.config().replay_config(config.pixels.frame_stack, config.pixels.replay_capacity)),
       sample_rng_(sample_seed) {}

@@ -27,10 +27,11 @@ PixelOptions pixel_options(const ExperimentConfig& config);
 
 class PixelRun {
  public:
-  // Renders `task` (a MuJoCo task of config.task); agent_seed and sample_seed come from the run's RNG.
-  PixelRun(const ExperimentConfig& config, std::unique_ptr<Task> task, uint64_t agent_seed, uint64_t sample_seed);
+  // Steps `env` (a PixelTask of config.task rendering here, or the ROS agent's frames from sim_node), made with
+  // pixel_options(config) (std::invalid_argument otherwise); agent_seed and sample_seed come from the run's RNG.
+  PixelRun(const ExperimentConfig& config, std::unique_ptr<PixelEnv> env, uint64_t agent_seed, uint64_t sample_seed);
 
-  PixelTask& env() { return env_; }
+  PixelEnv& env() { return env_; }
   rl::DrqV2Agent& agent() { return agent_; }
   const rl::FrameReplay& replay() const { return replay_; }
 
@@ -63,7 +64,8 @@ class PixelRun {
 
  private:
   int64_t seed_steps_;
-  PixelTask env_;
+  std::unique_ptr<PixelEnv> owned_env_;
+  PixelEnv& env_;
   rl::DrqV2Agent agent_;
   rl::FrameReplay replay_;
   Rng sample_rng_;

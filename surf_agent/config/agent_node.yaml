@@ -13,6 +13,8 @@ checkpoint_after_round: true # also checkpoint right after every feedback round,
                              #   reward_node at most one (finished) round ahead
 record_bag: true             # write <run folder>/run.bag: this node's messages as published, and record_topics
                              #   of the other nodes (subscribed with deep queues)
+record_frames: true          # observation = pixels: also /surf/frames (one rgb8 frame per agent step and
+                             #   one per reset, ~21 kB each at 84x84) into run.bag; false leaves them out
 status_period: 1.0           # [s] between ExperimentStatus messages
 commit: unknown              # source commit recorded with the run (scripts/experiment passes git's)
 graph: true                  # the experiment's task is sim_node, its reward learner reward_node
@@ -34,6 +36,6 @@ learner_progress_topic: /surf/learner_progress  # what a synchronous round is do
                              #   training steps): shown in the progress line while the agent waits
 open_rounds_timeout: 0.0     # async: [s] the agent, its steps done, waits for rounds still being answered, so
                              #   that their labels train the final reward model (0: as long as it takes)
-record_topics: [/surf/config, /surf/status, /surf/evaluation, /surf/feedback_round, /surf/transitions,
+record_topics: [/surf/config, /surf/status, /surf/evaluation, /surf/feedback_round, /surf/transitions, /surf/frames,
                 /surf/queries, /surf/labels, /surf/reward_model, /surf/coverage_model, /surf/learner_status, /tf]
                              # what run.bag holds (record_bag: true)

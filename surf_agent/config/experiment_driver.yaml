@@ -8,6 +8,8 @@ resume: ""                   # continue a run from its checkpoint: a run folder 
                              #   above are not used), or "auto" (results_dir/run_name if it has a checkpoint,
                              #   else a new run); docs/ros_graph.md "When a node dies"
 record_bag: true             # write every published message into <run folder>/run.bag
+record_frames: true          # observation = pixels: also /surf/frames (one rgb8 frame per agent step and
+                             #   one per reset, ~21 kB each at 84x84) into run.bag; false leaves them out
 status_period: 1.0           # [s] between ExperimentStatus messages
 commit: unknown              # source commit recorded with the run (scripts/experiment passes git's)
 graph: false                 # false: simulator, reward learner and scripted teacher in this process

@@ -5,11 +5,14 @@
 #include <surf_msgs/EvaluationResult.h>
 #include <surf_msgs/ExperimentStatus.h>
 #include <surf_msgs/FeedbackRoundResult.h>
+#include <surf_msgs/PixelFrame.h>
 #include <surf_msgs/Transition.h>
 
 #include "surf/common/check.h"
 #include "surf/loop/config_flags.h"
 #include "surf_reward/message_conversion.h"
+#include "remote_pixel_task.h"
+#include "surf_sim/frame_conversion.h"
 #include "surf_sim/sim_state_conversion.h"
 
 #include <topic_tools/shape_shifter.h>
@@ -115,12 +118,20 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
     options.commit = required_param<std::string>(p, "commit");
   }
   checkpoint_after_round_ = graph && required_param<bool>(p, "checkpoint_after_round");
+  record_frames_ = required_param<bool>(p, "record_frames");
+  // Before /surf/config goes out, so that no reward node or teacher starts on a run that cannot run here.
+  if (graph && config.pixels_run() && config.method != "sac")
+    throw std::invalid_argument(surf::str(
+        "observation = pixels with method '", config.method, "': pixel PEBBLE runs in process only today: "
+        "scripts/run --task ", config.task, " --method ", config.method, " --observation pixels (docs/pixels.md); "
+        "through the graph only method sac (DrQ-v2) runs from pixels"));
 
   status_pub_ = nh.advertise<surf_msgs::ExperimentStatus>("/surf/status", 10);
   eval_pub_ = nh.advertise<surf_msgs::EvaluationResult>("/surf/evaluation", 100, /*latch=*/true);
   round_pub_ = nh.advertise<surf_msgs::FeedbackRoundResult>("/surf/feedback_round", 100, /*latch=*/true);
   config_pub_ = nh.advertise<std_msgs::String>("/surf/config", 1, /*latch=*/true);
   transition_pub_ = nh.advertise<surf_msgs::Transition>("/surf/transitions", 2000);
+  if (config.pixels_run()) frame_pub_ = nh.advertise<surf_msgs::PixelFrame>("/surf/frames", 100);
   const bool record = required_param<bool>(p, "record_bag");
   std::filesystem::create_directories(options.folder);
   if (record) {
@@ -134,7 +145,7 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
       bag_path = options.folder + "/run.resumed-" + std::to_string(k) + ".bag";
     bag_ = std::make_unique<rosbag::Bag>(bag_path, rosbag::bagmode::Write);
     const std::set<std::string> own = {"/surf/config", "/surf/status", "/surf/evaluation", "/surf/feedback_round",
-                                       "/surf/transitions"};
+                                       "/surf/transitions", "/surf/frames"};
     if (graph) {
       for (const auto& topic : required_param<std::vector<std::string>>(p, "record_topics")) {
         if (own.count(topic)) continue;
@@ -162,10 +173,14 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
     const double timeout = required_param<double>(p, "connect_timeout");
     auto task = std::make_unique<RemoteTask>(nh, sim, timeout);
     train_task_ = task.get();
-    parts.task = std::move(task);
-    auto eval_task = std::make_unique<RemoteTask>(nh, sim, timeout);
-    eval_task_ = eval_task.get();
-    parts.eval_task = std::move(eval_task);
+    if (config.pixels_run()) {  // sim_node renders; evaluation runs on the same environment between episodes
+      parts.pixel_env = std::make_unique<RemotePixelTask>(std::move(task), surf::pixel_options(config), sim, timeout);
+    } else {
+      parts.task = std::move(task);
+      auto eval_task = std::make_unique<RemoteTask>(nh, sim, timeout);
+      eval_task_ = eval_task.get();
+      parts.eval_task = std::move(eval_task);
+    }
     if (config.method != "sac") {
       RemoteLearnerOptions o;
       o.transitions_service = required_param<std::string>(p, "transitions_service");
@@ -184,7 +199,7 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
       o.status_topic = required_param<std::string>(p, "learner_status_topic");
       o.progress_topic = required_param<std::string>(p, "learner_progress_topic");
       o.resuming = resuming_;
-      auto learner = std::make_unique<RemoteLearner>(nh, config, parts.task->spec(), o);
+      auto learner = std::make_unique<RemoteLearner>(nh, config, train_task_->spec(), o);
       remote_learner_ = learner.get();
       parts.learner = std::move(learner);
     }
@@ -207,9 +222,9 @@ ExperimentDriver::~ExperimentDriver() {
 }
 
 template <typename M>
-void ExperimentDriver::publish(ros::Publisher& pub, const std::string& topic, const M& msg) {
+void ExperimentDriver::publish(ros::Publisher& pub, const std::string& topic, const M& msg, bool record) {
   pub.publish(msg);
-  if (!bag_) return;
+  if (!bag_ || !record) return;
   // The connection header a subscriber would see, so that `rosbag play` latches the latched topics again
   // (a bag written without one plays everything unlatched).
   auto& header = bag_headers_[topic];
@@ -261,7 +276,10 @@ int ExperimentDriver::run() {
   plot_learning_curve(recorder_->folder());
   publish_status(true);
   ros::WallDuration(1.0).sleep();  // ROS 1 drops what is queued when a node exits: let the last status go out
-  if (train_task_)  // what the split graph costs per step (training steps overlap the SAC update)
+  if (train_task_ && !eval_task_)  // a pixel run: one environment, one call per agent step
+    ROS_INFO("agent: waited for the simulator %.3f ms per agent step (%ld calls, training and evaluation)",
+             train_task_->mean_wait_ms(), static_cast<long>(train_task_->steps_called()));
+  else if (train_task_)  // what the split graph costs per step (training steps overlap the SAC update)
     ROS_INFO("agent: waited for the simulator %.3f ms per training step (%ld), %.3f ms per evaluation step (%ld)",
              train_task_->mean_wait_ms(), static_cast<long>(train_task_->steps_called()), eval_task_->mean_wait_ms(),
              static_cast<long>(eval_task_->steps_called()));
@@ -324,6 +342,24 @@ void ExperimentDriver::on_transition(const surf::TransitionRecord& t) {
   }
   publish(transition_pub_, "/surf/transitions", m);
   if (remote_learner_) remote_learner_->queue(m);
+  if (const surf::PixelEnv* env = experiment_->pixel_env()) publish_frames(t, *env);
+}
+
+void ExperimentDriver::publish_frames(const surf::TransitionRecord& t, const surf::PixelEnv& env) {
+  const bool record = bag_ && record_frames_;
+  if (!record && frame_pub_.getNumSubscribers() == 0) return;  // the conversion costs a copy per step
+  surf_msgs::PixelFrame f;
+  f.episode = static_cast<uint32_t>(t.episode);
+  const auto send = [&](const std::vector<std::uint8_t>& chw, uint64_t step, int agent_step) {
+    f.step = step;
+    f.agent_step = static_cast<uint32_t>(agent_step);
+    f.image = surf_sim::chw_to_image_msg(chw, env.size(), env.camera());
+    f.image.header.stamp = ros::Time::now();
+    f.image.header.seq = static_cast<uint32_t>(step);
+    publish(frame_pub_, "/surf/frames", f, record);
+  };
+  if (t.episode_step == 0) send(env.first_frame(), static_cast<uint64_t>(t.step), 0);
+  send(env.frame(), static_cast<uint64_t>(t.step) + 1, t.episode_step + 1);
 }
 
 void ExperimentDriver::on_step_end(int64_t steps_done) {

@@ -40,18 +40,22 @@ class ExperimentDriver : public surf::ExperimentObserver {
 
  private:
   template <typename M>
-  void publish(ros::Publisher& pub, const std::string& topic, const M& msg);
+  void publish(ros::Publisher& pub, const std::string& topic, const M& msg, bool record = true);
   void publish_status(bool finished);
+  // observation = pixels: the frames of transition `t` on /surf/frames (and into the bag with ~record_frames):
+  // the episode's reset frame before its first transition, then the frame after the step.
+  void publish_frames(const surf::TransitionRecord& t, const surf::PixelEnv& env);
 
   std::unique_ptr<surf::Experiment> experiment_;
   std::unique_ptr<surf::RunRecorder> recorder_;
   std::unique_ptr<rosbag::Bag> bag_;      // run.bag: this node's messages and (graph) the other nodes' topics
   std::vector<ros::Subscriber> record_subs_;
   std::map<std::string, boost::shared_ptr<ros::M_string>> bag_headers_;  // per own topic (latching flag)
-  ros::Publisher status_pub_, eval_pub_, round_pub_, config_pub_, transition_pub_;
-  RemoteTask* train_task_ = nullptr;          // graph mode: the simulator behind the experiment's task
+  ros::Publisher status_pub_, eval_pub_, round_pub_, config_pub_, transition_pub_, frame_pub_;
+  const RemoteTask* train_task_ = nullptr;    // graph mode: the simulator behind the experiment's task
   double open_rounds_timeout_ = 0.0;          // async: how long the finished agent waits for open rounds
-  RemoteTask* eval_task_ = nullptr;           //   and behind its evaluation episodes
+  const RemoteTask* eval_task_ = nullptr;     //   and behind its evaluation episodes (null in a pixel run)
+  bool record_frames_ = true;                 // pixel runs: /surf/frames into run.bag
   RemoteLearner* remote_learner_ = nullptr;   // graph mode, pebble / surf
   double status_period_ = 1.0;
   ros::WallTime last_status_;

@@ -42,6 +42,8 @@ void RemoteTask::connect() {
   // Persistent connections: one TCP connection for the whole run (a reconnect per step costs ~1 ms).
   reset_ = nh_.serviceClient<surf_msgs::EnvReset>(namespace_ + "/reset", true);
   step_ = nh_.serviceClient<surf_msgs::EnvStep>(namespace_ + "/step", true);
+  reset_pixels_ = nh_.serviceClient<surf_msgs::EnvResetPixels>(namespace_ + "/reset_pixels", true);
+  step_pixels_ = nh_.serviceClient<surf_msgs::EnvStepPixels>(namespace_ + "/step_pixels", true);
 }
 
 void RemoteTask::reconnect(const char* what) {
@@ -134,6 +136,42 @@ surf::StepResult RemoteTask::finish_step() {
   episode_step_ = result.episode_step;
   episode_over_ = result.done();
   return result;
+}
+
+const surf_msgs::EnvResetPixels::Response& RemoteTask::reset_pixels(uint64_t seed,
+                                                                     const surf_msgs::PixelSettings& pixels) {
+  if (in_flight_.valid()) throw std::logic_error("remote task: reset_pixels() while a step is in flight");
+  pixel_reset_ = surf_msgs::EnvResetPixels();
+  pixel_reset_.request.seed = seed;
+  pixel_reset_.request.pixels = pixels;
+  call(reset_pixels_, pixel_reset_, "reset_pixels");
+  const auto& r = pixel_reset_.response;
+  observation_ = Eigen::Map<const Eigen::VectorXd>(r.observation.data(), r.observation.size());
+  previous_state_ = state_ = r.state;
+  started_ = true;
+  episode_over_ = false;
+  episode_step_ = 0;
+  return r;
+}
+
+const surf_msgs::EnvStepPixels::Response& RemoteTask::step_pixels(const Eigen::Ref<const Eigen::VectorXd>& action,
+                                                                   const surf_msgs::PixelSettings& pixels) {
+  if (!started_ || episode_over_) throw std::logic_error("remote task: step before reset or after the episode's end");
+  if (in_flight_.valid()) throw std::logic_error("remote task: step_pixels() while a step is in flight");
+  pixel_step_ = surf_msgs::EnvStepPixels();
+  pixel_step_.request.action.assign(action.data(), action.data() + action.size());
+  pixel_step_.request.pixels = pixels;
+  const ros::WallTime start = ros::WallTime::now();
+  call(step_pixels_, pixel_step_, "step_pixels");
+  wait_s_ += (ros::WallTime::now() - start).toSec();
+  ++steps_;
+  const auto& r = pixel_step_.response;
+  observation_ = Eigen::Map<const Eigen::VectorXd>(r.observation.data(), r.observation.size());
+  previous_state_ = std::move(state_);
+  state_ = r.state;
+  episode_step_ = static_cast<int>(r.episode_step);
+  episode_over_ = r.time_limit || r.diverged;
+  return r;
 }
 
 Eigen::VectorXd RemoteTask::observation() const {

@@ -7,7 +7,9 @@
 #include <ros/ros.h>
 #include <surf_msgs/SimState.h>
 
+#include <surf_msgs/EnvResetPixels.h>
 #include <surf_msgs/EnvStep.h>
+#include <surf_msgs/EnvStepPixels.h>
 
 #include <future>
 #include <string>
@@ -36,6 +38,14 @@ class RemoteTask : public surf::Task {
   int episode_step() const override { return episode_step_; }
   bool episode_over() const override { return episode_over_; }
 
+  // observation = pixels: sim_node's ~reset_pixels and ~step_pixels (one agent step: `pixels.action_repeat`
+  // control steps and one render there), with the same reconnect rule as reset() and step(); this task's
+  // observation, state and episode step follow the answers. A refusal throws std::invalid_argument with
+  // sim_node's reason (e.g. a node without a renderer). The answer's frame is not checked here.
+  const surf_msgs::EnvResetPixels::Response& reset_pixels(uint64_t seed, const surf_msgs::PixelSettings& pixels);
+  const surf_msgs::EnvStepPixels::Response& step_pixels(const Eigen::Ref<const Eigen::VectorXd>& action,
+                                                         const surf_msgs::PixelSettings& pixels);
+
   // The simulator state before the last step (at the observation the action was taken in).
   const surf_msgs::SimState& state_before_last_step() const { return previous_state_; }
 
@@ -58,7 +68,9 @@ class RemoteTask : public surf::Task {
   int reconnects_ = 0;
   int64_t steps_ = 0;
   double wait_s_ = 0.0;
-  ros::ServiceClient reset_, step_;
+  ros::ServiceClient reset_, step_, reset_pixels_, step_pixels_;
+  surf_msgs::EnvResetPixels pixel_reset_;
+  surf_msgs::EnvStepPixels pixel_step_;
   surf::TaskSpec spec_;
   Eigen::VectorXd observation_;
   surf_msgs::SimState state_, previous_state_;

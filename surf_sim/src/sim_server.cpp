@@ -3,6 +3,8 @@
 #include <surf_msgs/node_support.h>
 
 #include "surf/loop/experiment_config.h"
+#include "surf/render/pixel_observation.h"
+#include "surf_sim/frame_conversion.h"
 
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/Image.h>
@@ -22,18 +24,6 @@ T required(const ros::NodeHandle& nh, const std::string& name) {
 size_t non_negative(int value, const std::string& name) {
   if (value < 0) throw std::invalid_argument("parameter ~" + name + " must not be negative");
   return static_cast<size_t>(value);
-}
-
-sensor_msgs::Image to_image_msg(const surf::Image& image, const std::string& camera) {
-  sensor_msgs::Image msg;
-  msg.header.frame_id = camera;
-  msg.width = static_cast<uint32_t>(image.width);
-  msg.height = static_cast<uint32_t>(image.height);
-  msg.encoding = "rgb8";
-  msg.is_bigendian = 0;
-  msg.step = static_cast<uint32_t>(image.width) * 3;
-  msg.data = image.rgb;
-  return msg;
 }
 
 // The task of the run whose resolved configuration the agent publishes (latched) on ~config_topic.
@@ -62,6 +52,7 @@ SimServer::SimServer(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   look.fast = required<bool>(private_nh, "render_fast_look");
   SegmentRenderLimits limits;
   limits.max_side = required<int>(private_nh, "render_max_size");
+  pixel_max_size_ = limits.max_side;
   limits.max_states = non_negative(required<int>(private_nh, "render_max_states"), "render_max_states");
   limits.max_renderers =
       non_negative(required<int>(private_nh, "render_max_renderers"), "render_max_renderers");
@@ -90,6 +81,8 @@ SimServer::SimServer(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   step_srv_ = private_nh.advertiseService("step", &SimServer::step, this);
   render_srv_ = private_nh.advertiseService("render", &SimServer::render, this);
   restore_srv_ = private_nh.advertiseService("restore", &SimServer::restore, this);
+  reset_pixels_srv_ = private_nh.advertiseService("reset_pixels", &SimServer::reset_pixels, this);
+  step_pixels_srv_ = private_nh.advertiseService("step_pixels", &SimServer::step_pixels, this);
 }
 
 bool SimServer::info(surf_msgs::EnvInfo::Request&, surf_msgs::EnvInfo::Response& res) {
@@ -150,6 +143,83 @@ bool SimServer::step(surf_msgs::EnvStep::Request& req, surf_msgs::EnvStep::Respo
                       static_cast<unsigned long long>(refused_), e.what());
   }
   return true;
+}
+
+surf::Renderer& SimServer::pixel_renderer(const surf_msgs::PixelSettings& settings) {
+  const surf::PixelOptions o = from_msg(settings);
+  surf::check_pixel_options(o);
+  if (o.size > pixel_max_size_)
+    throw std::invalid_argument(surf::str("pixel frames of ", o.size, "x", o.size, " px are over render_max_size (",
+                                          pixel_max_size_, ")"));
+  if (settings.camera.empty()) throw std::invalid_argument("pixel settings name no camera");
+  if (pixel_renderer_ && settings == pixel_settings_) return *pixel_renderer_;
+  pixel_renderer_.reset();
+  try {  // throws std::invalid_argument (listing the model's cameras) for an unknown camera
+    pixel_renderer_ = std::make_unique<surf::Renderer>(*task_, surf::pixel_render_options(o, settings.camera));
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(surf::str("no renderer for pixel observations on this node: ", e.what()));
+  }
+  pixel_settings_ = settings;
+  ROS_INFO("sim_node: pixel observations %ux%u, camera '%s', action repeat %u", settings.size, settings.size,
+           settings.camera.c_str(), settings.action_repeat);
+  return *pixel_renderer_;
+}
+
+bool SimServer::reset_pixels(surf_msgs::EnvResetPixels::Request& req, surf_msgs::EnvResetPixels::Response& res) {
+  try {
+    surf::Renderer& renderer = pixel_renderer(req.pixels);  // before the reset: a refusal changes nothing
+    const Eigen::VectorXd obs = task_->reset(req.seed);
+    res.frame = to_image_msg(surf::pixel_frame(renderer, *task_, false), req.pixels.camera);
+    res.observation.assign(obs.data(), obs.data() + obs.size());
+    res.state = to_msg(task_->save_state());
+    res.ok = true;
+    body_frames_->episode_started();
+    body_frames_->update(*task_, sim_time_);
+  } catch (const std::exception& e) {
+    res = surf_msgs::EnvResetPixels::Response();
+    res.ok = false;
+    res.error = e.what();
+    ROS_WARN("sim_node: reset_pixels refused: %s", e.what());
+  }
+  return true;
+}
+
+bool SimServer::step_pixels(surf_msgs::EnvStepPixels::Request& req, surf_msgs::EnvStepPixels::Response& res) {
+  try {
+    surf::Renderer& renderer = pixel_renderer(req.pixels);
+    const Eigen::Map<const Eigen::VectorXd> action(req.action.data(),
+                                                   static_cast<Eigen::Index>(req.action.size()));
+    // Throws before stepping for a bad action or no episode (then nothing changed).
+    const surf::PixelStep r =
+        surf::repeat_action(*task_, action, static_cast<int>(req.pixels.action_repeat), &res.divergence);
+    res.frame = to_image_msg(surf::pixel_frame(renderer, *task_, r.diverged), req.pixels.camera);
+    const Eigen::VectorXd obs = task_->observation();
+    res.observation.assign(obs.data(), obs.data() + obs.size());
+    res.reward = r.reward;
+    res.control_steps = static_cast<uint32_t>(r.control_steps);
+    res.time_limit = r.time_limit;
+    res.diverged = r.diverged;
+    res.episode_step = static_cast<uint32_t>(task_->episode_step());
+    res.state = to_msg(task_->save_state());
+    res.ok = true;
+    if (r.diverged) ROS_WARN("sim_node: simulation diverged (%s); episode ended", res.divergence.c_str());
+    steps_ += static_cast<uint64_t>(r.control_steps);
+    after_control_steps(r.control_steps);
+  } catch (const std::exception& e) {
+    res = surf_msgs::EnvStepPixels::Response();
+    res.ok = false;
+    res.error = e.what();
+    ++refused_;
+    ROS_WARN_THROTTLE(1.0, "sim_node: step_pixels refused (%llu so far): %s",
+                      static_cast<unsigned long long>(refused_), e.what());
+  }
+  return true;
+}
+
+void SimServer::after_control_steps(int steps) {
+  sim_time_ += steps * task_->spec().control_timestep;
+  publish_clock();
+  body_frames_->update(*task_, sim_time_);
 }
 
 bool SimServer::restore(surf_msgs::RestoreState::Request& req, surf_msgs::RestoreState::Response& res) {

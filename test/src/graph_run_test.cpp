@@ -9,6 +9,7 @@
 #include <rosgraph_msgs/Log.h>
 #include <surf_msgs/CoverageModel.h>
 #include <surf_msgs/ExperimentStatus.h>
+#include <surf_msgs/PixelFrame.h>
 #include <surf_msgs/PreferenceLabel.h>
 #include <surf_msgs/QueryRound.h>
 #include <surf_msgs/RewardModel.h>
@@ -107,7 +108,15 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   std::set<uint32_t> rounds, versions;  // a restarted reward node publishes its latched round and model again
   std::set<uint32_t> coverage_versions;  // reward_node's CoverageModel messages (ppe.morse)
   std::map<uint32_t, std::vector<surf_msgs::QueryRound>> round_msgs;  // every recorded publication of a round
+  int frame_size = 0;  // observation = pixels: the frames' side
+  ros::NodeHandle("~").param("frame_size", frame_size, 0);
+  std::vector<std::string> frame_problems;
+  int reset_frames = 0;
+  uint64_t next_frame_step = 0;  // frames come in step order: a reset frame at step s, then s + 1, ...
   while (ros::WallTime::now() < deadline) {
+    frame_problems.clear();
+    reset_frames = 0;
+    next_frame_step = 0;
     counts.clear();
     steps.clear();
     labels.clear();
@@ -122,6 +131,22 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
           ++counts[m.getTopic()];
           if (auto t = m.instantiate<surf_msgs::Transition>()) steps.push_back(t->step);
           if (auto l = m.instantiate<surf_msgs::PreferenceLabel>()) labels.push_back(*l);
+          if (auto f = m.instantiate<surf_msgs::PixelFrame>()) {
+            const uint32_t side = static_cast<uint32_t>(frame_size);
+            if (f->image.width != side || f->image.height != side || f->image.encoding != "rgb8" ||
+                f->image.data.size() != 3u * side * side)
+              frame_problems.push_back("frame at step " + std::to_string(f->step) + " is " +
+                                       std::to_string(f->image.width) + "x" + std::to_string(f->image.height) + " " +
+                                       f->image.encoding);
+            if (f->agent_step == 0) {
+              ++reset_frames;
+              if (f->step != next_frame_step) frame_problems.push_back("reset frame at step " + std::to_string(f->step));
+            } else if (f->step != ++next_frame_step) {
+              frame_problems.push_back("frame of step " + std::to_string(f->step) + " after step " +
+                                       std::to_string(next_frame_step - 1));
+              next_frame_step = f->step;
+            }
+          }
           if (auto q = m.instantiate<surf_msgs::QueryRound>()) {
             rounds.insert(q->feedback_round);
             round_msgs[q->feedback_round].push_back(*q);
@@ -150,6 +175,14 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
       EXPECT_TRUE(progress_seen.count({round, P::STAGE_TEACHER})) << "no teacher progress in round " << round;
       EXPECT_TRUE(progress_seen.count({round, P::STAGE_TRAINING})) << "no training progress in round " << round;
     }
+  }
+  int expected_frames = 0;  // observation = pixels with record_frames: a reset frame per episode, one per step
+  ros::NodeHandle("~").param("frames", expected_frames, 0);
+  EXPECT_EQ(counts["/surf/frames"], expected_frames);
+  if (expected_frames > 0) {
+    EXPECT_EQ(reset_frames, expected_frames - int(status.total_steps)) << "one reset frame per episode";
+    EXPECT_EQ(next_frame_step, status.total_steps);
+    for (const auto& p : frame_problems) ADD_FAILURE() << p;
   }
   EXPECT_EQ(counts["/surf/config"], 1);
   EXPECT_EQ(counts["/surf/evaluation"], 3);

@@ -13,6 +13,7 @@
 #include "surf/loop/feedback_plan.h"
 #include "surf/loop/preference_learner.h"
 #include "surf/loop/reward_learning.h"
+#include "surf/render/pixel_env.h"
 #include "surf/rl/replay_buffer.h"
 #include "surf/rl/sac.h"
 #include "surf/tasks/task.h"
@@ -88,6 +89,10 @@ class ExperimentObserver {
   virtual void on_step_end(int64_t /*steps_done*/) {}
 };
 
+// The frames of a pixel run of `config` (size, action repeat, stack, camera: config.pixels; an empty camera
+// means the task's pixel_camera).
+PixelOptions pixel_options(const ExperimentConfig& config);
+
 // What an Experiment runs on instead of its in-process parts (the ROS agent node passes remote ones).
 struct ExperimentParts {
   std::unique_ptr<Task> task;       // training episodes; default make_task(config.task)
@@ -95,6 +100,10 @@ struct ExperimentParts {
   std::unique_ptr<Task> eval_task;
   // pebble / surf: the reward learner; default PreferenceLearner(config, ..., learner_stream_seed(config.seed)).
   std::unique_ptr<RewardLearning> learner;
+  // observation = pixels: the frames' source (made with pixel_options(config)); default a PixelTask rendering
+  // `task` (or make_task(config.task)) here. The ROS agent passes sim_node's frames. Pixel runs take no
+  // eval_task (they evaluate on this environment between training episodes) and no learner.
+  std::unique_ptr<PixelEnv> pixel_env;
 };
 
 class Experiment {
@@ -106,6 +115,8 @@ class Experiment {
   const TaskSpec& task_spec() const;
   // observation = pixels: DrQ-v2 from rendered frames (docs/pixels.md) instead of SAC on states.
   bool pixels() const { return pixel_ != nullptr; }
+  // A pixel run's environment (its frame() is the latest frame, stack() the observation); null in a state run.
+  const PixelEnv* pixel_env() const;
   int64_t step_count() const { return step_; }
   bool finished() const { return step_ >= config_.steps; }
   Phase phase() const;
