@@ -82,7 +82,7 @@ TEST_F(PixelFrames, RefusesBadSettingsAndActionsWithTheReason) {
   ASSERT_TRUE(reset(1, good).ok);
   for (const auto& [bad, why] : std::vector<std::pair<surf_msgs::PixelSettings, std::string>>{
            {settings(0, 2, "side"), "frame size"},
-           {settings(5000, 2, "side"), "render_max_size"},
+           {settings(2000, 2, "side"), "render_max_size"},
            {settings(24, 0, "side"), "action_repeat"},
            {settings(24, 2, ""), "camera"},
            {settings(24, 2, "no-such-camera"), "camera"}}) {
