@@ -152,6 +152,10 @@ surf::Renderer& SimServer::pixel_renderer(const surf_msgs::PixelSettings& settin
     throw std::invalid_argument(surf::str("pixel frames of ", o.size, "x", o.size, " px are over render_max_size (",
                                           pixel_max_size_, ")"));
   if (settings.camera.empty()) throw std::invalid_argument("pixel settings name no camera");
+  const int episode = task_->spec().episode_length;
+  if (o.action_repeat > episode)  // a stranger's huge repeat would otherwise step a whole episode in one call
+    throw std::invalid_argument(surf::str("pixel action_repeat ", settings.action_repeat, " is over the episode's ",
+                                          episode, " control steps"));
   if (pixel_renderer_ && settings == pixel_settings_) return *pixel_renderer_;
   pixel_renderer_.reset();
   try {  // throws std::invalid_argument (listing the model's cameras) for an unknown camera

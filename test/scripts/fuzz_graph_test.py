@@ -16,7 +16,8 @@ import unittest
 import rospy
 import rostest
 from surf_msgs.msg import PreferenceLabel, QueryRound, RewardLearnerStatus, RewardModel, SimState, Transition
-from surf_msgs.srv import (AddTransitions, EnvStep, LoadRewardModel, PredictReward, RenderSegment, RestoreState,
+from surf_msgs.msg import PixelSettings
+from surf_msgs.srv import (AddTransitions, EnvStep, EnvStepPixels, LoadRewardModel, PredictReward, RenderSegment, RestoreState,
                             RunFeedbackRound,
                            SubmitLabels)
 
@@ -111,6 +112,7 @@ class FuzzGraph(unittest.TestCase):
         rospy.Subscriber("/surf/learner_status", RewardLearnerStatus, keep("status"), queue_size=100)
         rospy.Subscriber("/surf/reward_model", RewardModel, keep("models"), queue_size=10)
         for name in ("/surf/submit_labels", "/surf/add_transitions", "/surf/feedback_round", "/sim_node/step",
+                     "/sim_node/step_pixels",
                      "/sim_node/render", "/sim_node/restore", "/reward_model/load", "/reward_model/predict"):
             rospy.wait_for_service(name, timeout=120)
         submit = rospy.ServiceProxy("/surf/submit_labels", SubmitLabels, persistent=True)
@@ -118,6 +120,7 @@ class FuzzGraph(unittest.TestCase):
         round_call = rospy.ServiceProxy("/surf/feedback_round", RunFeedbackRound, persistent=True)
         env_step = rospy.ServiceProxy("/sim_node/step", EnvStep, persistent=True)
         render = rospy.ServiceProxy("/sim_node/render", RenderSegment, persistent=True)
+        step_pixels = rospy.ServiceProxy("/sim_node/step_pixels", EnvStepPixels, persistent=True)
         restore = rospy.ServiceProxy("/sim_node/restore", RestoreState, persistent=True)
         load = rospy.ServiceProxy("/reward_model/load", LoadRewardModel, persistent=True)
         predict = rospy.ServiceProxy("/reward_model/predict", PredictReward, persistent=True)
@@ -184,6 +187,29 @@ class FuzzGraph(unittest.TestCase):
             res = env_step(action=action)
             self.assertFalse(res.ok, action)
             self.assertTrue(res.error)
+            refused_steps += 1
+
+        for _ in range(PER_KIND):  # EnvStepPixels: bad actions, or a good action with bad frame settings
+            action, pixels = [0.0] * ACT, PixelSettings(size=84, action_repeat=2, camera="side", fast=True)
+            defect = rng.randrange(7)
+            if defect == 0:
+                action = [0.0] * bad_size(rng, ACT)
+            elif defect == 1:
+                action[rng.randrange(ACT)] = bad_float(rng)
+            elif defect == 2:
+                pixels.size = rng.choice([0, 1025, 10 ** 6, 2 ** 32 - 1])
+            elif defect == 3:
+                pixels.action_repeat = rng.choice([0, 1001, 2 ** 32 - 1])
+            elif defect == 4:
+                pixels.camera = rng.choice(["", "nope", "x" * 1000])
+            elif defect == 5:
+                pixels.size, action = 2 ** 31, [0.0] * bad_size(rng, ACT)
+            else:
+                pixels.action_repeat, action[0] = 2 ** 32 - 1, bad_float(rng)
+            res = step_pixels(action=action, pixels=pixels)
+            self.assertFalse(res.ok, (defect, action, pixels))
+            self.assertTrue(res.error)
+            self.assertEqual(len(res.frame.data), 0)
             refused_steps += 1
 
         good_state = first_round.queries[0].first.states[0]
