@@ -358,7 +358,8 @@ void ExperimentDriver::publish_frames(const surf::TransitionRecord& t, const sur
     f.image.header.seq = static_cast<uint32_t>(step);
     publish(frame_pub_, "/surf/frames", f, record);
   };
-  if (t.episode_step == 0) send(env.first_frame(), static_cast<uint64_t>(t.step), 0);
+  // (first_frame() is empty only right after a restore, which never falls on an episode's first step)
+  if (t.episode_step == 0 && !env.first_frame().empty()) send(env.first_frame(), static_cast<uint64_t>(t.step), 0);
   send(env.frame(), static_cast<uint64_t>(t.step) + 1, t.episode_step + 1);
 }
 
