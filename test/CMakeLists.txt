@@ -6,7 +6,8 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 catkin_package()
 catkin_install_python(PROGRAMS scripts/external_teacher_test.py scripts/fuzz_graph_test.py
                       scripts/netns_hosts_test.py scripts/fault_injection_test.py
-                      scripts/coverage_fuzz_node.py scripts/pixel_resume_test.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+                      scripts/coverage_fuzz_node.py scripts/pixel_resume_test.py
+                      scripts/pixel_refusal_test.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
@@ -44,6 +45,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(launch/fault_injection_ppe.test DEPENDENCIES agent_node reward_node sim_node scripted_teacher_node surf_run)
   # observation = pixels: agent_node and sim_node killed in a DrQ-v2 run, which still equals the in-process one.
   add_rostest(launch/graph_pixel_resume.test DEPENDENCIES agent_node sim_node surf_run)
+  add_rostest(launch/graph_pixel_pebble_refused.test DEPENDENCIES agent_node sim_node reward_node scripted_teacher_node)
   add_rostest(launch/graph_human_teacher.test DEPENDENCIES agent_node reward_node sim_node)
   add_rostest(launch/graph_replay_human.test DEPENDENCIES experiment_driver reward_node sim_node)
   add_rostest(launch/graph_teacher_restart.test DEPENDENCIES surf_integration_graph_run_test)
