@@ -16,7 +16,7 @@ defaults:
   steps: 500000              # total environment steps (num_train_steps)
   precision: auto            # auto (bf16 where the CPU has it, else fp32) | fp32 | bf16, for every network
   results_dir: results       # run folders go to <results_dir>/<task>-<method>-s<seed>-<time>
-  observation: states        # states | pixels: DrQ-v2 from 84x84 renders, methods sac / pebble (observations.pixels; docs/pixels.md)
+  observation: states        # states | pixels: DrQ-v2 from 84x84 renders, methods sac / pebble / surf (observations.pixels; docs/pixels.md)
 
   schedule:
     seed_steps: 1000         # uniform random actions before learning (num_seed_steps)
@@ -121,6 +121,8 @@ defaults:
     std_duration: 500000     # N: D medium.yaml 500k; walker (easy.yaml) 100k
     stddev_clip: 0.3         # noise clip of the target and actor samples (D)
     replay_capacity: 1000000 # transitions (D replay_buffer_size); ~21.2 kB per agent step at 84x84 (docs/pixels.md)
+    labelled_capacity: 2000  # method surf: labelled pairs kept, the oldest dropped beyond (S: capacity 2000, spec §6)
+    unlabelled_capacity: 10000  # method surf: unlabelled pairs kept (S: 2000 x inv_label_ratio 5, spec §6)
 
 # Method presets: `method: <name>` applies these values on the defaults (before the task, preset and overrides).
 # Their reward learning is PEBBLE's (segments of feedback.segment steps); SURF combinations are `method: surf`
@@ -157,11 +159,32 @@ observations:
       batch: 16              # pairs per Adam step
       hidden: [256, 256]     # Linear(256) ReLU Linear(256) ReLU Linear(1) tanh after each member's conv encoder
       pebble_epochs: 200     # reward_update: passes over the labels, early stop above 97 % train accuracy
+    # method surf from pixels (S pixel_train_PEBBLE_semi.py and its README commands; spec/pixels.md §5-7): the same
+    # sessions, queries and teacher as pebble above, then these (applied before tasks.<task> below). They replace
+    # the state SURF values of `defaults.surf` / `tasks`, whose sources differ.
+    methods:
+      surf:
+        reward:
+          lr: 3.0e-5         # S README reward_lr (all three tasks)
+          surf_update: 20    # S reward_update: 20 x ceil(min(labelled, labelled_capacity) / reward.batch) iterations
+                             #   per session, each one Adam step per member (NOT the state formula ceil(20 N / B))
+        surf:
+          ssl: true          # the pseudo-labelled unlabelled term (S semi_train_reward)
+          tda: true          # temporal crops of labelled and unlabelled pairs (S get_cropping_mask)
+          threshold: 0.99    # tau, pseudo-labels kept at max probability >= tau (S README, T pixel table)
+          mu: 1              # unlabelled pairs per labelled pair in a minibatch: 16 x 1 (S README, T)
+          lambda: 0.1        # unlabelled loss weight: walker, quadruped (S README, T); cheetah 1 (tasks below)
+          unlabelled_ratio: 5  # inv_label_ratio: new unlabelled pairs per query of a session (S README)
+          window: 2          # w = time_shift: segments of 50 + 2w = 54 steps (S README walker / quadruped, T)
+          crop: 2            # c = time_crop: crop lengths U{50-c .. 50+c} = [48, 52] (S README, T)
+          augmentation: none # S img_shift 0: no image augmentation in reward learning
     tasks:
       walker-walk: {pixels: {batch: 512, n_step: 1, std_duration: 100000}}   # D walker_walk.yaml, easy.yaml
       walker-stand: {pixels: {batch: 512, n_step: 1, std_duration: 100000}}  # as walker-walk (D easy.yaml)
       walker-run: {pixels: {batch: 512, n_step: 1}}  # spec gives "walker" batch/n-step; N 500k (medium) ASSUMED
-      cheetah-run: {feedback: {budget: 1000, per_round: 25, interval: 10000}}     # spec §7: every 20k frames
+      cheetah-run:           # spec §7: every 20k frames; method surf: lambda 1, w = c = 5 (S README, T pixel table)
+        feedback: {budget: 1000, per_round: 25, interval: 10000}
+        surf: {lambda: 1.0, window: 5, crop: 5}
       quadruped-walk: {feedback: {budget: 1000, per_round: 50, interval: 15000}}  # spec §7: every 30k frames
       quadruped-run: {feedback: {budget: 1000, per_round: 50, interval: 15000}}   # as quadruped-walk (ASSUMED)
 

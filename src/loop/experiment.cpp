@@ -59,7 +59,7 @@ Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
                                       "ROS graph's simulator sends no frames yet; run in process (scripts/run, or "
                                       "graph:=false): ", e.what()));
     }
-    if (config_.method == "pebble") {
+    if (config_.method == "pebble" || config_.method == "surf") {
       const uint64_t model_seed = rng_.split(), query_seed = rng_.split();
       pixel_->enable_preferences(config_, model_seed, query_seed);
     }

@@ -359,7 +359,8 @@ ExperimentConfig load_experiment_config(const std::string& path, const std::stri
   if (task_methods && task_methods[method])
     resolved = merged(resolved, task_methods[method], defaults, str("tasks.", task, ".methods.", method), "");
   const YAML::Node chosen = from_overrides["observation"] ? from_overrides["observation"] : defaults["observation"];
-  resolved = apply_observation_sections(resolved, file, chosen ? chosen.as<std::string>() : "states", task, path,
+  resolved = apply_observation_sections(resolved, file, chosen ? chosen.as<std::string>() : "states", task, method,
+                                        path,
       [&](const YAML::Node& b, const YAML::Node& o, const std::string& w) { return merged(b, o, defaults, w, ""); });
   resolved = merged(resolved, presets[preset], defaults, "presets." + preset, "");
   resolved = merged(resolved, from_overrides, defaults, "override", "");

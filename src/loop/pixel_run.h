@@ -13,6 +13,7 @@
 #include "surf/common/rng.h"
 #include "surf/loop/experiment_config.h"
 #include "surf/loop/pixel_preferences.h"
+#include "surf/loop/pixel_surf.h"
 #include "surf/loop/reward_learning.h"
 #include "surf/reward/pixel_reward_model.h"
 #include "surf/render/pixel_observation.h"
@@ -46,14 +47,20 @@ class PixelRun {
   // The updates right after SURF-pixel's critic reset: `n` back to back at `step` (spec §4, reset_update).
   void updates_after_reset(int64_t step, int n, rl::DrqV2UpdateStats& stats);
 
-  // PEBBLE from pixels (pixel_run_preferences.cpp): the reward model, its labelled pairs and their RNG.
+  // PEBBLE or SURF from pixels (pixel_run_preferences.cpp; config.method pebble or surf): the reward model, its
+  // labelled pairs (SURF: and the unlabelled pool) and their RNG.
   void enable_preferences(const ExperimentConfig& config, uint64_t model_seed, uint64_t query_seed);
   bool learns_reward() const { return model_ != nullptr; }
-  // One session: `queries` uniform pairs labelled by the perfect teacher, PEBBLE-pixel training on every label
-  // so far, then every stored step relabelled.
+  // One session: `queries` uniform pairs labelled by the perfect teacher, the reward training (PEBBLE-pixel's
+  // passes, or SURF-pixel's iterations with queries * unlabelled_ratio new unlabelled pairs), then every stored
+  // step relabelled.
   // `training_seconds`: the reward model's share of the round (for the run's time split).
   FeedbackRoundStats feedback_round(int queries, double& training_seconds);
-  int total_feedback() const { return static_cast<int>(labelled_.size()); }
+  int total_feedback() const { return feedback_total_; }
+  // SURF-pixel's pairs (the labelled ones kept within their capacity, the unlabelled pool), for tests.
+  const std::vector<PixelPair>& labelled_pairs() const { return labelled_; }
+  const std::vector<PixelPair>& unlabelled_pairs() const { return unlabelled_; }
+  const reward::PixelRewardModel* reward_model() const { return model_.get(); }
   int rounds() const { return rounds_; }
 
   // agent.ckpt, replay.ckpt and pixel.ckpt (the rendered task's state and stack, the sampling RNG) under
@@ -75,6 +82,14 @@ class PixelRun {
   std::vector<PixelPair> labelled_;
   Rng query_rng_;
   int rounds_ = 0, max_passes_ = 0, reward_batch_ = 0;
+  int feedback_total_ = 0;  // labels asked so far (SURF keeps at most labelled_capacity_ of them)
+  // SURF from pixels (surf_ false: PEBBLE-pixel).
+  bool surf_ = false;
+  PixelSurfSpec surf_spec_;
+  int unlabelled_ratio_ = 0;
+  int64_t labelled_capacity_ = 0, unlabelled_capacity_ = 0;
+  std::vector<PixelPair> unlabelled_;
+  FeedbackRoundStats train_surf_round(int queries);
   nn::Matrix one_action_, one_reward_;
   void save_preferences(nn::BinaryWriter& out, const std::string& prefix) const;
   void load_preferences(nn::BinaryReader& in, const std::string& prefix);

@@ -1,7 +1,9 @@
-// PEBBLE from pixels inside a PixelRun (docs/pixels.md): the reward model on the 3-frame stack and the action,
-// uniform queries among the latest feedback.pool episodes answered by the perfect teacher, PEBBLE-pixel's
-// training passes, and the relabel of the frame replay; with their checkpoint fields.
+// PEBBLE and SURF from pixels inside a PixelRun (docs/pixels.md): the reward model on the 3-frame stack and the
+// action, uniform queries among the latest feedback.pool episodes answered by the perfect teacher, PEBBLE-pixel's
+// training passes or SURF-pixel's semi-supervised iterations (with its unlabelled pool), and the relabel of the
+// frame replay; with their checkpoint fields.
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
 #include "loop/pixel_run.h"
@@ -24,30 +26,82 @@ void PixelRun::enable_preferences(const ExperimentConfig& c, uint64_t model_seed
   query_rng_ = Rng(query_seed);
   max_passes_ = c.reward.pebble_epochs;
   reward_batch_ = c.reward.batch;
+  surf_ = c.method == "surf";
+  if (!surf_) return;
+  query_.shift = c.surf.window;  // w (time_shift): stored segments of H + 2w steps
+  surf_spec_.reward_update = c.reward.surf_update;
+  surf_spec_.batch = c.reward.batch;
+  surf_spec_.unlabelled_batch = static_cast<int>(std::lround(c.surf.mu * c.reward.batch));
+  surf_spec_.crop = c.surf.crop;
+  surf_spec_.tau = c.surf.threshold;
+  surf_spec_.lambda = c.surf.lambda;
+  surf_spec_.ssl = c.surf.ssl;
+  surf_spec_.tda = c.surf.tda;
+  surf_spec_.validate(query_);
+  unlabelled_ratio_ = c.surf.ssl ? c.surf.unlabelled_ratio : 0;
+  labelled_capacity_ = c.pixels.labelled_capacity;
+  unlabelled_capacity_ = c.pixels.unlabelled_capacity;
 }
+
+namespace {
+
+// S's circular buffers: once full, each new pair replaces the oldest (here: the oldest are dropped).
+void keep_latest(std::vector<PixelPair>& pairs, int64_t capacity) {
+  if (static_cast<int64_t>(pairs.size()) > capacity)
+    pairs.erase(pairs.begin(), pairs.end() - static_cast<std::ptrdiff_t>(capacity));
+}
+
+}  // namespace
 
 FeedbackRoundStats PixelRun::feedback_round(int queries, double& training_seconds) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<PixelPair> asked = sample_pixel_pairs(replay_, queries, query_, query_rng_);
   label_pixel_pairs(replay_, query_, asked);
   labelled_.insert(labelled_.end(), asked.begin(), asked.end());
+  feedback_total_ += queries;
+  FeedbackRoundStats r;
   const auto train_start = std::chrono::steady_clock::now();
-  const PebblePixelStats trained =
-      train_pebble_pixel(*model_, replay_, query_, labelled_, max_passes_, reward_batch_, 0.97, query_rng_);
+  if (surf_) {
+    r = train_surf_round(queries);
+  } else {
+    const PebblePixelStats trained =
+        train_pebble_pixel(*model_, replay_, query_, labelled_, max_passes_, reward_batch_, 0.97, query_rng_);
+    r.update.epochs = trained.passes;
+    r.update.steps = static_cast<int64_t>(trained.passes) *
+                     ((static_cast<int64_t>(labelled_.size()) + reward_batch_ - 1) / reward_batch_) *
+                     model_->config().members;
+    r.update.accuracy = trained.accuracy;
+    r.update.labelled_loss = trained.loss;
+  }
   training_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - train_start).count();
   relabel_with_pixel_model(*model_, replay_);
-  FeedbackRoundStats r;
   r.round = rounds_++;
   r.asked = r.labelled = queries;
   r.total_feedback = r.labelled_feedback = total_feedback();
   r.teacher_agreement = 1.0;  // the perfect teacher labels by the true return
-  r.update.epochs = trained.passes;
-  r.update.steps = static_cast<int64_t>(trained.passes) *
-                   ((static_cast<int64_t>(labelled_.size()) + reward_batch_ - 1) / reward_batch_) *
-                   model_->config().members;
-  r.update.accuracy = trained.accuracy;
-  r.update.labelled_loss = trained.loss;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+FeedbackRoundStats PixelRun::train_surf_round(int queries) {
+  keep_latest(labelled_, labelled_capacity_);
+  if (unlabelled_ratio_ > 0) {  // S: reward_batch * inv_label_ratio new pairs per session, sampled as the queries
+    const std::vector<PixelPair> pool =
+        sample_pixel_pairs(replay_, queries * unlabelled_ratio_, query_, query_rng_);
+    unlabelled_.insert(unlabelled_.end(), pool.begin(), pool.end());
+    keep_latest(unlabelled_, unlabelled_capacity_);
+  }
+  const PixelSurfStats trained = train_surf_pixel(*model_, replay_, query_, labelled_, unlabelled_, surf_spec_,
+                                                  query_rng_);
+  FeedbackRoundStats r;
+  r.unlabelled_pairs = static_cast<int>(unlabelled_.size());
+  r.update.epochs = surf_spec_.reward_update;
+  r.update.steps = trained.iterations * model_->config().members;
+  r.update.accuracy = trained.accuracy;
+  r.update.labelled_loss = trained.labelled_loss;
+  r.update.unlabelled_loss = trained.unlabelled_loss;
+  r.update.confident_fraction =
+      trained.unlabelled_seen > 0 ? static_cast<double>(trained.confident) / trained.unlabelled_seen : 0.0;
   return r;
 }
 
@@ -68,6 +122,15 @@ void PixelRun::save_preferences(nn::BinaryWriter& out, const std::string& prefix
   Rng copy = query_rng_;
   rng << copy.engine();
   out.text("query_rng", rng.str());
+  if (!surf_) return;  // PEBBLE-pixel's file ends here (as before SURF-pixel existed)
+  out.i64("feedback_total", feedback_total_);
+  out.u64("unlabelled", unlabelled_.size());
+  for (const PixelPair& p : unlabelled_) {
+    out.u64("first.episode", p.first.episode_id);
+    out.i64("first.start", p.first.start);
+    out.u64("second.episode", p.second.episode_id);
+    out.i64("second.start", p.second.start);
+  }
 }
 
 void PixelRun::load_preferences(nn::BinaryReader& in, const std::string& prefix) {
@@ -88,9 +151,23 @@ void PixelRun::load_preferences(nn::BinaryReader& in, const std::string& prefix)
   std::mt19937_64 engine;
   rng >> engine;
   if (rng.fail()) throw std::runtime_error(str("checkpoint ", prefix, "pixel.ckpt: unreadable query RNG"));
+  int feedback_total = static_cast<int>(pairs.size());
+  std::vector<PixelPair> pool;
+  if (surf_) {
+    feedback_total = static_cast<int>(in.i64("feedback_total"));
+    pool.resize(in.u64("unlabelled"));
+    for (PixelPair& p : pool) {
+      p.first.episode_id = in.u64("first.episode");
+      p.first.start = static_cast<int>(in.i64("first.start"));
+      p.second.episode_id = in.u64("second.episode");
+      p.second.start = static_cast<int>(in.i64("second.start"));
+    }
+  }
   model_->load(prefix + "reward.ckpt");
   rounds_ = rounds;
   labelled_ = std::move(pairs);
+  unlabelled_ = std::move(pool);
+  feedback_total_ = feedback_total;
   query_rng_.engine() = engine;
 }
 

@@ -13,12 +13,13 @@ struct PixelKey {
   const char* name;
   std::function<void(const YAML::Node&, PixelSettings&)> read;
   std::function<void(YAML::Emitter&, const PixelSettings&)> write;
+  bool optional = false;  // may be missing (keys added after pixel runs existed: the struct's default)
 };
 
 template <typename T>
-PixelKey key(const char* name, T PixelSettings::*field) {
+PixelKey key(const char* name, T PixelSettings::*field, bool optional = false) {
   return {name, [field](const YAML::Node& n, PixelSettings& p) { p.*field = n.as<T>(); },
-          [field](YAML::Emitter& out, const PixelSettings& p) { out << p.*field; }};
+          [field](YAML::Emitter& out, const PixelSettings& p) { out << p.*field; }, optional};
 }
 
 const std::vector<PixelKey>& pixel_keys() {
@@ -42,6 +43,8 @@ const std::vector<PixelKey>& pixel_keys() {
       key("std_duration", &PixelSettings::std_duration),
       key("stddev_clip", &PixelSettings::stddev_clip),
       key("replay_capacity", &PixelSettings::replay_capacity),
+      key("labelled_capacity", &PixelSettings::labelled_capacity, /*optional=*/true),
+      key("unlabelled_capacity", &PixelSettings::unlabelled_capacity, /*optional=*/true),
   };
   return keys;
 }
@@ -66,6 +69,7 @@ void take_pixel_settings(YAML::Node& root, ExperimentConfig& config) {
   for (const PixelKey& k : pixel_keys()) {
     known.insert(k.name);
     const YAML::Node value = pixels[k.name];
+    if (!value.IsDefined() && k.optional) continue;
     require(value.IsDefined(), str("config: missing key 'pixels.", k.name, "'"));
     try {
       k.read(value, config.pixels);
@@ -82,17 +86,29 @@ void take_pixel_settings(YAML::Node& root, ExperimentConfig& config) {
 
 YAML::Node apply_observation_sections(const YAML::Node& resolved, const YAML::Node& file,
                                       const std::string& observation, const std::string& task,
-                                      const std::string& path, const YamlMerge& merge) {
+                                      const std::string& method, const std::string& path,
+                                      const YamlMerge& merge) {
   if (observation == "states") return resolved;
   const std::string where = "observations." + observation;
   const YAML::Node all = file["observations"];
   require(all && all.IsMap() && all[observation] && all[observation].IsMap(),
           str("config: observation '", observation, "' has no ", where, " in ", path));
   YAML::Node section = YAML::Clone(all[observation]);
-  YAML::Node per_task;
+  YAML::Node per_task, per_method;
   if (section["tasks"] && section["tasks"][task]) per_task = YAML::Clone(section["tasks"][task]);
+  if (section["methods"]) {
+    require(section["methods"].IsMap(), str("config: ", where, ".methods must be a mapping"));
+    for (const auto& item : section["methods"]) {
+      const std::string name = item.first.as<std::string>();
+      require(name == "sac" || name == "pebble" || name == "surf",
+              str("config: ", where, ".methods.", name, " is not one of: sac, pebble, surf"));
+    }
+    if (section["methods"][method]) per_method = YAML::Clone(section["methods"][method]);
+  }
   section.remove("tasks");
+  section.remove("methods");
   YAML::Node out = merge(resolved, section, where);
+  if (per_method && !per_method.IsNull()) out = merge(out, per_method, where + ".methods." + method);
   if (per_task && !per_task.IsNull()) out = merge(out, per_task, where + ".tasks." + task);
   return out;
 }
@@ -115,18 +131,31 @@ void validate_pixel_settings(const ExperimentConfig& c) {
   require(!c.pixels_run() || c.precision != "bf16",
           "config: observation = pixels runs in fp32 only (the DrQ-v2 agent has no bf16 path yet): set precision to "
           "fp32 or auto");
-  require(!c.pixels_run() || c.method == "sac" || c.method == "pebble",
+  require(!c.pixels_run() || c.method == "sac" || c.method == "pebble" || c.method == "surf",
           str("config: observation = pixels with method '", c.method,
-              "': the pixel reward model is not built yet for it (SURF-pixel's crops and pseudo-labels); pixel "
-              "runs take method sac (DrQ-v2 with the true reward) or pebble (docs/pixels.md)"));
-  if (c.pixels_run() && c.method == "pebble") {  // what the pixel PEBBLE loop implements
-    require(c.schedule.unsup_steps == 0, "config: pixel PEBBLE has no unsupervised pre-training: set "
-                                         "schedule.unsup_steps=0");
-    require(c.feedback.sampler == "uniform", "config: pixel PEBBLE samples queries uniformly: set "
-                                             "feedback.sampler=uniform");
-    require(c.feedback.teacher == "oracle", "config: pixel PEBBLE has only the perfect teacher (feedback.teacher=oracle)");
+              "': its components (QPA's crops, schedule and hybrid replay; PPE's Morse net, EXT and MDQ) have no "
+              "pixel version; pixel runs take method sac (DrQ-v2 with the true reward), pebble or surf "
+              "(docs/pixels.md)"));
+  if (c.pixels_run() && (c.method == "pebble" || c.method == "surf")) {  // what the pixel loops implement
+    const std::string m = c.method == "pebble" ? "pixel PEBBLE" : "pixel SURF";
+    require(c.schedule.unsup_steps == 0, str("config: ", m, " has no unsupervised pre-training: set "
+                                             "schedule.unsup_steps=0"));
+    require(c.feedback.sampler == "uniform", str("config: ", m, " samples queries uniformly: set "
+                                                 "feedback.sampler=uniform"));
+    require(c.feedback.teacher == "oracle", str("config: ", m, " has only the perfect teacher (feedback.teacher=oracle)"));
     require(!c.rune.bonus && !c.qpa.augmentation && !c.qpa.schedule && !c.qpa.hybrid_replay && !c.ppe.morse,
-            "config: pixel PEBBLE takes none of the beyond-SURF options (qpa.*, rune.bonus, ppe.*)");
+            str("config: ", m, " takes none of the beyond-SURF options (qpa.*, rune.bonus, ppe.*)"));
+  }
+  if (c.pixels_run() && c.method == "surf") {
+    require(c.surf.augmentation == "none", "config: pixel SURF has no state augmentation (S: img_shift 0): set "
+                                           "surf.augmentation=none");
+    require(c.surf.window >= 0 && c.surf.crop >= 0 && c.surf.crop <= 2 * c.surf.window &&
+                c.surf.crop < c.feedback.segment,
+            "config: pixel SURF needs 0 <= surf.crop <= 2 * surf.window and surf.crop < feedback.segment");
+    require(c.surf.mu * c.reward.batch >= 0.5, "config: pixel SURF needs surf.mu * reward.batch >= 1 unlabelled pair");
+    require(c.reward.surf_update >= 1, "config: pixel SURF needs reward.surf_update >= 1");
+    require(c.pixels.labelled_capacity >= 1 && c.pixels.unlabelled_capacity >= 1,
+            "config: pixels.labelled_capacity and unlabelled_capacity must be >= 1");
   }
 }
 

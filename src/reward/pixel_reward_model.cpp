@@ -174,6 +174,26 @@ PixelRewardStats PixelRewardModel::train_step(const PixelSegmentPairs& pairs) {
   return total;
 }
 
+const Matrix& PixelRewardModel::member_forward(int m, const std::uint8_t* stacks, const Matrix& actions) {
+  require(m >= 0 && m < impl_->config.members, str("PixelRewardModel: no member ", m));
+  require(actions.cols() == impl_->config.action_dim,
+          str("PixelRewardModel: actions have ", actions.cols(), " columns, the model ", impl_->config.action_dim));
+  return impl_->forward(m, stacks, actions);
+}
+
+void PixelRewardModel::member_backward(int m, const Matrix& grad) {
+  require(m >= 0 && m < impl_->config.members, str("PixelRewardModel: no member ", m));
+  Member& mb = *impl_->members[m];
+  require(grad.cols() == 1 && grad.rows() == mb.input.rows(),
+          str("PixelRewardModel: a gradient of ", grad.rows(), " rows for a forward of ", mb.input.rows()));
+  const Matrix& grad_input = mb.head.backward(grad, nn::GradMode::kAll);
+  mb.encoder.backward(grad_input.leftCols(grad_input.cols() - impl_->config.action_dim));
+}
+
+void PixelRewardModel::zero_grad() { impl_->adam->zero_grad(); }
+
+void PixelRewardModel::adam_step() { impl_->adam->step(); }
+
 void PixelRewardModel::save(const std::string& path) const {
   nn::BinaryWriter out;
   out.u32("members", static_cast<uint32_t>(impl_->config.members));

@@ -100,15 +100,21 @@ TEST(PixelRunTest, ResumedRunIsByteIdenticalToTheUninterruptedOne) {
   fs::remove_all(resumed);
 }
 
-TEST(PixelRunTest, PreferenceMethodsButPebbleAreRefusedWithPixels) {
-  for (const char* method : {"surf", "qpa", "ppe"}) {
+TEST(PixelRunTest, QpaAndPpeAreRefusedWithPixels) {
+  for (const char* method : {"qpa", "ppe"}) {
     try {
-      load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {std::string("method=") + method, "observation=pixels"});
+      load_experiment_config(SURF_CONFIG_DEFAULT, "smoke",
+                             {std::string("method=") + method, "observation=pixels", "schedule.unsup_steps=0"});
       ADD_FAILURE() << method << " with pixels was accepted";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("not built yet"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("no pixel version"), std::string::npos) << e.what();
     }
   }
+  // surf: like pebble, its pre-training steps are refused and 0 is accepted (loop_pixel_surf_test runs it).
+  EXPECT_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"method=surf", "observation=pixels"}),
+               std::invalid_argument);
+  EXPECT_NO_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke",
+                                         {"method=surf", "observation=pixels", "schedule.unsup_steps=0"}));
   // pebble: the smoke preset's pre-training steps are refused (pixel PEBBLE has none), 0 is accepted.
   EXPECT_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"method=pebble", "observation=pixels"}),
                std::invalid_argument);

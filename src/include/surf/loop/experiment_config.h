@@ -103,6 +103,8 @@ struct PixelSettings {
   double std_init = 1.0, std_final = 0.1, stddev_clip = 0.3;
   int64_t std_duration = 500000;  // agent steps
   int64_t replay_capacity = 1000000;  // transitions (agent steps)
+  // SURF-pixel's pair buffers (S: 2000 labelled, 2000 x inv_label_ratio 5 unlabelled); the oldest go first.
+  int64_t labelled_capacity = 2000, unlabelled_capacity = 10000;
 };
 
 struct ExperimentConfig {

@@ -59,6 +59,15 @@ class PixelRewardModel {
   PixelRewardStats member_loss(int m, const PixelSegmentPairs& pairs);
   // One training iteration as above: each member in turn, 3 Adam steps for 3 members.
   PixelRewardStats train_step(const PixelSegmentPairs& pairs);
+
+  // The pieces other losses are built from (SURF-pixel's, pixel_surf_loss.h). member_forward: member m's r̂ for n
+  // rows, its activations cached; member_backward: ACCUMULATES member m's parameter gradients for dLoss/dr̂
+  // `grad` [n, 1] of the last member_forward of that member. zero_grad: every member's gradients (as S's
+  // optimizer.zero_grad over the ensemble); adam_step: one step of the one Adam over every member.
+  const nn::Matrix& member_forward(int m, const std::uint8_t* stacks, const nn::Matrix& actions);
+  void member_backward(int m, const nn::Matrix& grad);
+  void zero_grad();
+  void adam_step();
   // Member m's parameters (its encoder's, then its head's).
   std::vector<nn::Parameter*> parameters(int m);
   int64_t adam_steps() const;
