@@ -14,6 +14,7 @@
 #include "surf/loop/experiment.h"
 #include "surf/loop/pixel_surf.h"
 #include "surf/loop/run_recorder.h"
+#include "surf/rl/drqv2.h"
 
 namespace surf {
 namespace {
