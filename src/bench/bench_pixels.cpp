@@ -1,8 +1,10 @@
 // surf_bench_pixels: the DrQ-v2 pixel encoder + trunk on this machine: one update's encoder work at batch 256
 // (fp32; bf16 where oneDNN has bf16 convolutions), its GFLOP and fraction of the matmul peak measured in the
 // same run, each conv layer's three primitives in both layouts, the random shift, and one full DrQ-v2 agent
-// update (encoder + actor + critic + target, surf/rl/drqv2.h) with its GFLOP and fraction of that peak.
-// Usage: surf_bench_pixels [--json FILE] [--quick] [--threads N] [--batch N] [--agent-only]
+// update (encoder + actor + critic + target, surf/rl/drqv2.h) with its GFLOP and fraction of that peak, and
+// one SURF-pixel reward iteration (surf/reward/pixel_surf_loss.h) on fewer pairs than the paper's 16 + 16.
+// Usage: surf_bench_pixels [--json FILE] [--quick] [--threads N] [--batch N] [--agent-only] [--surf-only]
+//        [--surf-pairs N]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -24,6 +26,7 @@
 #include "surf/nn/random_shift.h"
 #include "surf/nn/threading.h"
 #include "surf/nn/trunk.h"
+#include "surf/reward/pixel_surf_loss.h"
 #include "surf/rl/drqv2.h"
 
 using namespace surf;
@@ -94,6 +97,57 @@ std::vector<uint8_t> random_frames(size_t bytes, Rng& rng) {
   return v;
 }
 
+// One SURF-pixel reward iteration at 84x84 (spec/pixels.md §5-6): 3 members, each its own member step (zero,
+// loss on `pairs` labelled + `pairs` unlabelled pairs of 54 steps with crops of [48, 52], one Adam step). The
+// paper's minibatch is 16 + 16 pairs; the cost is linear in the pairs (every image goes through the encoder).
+void measure_pixel_surf_step(int pairs, bool quick, std::vector<Record>& records) {
+  reward::PixelRewardConfig config;
+  config.action_dim = 6;  // walker
+  reward::PixelRewardModel model(config, 5);
+  const int length = 54, h = 50;
+  Rng data(6);
+  auto segment_pairs = [&] {
+    reward::PixelSegmentPairs out;
+    out.pairs = pairs;
+    out.length = length;
+    const size_t bytes = static_cast<size_t>(config.encoder.input_size()) * pairs * length;
+    out.first_stacks = random_frames(bytes, data);
+    out.second_stacks = random_frames(bytes, data);
+    out.first_actions = Matrix::Random(static_cast<int64_t>(pairs) * length, config.action_dim);
+    out.second_actions = Matrix::Random(static_cast<int64_t>(pairs) * length, config.action_dim);
+    for (int p = 0; p < pairs; ++p) out.labels.push_back(p % 2);
+    return out;
+  };
+  reward::PixelSurfBatch batch;
+  batch.labelled = segment_pairs();
+  batch.unlabelled = segment_pairs();
+  reward::CropConfig crop;
+  crop.segment_length = length;
+  crop.base_length = h;
+  crop.crop_range = 2;
+  reward::PixelSurfLossConfig loss;
+  loss.label_steps = h;
+  const Timing t = time_it(1, quick ? 2 : 3, [&] {
+    for (int m = 0; m < config.members; ++m) {
+      batch.labelled_crops = reward::sample_crop_masks(pairs, crop, data);
+      batch.unlabelled_crops = reward::sample_crop_masks(pairs, crop, data);
+      model.zero_grad();
+      reward::pixel_surf_member_loss(model, m, batch, loss);
+      model.adam_step();
+    }
+  });
+  const int images = config.members * 4 * pairs * length;
+  std::printf("\n== one SURF-pixel reward iteration, fp32, 84x84, %d members x (%d labelled + %d unlabelled pairs "
+              "of %d steps) = %d images\n  %.2f s (best %.2f, cpu %.2f), %.2f ms per image; the paper's 16 + 16 "
+              "pairs would be %.0fx this\n",
+              config.members, pairs, pairs, length, images, t.median / 1e3, t.best / 1e3, t.cpu_median / 1e3,
+              t.median / images, 16.0 / pairs);
+  const std::string suffix = "fp32/p" + std::to_string(pairs);
+  records.push_back({"pixel_surf_step_s/" + suffix, t.median / 1e3, "s"});
+  records.push_back({"pixel_surf_step_cpu_s/" + suffix, t.cpu_median / 1e3, "s"});
+  records.push_back({"pixel_surf_image_ms/fp32", t.median / images, "ms"});
+}
+
 void usage() {
   std::printf(
       "usage: surf_bench_pixels [--json FILE] [--quick] [--threads N] [--batch N] [--agent-only]\n"
@@ -104,18 +158,24 @@ void usage() {
       "  the peak, the same on one thread, and the random shift. --batch (default 256, DrQ-v2's) sets the\n"
       "  batch; --quick fewer repetitions; --threads N caps threads per product. Then one full DrQ-v2 agent\n"
       "  update (fp32; walker's action dim 6) against the same peak; --agent-only measures the peak and that\n"
-      "  update alone.\n");
+      "  update alone. Then one SURF-pixel reward iteration (3 members, --surf-pairs N labelled + N unlabelled\n"
+      "  pairs of 54 steps, default 2; 0 skips it); --surf-only measures the peak and that iteration alone.\n");
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   int64_t batch = 256;
-  bool agent_only = false;
+  bool agent_only = false, surf_only = false;
+  int surf_pairs = 2;
   bench::CommonOptions common;
   auto own_options = [&](bench::ArgReader& a) {
     if (a.is("--agent-only"))
       agent_only = true;
+    else if (a.is("--surf-only"))
+      surf_only = true;
+    else if (a.is("--surf-pairs"))
+      surf_pairs = static_cast<int>(a.positive());
     else if (a.is("--batch"))
       batch = a.positive();
     else
@@ -174,6 +234,10 @@ int main(int argc, char** argv) {
     return 0;
   };
 
+  if (surf_only) {
+    measure_pixel_surf_step(surf_pairs, quick, records);
+    return finish();
+  }
   // One full agent update: shifts, encoder on next_obs and obs, target, critic + encoder step, actor step,
   // Polyak. fp32 only (the agent refuses bf16). The batch is random data: the arithmetic does not depend on it.
   {
@@ -219,6 +283,7 @@ int main(int argc, char** argv) {
     records.push_back({"drqv2_update_peak_fraction/fp32", fraction, "fraction"});
     records.push_back({"drqv2_update_cpu_fraction/fp32", cpu_fraction, "fraction"});
   }
+  if (surf_pairs > 0 && !agent_only) measure_pixel_surf_step(surf_pairs, quick, records);
   if (agent_only) return finish();
 
   const nn::DrqEncoderSpec spec;
