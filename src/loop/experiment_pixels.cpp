@@ -50,7 +50,7 @@ void Experiment::pixel_step(ExperimentObserver* observer) {
   rl::DrqV2UpdateStats update;
   bool updated = false;
   double round_seconds = 0.0;
-  if (run.learns_reward()) {  // PEBBLE from pixels: the state loop's schedule (spec/pixels.md §4)
+  if (run.learns_reward()) {  // PEBBLE / SURF from pixels: the state loop's schedule (spec/pixels.md §4)
     const int64_t first = schedule_.first_step();
     const int queries = schedule_.queries(step_, run.total_feedback());
     auto round = [&] {

@@ -142,7 +142,8 @@ void validate_pixel_settings(const ExperimentConfig& c) {
                                              "schedule.unsup_steps=0"));
     require(c.feedback.sampler == "uniform", str("config: ", m, " samples queries uniformly: set "
                                                  "feedback.sampler=uniform"));
-    require(c.feedback.teacher == "oracle", str("config: ", m, " has only the perfect teacher (feedback.teacher=oracle)"));
+    require(c.feedback.teacher == "oracle",
+            str("config: ", m, " has only the perfect teacher (feedback.teacher=oracle)"));
     require(!c.rune.bonus && !c.qpa.augmentation && !c.qpa.schedule && !c.qpa.hybrid_replay && !c.ppe.morse,
             str("config: ", m, " takes none of the beyond-SURF options (qpa.*, rune.bonus, ppe.*)"));
   }

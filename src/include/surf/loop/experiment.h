@@ -169,7 +169,7 @@ class Experiment {
   double evaluation_episode(uint64_t seed, bool& success);
   double pixel_evaluation_episode(uint64_t seed);
   Task& train_task();
-  int pixel_feedback() const;  // labels of a pixel PEBBLE run (perfect teacher: asked = labelled), else 0
+  int pixel_feedback() const;  // labels of a pixel PEBBLE / SURF run (perfect teacher: asked = labelled), else 0
   // One feedback round of the schedule's size at this step, reported to the observer.
   void feedback_round(ExperimentObserver* observer, int queries);
   bool uses_preferences() const { return learner_ != nullptr; }
