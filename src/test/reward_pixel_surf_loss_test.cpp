@@ -292,6 +292,7 @@ TEST(PixelSurfLossTest, PseudoLabelsDoNotHurtHeldOutAccuracyWithFewLabels) {
   EXPECT_GT(share_ssl, 0.0);
   EXPECT_GE(semi, supervised - 0.03);
   EXPECT_GE(semi, before + 0.2);
+  EXPECT_GE(semi, 0.75);
 }
 
 }  // namespace
