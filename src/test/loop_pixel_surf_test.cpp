@@ -33,16 +33,17 @@ std::vector<std::string> fields(const std::string& row) {
 }
 
 // 32x32 frames, tiny networks; sessions at steps 500 and 600 (10 queries each), segments of 20 + 2 x 2 steps.
-ExperimentConfig tiny_surf_config(int64_t steps, int64_t checkpoint_every) {
-  return load_experiment_config(
-      SURF_CONFIG_DEFAULT, "smoke",
-      {"method=surf", "observation=pixels", "precision=fp32", "task=walker-walk", "steps=" + std::to_string(steps),
+ExperimentConfig tiny_surf_config(int64_t steps, int64_t checkpoint_every, std::vector<std::string> extra = {}) {
+  std::vector<std::string> overrides = {
+       "method=surf", "observation=pixels", "precision=fp32", "task=walker-walk", "steps=" + std::to_string(steps),
        "schedule.seed_steps=500", "schedule.unsup_steps=0", "schedule.eval_every=500", "schedule.eval_episodes=1",
        "schedule.checkpoint_every=" + std::to_string(checkpoint_every), "feedback.budget=20",
        "feedback.per_round=10", "feedback.interval=100", "feedback.segment=20", "pixels.size=32",
        "pixels.filters=8", "pixels.feature_dim=8", "pixels.hidden=32", "pixels.batch=16", "pixels.shift_pad=2",
        "pixels.replay_capacity=2000", "reward.hidden=[16,16]", "reward.ensemble=2", "reward.batch=8",
-       "reward.surf_update=2", "surf.unlabelled_ratio=2", "surf.threshold=0.6"});
+       "reward.surf_update=2", "surf.unlabelled_ratio=2", "surf.threshold=0.6"};
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
+  return load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", overrides);
 }
 
 TEST(PixelSurfTest, SettingsComeFromTheObservationSectionAndOthersAreRefused) {
@@ -86,10 +87,12 @@ TEST(PixelSurfTest, SettingsComeFromTheObservationSectionAndOthersAreRefused) {
                std::invalid_argument);
 }
 
-TEST(PixelSurfTest, SessionsOnScheduleWithThePoolAndTheIterations) {
+TEST(PixelSurfTest, SessionsOnScheduleWithThePoolTheIterationsAndTheCapacities) {
   const std::string folder = fresh_folder("smoke");
   {
-    Experiment experiment(tiny_surf_config(700, 0));
+    // Batches of 4; at most 16 labelled and 30 unlabelled pairs kept (the oldest dropped).
+    Experiment experiment(tiny_surf_config(
+        700, 0, {"reward.batch=4", "pixels.labelled_capacity=16", "pixels.unlabelled_capacity=30"}));
     RunRecorder recorder(experiment, quiet(folder));
     experiment.run(&recorder);
     EXPECT_EQ(experiment.total_feedback(), 20);
@@ -100,10 +103,11 @@ TEST(PixelSurfTest, SessionsOnScheduleWithThePoolAndTheIterations) {
   const auto first = fields(feedback[1]), second = fields(feedback[2]);
   // round, step, asked, labelled, total, labelled total, unlabelled pairs, agreement, reward steps, epochs
   EXPECT_EQ(first[0] + "," + first[1] + "," + first[4] + "," + first[6], "0,500,10,20");
-  EXPECT_EQ(second[0] + "," + second[1] + "," + second[4] + "," + second[6], "1,600,20,40");
-  // reward_steps = members x surf_update x ceil(labelled / batch): 2 x 2 x 2, then 2 x 2 x 3.
-  EXPECT_EQ(first[8], "8");
-  EXPECT_EQ(second[8], "12");
+  EXPECT_EQ(second[0] + "," + second[1] + "," + second[4] + "," + second[6], "1,600,20,30");  // 40 capped at 30
+  // reward_steps = members x surf_update x ceil(kept labelled / batch): 2 x 2 x 3, then 2 x 2 x 4 (16 of the 20
+  // labels kept; all 20 would be 2 x 2 x 5).
+  EXPECT_EQ(first[8], "12");
+  EXPECT_EQ(second[8], "16");
   EXPECT_EQ(first[9], "2");
   const double confident = std::stod(second[13]);
   EXPECT_GE(confident, 0.0);
