@@ -122,7 +122,7 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
   // Before /surf/config goes out, so that no reward node or teacher starts on a run that cannot run here.
   if (graph && config.pixels_run() && config.method != "sac")
     throw std::invalid_argument(surf::str(
-        "observation = pixels with method '", config.method, "': pixel PEBBLE runs in process only today: "
+        "observation = pixels with method '", config.method, "': pixel PEBBLE and SURF run in process only today: "
         "scripts/run --task ", config.task, " --method ", config.method, " --observation pixels (docs/pixels.md); "
         "through the graph only method sac (DrQ-v2) runs from pixels"));
 

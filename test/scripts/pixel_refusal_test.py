@@ -17,7 +17,7 @@ class PixelPebbleRefused(unittest.TestCase):
         out = subprocess.run(["roslaunch", LAUNCH, "method:=pebble", "observation:=pixels", "task:=cheetah-run",
                               "results_dir:=" + results, "commit:=test"],
                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=120, text=True).stdout
-        self.assertIn("pixel PEBBLE runs in process only today: scripts/run --task cheetah-run --method pebble "
+        self.assertIn("pixel PEBBLE and SURF run in process only today: scripts/run --task cheetah-run --method pebble "
                       "--observation pixels", out)
         self.assertIn("REQUIRED process [agent_node", out)
         self.assertFalse(os.path.exists(results) and os.listdir(results), "a run folder was written")
