@@ -45,7 +45,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(launch/fault_injection_ppe.test DEPENDENCIES agent_node reward_node sim_node scripted_teacher_node surf_run)
   # observation = pixels: agent_node and sim_node killed in a DrQ-v2 run, which still equals the in-process one.
   add_rostest(launch/graph_pixel_resume.test DEPENDENCIES agent_node sim_node surf_run)
-  add_rostest(launch/graph_pixel_pebble_refused.test DEPENDENCIES agent_node sim_node reward_node scripted_teacher_node)
+  add_rostest(launch/graph_pixel_teacher_refused.test DEPENDENCIES agent_node sim_node)
   add_rostest(launch/graph_human_teacher.test DEPENDENCIES agent_node reward_node sim_node)
   add_rostest(launch/graph_replay_human.test DEPENDENCIES experiment_driver reward_node sim_node)
   add_rostest(launch/graph_teacher_restart.test DEPENDENCIES surf_integration_graph_run_test)
@@ -56,7 +56,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("scripts" "fresh_shell" "scripts-fresh_shell.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/fresh_shell_test.py ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-fresh_shell.xml"
     DEPENDENCIES surf_run)
-  foreach(method sac pebble surf segment40_equal mw_window_open qpa surf_rune ppe pixel_sac)
+  foreach(method sac pebble surf segment40_equal mw_window_open qpa surf_rune ppe pixel_sac pixel_surf)
     add_rostest(launch/graph_${method}.test DEPENDENCIES surf_integration_graph_run_test)
   endforeach()
 endif()

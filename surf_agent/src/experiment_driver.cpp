@@ -120,11 +120,13 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
   checkpoint_after_round_ = graph && required_param<bool>(p, "checkpoint_after_round");
   record_frames_ = required_param<bool>(p, "record_frames");
   // Before /surf/config goes out, so that no reward node or teacher starts on a run that cannot run here.
-  if (graph && config.pixels_run() && config.method != "sac")
+  // A pixel run learns its reward inside this node (the pixel reward model trains on the frame replay held
+  // here) with the perfect teacher; reward_node and the teacher nodes idle. So no other teacher can answer.
+  if (graph && config.pixels_run() && config.method != "sac" && teacher != "scripted")
     throw std::invalid_argument(surf::str(
-        "observation = pixels with method '", config.method, "': pixel PEBBLE and SURF run in process only today: "
-        "scripts/run --task ", config.task, " --method ", config.method, " --observation pixels (docs/pixels.md); "
-        "through the graph only method sac (DrQ-v2) runs from pixels"));
+        "observation = pixels with method '", config.method, "' and teacher '", teacher, "': a pixel run labels "
+        "its queries inside agent_node with the perfect teacher (docs/pixels.md); reward_node, the GUI and outside "
+        "teachers take state runs only"));
 
   status_pub_ = nh.advertise<surf_msgs::ExperimentStatus>("/surf/status", 10);
   eval_pub_ = nh.advertise<surf_msgs::EvaluationResult>("/surf/evaluation", 100, /*latch=*/true);
@@ -181,7 +183,7 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
       eval_task_ = eval_task.get();
       parts.eval_task = std::move(eval_task);
     }
-    if (config.method != "sac") {
+    if (config.method != "sac" && !config.pixels_run()) {
       RemoteLearnerOptions o;
       o.transitions_service = required_param<std::string>(p, "transitions_service");
       o.feedback_service = required_param<std::string>(p, "feedback_service");

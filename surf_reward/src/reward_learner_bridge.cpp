@@ -54,6 +54,10 @@ RewardLearnerBridge::RewardLearnerBridge(ros::NodeHandle& nh, ros::NodeHandle& p
     ROS_INFO("reward_node: method %s learns no reward; nothing to do", config_.method.c_str());
     return;
   }
+  if (config_.pixels_run()) {  // the pixel reward model trains on the frame replay inside agent_node
+    ROS_INFO("reward_node: a pixel run learns its reward inside agent_node (docs/pixels.md); nothing to do");
+    return;
+  }
   active_ = true;
   const auto task = surf::make_task(config_.task);
   obs_dim_ = task->spec().obs_dim;

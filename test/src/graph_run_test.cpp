@@ -62,6 +62,10 @@ std::vector<std::string> eval_returns(const std::string& path) {
 TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   const std::string folder = param("run_folder"), method = param("method");
   const bool preferences = method != "sac";
+  // A pixel run learns its reward inside agent_node (~learner: agent_node): no reward_node, queries or labels.
+  std::string learner = "reward_node";
+  ros::NodeHandle("~").getParam("learner", learner);
+  const bool remote_learner = preferences && learner == "reward_node";
   ros::NodeHandle nh;
   std::mutex mutex;
   surf_msgs::ExperimentStatus last;
@@ -168,7 +172,7 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   EXPECT_TRUE(fs::exists(folder + "/learning_curve.png"));
   EXPECT_NE(read_file(folder + "/summary.txt").find(" " + method + " seed "), std::string::npos);
   EXPECT_EQ(read_file(folder + "/summary.txt").rfind("== run finished: ", 0), 0u);
-  if (preferences) {
+  if (remote_learner) {
     std::lock_guard<std::mutex> l(mutex);
     using P = surf_msgs::RewardLearnerProgress;
     for (uint32_t round : {0u, 1u}) {
@@ -191,7 +195,7 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   EXPECT_EQ(counts["/clock"], 0);  // not recorded: rosbag play makes its own clock, and each one woke the agent
   ASSERT_EQ(steps.size(), status.total_steps) << "every transition once, in order";
   for (size_t i = 0; i < steps.size(); ++i) ASSERT_EQ(steps[i], i);
-  if (preferences) {
+  if (remote_learner) {
     EXPECT_EQ(rounds, (std::set<uint32_t>{0, 1}));                // rounds at 1000 and 2000
     EXPECT_EQ(counts["/surf/feedback_round"], 2);
     EXPECT_EQ(versions, (std::set<uint32_t>{0, 1, 2}));           // the untrained one and one per round
@@ -267,7 +271,7 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   }
 
   // The offline trainer on this run's bag: it rebuilds the labels and trains a model a run folder can serve.
-  if (preferences) {
+  if (remote_learner) {
     const std::string offline = folder + "_offline";
     // train_offline's methods are the reward-learning bases (a qpa run trains offline as pebble).
     std::string offline_method = method;
