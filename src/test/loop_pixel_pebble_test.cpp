@@ -20,7 +20,9 @@ namespace surf {
 namespace {
 using test::quiet;
 using test::read_bytes;
+using test::expect_same_run;
 using test::rows_without_times;
+using test::run_whole_and_resumed;
 
 std::string fresh_folder(const std::string& name) { return test::fresh_folder("surf_pixel_pebble_test_", name); }
 
@@ -64,33 +66,11 @@ TEST(PixelPebbleTest, RoundsOnScheduleAndTheAgentLearnsFromTheModelReward) {
 TEST(PixelPebbleTest, ResumedRunIsByteIdenticalToTheUninterruptedOne) {
   const ExperimentConfig config = tiny_pebble_config(300);  // checkpoints at 300 and 600 (before round 2)
   const std::string whole = fresh_folder("whole"), resumed = fresh_folder("resumed");
-  {
-    Experiment experiment(config);
-    RunRecorder recorder(experiment, quiet(whole));
-    experiment.run(&recorder);
-    recorder.checkpoint();
-  }
-  {
-    Experiment experiment(config);
-    RunRecorder recorder(experiment, quiet(resumed));
-    while (experiment.step_count() < 650) experiment.step(&recorder);
-  }
-  {
-    Experiment experiment(config);
-    experiment.load_checkpoint(resumed + "/checkpoint");
+  run_whole_and_resumed(config, whole, resumed, 650, [](const Experiment& experiment) {
     ASSERT_EQ(experiment.step_count(), 600);
     EXPECT_EQ(experiment.total_feedback(), 10);
-    RunRecorder recorder(experiment, quiet(resumed, /*resume=*/true));
-    experiment.run(&recorder);
-    recorder.checkpoint();
-  }
-  for (const char* name : {"agent.ckpt", "replay.ckpt", "replay.ckpt.frames0", "pixel.ckpt", "reward.ckpt"}) {
-    const std::string a = read_bytes(whole + "/checkpoint/" + name), b = read_bytes(resumed + "/checkpoint/" + name);
-    EXPECT_FALSE(a.empty()) << name;
-    EXPECT_TRUE(a == b) << name << " differs after the resume";
-  }
-  for (const char* csv : {"eval.csv", "train.csv", "feedback.csv"})
-    EXPECT_EQ(rows_without_times(whole + "/" + csv), rows_without_times(resumed + "/" + csv)) << csv;
+  });
+  expect_same_run(whole, resumed, {"agent.ckpt", "replay.ckpt", "replay.ckpt.frames0", "pixel.ckpt", "reward.ckpt"});
   fs::remove_all(whole);
   fs::remove_all(resumed);
 }

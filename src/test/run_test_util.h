@@ -1,17 +1,19 @@
 // Helpers of the tests that run whole experiments in process and compare run folders (loop_resume_test,
-// loop_pixel_run_test, loop_pixel_pebble_test): file bytes, CSV rows without their wall-clock columns, a fresh
-// scratch folder, and recorder options that print nothing.
+// loop_pixel_run_test, loop_pixel_pebble_test, loop_pixel_surf_test): file bytes, CSV rows without their
+// wall-clock columns, a fresh scratch folder, recorder options that print nothing, and the resume check.
 #pragma once
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "surf/loop/experiment.h"
 #include "surf/loop/run_recorder.h"
 
 namespace surf::test {
@@ -48,6 +50,41 @@ inline RunRecorderOptions quiet(const std::string& folder, bool resume = false) 
   options.progress = &sink;
   options.resume = resume;
   return options;
+}
+
+// The resume check: `config` run whole into `whole`, with a final checkpoint; into `resumed` up to step `stop_at`
+// (the steps past its last checkpoint are lost), then a fresh Experiment loads that checkpoint (`on_load` sees it
+// then), runs to the end and checkpoints.
+inline void run_whole_and_resumed(const ExperimentConfig& config, const std::string& whole, const std::string& resumed,
+                                  int64_t stop_at, const std::function<void(const Experiment&)>& on_load) {
+  {
+    Experiment experiment(config);
+    RunRecorder recorder(experiment, quiet(whole));
+    experiment.run(&recorder);
+    recorder.checkpoint();
+  }
+  {
+    Experiment experiment(config);
+    RunRecorder recorder(experiment, quiet(resumed));
+    while (experiment.step_count() < stop_at) experiment.step(&recorder);
+  }
+  Experiment experiment(config);
+  experiment.load_checkpoint(resumed + "/checkpoint");
+  on_load(experiment);
+  RunRecorder recorder(experiment, quiet(resumed, /*resume=*/true));
+  experiment.run(&recorder);
+  recorder.checkpoint();
+}
+
+// The two run folders hold the same checkpoint files byte for byte and the same CSV rows (without wall times).
+inline void expect_same_run(const std::string& a, const std::string& b, const std::vector<std::string>& checkpoint_files,
+                            const std::vector<std::string>& csvs = {"eval.csv", "train.csv", "feedback.csv"}) {
+  for (const auto& name : checkpoint_files) {
+    const std::string x = read_bytes(a + "/checkpoint/" + name), y = read_bytes(b + "/checkpoint/" + name);
+    EXPECT_FALSE(x.empty()) << name;
+    EXPECT_TRUE(x == y) << name << " differs after the resume";
+  }
+  for (const auto& csv : csvs) EXPECT_EQ(rows_without_times(a + "/" + csv), rows_without_times(b + "/" + csv)) << csv;
 }
 
 }  // namespace surf::test
