@@ -65,7 +65,8 @@ RunRecorder::RunRecorder(Experiment& experiment, RunRecorderOptions options)
     : experiment_(experiment),
       options_(std::move(options)),
       eta_(experiment.config()),
-      start_step_(experiment.step_count()) {
+      start_step_(experiment.step_count()),
+      start_wall_(experiment.wall_seconds()) {
   require(!options_.folder.empty(), "run recorder: empty results folder");
   if (options_.resume) {
     open_resumed();
@@ -220,7 +221,13 @@ void RunRecorder::progress_line() {
     rate = (step - last_rate_step_) / (elapsed - last_rate_time_);
   last_rate_step_ = step;
   last_rate_time_ = elapsed;
-  const double eta = rate > 0 ? (c.steps - step) / rate : NAN;
+  double eta = rate > 0 ? (c.steps - step) / rate : NAN;
+  // State runs: the steps left at this process's rate outside feedback rounds, plus the rounds still to come at
+  // their measured cost (surf/loop/run_eta.h). Pixel runs keep the recent rate (their sessions are not in RunEta).
+  if (!c.pixels_run()) {
+    const double counted = eta_.remaining_seconds(step, elapsed - start_wall_, start_step_);
+    if (std::isfinite(counted)) eta = counted;
+  }
   std::ostream& out = options_.progress ? *options_.progress : std::cout;
   out << "[" << c.task << " " << c.method << " s" << c.seed << "] step " << step << "/" << c.steps << " ("
       << std::fixed << std::setprecision(1) << 100.0 * step / c.steps << "%) " << to_string(experiment_.phase())

@@ -62,7 +62,8 @@ class RunRecorder : public ExperimentObserver {
   RunOutcome outcome_;                 // evaluations, feedback and time split, for the summary
   // The open round's reward training and teacher time so far (from its progress reports).
   double round_training_seconds_ = 0, round_teacher_seconds_ = 0;
-  int64_t start_step_ = 0;  // the step this process began at (a resumed run times its own steps)
+  int64_t start_step_ = 0;   // the step this process began at (a resumed run times its own steps)
+  double start_wall_ = 0.0;  // the run's wall seconds then
   double last_eval_mean_ = NAN;
   int64_t last_checkpoint_step_ = 0;
   int64_t last_rate_step_ = -1;  // step and run time of the previous progress line (pixel runs' rate)
