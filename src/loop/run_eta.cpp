@@ -16,9 +16,10 @@ RunEta::RunEta(const ExperimentConfig& c)
       batch_(c.reward.batch),
       steps_(c.steps) {}
 
-void RunEta::add_round(const FeedbackRoundStats& r) {
+void RunEta::add_round(const FeedbackRoundStats& r, bool this_process) {
   ++measured_rounds_;
   round_seconds_ += r.seconds;
+  if (this_process) process_round_seconds_ += r.seconds;
   reward_steps_ += double(r.update.steps);
   if (r.total_feedback > 0) labelled_fraction_ = double(r.labelled_feedback) / double(r.total_feedback);
 }
@@ -39,7 +40,7 @@ double RunEta::round_cost(int index) const {
 }
 
 double RunEta::remaining_seconds(int64_t step, double elapsed_s, int64_t start_step) const {
-  const double stepping = elapsed_s - round_seconds_;
+  const double stepping = elapsed_s - process_round_seconds_;
   const int64_t timed = step - start_step;
   if (timed <= 0 || stepping <= 0) return std::numeric_limits<double>::quiet_NaN();
   double left = double(steps_ - step) * stepping / double(timed);

@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "surf/common/check.h"
 
@@ -125,6 +126,26 @@ void RunRecorder::open_resumed() {
   feedback_.open(csv_path("feedback.csv"), std::ios::app);
   require(eval_.good() && train_.good() && feedback_.good(),
           str("cannot append to CSV files in ", options_.folder));
+  // The ETA's round costs: the rounds before the resume, from their feedback.csv rows (reward_steps, the
+  // feedback totals and seconds, the last column).
+  {
+    std::ifstream in(csv_path("feedback.csv"));
+    std::string line;
+    std::getline(in, line);  // the header, checked above
+    while (std::getline(in, line)) {
+      std::vector<std::string> cell;
+      std::stringstream fields(line);
+      for (std::string f; std::getline(fields, f, ',');) cell.push_back(f);
+      require(cell.size() == 17, str("cannot resume ", options_.folder, ": feedback.csv row '", line, "' has ",
+                                     cell.size(), " columns, not 17"));
+      FeedbackRoundStats r;
+      r.total_feedback = std::stoi(cell[4]);
+      r.labelled_feedback = std::stoi(cell[5]);
+      r.update.steps = std::stoll(cell[8]);
+      r.seconds = std::stod(cell[16]);
+      eta_.add_round(r, /*this_process=*/false);
+    }
+  }
   // train.csv rows carry the last update's critic loss and alpha: continue them exactly.
   if (note.count("critic_loss")) critic_loss_ = std::stod(note.at("critic_loss"));
   if (note.count("alpha")) alpha_ = std::stod(note.at("alpha"));

@@ -53,6 +53,39 @@ TEST(RunEta, CountsTheStepsAtTheRateOutsideRoundsAndTheRoundsStillToCome) {
   EXPECT_NEAR(eta.remaining_seconds(1500, 119.0), 1500 * 115.0 / 1500 + 4 * 2.0, 1e-9);
   // A resumed process times only its own steps.
   EXPECT_NEAR(eta.remaining_seconds(1500, 19.0, 1400), 1500 * (19.0 - 4.0) / 100 + 8.0, 1e-9);
+  // ... and knows the rounds before its resume (feedback.csv): their cost counts, their time is not in its 15 s.
+  RunEta resumed(c);
+  resumed.add_round(r, /*this_process=*/false);
+  EXPECT_TRUE(resumed.rounds_measured());
+  EXPECT_NEAR(resumed.remaining_seconds(1500, 15.0, 1400), 1500 * 15.0 / 100 + 8.0, 1e-9);
+}
+
+// A run resumed after its first round prices the rounds to come from feedback.csv before it runs one itself.
+TEST(RunEta, AResumedRecorderReadsTheRoundsOfItsFeedbackCsv) {
+  const std::string folder = ::testing::TempDir() + "/surf_run_eta_resume_test";
+  std::filesystem::remove_all(folder);
+  const ExperimentConfig c = smoke("surf", {"schedule.checkpoint_every=1500"});
+  std::ostringstream sink;
+  RunRecorderOptions options;
+  options.folder = folder;
+  options.progress = &sink;
+  options.progress_every_s = 0;
+  {
+    Experiment experiment(c);
+    RunRecorder recorder(experiment, options);
+    while (experiment.step_count() < 1600) experiment.step(&recorder);  // round 1 at 1000, checkpoint at 1500
+    EXPECT_TRUE(recorder.eta().rounds_measured());
+  }
+  Experiment experiment(c);
+  experiment.load_checkpoint(folder + "/checkpoint");
+  ASSERT_EQ(experiment.step_count(), 1500);
+  options.resume = true;
+  RunRecorder recorder(experiment, options);
+  EXPECT_TRUE(recorder.eta().rounds_measured());
+  // With no round measured, round 2 would be left out: a finite estimate above the steps alone shows it counted.
+  RunEta fresh(c);
+  EXPECT_GT(recorder.eta().remaining_seconds(1600, 10.0, 1500), fresh.remaining_seconds(1600, 10.0, 1500));
+  std::filesystem::remove_all(folder);
 }
 
 TEST(RunProgress, ReportsInsideRoundsAndEndsWithASummary) {

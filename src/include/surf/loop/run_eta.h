@@ -18,8 +18,9 @@ class RunEta {
  public:
   explicit RunEta(const ExperimentConfig& config);
 
-  // After each feedback round (in this process; a resumed run measures its rounds anew).
-  void add_round(const FeedbackRoundStats& round);
+  // After each feedback round. `this_process` false: a round before a resume (from feedback.csv), whose cost
+  // counts for the rounds to come but whose time is not in this process's elapsed time.
+  void add_round(const FeedbackRoundStats& round, bool this_process = true);
   // Seconds left after `step` steps taken in `elapsed_s` (counted since `start_step`, where this process
   // began); NaN before any step was timed. Rounds still to come are included once one round was measured;
   // before that rounds_measured() is false and only the steps are counted.
@@ -38,6 +39,7 @@ class RunEta {
   int64_t steps_;
   int measured_rounds_ = 0;
   double round_seconds_ = 0.0;  // measured rounds, total
+  double process_round_seconds_ = 0.0;  // those of this process
   double reward_steps_ = 0.0;   // their reward-model steps
   double labelled_fraction_ = 1.0;  // labelled / asked so far (skips and equal labels of noisy teachers)
 };

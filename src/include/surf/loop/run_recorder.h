@@ -47,6 +47,8 @@ class RunRecorder : public ExperimentObserver {
   // <folder>/summary.txt; returns it.
   std::string write_summary();
   const std::string& folder() const { return options_.folder; }
+  // The ETA's model of the run (a resumed run's knows the rounds of its feedback.csv).
+  const RunEta& eta() const { return eta_; }
 
  private:
   void progress_line();
