@@ -12,6 +12,7 @@
 
 #include "run_test_util.h"
 #include "surf/loop/experiment.h"
+#include "pixel_reward_test_util.h"
 #include "surf/loop/pixel_surf.h"
 #include "surf/loop/run_recorder.h"
 #include "surf/rl/drqv2.h"
@@ -177,13 +178,7 @@ rl::FrameReplay grey_replay() {
 }
 
 reward::PixelRewardConfig grey_model() {
-  reward::PixelRewardConfig c;
-  c.encoder.channels = 3;
-  c.encoder.height = c.encoder.width = 20;
-  c.encoder.filters = 4;
-  c.action_dim = 2;
-  c.members = 2;
-  c.hidden = {16, 16};
+  reward::PixelRewardConfig c = reward::test::small_pixel_reward_config();
   c.lr = 1e-3f;
   return c;
 }

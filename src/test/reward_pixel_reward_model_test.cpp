@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "surf/common/rng.h"
+#include "pixel_reward_test_util.h"
 #include "surf/reward/pixel_reward_model.h"
 
 namespace surf::reward {
@@ -20,44 +21,11 @@ namespace {
 
 using nn::Matrix;
 
-PixelRewardConfig small_config() {
-  PixelRewardConfig c;
-  c.encoder.channels = 3;  // three stacked 1-channel frames
-  c.encoder.height = c.encoder.width = 20;  // 20 -> 9 -> 7 -> 5 -> 3
-  c.encoder.filters = 4;
-  c.action_dim = 2;
-  c.members = 2;
-  c.hidden = {16, 16};
-  return c;
-}
+PixelRewardConfig small_config() { return test::small_pixel_reward_config(); }
 
-// `pairs` pairs of `length` steps. Each step's stack is uniform grey of a random brightness b; its true reward is
-// b / 255, and the label says which segment has the larger sum.
+// Labels over the whole segment.
 PixelSegmentPairs brightness_pairs(const PixelRewardConfig& c, int pairs, int length, Rng& rng) {
-  PixelSegmentPairs out;
-  out.pairs = pairs;
-  out.length = length;
-  const int64_t bytes = c.encoder.input_size(), rows = static_cast<int64_t>(pairs) * length;
-  out.first_stacks.resize(rows * bytes);
-  out.second_stacks.resize(rows * bytes);
-  out.first_actions = Matrix::Zero(rows, c.action_dim);
-  out.second_actions = Matrix::Zero(rows, c.action_dim);
-  for (int p = 0; p < pairs; ++p) {
-    double sums[2] = {0, 0};
-    for (int s = 0; s < 2; ++s) {
-      auto& stacks = s == 0 ? out.first_stacks : out.second_stacks;
-      Matrix& actions = s == 0 ? out.first_actions : out.second_actions;
-      for (int i = 0; i < length; ++i) {
-        const int64_t row = static_cast<int64_t>(p) * length + i;
-        const int b = static_cast<int>(rng.integer(0, 255));
-        std::fill(stacks.begin() + row * bytes, stacks.begin() + (row + 1) * bytes, static_cast<uint8_t>(b));
-        for (int a = 0; a < c.action_dim; ++a) actions(row, a) = static_cast<float>(rng.uniform(-1, 1));
-        sums[s] += b / 255.0;
-      }
-    }
-    out.labels.push_back(sums[1] > sums[0] ? 1 : 0);
-  }
-  return out;
+  return test::brightness_pairs(c, pairs, length, length, rng);
 }
 
 // Random frames, for the gradient check (every pixel differs, so every conv weight matters).

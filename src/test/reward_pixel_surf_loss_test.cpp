@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "surf/common/rng.h"
+#include "pixel_reward_test_util.h"
 #include "surf/reward/pixel_surf_loss.h"
 
 namespace surf::reward {
@@ -19,48 +20,9 @@ namespace {
 
 using nn::Matrix;
 
-PixelRewardConfig small_config() {
-  PixelRewardConfig c;
-  c.encoder.channels = 3;
-  c.encoder.height = c.encoder.width = 20;
-  c.encoder.filters = 4;
-  c.action_dim = 2;
-  c.members = 2;
-  c.hidden = {16, 16};
-  return c;
-}
+using test::brightness_pairs;
 
-// Each step's stack is uniform grey of brightness b (or random pixels with `noise`); the label compares the
-// central `label_steps` brightness sums.
-PixelSegmentPairs brightness_pairs(const PixelRewardConfig& c, int pairs, int length, int label_steps, Rng& rng,
-                                   bool noise = false) {
-  PixelSegmentPairs out;
-  out.pairs = pairs;
-  out.length = length;
-  const int64_t bytes = c.encoder.input_size(), rows = static_cast<int64_t>(pairs) * length;
-  const int w = (length - label_steps) / 2;
-  out.first_stacks.resize(rows * bytes);
-  out.second_stacks.resize(rows * bytes);
-  out.first_actions = Matrix::Zero(rows, c.action_dim);
-  out.second_actions = Matrix::Zero(rows, c.action_dim);
-  for (int p = 0; p < pairs; ++p) {
-    double sums[2] = {0, 0};
-    for (int s = 0; s < 2; ++s) {
-      auto& stacks = s == 0 ? out.first_stacks : out.second_stacks;
-      Matrix& actions = s == 0 ? out.first_actions : out.second_actions;
-      for (int i = 0; i < length; ++i) {
-        const int64_t row = static_cast<int64_t>(p) * length + i;
-        const int b = static_cast<int>(rng.integer(0, 255));
-        for (int64_t k = 0; k < bytes; ++k)
-          stacks[row * bytes + k] = static_cast<uint8_t>(noise ? rng.integer(0, 255) : b);
-        for (int a = 0; a < c.action_dim; ++a) actions(row, a) = static_cast<float>(rng.uniform(-1, 1));
-        if (i >= w && i < w + label_steps) sums[s] += b;
-      }
-    }
-    out.labels.push_back(sums[1] > sums[0] ? 1 : 0);
-  }
-  return out;
-}
+PixelRewardConfig small_config() { return test::small_pixel_reward_config(); }
 
 CropConfig crop_config(int length, int label_steps, int crop) {
   CropConfig c;
