@@ -68,34 +68,12 @@ TEST(PixelRunTest, SmallRunCompletesAndWritesTheStateRunsColumns) {
 TEST(PixelRunTest, ResumedRunIsByteIdenticalToTheUninterruptedOne) {
   const ExperimentConfig config = tiny_pixel_config(300);  // checkpoints at 300 and 600
   const std::string whole = fresh_folder("whole"), resumed = fresh_folder("resumed");
-  std::vector<double> whole_returns;
-  {
-    Experiment experiment(config);
-    RunRecorder recorder(experiment, quiet(whole));
-    experiment.run(&recorder);
-    recorder.checkpoint();
-  }
-  {
-    Experiment experiment(config);
-    RunRecorder recorder(experiment, quiet(resumed));
-    while (experiment.step_count() < 650) experiment.step(&recorder);  // past the checkpoint at 600: lost
-  }
-  {
-    Experiment experiment(config);
-    experiment.load_checkpoint(resumed + "/checkpoint");
-    ASSERT_EQ(experiment.step_count(), 600);
-    RunRecorder recorder(experiment, quiet(resumed, /*resume=*/true));
-    experiment.run(&recorder);
-    recorder.checkpoint();
-  }
+  // Stopped at 650, past the checkpoint at 600: those 50 steps are lost and redone.
+  test::run_whole_and_resumed(config, whole, resumed, 650,
+                              [](const Experiment& experiment) { ASSERT_EQ(experiment.step_count(), 600); });
   // Everything but experiment.ckpt (it holds the wall time).
-  for (const char* name : {"agent.ckpt", "replay.ckpt", "replay.ckpt.frames0", "pixel.ckpt"}) {
-    const std::string a = read_bytes(whole + "/checkpoint/" + name), b = read_bytes(resumed + "/checkpoint/" + name);
-    EXPECT_FALSE(a.empty()) << name;
-    EXPECT_TRUE(a == b) << name << " differs after the resume";
-  }
-  for (const char* csv : {"eval.csv", "train.csv"})
-    EXPECT_EQ(rows_without_times(whole + "/" + csv), rows_without_times(resumed + "/" + csv)) << csv;
+  test::expect_same_run(whole, resumed, {"agent.ckpt", "replay.ckpt", "replay.ckpt.frames0", "pixel.ckpt"},
+                        {"eval.csv", "train.csv"});
   fs::remove_all(whole);
   fs::remove_all(resumed);
 }
