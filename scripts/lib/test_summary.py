@@ -19,12 +19,13 @@ MESSAGE_LINES = 6
 
 
 def failure_message(element):
-    """The first lines of a <failure>/<error>: its message attribute, else its text (a traceback's last lines)."""
-    text = (element.get("message") or "").strip()
-    if not text:
-        lines = [l for l in (element.text or "").strip().splitlines() if l.strip()]
+    """A few lines of a <failure>/<error> that say why: its message attribute, else its text; of a traceback (rosunit
+    puts the whole one in the message) the last lines, where the assertion and its message are."""
+    text = (element.get("message") or "").strip() or (element.text or "").strip()
+    lines = [l for l in text.splitlines() if l.strip()]
+    if any(l.startswith("Traceback") for l in lines):
         return lines[-MESSAGE_LINES:]
-    return text.splitlines()[:MESSAGE_LINES]
+    return lines[:MESSAGE_LINES]
 
 
 def cases(path):
@@ -69,7 +70,7 @@ def main():
     for line, message in failures:
         print("FAILED  " + line)
         for text in message:
-            print("        | " + text[:300])
+            print("        | " + text[:600])
     total = counts["passed"] + counts["failed"]
     summary = "%d passed, %d failed" % (counts["passed"], counts["failed"])
     if counts["skipped"]:

@@ -6,6 +6,7 @@ complete with models trained on those answers: 20 labels of the HUMAN kind with 
 reward in any query, the GUI's journal in the output folder."""
 import json
 import os
+import re
 import subprocess
 import tempfile
 import threading
@@ -22,6 +23,14 @@ from surf_teacher.virtual_display import VirtualDisplay
 def run(command, log):
     with open(log, "w") as f:
         return subprocess.call(command, stdout=f, stderr=subprocess.STDOUT)
+
+
+def complaints(log, lines=8):
+    """The last warnings and errors of a launch's log, without colour codes: what a failure message should show."""
+    with open(log, errors="replace") as f:
+        text = re.sub(r"\x1b\[[0-9;]*m|\x1b\][^\x07]*\x07", "", f.read())
+    found = [l.strip() for l in text.splitlines() if re.search(r"WARN|ERROR|FATAL|Traceback|Error:|died", l)]
+    return " | ".join(found[-lines:]) or "(no warnings or errors in %s)" % log
 
 
 class ReplayWithHumanTeacher(unittest.TestCase):
@@ -75,7 +84,8 @@ class ReplayWithHumanTeacher(unittest.TestCase):
 
         with open(os.path.join(out, "replay.json")) as f:
             result = json.load(f)
-        self.assertEqual(result["outcome"], "complete", json.dumps(result))
+        self.assertEqual(result["outcome"], "complete", "%s: %s; replay.log: %s" % (
+            result["outcome"], result["error"], complaints(os.path.join(folder, "replay.log"))))
         self.assertEqual(result["steps_replayed"], 3000)
         self.assertTrue(os.path.exists(os.path.join(out, "checkpoint", "reward.ckpt")))
         with lock:
