@@ -16,6 +16,8 @@
 #include "run_test_util.h"
 #include "surf/rl/drqv2.h"
 
+#include <yaml-cpp/yaml.h>
+
 namespace surf {
 namespace {
 using test::quiet;
@@ -122,6 +124,34 @@ TEST(PixelRunTest, PixelSettingsComeFromTheObservationAndTaskSections) {
   EXPECT_EQ(cheetah.pixels.std_duration, 500000);
   // A resolved pixel configuration reads back as itself.
   EXPECT_EQ(parse_resolved_config_text(walker.to_yaml(), "test").to_yaml(), walker.to_yaml());
+}
+
+// observations.pixels.methods may hold only the methods a pixel run has: a block for another one (a typo, or a
+// method pixels do not support) is an error naming it, not a block silently never applied.
+TEST(PixelRunTest, UnknownMethodUnderThePixelSectionIsRefusedByName) {
+  YAML::Node file = YAML::LoadFile(SURF_CONFIG_DEFAULT);
+  ASSERT_TRUE(file["observations"]["pixels"]["methods"].IsMap());
+  file["observations"]["pixels"]["methods"]["qpa"]["reward"]["ensemble"] = 1;
+  const std::string folder = fresh_folder("unknown_method");
+  fs::create_directories(folder);
+  const std::string path = folder + "/experiment.yaml";
+  {
+    YAML::Emitter out;
+    out << file;
+    std::ofstream(path) << out.c_str();
+  }
+  // The same file without the extra block loads (the refusal is the block's, not the copy's).
+  EXPECT_NO_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"method=sac", "observation=pixels"}));
+  try {
+    load_experiment_config(path, "smoke", {"method=sac", "observation=pixels"});
+    FAIL() << "observations.pixels.methods.qpa was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("observations.pixels.methods.qpa is not one of: sac, pebble, surf"),
+              std::string::npos)
+        << e.what();
+  }
+  // A states run does not read the pixel section's methods.
+  EXPECT_NO_THROW(load_experiment_config(path, "smoke", {"method=surf"}));
 }
 
 TEST(PixelRunTest, StatesConfigurationIsUnchanged) {
