@@ -48,6 +48,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(launch/graph_pixel_teacher_refused.test DEPENDENCIES agent_node sim_node)
   add_rostest(launch/graph_human_teacher.test DEPENDENCIES agent_node reward_node sim_node)
   add_rostest(launch/graph_human_qpa.test DEPENDENCIES agent_node reward_node sim_node)  # issue 18: a human labels QPA
+  add_rostest(launch/graph_human_ppe.test DEPENDENCIES agent_node reward_node sim_node)  # ... PPE (MDQ)
   add_rostest(launch/graph_human_mw.test DEPENDENCIES agent_node reward_node sim_node)   # issue 17: ... Meta-world
   add_rostest(launch/graph_replay_human.test DEPENDENCIES experiment_driver reward_node sim_node)
   add_rostest(launch/graph_teacher_restart.test DEPENDENCIES surf_integration_graph_run_test)
