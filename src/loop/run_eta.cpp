@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "surf/loop/pixel_surf.h"
 #include "surf/reward/reward_update.h"
 
 namespace surf {
@@ -12,8 +13,11 @@ RunEta::RunEta(const ExperimentConfig& c)
     : plan_(FeedbackSchedule(c).rounds()),
       // Rounds of ceil(update * N / batch) steps (QPA's schedule may stop early: then an upper bound).
       surf_(c.learner_method() == "surf" || c.qpa.schedule),
+      pixels_(c.pixels_run()),
       surf_update_(c.qpa.schedule ? c.qpa.update : c.reward.surf_update),
       batch_(c.reward.batch),
+      members_(c.reward.ensemble),
+      labelled_capacity_(c.pixels.labelled_capacity),
       steps_(c.steps) {}
 
 void RunEta::add_round(const FeedbackRoundStats& r, bool this_process) {
@@ -36,18 +40,26 @@ double RunEta::round_cost(int index) const {
   int asked = 0;
   for (int i = 0; i <= index; ++i) asked += plan_[i].max_queries;
   const auto labelled = static_cast<int64_t>(std::lround(asked * labelled_fraction_));
-  return round_seconds_ / reward_steps_ * double(reward::surf_iterations(surf_update_, labelled, batch_));
+  // A pixel session's update.steps count every member's iterations (a state round's, the ensemble's).
+  const double planned =
+      pixels_ ? double(pixel_surf_iterations(surf_update_, std::min(labelled, labelled_capacity_), batch_)) * members_
+              : double(reward::surf_iterations(surf_update_, labelled, batch_));
+  return round_seconds_ / reward_steps_ * planned;
+}
+
+double RunEta::rounds_left_seconds(int64_t step) const {
+  double left = 0.0;
+  if (measured_rounds_ > 0)
+    for (int i = 0; i < static_cast<int>(plan_.size()); ++i)
+      if (plan_[i].step > step) left += round_cost(i);  // a round at `step` itself has run (or is running)
+  return left;
 }
 
 double RunEta::remaining_seconds(int64_t step, double elapsed_s, int64_t start_step) const {
   const double stepping = elapsed_s - process_round_seconds_;
   const int64_t timed = step - start_step;
   if (timed <= 0 || stepping <= 0) return std::numeric_limits<double>::quiet_NaN();
-  double left = double(steps_ - step) * stepping / double(timed);
-  if (measured_rounds_ > 0)
-    for (int i = 0; i < static_cast<int>(plan_.size()); ++i)
-      if (plan_[i].step > step) left += round_cost(i);  // a round at `step` itself has run (or is running)
-  return left;
+  return double(steps_ - step) * stepping / double(timed) + rounds_left_seconds(step);
 }
 
 }  // namespace surf

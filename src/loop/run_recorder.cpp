@@ -236,16 +236,21 @@ void RunRecorder::progress_line() {
   const int64_t step = experiment_.step_count();
   const double elapsed = experiment_.wall_seconds();
   double rate = elapsed > 0 ? step / elapsed : 0.0;
-  // A full-size pixel step costs ~1000x more once DrQ-v2 updates start (seed_steps): its rate is the one since the
-  // previous progress line, so the ETA follows the current phase instead of the run's average.
-  if (c.pixels_run() && last_rate_step_ >= 0 && step > last_rate_step_ && elapsed > last_rate_time_)
-    rate = (step - last_rate_step_) / (elapsed - last_rate_time_);
-  last_rate_step_ = step;
-  last_rate_time_ = elapsed;
   double eta = rate > 0 ? (c.steps - step) / rate : NAN;
-  // State runs: the steps left at this process's rate outside feedback rounds, plus the rounds still to come at
-  // their measured cost (surf/loop/run_eta.h). Pixel runs keep the recent rate (their sessions are not in RunEta).
-  if (!c.pixels_run()) {
+  if (c.pixels_run()) {
+    // A full-size pixel step costs ~1000x more once DrQ-v2 updates start (seed_steps): its rate is the one since the
+    // previous progress line, without the sessions run in between, so the ETA follows the current phase; the
+    // sessions still to come are added at their measured cost.
+    const double sessions = eta_.process_round_seconds();
+    const double stepping = (elapsed - last_rate_time_) - (sessions - last_rate_round_seconds_);
+    if (last_rate_step_ >= 0 && step > last_rate_step_ && stepping > 0) rate = (step - last_rate_step_) / stepping;
+    last_rate_step_ = step;
+    last_rate_time_ = elapsed;
+    last_rate_round_seconds_ = sessions;
+    eta = rate > 0 ? (c.steps - step) / rate + eta_.rounds_left_seconds(step) : NAN;
+  } else {
+    // State runs: the steps left at this process's rate outside feedback rounds, plus the rounds still to come at
+    // their measured cost (surf/loop/run_eta.h).
     const double counted = eta_.remaining_seconds(step, elapsed - start_wall_, start_step_);
     if (std::isfinite(counted)) eta = counted;
   }

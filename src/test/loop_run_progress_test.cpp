@@ -60,6 +60,36 @@ TEST(RunEta, CountsTheStepsAtTheRateOutsideRoundsAndTheRoundsStillToCome) {
   EXPECT_NEAR(resumed.remaining_seconds(1500, 15.0, 1400), 1500 * 15.0 / 100 + 8.0, 1e-9);
 }
 
+// A pixel SURF session trains reward_update * ceil(min(labelled, capacity) / batch) iterations of each member
+// (update.steps counts them all); the sessions to come are priced from that, not from the state formula.
+TEST(RunEta, PricesPixelSessionsByTheirIterations) {
+  // Sessions of 10 queries at steps 500 and 1000 (budget 20); surf_update 2, batch 8, 2 members.
+  const std::vector<std::string> pixels = {
+      "observation=pixels", "steps=1500", "schedule.seed_steps=500", "schedule.unsup_steps=0",
+      "feedback.budget=20", "feedback.per_round=10", "feedback.interval=500", "reward.batch=8",
+      "reward.surf_update=2", "reward.ensemble=2"};
+  const ExperimentConfig c = smoke("surf", pixels);
+  ASSERT_TRUE(c.pixels_run());
+  RunEta eta(c);
+  ASSERT_EQ(eta.rounds_planned(), 2);
+  EXPECT_EQ(eta.rounds_left_seconds(600), 0.0);  // nothing measured yet
+  FeedbackRoundStats r;
+  r.asked = r.labelled = r.total_feedback = r.labelled_feedback = 10;
+  r.update.steps = 2 * 2 * 2;  // 2 * ceil(10 / 8) iterations x 2 members
+  r.seconds = 16.0;            // 2 s per member iteration
+  eta.add_round(r);
+  EXPECT_DOUBLE_EQ(eta.process_round_seconds(), 16.0);
+  // Session 2: 20 labels, 2 * ceil(20 / 8) = 6 iterations x 2 members x 2 s (the state formula: ceil(2*20/8) = 5).
+  EXPECT_DOUBLE_EQ(eta.rounds_left_seconds(600), 24.0);
+  EXPECT_DOUBLE_EQ(eta.rounds_left_seconds(1000), 0.0);
+  // SURF-pixel keeps at most pixels.labelled_capacity pairs: 12 of the 20, 2 * ceil(12 / 8) = 4 iterations.
+  std::vector<std::string> capped = pixels;
+  capped.push_back("pixels.labelled_capacity=12");
+  RunEta small(smoke("surf", capped));
+  small.add_round(r);
+  EXPECT_DOUBLE_EQ(small.rounds_left_seconds(600), 16.0);
+}
+
 // A run resumed after its first round prices the rounds to come from feedback.csv before it runs one itself.
 TEST(RunEta, AResumedRecorderReadsTheRoundsOfItsFeedbackCsv) {
   const std::string folder = ::testing::TempDir() + "/surf_run_eta_resume_test";

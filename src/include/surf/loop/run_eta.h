@@ -2,7 +2,8 @@
 // rate measured outside feedback rounds, plus the feedback rounds still to come at the cost measured so far.
 // A SURF round's reward training grows with the labels (ceil(surf_update * labelled / batch) Adam steps), so its
 // cost is seconds per reward step times each remaining round's planned steps; a PEBBLE round (epochs with an
-// early stop) costs the mean of the rounds so far.
+// early stop) costs the mean of the rounds so far. Pixel runs: a SURF-pixel session has
+// reward_update * ceil(min(labelled, pixels.labelled_capacity) / batch) iterations of every member.
 #pragma once
 
 #include <cstdint>
@@ -26,6 +27,10 @@ class RunEta {
   // before that rounds_measured() is false and only the steps are counted.
   double remaining_seconds(int64_t step, double elapsed_s, int64_t start_step = 0) const;
   bool rounds_measured() const { return measured_rounds_ > 0; }
+  // The predicted seconds of the planned rounds after `step` (0 while rounds_measured() is false).
+  double rounds_left_seconds(int64_t step) const;
+  // The seconds of the rounds this process ran (for a step rate measured outside them).
+  double process_round_seconds() const { return process_round_seconds_; }
   int rounds_planned() const { return static_cast<int>(plan_.size()); }
   // The 1-based number of the round at or after `step`'s position in the plan (for "round 3/10").
   int round_number(int64_t step) const;
@@ -35,7 +40,9 @@ class RunEta {
 
   std::vector<PlannedRound> plan_;
   bool surf_;
-  int surf_update_, batch_;
+  bool pixels_;
+  int surf_update_, batch_, members_;
+  int64_t labelled_capacity_;
   int64_t steps_;
   int measured_rounds_ = 0;
   double round_seconds_ = 0.0;  // measured rounds, total

@@ -70,6 +70,7 @@ class RunRecorder : public ExperimentObserver {
   int64_t last_checkpoint_step_ = 0;
   int64_t last_rate_step_ = -1;  // step and run time of the previous progress line (pixel runs' rate)
   double last_rate_time_ = 0.0;
+  double last_rate_round_seconds_ = 0.0;  // eta_.process_round_seconds() then
   double critic_loss_ = 0.0, alpha_ = 0.0;
 };
 
