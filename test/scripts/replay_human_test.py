@@ -33,6 +33,11 @@ def complaints(log, lines=8):
     return " | ".join(found[-lines:]) or "(no warnings or errors in %s)" % log
 
 
+def gui_died(log):
+    with open(log, errors="replace") as f:
+        return any("human_teacher" in l and "has died" in l for l in f)
+
+
 class ReplayWithHumanTeacher(unittest.TestCase):
     def test_gui_labels_a_replayed_run(self):
         folder = rospy.get_param("~folder")
@@ -73,6 +78,8 @@ class ReplayWithHumanTeacher(unittest.TestCase):
             deadline = time.time() + 300
             presses = 0
             while time.time() < deadline and replay.poll() is None:
+                if presses % 10 == 0 and gui_died(os.path.join(folder, "replay.log")):
+                    break  # nothing will answer: fail now, with the log's complaints
                 keys.publish(String("Right" if presses % 3 else "1"))  # mostly SECOND, sometimes FIRST
                 presses += 1
                 time.sleep(0.5)
