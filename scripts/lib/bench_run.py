@@ -8,7 +8,11 @@ first feedback round at step 10k) and stops it. It records
   run_projected_s/<preset>/500000     the run's own projection of its total time: elapsed + the progress line's
                                       ETA, which counts the feedback rounds still to come (surf/loop/run_eta.h)
 With --full PRESET it runs that preset to its end instead and records run_wall_s/<preset>/500000 (eval.csv's last
-wall_s). Runs alone only mean something on a quiet machine: the load average before and after is printed and
+wall_s). With --parallel it also times two runs at once (seeds s and s+1, SURF_NN_THREADS=1 each) over the same
+window, right after the one run with both threads, and records
+  run_steps_per_s/<preset>/2x1thread  the two runs' steps/s summed
+  run_parallel_speedup/<preset>       that sum / the one run's steps/s: above 1, a campaign of many seeds finishes
+                                      sooner with two one-thread runs side by side than with one two-thread run Runs alone only mean something on a quiet machine: the load average before and after is printed and
 recorded (run_load_avg/<preset>) so that a shared figure is recognisable.
 """
 import argparse
@@ -19,6 +23,7 @@ import re
 import shutil
 import subprocess
 import sys
+import threading
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -36,16 +41,16 @@ def seconds(text):
     return 3600 * h + 60 * mi + s
 
 
-def window_run(preset, steps, seed, out, precision):
+def window_run(preset, steps, seed, out, precision, env=None, tag="window"):
     """Runs until the progress line reports >= steps; returns (steps/s, projected s, last line)."""
-    folder = os.path.join(out, "%s-window" % preset)
+    folder = os.path.join(out, "%s-%s" % (preset, tag))
     shutil.rmtree(folder, ignore_errors=True)
     cmd = [os.path.join(ROOT, "scripts", "run"), "--preset", preset, "--seed", str(seed), "--precision", precision,
            "--progress-every", "5", "--out", folder] + PROTOCOL
     print("+ " + " ".join(cmd), flush=True)
     start = time.time()
     process = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                               start_new_session=True)
+                               start_new_session=True, env=env)
     last = None
     try:
         for line in process.stdout:
@@ -54,7 +59,7 @@ def window_run(preset, steps, seed, out, precision):
                 continue
             last = line.strip()
             done = int(m.group(1))
-            print("  " + last, flush=True)
+            print("  %s%s" % ("[%s] " % tag if tag != "window" else "", last), flush=True)
             if done >= steps:
                 wall = time.time() - start
                 elapsed, eta = seconds(m.group(3)), seconds(m.group(4))
@@ -65,6 +70,24 @@ def window_run(preset, steps, seed, out, precision):
             os.killpg(process.pid, 9)
             process.wait()
     sys.exit("bench run: the %s run ended before step %d (last line: %s)" % (preset, steps, last))
+
+
+def parallel_runs(preset, steps, seed, out, precision):
+    """Two window runs at once, one nn thread each (SURF_NN_THREADS); returns their steps/s summed."""
+    env = dict(os.environ, SURF_NN_THREADS="1", OMP_NUM_THREADS="1")  # the nn layer's cap, and OpenMP's
+    rates = {}
+
+    def one(s):
+        rates[s] = window_run(preset, steps, s, out, precision, env=env, tag="parallel-s%d" % s)[0]
+
+    threads = [threading.Thread(target=one, args=(s,)) for s in (seed, seed + 1)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    if len(rates) != 2:
+        sys.exit("bench run: a parallel %s run failed" % preset)
+    return sum(rates.values())
 
 
 def full_run(preset, seed, out, precision):
@@ -89,6 +112,8 @@ def main():
     parser.add_argument("--window-paper", type=int, default=20000)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--precision", default="auto", help="auto | fp32 | bf16 (default auto)")
+    parser.add_argument("--parallel", action="store_true",
+                        help="also time two one-thread runs side by side over the same window (see above)")
     parser.add_argument("--full", metavar="PRESET", help="run PRESET to its end instead (hours) and record its wall time")
     parser.add_argument("--out", default=os.path.join(ROOT, "results", "bench-run"))
     parser.add_argument("--json", help="write the figures as a JSON list of {name, value, unit}")
@@ -122,12 +147,19 @@ def main():
             if projected is not None:
                 records.append({"name": "run_projected_s/%s/500000" % preset, "value": projected, "unit": "s"})
             records.append({"name": "run_load_avg/%s" % preset, "value": max(before, after), "unit": "load"})
-            rows.append((preset, window, rate, projected, max(before, after)))
-        print("\n| preset | window (steps) | steps/s | projected 500k run | load avg |\n|---|---|---|---|---|")
-        for preset, window, rate, projected, loadavg in rows:
-            print("| %s | %d | %.1f | %s | %.2f |" % (preset, window, rate,
-                                                    "%.0f s (%.2f h)" % (projected, projected / 3600)
-                                                    if projected else "—", loadavg))
+            both = None
+            if args.parallel:
+                both = parallel_runs(preset, window, args.seed, args.out, args.precision)
+                after = max(after, load(preset, "after the parallel"))
+                records.append({"name": "run_steps_per_s/%s/2x1thread" % preset, "value": both, "unit": "steps/s"})
+                records.append({"name": "run_parallel_speedup/%s" % preset, "value": both / rate, "unit": "ratio"})
+            rows.append((preset, window, rate, projected, max(before, after), both))
+        print("\n| preset | window (steps) | steps/s | projected 500k run | two 1-thread runs: steps/s summed "
+              "(speed-up) | load avg |\n|---|---|---|---|---|---|")
+        for preset, window, rate, projected, loadavg, both in rows:
+            print("| %s | %d | %.1f | %s | %s | %.2f |" % (
+                preset, window, rate, "%.0f s (%.2f h)" % (projected, projected / 3600) if projected else "—",
+                "%.1f (%.2fx)" % (both, both / rate) if both else "—", loadavg))
     if args.json:
         with open(args.json, "w") as f:
             json.dump(records, f, indent=1)
