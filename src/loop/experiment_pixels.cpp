@@ -18,8 +18,15 @@ double seconds_now() {
 
 }  // namespace
 
-int Experiment::pixel_feedback() const {
-  return pixel_ && pixel_->learns_reward() ? pixel_->total_feedback() : 0;
+int Experiment::pixel_feedback(bool labelled) const {
+  if (!pixel_ || !pixel_->learns_reward()) return 0;
+  return labelled ? pixel_->labelled_feedback() : pixel_->total_feedback();
+}
+
+void Experiment::set_pixel_labeller(PixelLabeller labeller) {
+  if (!pixel_ || !pixel_->learns_reward())
+    throw std::logic_error("experiment: only a pixel pebble / surf run takes a pixel labeller");
+  pixel_->set_labeller(std::move(labeller));
 }
 
 const TaskSpec& Experiment::task_spec() const { return pixel_ ? pixel_->env().task().spec() : task_->spec(); }

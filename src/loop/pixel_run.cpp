@@ -11,7 +11,7 @@
 namespace surf {
 namespace {
 
-constexpr uint32_t kPixelStateVersion = 1;
+constexpr uint32_t kPixelStateVersion = 2;  // 2: the labelled / asked counts (skipped answers)
 
 }  // namespace
 

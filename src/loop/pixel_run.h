@@ -12,6 +12,7 @@
 
 #include "surf/common/rng.h"
 #include "surf/loop/experiment_config.h"
+#include "surf/loop/pixel_labeller.h"
 #include "surf/loop/pixel_preferences.h"
 #include "surf/loop/pixel_surf.h"
 #include "surf/loop/reward_learning.h"
@@ -52,12 +53,15 @@ class PixelRun {
   // labelled pairs (SURF: and the unlabelled pool) and their RNG.
   void enable_preferences(const ExperimentConfig& config, uint64_t model_seed, uint64_t query_seed);
   bool learns_reward() const { return model_ != nullptr; }
-  // One session: `queries` uniform pairs labelled by the perfect teacher, the reward training (PEBBLE-pixel's
-  // passes, or SURF-pixel's iterations with queries * unlabelled_ratio new unlabelled pairs), then every stored
-  // step relabelled.
+  // Who answers the sessions' queries (default: the perfect teacher, label_pixel_pairs, on the unchanged path).
+  void set_labeller(PixelLabeller labeller) { labeller_ = std::move(labeller); }
+  // One session: `queries` uniform pairs labelled by the labeller (unanswered ones are dropped but counted),
+  // the reward training (PEBBLE-pixel's passes, or SURF-pixel's iterations with queries * unlabelled_ratio new
+  // unlabelled pairs), then every stored step relabelled.
   // `training_seconds`: the reward model's share of the round (for the run's time split).
   FeedbackRoundStats feedback_round(int queries, double& training_seconds);
   int total_feedback() const { return feedback_total_; }
+  int labelled_feedback() const { return labelled_feedback_; }
   // SURF-pixel's pairs (the labelled ones kept within their capacity, the unlabelled pool), for tests.
   const std::vector<PixelPair>& labelled_pairs() const { return labelled_; }
   const std::vector<PixelPair>& unlabelled_pairs() const { return unlabelled_; }
@@ -83,8 +87,12 @@ class PixelRun {
   PixelQuerySpec query_;
   std::vector<PixelPair> labelled_;
   Rng query_rng_;
-  int rounds_ = 0, max_passes_ = 0, reward_batch_ = 0;
+  int rounds_ = 0, max_passes_ = 0, reward_batch_ = 0, feedback_budget_ = 0;
   int feedback_total_ = 0;  // labels asked so far (SURF keeps at most labelled_capacity_ of them)
+  int labelled_feedback_ = 0;  // of them answered with a label (the rest skipped)
+  PixelLabeller labeller_;     // empty: the perfect teacher
+  // The labeller's answers for `asked` written into it; returns how many of them agree with the perfect teacher.
+  int label_with_labeller(std::vector<PixelPair>& asked, int budget_left);
   // SURF from pixels (surf_ false: PEBBLE-pixel).
   bool surf_ = false;
   PixelSurfSpec surf_spec_;

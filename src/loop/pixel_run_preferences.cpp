@@ -1,7 +1,9 @@
 // PEBBLE and SURF from pixels inside a PixelRun (docs/pixels.md): the reward model on the 3-frame stack and the
-// action, uniform queries among the latest feedback.pool episodes answered by the perfect teacher, PEBBLE-pixel's
+// action, uniform queries among the latest feedback.pool episodes answered by the perfect teacher (or by the
+// labeller set on the run: a human or outside teacher through agent_node), PEBBLE-pixel's
 // training passes or SURF-pixel's semi-supervised iterations (with its unlabelled pool), and the relabel of the
 // frame replay; with their checkpoint fields.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -26,6 +28,7 @@ void PixelRun::enable_preferences(const ExperimentConfig& c, uint64_t model_seed
   query_rng_ = Rng(query_seed);
   max_passes_ = c.reward.pebble_epochs;
   reward_batch_ = c.reward.batch;
+  feedback_budget_ = c.feedback.budget;
   surf_ = c.method == "surf";
   if (!surf_) return;
   query_.shift = c.surf.window;  // w (time_shift): stored segments of H + 2w steps
@@ -53,17 +56,52 @@ void keep_latest(std::vector<PixelPair>& pairs, int64_t capacity) {
 
 }  // namespace
 
+int PixelRun::label_with_labeller(std::vector<PixelPair>& asked, int budget_left) {
+  PixelLabelRequest request;
+  request.round = rounds_;
+  request.budget_left = budget_left;
+  request.replay = &replay_;
+  request.spec = &query_;
+  request.pairs = &asked;
+  const std::vector<int> labels = labeller_(request);
+  if (labels.size() != asked.size())
+    throw std::runtime_error(str("pixel session ", rounds_, ": the teacher answered ", labels.size(), " of ",
+                                 asked.size(), " queries"));
+  std::vector<PixelPair> oracle = asked;
+  label_pixel_pairs(replay_, query_, oracle);
+  int agree = 0;
+  for (size_t i = 0; i < asked.size(); ++i) {
+    const int y = labels[i];
+    if (y != 0 && y != 1 && y != kPixelNoLabel)
+      throw std::runtime_error(str("pixel session ", rounds_, ": label ", y, " for query ", i,
+                                   " (0, 1 or no label)"));
+    asked[i].label = y;
+    agree += y == oracle[i].label ? 1 : 0;
+  }
+  return agree;
+}
+
 FeedbackRoundStats PixelRun::feedback_round(int queries, double& training_seconds) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<PixelPair> asked = sample_pixel_pairs(replay_, queries, query_, query_rng_);
-  label_pixel_pairs(replay_, query_, asked);
+  int labelled = queries, agree = queries;  // the perfect teacher labels every pair by the true return
+  if (labeller_) {
+    agree = label_with_labeller(asked, feedback_budget_ - feedback_total_ - queries);
+    // Only pairs with a label are trained on; the rest count against the budget (total feedback = asked).
+    asked.erase(std::remove_if(asked.begin(), asked.end(), [](const PixelPair& p) { return p.label < 0; }),
+                asked.end());
+    labelled = static_cast<int>(asked.size());
+  } else {
+    label_pixel_pairs(replay_, query_, asked);
+  }
   labelled_.insert(labelled_.end(), asked.begin(), asked.end());
   feedback_total_ += queries;
+  labelled_feedback_ += labelled;
   FeedbackRoundStats r;
   const auto train_start = std::chrono::steady_clock::now();
   if (surf_) {
     r = train_surf_round(queries);
-  } else {
+  } else if (!labelled_.empty()) {  // (every answer so far a skip: nothing to train on yet)
     const PebblePixelStats trained =
         train_pebble_pixel(*model_, replay_, query_, labelled_, max_passes_, reward_batch_, 0.97, query_rng_);
     r.update.epochs = trained.passes;
@@ -76,9 +114,12 @@ FeedbackRoundStats PixelRun::feedback_round(int queries, double& training_second
   training_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - train_start).count();
   relabel_with_pixel_model(*model_, replay_);
   r.round = rounds_++;
-  r.asked = r.labelled = queries;
-  r.total_feedback = r.labelled_feedback = total_feedback();
-  r.teacher_agreement = 1.0;  // the perfect teacher labels by the true return
+  r.asked = queries;
+  r.labelled = labelled;
+  r.total_feedback = total_feedback();
+  r.labelled_feedback = labelled_feedback();
+  // Agreement with the true-return order among the stored labels (1 for the perfect teacher).
+  r.teacher_agreement = labelled > 0 ? static_cast<double>(agree) / labelled : 0.0;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
@@ -91,10 +132,11 @@ FeedbackRoundStats PixelRun::train_surf_round(int queries) {
     unlabelled_.insert(unlabelled_.end(), pool.begin(), pool.end());
     keep_latest(unlabelled_, unlabelled_capacity_);
   }
-  const PixelSurfStats trained = train_surf_pixel(*model_, replay_, query_, labelled_, unlabelled_, surf_spec_,
-                                                  query_rng_);
   FeedbackRoundStats r;
   r.unlabelled_pairs = static_cast<int>(unlabelled_.size());
+  if (labelled_.empty()) return r;  // every answer so far a skip: nothing to train on yet
+  const PixelSurfStats trained = train_surf_pixel(*model_, replay_, query_, labelled_, unlabelled_, surf_spec_,
+                                                  query_rng_);
   r.update.epochs = surf_spec_.reward_update;
   r.update.steps = trained.iterations * model_->config().members;
   r.update.accuracy = trained.accuracy;
@@ -122,15 +164,19 @@ void PixelRun::save_preferences(nn::BinaryWriter& out, const std::string& prefix
   Rng copy = query_rng_;
   rng << copy.engine();
   out.text("query_rng", rng.str());
-  if (!surf_) return;  // PEBBLE-pixel's file ends here (as before SURF-pixel existed)
-  out.i64("feedback_total", feedback_total_);
-  out.u64("unlabelled", unlabelled_.size());
-  for (const PixelPair& p : unlabelled_) {
-    out.u64("first.episode", p.first.episode_id);
-    out.i64("first.start", p.first.start);
-    out.u64("second.episode", p.second.episode_id);
-    out.i64("second.start", p.second.start);
+  if (surf_) {
+    out.i64("feedback_total", feedback_total_);
+    out.u64("unlabelled", unlabelled_.size());
+    for (const PixelPair& p : unlabelled_) {
+      out.u64("first.episode", p.first.episode_id);
+      out.i64("first.start", p.first.start);
+      out.u64("second.episode", p.second.episode_id);
+      out.i64("second.start", p.second.start);
+    }
   }
+  // Version 2: with skipped answers, neither count follows from the stored pairs.
+  if (!surf_) out.i64("feedback_total", feedback_total_);
+  out.i64("labelled_feedback", labelled_feedback_);
 }
 
 void PixelRun::load_preferences(nn::BinaryReader& in, const std::string& prefix) {
@@ -163,7 +209,13 @@ void PixelRun::load_preferences(nn::BinaryReader& in, const std::string& prefix)
       p.second.start = static_cast<int>(in.i64("second.start"));
     }
   }
+  int labelled_feedback = feedback_total;  // version 1: the perfect teacher only, every query labelled
+  if (in.kind_version() >= 2) {
+    if (!surf_) feedback_total = static_cast<int>(in.i64("feedback_total"));
+    labelled_feedback = static_cast<int>(in.i64("labelled_feedback"));
+  }
   model_->load(prefix + "reward.ckpt");
+  labelled_feedback_ = labelled_feedback;
   rounds_ = rounds;
   labelled_ = std::move(pairs);
   unlabelled_ = std::move(pool);

@@ -13,6 +13,7 @@
 #include "surf/loop/feedback_plan.h"
 #include "surf/loop/preference_learner.h"
 #include "surf/loop/reward_learning.h"
+#include "surf/loop/pixel_labeller.h"
 #include "surf/render/pixel_env.h"
 #include "surf/rl/replay_buffer.h"
 #include "surf/rl/sac.h"
@@ -121,7 +122,10 @@ class Experiment {
   bool finished() const { return step_ >= config_.steps; }
   Phase phase() const;
   int total_feedback() const { return learner_ ? learner_->total_feedback() : pixel_feedback(); }
-  int labelled_feedback() const { return learner_ ? learner_->labelled_feedback() : pixel_feedback(); }
+  int labelled_feedback() const { return learner_ ? learner_->labelled_feedback() : pixel_feedback(true); }
+  // A pixel PEBBLE / SURF run: who answers its queries (default the perfect teacher; docs/pixels.md). Throws
+  // std::logic_error in any other run.
+  void set_pixel_labeller(PixelLabeller labeller);
   double wall_seconds() const;
   const TimeSplit& time_split() const { return time_; }
   // Step of the next feedback round, or -1 when no more will happen.
@@ -180,7 +184,8 @@ class Experiment {
   double evaluation_episode(uint64_t seed, bool& success);
   double pixel_evaluation_episode(uint64_t seed);
   Task& train_task();
-  int pixel_feedback() const;  // labels of a pixel PEBBLE / SURF run (perfect teacher: asked = labelled), else 0
+  // Queries asked (or, `labelled`, answered with a label) in a pixel PEBBLE / SURF run, else 0.
+  int pixel_feedback(bool labelled = false) const;
   // One feedback round of the schedule's size at this step, reported to the observer.
   void feedback_round(ExperimentObserver* observer, int queries);
   bool uses_preferences() const { return learner_ != nullptr; }
