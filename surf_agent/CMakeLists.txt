@@ -7,7 +7,7 @@ catkin_package(CATKIN_DEPENDS roscpp rosbag topic_tools std_msgs surf_msgs surf_
 
 # The translating class (in process or split graph) and the clients of sim_node / reward_node.
 add_library(surf_agent_driver STATIC src/experiment_driver.cpp src/remote_task.cpp src/remote_pixel_task.cpp src/remote_learner.cpp
-            src/remote_coverage.cpp)
+            src/remote_coverage.cpp src/pixel_label_exchange.cpp)
 target_compile_options(surf_agent_driver PRIVATE -Wall -Wextra)
 # The learning-curve plot the agent draws at the end of a run (the source tree's script; Debian python3 + matplotlib).
 get_filename_component(SURF_PLOT_SCRIPT "${CMAKE_CURRENT_SOURCE_DIR}/../scripts/lib/plot_runs.py" ABSOLUTE)

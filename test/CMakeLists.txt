@@ -7,7 +7,8 @@ catkin_package()
 catkin_install_python(PROGRAMS scripts/external_teacher_test.py scripts/fuzz_graph_test.py
                       scripts/netns_hosts_test.py scripts/fault_injection_test.py
                       scripts/coverage_fuzz_node.py scripts/pixel_resume_test.py
-                      scripts/pixel_refusal_test.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+                      scripts/pixel_refusal_test.py
+                      scripts/pixel_teacher_node.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
@@ -46,6 +47,7 @@ if(CATKIN_ENABLE_TESTING)
   # observation = pixels: agent_node and sim_node killed in a DrQ-v2 run, which still equals the in-process one.
   add_rostest(launch/graph_pixel_resume.test DEPENDENCIES agent_node sim_node surf_run)
   add_rostest(launch/graph_pixel_teacher_refused.test DEPENDENCIES agent_node sim_node)
+  add_rostest(launch/graph_pixel_human.test DEPENDENCIES agent_node sim_node)
   add_rostest(launch/graph_human_teacher.test DEPENDENCIES agent_node reward_node sim_node)
   add_rostest(launch/graph_replay_human.test DEPENDENCIES experiment_driver reward_node sim_node)
   add_rostest(launch/graph_teacher_restart.test DEPENDENCIES surf_integration_graph_run_test)
@@ -56,7 +58,8 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("scripts" "fresh_shell" "scripts-fresh_shell.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/fresh_shell_test.py ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-fresh_shell.xml"
     DEPENDENCIES surf_run)
-  foreach(method sac pebble surf segment40_equal mw_window_open qpa surf_rune ppe pixel_sac pixel_surf)
+  foreach(method sac pebble surf segment40_equal mw_window_open qpa surf_rune ppe pixel_sac pixel_surf
+                 pixel_external)
     add_rostest(launch/graph_${method}.test DEPENDENCIES surf_integration_graph_run_test)
   endforeach()
 endif()

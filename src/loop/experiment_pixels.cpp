@@ -23,6 +23,8 @@ int Experiment::pixel_feedback(bool labelled) const {
   return labelled ? pixel_->labelled_feedback() : pixel_->total_feedback();
 }
 
+int Experiment::pixel_rounds() const { return pixel_ && pixel_->learns_reward() ? pixel_->rounds() : 0; }
+
 void Experiment::set_pixel_labeller(PixelLabeller labeller) {
   if (!pixel_ || !pixel_->learns_reward())
     throw std::logic_error("experiment: only a pixel pebble / surf run takes a pixel labeller");

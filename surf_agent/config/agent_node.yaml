@@ -18,7 +18,9 @@ record_frames: true          # observation = pixels: also /surf/frames (one rgb8
 status_period: 1.0           # [s] between ExperimentStatus messages
 commit: unknown              # source commit recorded with the run (scripts/experiment passes git's)
 graph: true                  # the experiment's task is sim_node, its reward learner reward_node
-teacher: scripted            # informational here: which teacher node answers reward_node's queries
+teacher: scripted            # which teacher answers: a state run's reward_node (scripted / human / external node);
+                             #   a pixel pebble / surf run: scripted = the perfect teacher in process, human or
+                             #   external = this node's queries on queries_topic, answered on submit_service
 sim_namespace: /sim_node     # the simulator node's services: <ns>/info, <ns>/reset, <ns>/step
 connect_timeout: 120.0       # [s] to wait for the simulator and the reward learner (0: forever)
 transitions_service: /surf/add_transitions  # reward_node's AddTransitions
@@ -34,6 +36,11 @@ feedback: sync               # sync: the agent waits for each round's model (the
 learner_status_topic: /surf/learner_status  # async: labelled-feedback counts
 learner_progress_topic: /surf/learner_progress  # what a synchronous round is doing (teacher answers, reward
                              #   training steps): shown in the progress line while the agent waits
+queries_topic: /surf/queries  # pixel runs with teacher human / external: the latched QueryRound of each session
+labels_topic: /surf/labels    #   every accepted label (recorded in run.bag)
+submit_service: /surf/submit_labels  # SubmitLabels, with reward_node's rules (docs/pixels.md)
+pixel_send_true_rewards: false  # pixel runs, teacher external: put the true rewards into the queries (a scripted
+                             #   outside teacher needs them; refused with teacher human)
 open_rounds_timeout: 0.0     # async: [s] the agent, its steps done, waits for rounds still being answered, so
                              #   that their labels train the final reward model (0: as long as it takes)
 record_topics: [/surf/config, /surf/status, /surf/evaluation, /surf/feedback_round, /surf/transitions, /surf/frames,

@@ -119,15 +119,26 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
   }
   checkpoint_after_round_ = graph && required_param<bool>(p, "checkpoint_after_round");
   record_frames_ = required_param<bool>(p, "record_frames");
-  // Before /surf/config goes out, so that no reward node or teacher starts on a run that cannot run here.
-  // A pixel run learns its reward inside this node (the pixel reward model trains on the frame replay held
-  // here) with the perfect teacher; reward_node and the teacher nodes idle. So no other teacher can answer.
-  if (graph && config.pixels_run() && config.method != "sac" && teacher != "scripted")
-    throw std::invalid_argument(surf::str(
-        "observation = pixels with method '", config.method, "' and teacher '", teacher, "': a pixel run labels "
-        "its queries inside agent_node with the perfect teacher (docs/pixels.md); reward_node, the GUI and outside "
-        "teachers take state runs only"));
-
+  // Before /surf/config goes out, so that no teacher starts on a run that cannot run here. A pixel run learns its
+  // reward inside this node (the pixel reward model trains on the frame replay held here); the perfect teacher
+  // answers in process (teacher scripted), a human or outside teacher through PixelLabelExchange. A session
+  // holds the agent until its labels are in, so there is no asynchronous pixel feedback.
+  const bool pixel_preferences = graph && config.pixels_run() && config.method != "sac";
+  bool pixel_true_rewards = false;
+  if (pixel_preferences && teacher != "scripted") {
+    if (teacher != "human" && teacher != "external")
+      throw std::invalid_argument("~teacher must be scripted, human or external, got '" + teacher + "'");
+    const auto feedback = required_param<std::string>(p, "feedback");
+    if (feedback != "sync")
+      throw std::invalid_argument(surf::str(
+          "observation = pixels with method '", config.method, "' and feedback '", feedback, "': a pixel session "
+          "holds the agent until its labels are in (the reward model trains in agent_node on the frame replay), so "
+          "pixel runs take feedback sync only (docs/pixels.md)"));
+    pixel_true_rewards = required_param<bool>(p, "pixel_send_true_rewards");
+    if (pixel_true_rewards && teacher == "human")
+      throw std::invalid_argument("~pixel_send_true_rewards with teacher 'human': a human teacher never gets the "
+                                  "true rewards");
+  }
   status_pub_ = nh.advertise<surf_msgs::ExperimentStatus>("/surf/status", 10);
   eval_pub_ = nh.advertise<surf_msgs::EvaluationResult>("/surf/evaluation", 100, /*latch=*/true);
   round_pub_ = nh.advertise<surf_msgs::FeedbackRoundResult>("/surf/feedback_round", 100, /*latch=*/true);
@@ -213,6 +224,21 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
     ROS_INFO("agent: resuming %s at step %ld of %ld from %s/checkpoint", config.method.c_str(),
              static_cast<long>(experiment_->step_count()), static_cast<long>(config.steps), options.folder.c_str());
   }
+  if (pixel_preferences && teacher != "scripted") {
+    PixelLabelExchangeOptions o;
+    o.queries_topic = required_param<std::string>(p, "queries_topic");
+    o.labels_topic = required_param<std::string>(p, "labels_topic");
+    o.submit_service = required_param<std::string>(p, "submit_service");
+    o.status_topic = required_param<std::string>(p, "learner_status_topic");
+    o.progress_topic = required_param<std::string>(p, "learner_progress_topic");
+    o.send_true_rewards = pixel_true_rewards;
+    o.status_period = status_period_;
+    pixel_exchange_ = std::make_unique<PixelLabelExchange>(nh, *experiment_, o);
+    experiment_->set_pixel_labeller(
+        [this](const surf::PixelLabelRequest& request) { return pixel_exchange_->label(request); });
+    ROS_INFO("agent: pixel sessions are answered by the %s teacher on %s / %s (the reward model trains here)",
+             teacher.c_str(), o.queries_topic.c_str(), o.submit_service.c_str());
+  }
   recorder_ = std::make_unique<surf::RunRecorder>(*experiment_, options);
 }
 
@@ -292,7 +318,10 @@ int ExperimentDriver::run() {
   return 0;
 }
 
-void ExperimentDriver::on_learner_progress(const surf::LearnerProgress& p) { recorder_->on_learner_progress(p); }
+void ExperimentDriver::on_learner_progress(const surf::LearnerProgress& p) {
+  recorder_->on_learner_progress(p);
+  if (pixel_exchange_) pixel_exchange_->on_learner_progress(p);
+}
 
 void ExperimentDriver::on_episode(const surf::EpisodeSummary& e) { recorder_->on_episode(e); }
 
@@ -344,6 +373,9 @@ void ExperimentDriver::on_transition(const surf::TransitionRecord& t) {
   }
   publish(transition_pub_, "/surf/transitions", m);
   if (remote_learner_) remote_learner_->queue(m);
+  if (pixel_exchange_)  // the GUI renders a pixel query's clips from these states
+    pixel_exchange_->record_step(static_cast<uint64_t>(t.episode), t.episode_step, t.obs->data(),
+                                 static_cast<int>(t.obs->size()), m.state);
   if (const surf::PixelEnv* env = experiment_->pixel_env()) publish_frames(t, *env);
 }
 
@@ -375,6 +407,7 @@ void ExperimentDriver::on_step_end(int64_t steps_done) {
 
 void ExperimentDriver::on_step(int64_t step, const surf::rl::SacUpdateStats* update) {
   recorder_->on_step(step, update);
+  if (pixel_exchange_) pixel_exchange_->publish_status_if_due();
   if ((ros::WallTime::now() - last_status_).toSec() >= status_period_) {
     last_status_ = ros::WallTime::now();
     publish_status(false);

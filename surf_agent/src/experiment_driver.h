@@ -14,6 +14,7 @@
 
 #include "surf/loop/experiment.h"
 #include "surf/loop/run_recorder.h"
+#include "pixel_label_exchange.h"
 #include "remote_learner.h"
 #include "remote_task.h"
 
@@ -57,6 +58,7 @@ class ExperimentDriver : public surf::ExperimentObserver {
   const RemoteTask* eval_task_ = nullptr;     //   and behind its evaluation episodes (null in a pixel run)
   bool record_frames_ = true;                 // pixel runs: /surf/frames into run.bag
   RemoteLearner* remote_learner_ = nullptr;   // graph mode, pebble / surf
+  std::unique_ptr<PixelLabelExchange> pixel_exchange_;  // pixel pebble / surf answered by a human or outside teacher
   double status_period_ = 1.0;
   ros::WallTime last_status_;
   double last_eval_mean_ = 0.0;

@@ -1,8 +1,10 @@
 #!/usr/bin/python3
-"""teacher:=human end to end: a SURF smoke run through the real graph (agent_node, sim_node, reward_node) answered
-by the real GUI (surf_teacher/human_teacher) under its own Xvfb, with key presses through the GUI's test hook.
-The run must end with every query answered by the GUI (teacher kind HUMAN, its id), no true reward in the
-queries, and the GUI's journal in the run folder."""
+"""teacher:=human end to end: a SURF run through the real graph answered by the real GUI (surf_teacher/human_teacher)
+under its own Xvfb, with key presses through the GUI's test hook. Used by graph_human_teacher (a state run: the
+queries come from reward_node) and graph_pixel_human (a pixel run: they come from agent_node). The run must end
+with every query answered by the GUI (teacher kind HUMAN, its id), no true reward and the simulator state of every
+step in each query (so the clips render), the GUI's journal and the run's reward.ckpt in the run folder.
+Parameters: ~run_folder, ~labels (20), ~timeout (300 s)."""
 import json
 import os
 import subprocess
@@ -24,7 +26,7 @@ from surf_teacher.virtual_display import VirtualDisplay
 class HumanTeacherRun(unittest.TestCase):
     def test_gui_answers_a_whole_run(self):
         lock = threading.Lock()
-        seen = {"finished": False, "labels": [], "rewards_in_queries": 0}
+        seen = {"finished": False, "labels": [], "rewards_in_queries": 0, "without_states": 0, "queries": 0}
 
         def on_status(m):
             with lock:
@@ -38,6 +40,9 @@ class HumanTeacherRun(unittest.TestCase):
             with lock:
                 seen["rewards_in_queries"] += sum(len(q.first.true_reward) + len(q.second.true_reward)
                                                   for q in m.queries)
+                seen["queries"] += len(m.queries)
+                seen["without_states"] += sum(len(s.states) != s.steps or not s.states[0].qpos
+                                              for q in m.queries for s in (q.first, q.second))
 
         rospy.Subscriber("/surf/status", ExperimentStatus, on_status, queue_size=10)
         rospy.Subscriber("/surf/labels", PreferenceLabel, on_label, queue_size=100)
@@ -50,7 +55,7 @@ class HumanTeacherRun(unittest.TestCase):
         env = dict(os.environ, DISPLAY=xvfb.display, XDG_RUNTIME_DIR=tmp, QT_QPA_PLATFORM="xcb")
         gui = subprocess.Popen(["/usr/bin/python3", script, "__name:=human_teacher"], env=env)
         try:
-            deadline = time.time() + 300
+            deadline = time.time() + rospy.get_param("~timeout", 300.0)
             presses = 0
             while time.time() < deadline:
                 with lock:
@@ -69,7 +74,10 @@ class HumanTeacherRun(unittest.TestCase):
             self.assertTrue(seen["finished"], "the run did not finish")
             labels = list(seen["labels"])
             self.assertEqual(seen["rewards_in_queries"], 0, "a human teacher must not get true rewards")
-        self.assertEqual(len(labels), 20)
+            self.assertGreater(seen["queries"], 0)
+            self.assertEqual(seen["without_states"], 0, "segments without a simulator state per step")
+        expected = rospy.get_param("~labels", 20)
+        self.assertEqual(len(labels), expected)
         for m in labels:
             self.assertEqual(m.teacher_kind, PreferenceLabel.TEACHER_HUMAN)
             self.assertEqual(m.teacher_id, "tester")
@@ -78,7 +86,8 @@ class HumanTeacherRun(unittest.TestCase):
         folder = rospy.get_param("~run_folder")
         with open(os.path.join(folder, "human_labels.journal")) as f:
             answers = [json.loads(line) for line in f if '"answer"' in line]
-        self.assertGreaterEqual(len({a["query_id"] for a in answers}), 20)
+        self.assertGreaterEqual(len({a["query_id"] for a in answers}), expected)
+        self.assertTrue(os.path.exists(os.path.join(folder, "checkpoint", "reward.ckpt")), "no reward.ckpt")
 
 
 if __name__ == "__main__":

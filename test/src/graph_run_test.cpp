@@ -243,6 +243,27 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
       for (const auto& [round, msgs] : round_msgs) most = std::max(most, msgs.size());
       EXPECT_GE(most, 2u) << "no round was published again: the restart's states were not checked";
     }
+  } else if (preferences && learner == "agent_node_teacher") {
+    // A pixel run answered by an outside teacher (test/scripts/pixel_teacher_node.py): agent_node's queries and
+    // the accepted labels are in the bag, every query with the simulator states of its steps; no reward model.
+    EXPECT_EQ(counts["/surf/queries"], 2);
+    EXPECT_EQ(counts["/surf/reward_model"], 0);
+    std::set<uint64_t> labelled_ids;
+    for (const auto& l : labels) {
+      labelled_ids.insert(l.query_id);
+      EXPECT_EQ(l.teacher_kind, surf_msgs::PreferenceLabel::TEACHER_EXTERNAL);
+    }
+    EXPECT_EQ(labelled_ids.size(), 20u);
+    EXPECT_EQ(*labelled_ids.begin(), 1u);
+    EXPECT_EQ(*labelled_ids.rbegin(), 20u);
+    EXPECT_EQ(status.labelled_feedback, 20u);
+    for (const auto& [round, msgs] : round_msgs)
+      for (const auto& q : msgs.front().queries)
+        for (const auto* segment : {&q.first, &q.second}) {
+          ASSERT_EQ(segment->states.size(), segment->steps) << "round " << round << " query " << q.query_id;
+          ASSERT_FALSE(segment->states.front().qpos.empty()) << "round " << round << " query " << q.query_id;
+          EXPECT_EQ(segment->true_reward.size(), segment->steps) << "this test lets agent_node send them";
+        }
   } else {
     for (const char* t : {"/surf/queries", "/surf/labels", "/surf/reward_model"}) EXPECT_EQ(counts[t], 0) << t;
   }

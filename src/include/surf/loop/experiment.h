@@ -126,6 +126,7 @@ class Experiment {
   // A pixel PEBBLE / SURF run: who answers its queries (default the perfect teacher; docs/pixels.md). Throws
   // std::logic_error in any other run.
   void set_pixel_labeller(PixelLabeller labeller);
+  int pixel_rounds() const;  // sessions a pixel PEBBLE / SURF run has held (0 in any other run)
   double wall_seconds() const;
   const TimeSplit& time_split() const { return time_; }
   // Step of the next feedback round, or -1 when no more will happen.
