@@ -26,7 +26,8 @@ from surf_teacher.virtual_display import VirtualDisplay
 class HumanTeacherRun(unittest.TestCase):
     def test_gui_answers_a_whole_run(self):
         lock = threading.Lock()
-        seen = {"finished": False, "labels": [], "rewards_in_queries": 0, "without_states": 0, "queries": 0}
+        seen = {"finished": False, "labels": [], "rewards_in_queries": 0, "without_states": 0, "queries": 0,
+                "clips_shown": 0, "render_errors": []}
 
         def on_status(m):
             with lock:
@@ -44,7 +45,15 @@ class HumanTeacherRun(unittest.TestCase):
                 seen["without_states"] += sum(len(s.states) != s.steps or not s.states[0].qpos
                                               for q in m.queries for s in (q.first, q.second))
 
+        def on_gui_state(m):  # the GUI's own account: were clips rendered and shown?
+            state = json.loads(m.data)
+            with lock:
+                seen["clips_shown"] += 1 if state.get("clips_shown") else 0
+                if "render" in state.get("errors", {}):
+                    seen["render_errors"].append(state["errors"]["render"])
+
         rospy.Subscriber("/surf/status", ExperimentStatus, on_status, queue_size=10)
+        rospy.Subscriber("/human_teacher/state", String, on_gui_state, queue_size=100)
         rospy.Subscriber("/surf/labels", PreferenceLabel, on_label, queue_size=100)
         rospy.Subscriber("/surf/queries", QueryRound, on_round, queue_size=10)
         keys = rospy.Publisher("/human_teacher/test/key", String, queue_size=10)
@@ -76,6 +85,8 @@ class HumanTeacherRun(unittest.TestCase):
             self.assertEqual(seen["rewards_in_queries"], 0, "a human teacher must not get true rewards")
             self.assertGreater(seen["queries"], 0)
             self.assertEqual(seen["without_states"], 0, "segments without a simulator state per step")
+            self.assertGreater(seen["clips_shown"], 0, "the GUI never showed a query's clips")
+            self.assertEqual(seen["render_errors"], [], "the GUI could not render")
         expected = rospy.get_param("~labels", 20)
         self.assertEqual(len(labels), expected)
         for m in labels:
