@@ -4,6 +4,7 @@
   SAC, replay buffer, evaluation; required, so the launch ends with the run), reward_node (pebble / surf: episode
   store, queries, training, reward models) and a teacher node (scripted B-Pref, the human GUI, or none for an
   external teacher), and agent_node writes every topic into <run folder>/run.bag.
+  observation:=pixels: no reward_node (agent_node learns the pixel reward); the GUI for teacher:=human only.
   graph:=false: everything in the experiment_driver process (scripted teacher only; the driver writes the bag).
   Results: <results_dir>/<run>/ holds config.yaml, eval.csv, train.csv, feedback.csv, run.bag and checkpoint/.
   Every empty argument means "the default of launch/config/experiment.yaml" (the single source of defaults).
@@ -21,7 +22,7 @@
   <arg name="set" default="" doc="other config keys, space-separated key=value, e.g. set:='feedback.segment=40 surf.tda=false'" />
   <arg name="precision" default="" doc="auto | fp32 | bf16 (yaml: auto)" />
   <arg name="graph" default="true" doc="true: separate simulator / agent / reward / teacher nodes; false: one process" />
-  <arg name="teacher" default="scripted" doc="scripted (B-Pref node) | human (GUI, needs a display) | external (no teacher node: any node speaking SubmitLabels answers)" />
+  <arg name="teacher" default="scripted" doc="scripted (B-Pref node; pixel runs: the perfect teacher inside agent_node) | human (GUI, needs a display) | external (no teacher node: any node speaking SubmitLabels answers)" />
   <arg name="teacher_preset" default="" doc="oracle|noisy|myopic|mistake|skip|equal (yaml: oracle)" />
   <arg name="feedback" default="sync" doc="sync (the agent waits for each round, as the paper) | async (keeps training while the teacher labels; for humans)" />
   <arg name="teacher_id" default="human" doc="teacher:=human: your name, written into every label" />

@@ -8,7 +8,7 @@ catkin_install_python(PROGRAMS scripts/external_teacher_test.py scripts/fuzz_gra
                       scripts/netns_hosts_test.py scripts/fault_injection_test.py
                       scripts/coverage_fuzz_node.py scripts/pixel_resume_test.py
                       scripts/pixel_refusal_test.py
-                      scripts/pixel_teacher_node.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+                      scripts/pixel_teacher_node.py scripts/pixel_teacher_test.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
@@ -48,6 +48,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(launch/graph_pixel_resume.test DEPENDENCIES agent_node sim_node surf_run)
   add_rostest(launch/graph_pixel_teacher_refused.test DEPENDENCIES agent_node sim_node)
   add_rostest(launch/graph_pixel_human.test DEPENDENCIES agent_node sim_node)
+  add_rostest(launch/graph_pixel_opposite.test DEPENDENCIES agent_node sim_node surf_run)
   add_rostest(launch/graph_human_teacher.test DEPENDENCIES agent_node reward_node sim_node)
   add_rostest(launch/graph_replay_human.test DEPENDENCIES experiment_driver reward_node sim_node)
   add_rostest(launch/graph_teacher_restart.test DEPENDENCIES surf_integration_graph_run_test)

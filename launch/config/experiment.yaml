@@ -152,7 +152,8 @@ observations:
       eval_every: 5000       # 10,000 frames
       eval_episodes: 10
       checkpoint_every: 10000  # our choice: a checkpoint of a full replay is ~10 GB at 500k steps
-    # method pebble from pixels (S pixel_train_PEBBLE.py; spec §5-7): the perfect teacher, uniform queries among
+    # method pebble from pixels (S pixel_train_PEBBLE.py; spec §5-7): the perfect teacher (through the graph
+    # also a human or outside teacher: launch teacher:=human|external, docs/pixels.md), uniform queries among
     # the latest 20 episodes (reward_max_episodes), sessions as the paper's walker runs (200 queries, 10 per
     # session, every 30,000 frames = 15,000 agent steps, the first at 4,000 frames = seed_steps).
     feedback: {budget: 200, per_round: 10, interval: 15000, sampler: uniform, pool: 20}
