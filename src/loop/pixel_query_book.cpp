@@ -32,7 +32,8 @@ std::string PixelQueryBook::check(uint64_t query_id, uint32_t round, teacher::Pr
     return str("query ", query_id, " already has a different stored answer (", teacher::to_string(stored->second),
                ")");
   }
-  if (!open_ || q->second != round_) return str("round ", q->second, " of query ", query_id, " is closed");
+  // (An id without a stored answer is of the open session: close() needs every answer, unlike reward_node's
+  // asynchronous rounds, so "a closed round" cannot arise here.)
   return "";
 }
 

@@ -151,10 +151,8 @@ bool PixelLabelExchange::submit(surf_msgs::SubmitLabels::Request& req, surf_msgs
       ROS_WARN("agent: label for query %lu refused: %s", static_cast<unsigned long>(label.query_id), why.c_str());
       continue;
     }
-    if (book_.accept(label.query_id, surf_msgs::from_choice(label.choice))) {
-      labels_[label.query_id] = label;
-      labels_pub_.publish(label);  // recorded into run.bag (record_topics)
-    }
+    if (book_.accept(label.query_id, surf_msgs::from_choice(label.choice)))
+      labels_pub_.publish(label);  // a new answer, as it came; recorded into run.bag (record_topics)
     res.accepted_query_ids.push_back(label.query_id);
   }
   publish_status();

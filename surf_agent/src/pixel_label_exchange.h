@@ -68,7 +68,6 @@ class PixelLabelExchange {
   int rounds_planned_ = 0;
   std::map<uint64_t, EpisodeLog> episodes_;
   surf::PixelQueryBook book_;
-  std::map<uint64_t, surf_msgs::PreferenceLabel> labels_;  // the stored labels as they came
   uint32_t next_round_ = 0;  // the open session, or the next one
   ros::WallTime stage_start_, last_status_;
   ros::Publisher queries_pub_, labels_pub_, status_pub_, progress_pub_;

@@ -23,8 +23,9 @@ class PixelQueryBook {
   uint32_t round() const { return round_; }
   const std::vector<uint64_t>& open_ids() const { return open_ids_; }
 
-  // "" when the answer can be stored (or is a resend of the stored one), else why not: an unknown query id, a
-  // round that is not the query's, a closed session, a different answer to a stored one.
+  // "" when the answer can be stored (or is a resend of the stored one), else why not: an unknown query id (also
+  // one of a session before this process started), a round that is not the query's, a different answer to a
+  // stored one.
   std::string check(uint64_t query_id, uint32_t round, teacher::Preference choice) const;
   // Stores a checked answer; true when it is new (a resend is acknowledged but changes nothing).
   bool accept(uint64_t query_id, teacher::Preference choice);
