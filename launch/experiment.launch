@@ -4,6 +4,7 @@
   SAC, replay buffer, evaluation; required, so the launch ends with the run), reward_node (pebble / surf: episode
   store, queries, training, reward models) and a teacher node (scripted B-Pref, the human GUI, or none for an
   external teacher), and agent_node writes every topic into <run folder>/run.bag.
+  observation:=pixels: no reward_node (agent_node learns the pixel reward); the GUI for teacher:=human only.
   graph:=false: everything in the experiment_driver process (scripted teacher only; the driver writes the bag).
   Results: <results_dir>/<run>/ holds config.yaml, eval.csv, train.csv, feedback.csv, run.bag and checkpoint/.
   Every empty argument means "the default of launch/config/experiment.yaml" (the single source of defaults).
@@ -21,12 +22,12 @@
   <arg name="set" default="" doc="other config keys, space-separated key=value, e.g. set:='feedback.segment=40 surf.tda=false'" />
   <arg name="precision" default="" doc="auto | fp32 | bf16 (yaml: auto)" />
   <arg name="graph" default="true" doc="true: separate simulator / agent / reward / teacher nodes; false: one process" />
-  <arg name="teacher" default="scripted" doc="scripted (B-Pref node) | human (GUI, needs a display) | external (no teacher node: any node speaking SubmitLabels answers)" />
+  <arg name="teacher" default="scripted" doc="scripted (B-Pref node; pixel runs: the perfect teacher inside agent_node) | human (GUI, needs a display) | external (no teacher node: any node speaking SubmitLabels answers)" />
   <arg name="teacher_preset" default="" doc="oracle|noisy|myopic|mistake|skip|equal (yaml: oracle)" />
   <arg name="feedback" default="sync" doc="sync (the agent waits for each round, as the paper) | async (keeps training while the teacher labels; for humans)" />
   <arg name="teacher_id" default="human" doc="teacher:=human: your name, written into every label" />
   <arg name="record" default="true" doc="record every topic into the run's run.bag" />
-  <arg name="observation" default="" doc="states | pixels (DrQ-v2 from 84x84 frames sim_node renders; pebble and surf learn their pixel reward inside agent_node with the perfect teacher, no reward_node or teacher node) (yaml: states)" />
+  <arg name="observation" default="" doc="states | pixels (DrQ-v2 from 84x84 frames sim_node renders; pebble and surf learn their pixel reward inside agent_node, no reward_node: teacher:=scripted is the perfect teacher in agent_node, human starts the GUI on agent_node's queries, external leaves them to an outside node; feedback sync only) (yaml: states)" />
   <arg name="record_frames" default="true" doc="observation:=pixels: record the frames (/surf/frames, ~21 kB per agent step) into run.bag; false: transitions without frames" />
   <arg name="results_dir" default="" doc="parent folder of the run folder (yaml: results, relative to the working directory)" />
   <arg name="run_name" default="" doc="run folder name (default: task-method-sSEED-UTCtime)" />
@@ -86,7 +87,8 @@
           name="scripted_teacher" output="screen" respawn="true" respawn_delay="1">
       <rosparam command="load" file="$(find surf_teacher)/config/scripted_teacher.yaml" />
     </node>
-    <include if="$(eval method != 'sac' and observation != 'pixels' and teacher == 'human')" file="$(dirname)/human_teacher.launch">
+    <!-- teacher:=human: the GUI, for state runs (reward_node's queries) and pixel runs (agent_node's) alike. -->
+    <include if="$(eval method != 'sac' and teacher == 'human')" file="$(dirname)/human_teacher.launch">
       <arg name="teacher_id" value="$(arg teacher_id)" />
     </include>
 

@@ -1,9 +1,11 @@
 #!/usr/bin/python3
-"""teacher:=human end to end: a smoke run through the real graph (agent_node, sim_node, reward_node) answered by the
-real GUI (surf_teacher/human_teacher) under its own Xvfb, with key presses through the GUI's test hook.
-The run must end with every query answered by the GUI (teacher kind HUMAN, its id), no true reward in the
-queries, and the GUI's journal in the run folder. Optional checks (test params): `pool` > 0, every query's
-segments come from the latest `pool` complete episodes at its round's step (feedback.csv); `screenshot`, the GUI
+"""teacher:=human end to end: a smoke run through the real graph answered by the real GUI (surf_teacher/human_teacher)
+under its own Xvfb, with key presses through the GUI's test hook. Used by graph_human_teacher / _qpa / _ppe / _mw
+(state runs: the queries come from reward_node) and graph_pixel_human (a pixel run: they come from agent_node).
+The run must end with every query answered by the GUI (teacher kind HUMAN, its id), no true reward and the
+simulator state of every step in each query (so the clips render), the GUI's journal and the run's reward.ckpt in
+the run folder. Parameters: ~run_folder, ~labels (20), ~timeout (300 s); optional checks: ~pool > 0, every query's
+segments come from the latest `pool` complete episodes at its round's step (feedback.csv); ~screenshot, the GUI
 saved at the first query shows two clips of a lit, non-uniform scene."""
 import csv
 import json
@@ -37,7 +39,8 @@ def image_spread(path):
 class HumanTeacherRun(unittest.TestCase):
     def test_gui_answers_a_whole_run(self):
         lock = threading.Lock()
-        seen = {"finished": False, "labels": [], "rewards_in_queries": 0, "rounds": {}, "screenshot": None}
+        seen = {"finished": False, "labels": [], "rewards_in_queries": 0, "without_states": 0, "queries": 0,
+                "clips_shown": 0, "render_errors": [], "rounds": {}, "screenshot": None}
         want_screenshot = bool(rospy.get_param("~screenshot", False))
 
         def on_status(m):
@@ -52,6 +55,9 @@ class HumanTeacherRun(unittest.TestCase):
             with lock:
                 seen["rewards_in_queries"] += sum(len(q.first.true_reward) + len(q.second.true_reward)
                                                   for q in m.queries)
+                seen["queries"] += len(m.queries)
+                seen["without_states"] += sum(len(s.states) != s.steps or not s.states[0].qpos
+                                              for q in m.queries for s in (q.first, q.second))
                 seen["episode_steps"] = m.episode_length
                 seen["rounds"][m.feedback_round] = sorted({s.episode for q in m.queries for s in (q.first, q.second)})
 
@@ -59,7 +65,15 @@ class HumanTeacherRun(unittest.TestCase):
             with lock:
                 seen["screenshot"] = m.data
 
+        def on_gui_state(m):  # the GUI's own account: were clips rendered and shown?
+            state = json.loads(m.data)
+            with lock:
+                seen["clips_shown"] += 1 if state.get("clips_shown") else 0
+                if "render" in state.get("errors", {}):
+                    seen["render_errors"].append(state["errors"]["render"])
+
         rospy.Subscriber("/surf/status", ExperimentStatus, on_status, queue_size=10)
+        rospy.Subscriber("/human_teacher/state", String, on_gui_state, queue_size=100)
         rospy.Subscriber("/surf/labels", PreferenceLabel, on_label, queue_size=100)
         rospy.Subscriber("/surf/queries", QueryRound, on_round, queue_size=10)
         keys = rospy.Publisher("/human_teacher/test/key", String, queue_size=10)
@@ -73,7 +87,7 @@ class HumanTeacherRun(unittest.TestCase):
         env = dict(os.environ, DISPLAY=xvfb.display, XDG_RUNTIME_DIR=tmp, QT_QPA_PLATFORM="xcb")
         gui = subprocess.Popen(["/usr/bin/python3", script, "__name:=human_teacher"], env=env)
         try:
-            deadline = time.time() + 300
+            deadline = time.time() + rospy.get_param("~timeout", 300.0)
             presses = 0
             while time.time() < deadline:
                 with lock:
@@ -106,7 +120,12 @@ class HumanTeacherRun(unittest.TestCase):
             self.assertTrue(seen["finished"], "the run did not finish")
             labels = list(seen["labels"])
             self.assertEqual(seen["rewards_in_queries"], 0, "a human teacher must not get true rewards")
-        self.assertEqual(len(labels), 20)
+            self.assertGreater(seen["queries"], 0)
+            self.assertEqual(seen["without_states"], 0, "segments without a simulator state per step")
+            self.assertGreater(seen["clips_shown"], 0, "the GUI never showed a query's clips")
+            self.assertEqual(seen["render_errors"], [], "the GUI could not render")
+        expected = rospy.get_param("~labels", 20)
+        self.assertEqual(len(labels), expected)
         for m in labels:
             self.assertEqual(m.teacher_kind, PreferenceLabel.TEACHER_HUMAN)
             self.assertEqual(m.teacher_id, "tester")
@@ -115,7 +134,8 @@ class HumanTeacherRun(unittest.TestCase):
         folder = rospy.get_param("~run_folder")
         with open(os.path.join(folder, "human_labels.journal")) as f:
             answers = [json.loads(line) for line in f if '"answer"' in line]
-        self.assertGreaterEqual(len({a["query_id"] for a in answers}), 20)
+        self.assertGreaterEqual(len({a["query_id"] for a in answers}), expected)
+        self.assertTrue(os.path.exists(os.path.join(folder, "checkpoint", "reward.ckpt")), "no reward.ckpt")
 
         pool = int(rospy.get_param("~pool", 0))
         if pool > 0:
