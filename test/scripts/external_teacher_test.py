@@ -5,6 +5,8 @@ reward node: an unknown query id, an undefined choice, a wrong round, a differen
 malformed transition and a feedback round at a wrong step. Each must be refused and counted on
 /surf/learner_status, and the run must still end with exactly the script's labels stored."""
 import math
+import os
+import sys
 import threading
 import unittest
 
@@ -12,23 +14,19 @@ import rospy
 import rostest
 from surf_msgs.msg import ExperimentStatus, PreferenceLabel, QueryRound, RewardLearnerStatus, Transition
 from surf_msgs.srv import AddTransitions, RunFeedbackRound, SubmitLabels
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))  # graph_test_util, beside this script
+from graph_test_util import external_label  # noqa: E402
+
 
 
 def rule(query_id):
     return PreferenceLabel.FIRST if query_id % 2 == 0 else PreferenceLabel.SECOND
 
 
-def label(query_id, round_, choice):
-    m = PreferenceLabel()
-    m.header.stamp = rospy.Time.now()
-    m.query_id = query_id
-    m.feedback_round = round_
-    m.choice = choice
-    m.teacher_kind = PreferenceLabel.TEACHER_EXTERNAL
-    m.teacher_id = "test-script"
-    m.shown_stamp = m.answered_stamp = m.header.stamp
-    return m
 
+
+def label(query_id, round_, choice):
+    return external_label(query_id, round_, choice, "test-script")
 
 class ExternalTeacher(unittest.TestCase):
     def test_answers_every_query_and_bad_input_is_refused(self):

@@ -22,14 +22,16 @@ import random
 import shutil
 import signal
 import subprocess
+import sys
 import threading
 import time
 import unittest
-import xmlrpc.client
 
-import rosgraph
 import rospy
 from surf_msgs.msg import ExperimentStatus, QueryRound, RewardLearnerStatus
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))  # graph_test_util, beside this script
+from graph_test_util import eval_rows, node_pid, read  # noqa: E402
+
 
 HERE = os.path.dirname(os.path.realpath(__file__))
 GRAPH = os.path.normpath(os.path.join(HERE, "..", "launch", "fault_injection_graph.launch"))
@@ -40,15 +42,6 @@ NODES = {"sim_node": "/sim_node", "agent_node": "/agent_node", "reward_node": "/
 SEED = 19
 
 
-def eval_rows(folder):
-    """eval.csv without its wall-time column."""
-    with open(os.path.join(folder, "eval.csv")) as f:
-        return [",".join(line.strip().split(",")[:-1]) for line in f if line.strip()]
-
-
-def read(path):
-    with open(path, "rb") as f:
-        return f.read()
 
 
 def stop(process, sig=signal.SIGINT, grace=30.0):
@@ -164,13 +157,7 @@ class FaultInjection(unittest.TestCase):
         self.fail("timed out waiting for " + what)
 
     def pid(self, node):
-        """The process of `node`, from its own XML-RPC server (None while it is not registered)."""
-        try:
-            uri = rosgraph.Master("/fault_injection_test").lookupNode(node)
-            code, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/fault_injection_test")
-            return int(pid) if code == 1 else None
-        except Exception:
-            return None
+        return node_pid("/fault_injection_test", node)
 
     def result_row(self, fault, injected, folder):
         completed = os.path.exists(os.path.join(folder, "summary.txt"))

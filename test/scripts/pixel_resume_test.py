@@ -10,15 +10,17 @@ import os
 import shutil
 import signal
 import subprocess
+import sys
 import threading
 import time
 import unittest
-import xmlrpc.client
 
 import rosbag
-import rosgraph
 import rospy
 from surf_msgs.msg import ExperimentStatus
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))  # graph_test_util, beside this script
+from graph_test_util import eval_rows, node_pid, read  # noqa: E402
+
 
 HERE = os.path.dirname(os.path.realpath(__file__))
 GRAPH = os.path.normpath(os.path.join(HERE, "..", "launch", "pixel_graph.launch"))
@@ -29,14 +31,6 @@ SETTINGS = ("steps=1500 schedule.seed_steps=100 schedule.eval_every=500 schedule
 FILES = ["agent.ckpt", "replay.ckpt", "replay.ckpt.frames0", "pixel.ckpt"]
 
 
-def eval_rows(folder):
-    with open(os.path.join(folder, "eval.csv")) as f:
-        return [",".join(line.strip().split(",")[:-1]) for line in f if line.strip()]
-
-
-def read(path):
-    with open(path, "rb") as f:
-        return f.read()
 
 
 class PixelResume(unittest.TestCase):
@@ -81,12 +75,7 @@ class PixelResume(unittest.TestCase):
         self.fail("timed out waiting for " + what)
 
     def pid(self, node):
-        try:
-            uri = rosgraph.Master("/pixel_resume_test").lookupNode(node)
-            code, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/pixel_resume_test")
-            return int(pid) if code == 1 else None
-        except Exception:
-            return None
+        return node_pid("/pixel_resume_test", node)
 
     def test_agent_and_sim_killed_run_still_equals_in_process(self):
         reference = os.path.join(self.home, "inprocess")

@@ -9,6 +9,7 @@ reward.ckpt unlike the in-process run's (the perfect teacher's): the labels from
 import csv
 import os
 import subprocess
+import sys
 import threading
 import time
 import unittest
@@ -19,24 +20,20 @@ from surf_msgs.msg import ExperimentStatus, PreferenceLabel, QueryRound, RewardL
 from surf_msgs.srv import SubmitLabels
 
 import importlib.util
+
 HERE = os.path.dirname(os.path.realpath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 _spec = importlib.util.spec_from_file_location("pixel_teacher_node", os.path.join(HERE, "pixel_teacher_node.py"))
 pixel_teacher_node = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(pixel_teacher_node)
+sys.path.insert(0, HERE)  # graph_test_util, beside this script
+from graph_test_util import external_label  # noqa: E402
+
+
 
 
 def label(query_id, round_, choice):
-    m = PreferenceLabel()
-    m.header.stamp = rospy.Time.now()
-    m.query_id = query_id
-    m.feedback_round = round_
-    m.choice = choice
-    m.teacher_kind = PreferenceLabel.TEACHER_EXTERNAL
-    m.teacher_id = "pixel-opposite"
-    m.shown_stamp = m.answered_stamp = m.header.stamp
-    return m
-
+    return external_label(query_id, round_, choice, "pixel-opposite")
 
 class PixelOppositeTeacher(unittest.TestCase):
     def test_opposite_answers_train_the_pixel_model_and_bad_input_is_refused(self):
