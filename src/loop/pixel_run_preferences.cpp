@@ -54,6 +54,23 @@ void keep_latest(std::vector<PixelPair>& pairs, int64_t capacity) {
     pairs.erase(pairs.begin(), pairs.end() - static_cast<std::ptrdiff_t>(capacity));
 }
 
+// A pair's two segments in pixel.ckpt (and its label, for the labelled pairs).
+void write_pair(nn::BinaryWriter& out, const PixelPair& p, bool with_label) {
+  out.u64("first.episode", p.first.episode_id);
+  out.i64("first.start", p.first.start);
+  out.u64("second.episode", p.second.episode_id);
+  out.i64("second.start", p.second.start);
+  if (with_label) out.i64("label", p.label);
+}
+
+void read_pair(nn::BinaryReader& in, PixelPair& p, bool with_label) {
+  p.first.episode_id = in.u64("first.episode");
+  p.first.start = static_cast<int>(in.i64("first.start"));
+  p.second.episode_id = in.u64("second.episode");
+  p.second.start = static_cast<int>(in.i64("second.start"));
+  if (with_label) p.label = static_cast<int>(in.i64("label"));
+}
+
 }  // namespace
 
 int PixelRun::label_with_labeller(std::vector<PixelPair>& asked, int budget_left) {
@@ -153,13 +170,7 @@ void PixelRun::save_preferences(nn::BinaryWriter& out, const std::string& prefix
   model_->save(prefix + "reward.ckpt");
   out.i64("rounds", rounds_);
   out.u64("pairs", labelled_.size());
-  for (const PixelPair& p : labelled_) {
-    out.u64("first.episode", p.first.episode_id);
-    out.i64("first.start", p.first.start);
-    out.u64("second.episode", p.second.episode_id);
-    out.i64("second.start", p.second.start);
-    out.i64("label", p.label);
-  }
+  for (const PixelPair& p : labelled_) write_pair(out, p, /*with_label=*/true);
   std::ostringstream rng;
   Rng copy = query_rng_;
   rng << copy.engine();
@@ -167,12 +178,7 @@ void PixelRun::save_preferences(nn::BinaryWriter& out, const std::string& prefix
   if (surf_) {
     out.i64("feedback_total", feedback_total_);
     out.u64("unlabelled", unlabelled_.size());
-    for (const PixelPair& p : unlabelled_) {
-      out.u64("first.episode", p.first.episode_id);
-      out.i64("first.start", p.first.start);
-      out.u64("second.episode", p.second.episode_id);
-      out.i64("second.start", p.second.start);
-    }
+    for (const PixelPair& p : unlabelled_) write_pair(out, p, /*with_label=*/false);
   }
   // Version 2: with skipped answers, neither count follows from the stored pairs.
   if (!surf_) out.i64("feedback_total", feedback_total_);
@@ -186,13 +192,7 @@ void PixelRun::load_preferences(nn::BinaryReader& in, const std::string& prefix)
   if (!model_) return;
   const int rounds = static_cast<int>(in.i64("rounds"));
   std::vector<PixelPair> pairs(in.u64("pairs"));
-  for (PixelPair& p : pairs) {
-    p.first.episode_id = in.u64("first.episode");
-    p.first.start = static_cast<int>(in.i64("first.start"));
-    p.second.episode_id = in.u64("second.episode");
-    p.second.start = static_cast<int>(in.i64("second.start"));
-    p.label = static_cast<int>(in.i64("label"));
-  }
+  for (PixelPair& p : pairs) read_pair(in, p, /*with_label=*/true);
   std::istringstream rng(in.text("query_rng"));
   std::mt19937_64 engine;
   rng >> engine;
@@ -202,12 +202,7 @@ void PixelRun::load_preferences(nn::BinaryReader& in, const std::string& prefix)
   if (surf_) {
     feedback_total = static_cast<int>(in.i64("feedback_total"));
     pool.resize(in.u64("unlabelled"));
-    for (PixelPair& p : pool) {
-      p.first.episode_id = in.u64("first.episode");
-      p.first.start = static_cast<int>(in.i64("first.start"));
-      p.second.episode_id = in.u64("second.episode");
-      p.second.start = static_cast<int>(in.i64("second.start"));
-    }
+    for (PixelPair& p : pool) read_pair(in, p, /*with_label=*/false);
   }
   int labelled_feedback = feedback_total;  // version 1: the perfect teacher only, every query labelled
   if (in.kind_version() >= 2) {
