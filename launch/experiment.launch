@@ -27,7 +27,7 @@
   <arg name="feedback" default="sync" doc="sync (the agent waits for each round, as the paper) | async (keeps training while the teacher labels; for humans)" />
   <arg name="teacher_id" default="human" doc="teacher:=human: your name, written into every label" />
   <arg name="record" default="true" doc="record every topic into the run's run.bag" />
-  <arg name="observation" default="" doc="states | pixels (DrQ-v2 from 84x84 frames sim_node renders; pebble and surf learn their pixel reward inside agent_node, no reward_node: teacher:=scripted is the perfect teacher in agent_node, human starts the GUI on agent_node's queries, external leaves them to an outside node; feedback sync only) (yaml: states)" />
+  <arg name="observation" default="" doc="states | pixels (DrQ-v2 from 84x84 frames sim_node renders; pebble, surf and qpa learn their pixel reward inside agent_node, no reward_node: teacher:=scripted is the perfect teacher in agent_node, human starts the GUI on agent_node's queries, external leaves them to an outside node; feedback sync only) (yaml: states)" />
   <arg name="record_frames" default="true" doc="observation:=pixels: record the frames (/surf/frames, ~21 kB per agent step) into run.bag; false: transitions without frames" />
   <arg name="results_dir" default="" doc="parent folder of the run folder (yaml: results, relative to the working directory)" />
   <arg name="run_name" default="" doc="run folder name (default: task-method-sSEED-UTCtime)" />

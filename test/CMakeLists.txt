@@ -63,7 +63,7 @@ if(CATKIN_ENABLE_TESTING)
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/fresh_shell_test.py ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-fresh_shell.xml"
     DEPENDENCIES surf_run)
   foreach(method sac pebble surf segment40_equal mw_window_open qpa surf_rune ppe pixel_sac pixel_surf
-                 pixel_external)
+                 pixel_qpa pixel_external)
     add_rostest(launch/graph_${method}.test DEPENDENCIES surf_integration_graph_run_test)
   endforeach()
 endif()

@@ -181,6 +181,14 @@ observations:
           window: 2          # w = time_shift: segments of 50 + 2w = 54 steps (S README walker / quadruped, T)
           crop: 2            # c = time_crop: crop lengths U{50-c .. 50+c} = [48, 52] (S README, T)
           augmentation: none # S img_shift 0: no image augmentation in reward learning
+      # method qpa from pixels: QPA's options on PEBBLE-pixel (OUR composition: QPA published no pixel runs). From
+      # methods.qpa and QPA's DMC values: the pool of the last 10 episodes (its uniform queries come from them), one
+      # member, 20 crops of H-15 .. H-5 steps per labelled pair, the hybrid replay (omega 0.5, the last 10
+      # episodes) while feedback remains. PEBBLE-pixel's passes stand in for QPA's schedule (docs/pixels.md).
+      qpa:
+        feedback: {pool: 10}
+        reward: {ensemble: 1}
+        qpa: {augmentation: true, crops: 20, schedule: false, hybrid_replay: true, omega: 0.5}
     tasks:
       walker-walk: {pixels: {batch: 512, n_step: 1, std_duration: 100000}}   # D walker_walk.yaml, easy.yaml
       walker-stand: {pixels: {batch: 512, n_step: 1, std_duration: 100000}}  # as walker-walk (D easy.yaml)

@@ -20,7 +20,7 @@ const std::vector<ConfigFlag>& config_flags() {
       {"--steps", "steps", "steps", "environment steps"},
       {"--seed", "seed", "seed", "run seed"},
       {"--precision", "precision", "precision", "auto | fp32 | bf16"},
-      {"--observation", "observation", "observation", "states | pixels (DrQ-v2 from 84x84 renders; methods sac, pebble and surf)"},
+      {"--observation", "observation", "observation", "states | pixels (DrQ-v2 from 84x84 renders; methods sac, pebble, surf and qpa)"},
       {"--teacher", "teacher_preset", "feedback.teacher", "B-Pref teacher: oracle|noisy|myopic|mistake|skip|equal"},
   };
   return flags;

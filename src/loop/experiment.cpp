@@ -54,7 +54,7 @@ Experiment::Experiment(const ExperimentConfig& config, ExperimentParts parts)
             str("experiment: the task object serves ", env->task().spec().name, ", the config says ", config_.task));
     const uint64_t agent_seed = rng_.split(), sample_seed = rng_.split();
     pixel_ = std::make_unique<PixelRun>(config_, std::move(env), agent_seed, sample_seed);
-    if (config_.method == "pebble" || config_.method == "surf") {
+    if (config_.method != "sac") {  // pebble, surf or qpa (PEBBLE-pixel with QPA's options); validated
       const uint64_t model_seed = rng_.split(), query_seed = rng_.split();
       pixel_->enable_preferences(config_, model_seed, query_seed);
     }

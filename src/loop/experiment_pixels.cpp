@@ -25,6 +25,8 @@ int Experiment::pixel_feedback(bool labelled) const {
 
 int Experiment::pixel_rounds() const { return pixel_ && pixel_->learns_reward() ? pixel_->rounds() : 0; }
 
+bool Experiment::pixel_hybrid_replay_due() const { return pixel_ && pixel_->hybrid_replay_due(); }
+
 void Experiment::set_pixel_labeller(PixelLabeller labeller) {
   if (!pixel_ || !pixel_->learns_reward())
     throw std::logic_error("experiment: only a pixel pebble / surf run takes a pixel labeller");

@@ -1,5 +1,7 @@
 #include "surf/loop/pixel_preferences.h"
 
+#include "surf/reward/pixel_qpa_loss.h"
+
 #include <algorithm>
 #include <numeric>
 
@@ -85,7 +87,8 @@ void gather_pixel_pairs(const rl::FrameReplay& replay, const PixelQuerySpec& spe
 
 PebblePixelStats train_pebble_pixel(reward::PixelRewardModel& model, const rl::FrameReplay& replay,
                                     const PixelQuerySpec& spec, const std::vector<PixelPair>& labelled,
-                                    int max_passes, int batch, double stop_accuracy, Rng& rng) {
+                                    int max_passes, int batch, double stop_accuracy, Rng& rng,
+                                    const reward::QpaCropConfig* crops) {
   require(!labelled.empty() && max_passes >= 1 && batch >= 1, "train_pebble_pixel: no pairs, passes or batch");
   // The model sums r̂ over every stored step; the labels judge the central H: the same steps only without a shift.
   require(spec.shift == 0, "train_pebble_pixel: PEBBLE-pixel segments have no shift (time_shift 0)");
@@ -103,7 +106,8 @@ PebblePixelStats train_pebble_pixel(reward::PixelRewardModel& model, const rl::F
       chunk.clear();
       for (size_t i = begin; i < end; ++i) chunk.push_back(labelled[order[i]]);
       gather_pixel_pairs(replay, spec, chunk, input);
-      const reward::PixelRewardStats s = model.train_step(input);
+      const reward::PixelRewardStats s =
+          crops ? reward::pixel_qpa_train_step(model, input, *crops, rng) : model.train_step(input);
       correct += s.accuracy * static_cast<double>(chunk.size());
       loss += s.loss * static_cast<double>(chunk.size());
     }

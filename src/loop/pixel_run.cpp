@@ -1,5 +1,6 @@
 #include "loop/pixel_run.h"
 
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -99,9 +100,19 @@ bool PixelRun::update(int64_t step, rl::DrqV2UpdateStats& stats) {
   bool sampleable = false;  // before the first episode ends (short test runs) there is nothing to sample
   for (const auto& e : replay_.episodes()) sampleable |= e.complete && e.steps() >= c.n_step;
   if (!sampleable) return false;
-  replay_.sample(c.batch, sample_rng_, batch_);
+  if (hybrid_replay_due()) {  // QPA: floor(B (1 - omega)) uniform rows, floor(B omega) from the latest episodes
+    const int uniform = static_cast<int>(std::floor(c.batch * (1.0 - omega_)));
+    const int recent = static_cast<int>(std::floor(c.batch * omega_));
+    replay_.sample_hybrid(uniform, recent, hybrid_episodes_, sample_rng_, batch_);
+  } else {
+    replay_.sample(c.batch, sample_rng_, batch_);
+  }
   stats = agent_.update(batch_, step);
   return stats.updated;
+}
+
+bool PixelRun::hybrid_replay_due() const {
+  return hybrid_replay_ && model_ && rounds_ > 0 && feedback_total_ < feedback_budget_;
 }
 
 void PixelRun::updates_after_reset(int64_t step, int n, rl::DrqV2UpdateStats& stats) {

@@ -43,7 +43,8 @@ class PixelRun {
   // action is taken on; the true reward without a model), the episode closed at its end. `model_reward` is r̂.
   PixelStep step(const Eigen::VectorXf& action, float& model_reward);
   // The update of agent step `step` when it is due (step >= seed_steps, step % update_every == 0, a complete
-  // episode stored); returns whether one ran and fills `stats`.
+  // episode stored); returns whether one ran and fills `stats`. With qpa.hybrid_replay, after the first
+  // session and while feedback remains, its minibatch is QPA's hybrid one (FrameReplay::sample_hybrid).
   bool update(int64_t step, rl::DrqV2UpdateStats& stats);
 
   // The updates right after SURF-pixel's critic reset: `n` back to back at `step` (spec §4, reset_update).
@@ -53,6 +54,8 @@ class PixelRun {
   // labelled pairs (SURF: and the unlabelled pool) and their RNG.
   void enable_preferences(const ExperimentConfig& config, uint64_t model_seed, uint64_t query_seed);
   bool learns_reward() const { return model_ != nullptr; }
+  // Whether the next due update samples QPA's hybrid minibatch.
+  bool hybrid_replay_due() const;
   // Who answers the sessions' queries (default: the perfect teacher, label_pixel_pairs, on the unchanged path).
   void set_labeller(PixelLabeller labeller) { labeller_ = std::move(labeller); }
   // One session: `queries` uniform pairs labelled by the labeller (unanswered ones are dropped but counted),
@@ -91,6 +94,12 @@ class PixelRun {
   int feedback_total_ = 0;  // labels asked so far (SURF keeps at most labelled_capacity_ of them)
   int labelled_feedback_ = 0;  // of them answered with a label (the rest skipped)
   PixelLabeller labeller_;     // empty: the perfect teacher
+  // QPA from pixels (qpa.hybrid_replay, qpa.augmentation on a PEBBLE-pixel base).
+  bool hybrid_replay_ = false;
+  double omega_ = 0.5;
+  int hybrid_episodes_ = 10;  // n: the latest feedback.pool complete episodes
+  bool crops_ = false;
+  reward::QpaCropConfig crop_config_;
   // The labeller's answers for `asked` written into it; returns how many of them agree with the perfect teacher.
   int label_with_labeller(std::vector<PixelPair>& asked, int budget_left);
   // SURF from pixels (surf_ false: PEBBLE-pixel).

@@ -29,6 +29,15 @@ void PixelRun::enable_preferences(const ExperimentConfig& c, uint64_t model_seed
   max_passes_ = c.reward.pebble_epochs;
   reward_batch_ = c.reward.batch;
   feedback_budget_ = c.feedback.budget;
+  hybrid_replay_ = c.qpa.hybrid_replay;
+  omega_ = c.qpa.omega;
+  hybrid_episodes_ = c.feedback.pool;
+  crops_ = c.qpa.augmentation;  // a PEBBLE-pixel base only (validate_pixel_settings)
+  crop_config_.segment_length = query_.stored_steps();
+  crop_config_.window_start = 0;
+  crop_config_.window_steps = query_.label_steps;
+  crop_config_.crops = c.qpa.crops;
+  if (crops_) crop_config_.validate();
   surf_ = c.method == "surf";
   if (!surf_) return;
   query_.shift = c.surf.window;  // w (time_shift): stored segments of H + 2w steps
@@ -120,7 +129,8 @@ FeedbackRoundStats PixelRun::feedback_round(int queries, double& training_second
     r = train_surf_round(queries);
   } else if (!labelled_.empty()) {  // (every answer so far a skip: nothing to train on yet)
     const PebblePixelStats trained =
-        train_pebble_pixel(*model_, replay_, query_, labelled_, max_passes_, reward_batch_, 0.97, query_rng_);
+        train_pebble_pixel(*model_, replay_, query_, labelled_, max_passes_, reward_batch_, 0.97, query_rng_,
+                           crops_ ? &crop_config_ : nullptr);
     r.update.epochs = trained.passes;
     r.update.steps = static_cast<int64_t>(trained.passes) *
                      ((static_cast<int64_t>(labelled_.size()) + reward_batch_ - 1) / reward_batch_) *

@@ -100,8 +100,8 @@ YAML::Node apply_observation_sections(const YAML::Node& resolved, const YAML::No
     require(section["methods"].IsMap(), str("config: ", where, ".methods must be a mapping"));
     for (const auto& item : section["methods"]) {
       const std::string name = item.first.as<std::string>();
-      require(name == "sac" || name == "pebble" || name == "surf",
-              str("config: ", where, ".methods.", name, " is not one of: sac, pebble, surf"));
+      require(name == "sac" || name == "pebble" || name == "surf" || name == "qpa",
+              str("config: ", where, ".methods.", name, " is not one of: sac, pebble, surf, qpa"));
     }
     if (section["methods"][method]) per_method = YAML::Clone(section["methods"][method]);
   }
@@ -131,21 +131,27 @@ void validate_pixel_settings(const ExperimentConfig& c) {
   require(!c.pixels_run() || c.precision != "bf16",
           "config: observation = pixels runs in fp32 only (the DrQ-v2 agent has no bf16 path yet): set precision to "
           "fp32 or auto");
-  require(!c.pixels_run() || c.method == "sac" || c.method == "pebble" || c.method == "surf",
+  require(!c.pixels_run() || c.method == "sac" || c.method == "pebble" || c.method == "surf" || c.method == "qpa",
           str("config: observation = pixels with method '", c.method,
-              "': its components (QPA's crops, schedule and hybrid replay; PPE's Morse net, EXT and MDQ) have no "
-              "pixel version; pixel runs take method sac (DrQ-v2 with the true reward), pebble or surf "
-              "(docs/pixels.md)"));
-  if (c.pixels_run() && (c.method == "pebble" || c.method == "surf")) {  // what the pixel loops implement
-    const std::string m = c.method == "pebble" ? "pixel PEBBLE" : "pixel SURF";
+              "': its components (PPE's Morse net, EXT and MDQ) have no pixel version; pixel runs take method sac "
+              "(DrQ-v2 with the true reward), pebble, surf or qpa (docs/pixels.md)"));
+  if (c.pixels_run() && c.method != "sac") {  // what the pixel loops implement
+    const std::string m = c.method == "surf" ? "pixel SURF" : c.method == "qpa" ? "pixel QPA" : "pixel PEBBLE";
     require(c.schedule.unsup_steps == 0, str("config: ", m, " has no unsupervised pre-training: set "
                                              "schedule.unsup_steps=0"));
     require(c.feedback.sampler == "uniform", str("config: ", m, " samples queries uniformly: set "
                                                  "feedback.sampler=uniform"));
     require(c.feedback.teacher == "oracle",
             str("config: ", m, " has only the perfect teacher (feedback.teacher=oracle)"));
-    require(!c.rune.bonus && !c.qpa.augmentation && !c.qpa.schedule && !c.qpa.hybrid_replay && !c.ppe.morse,
-            str("config: ", m, " takes none of the beyond-SURF options (qpa.*, rune.bonus, ppe.*)"));
+    require(!c.rune.bonus && !c.ppe.morse && !c.ppe.ext && !c.ppe.mdq,
+            str("config: ", m, " takes neither rune.bonus nor ppe.* (no pixel version)"));
+    require(!c.qpa.schedule, str("config: ", m, " trains with PEBBLE-pixel's passes or SURF-pixel's iterations, "
+                                 "not QPA's schedule: set qpa.schedule=false"));
+    require(!c.qpa.augmentation || c.method != "surf",
+            "config: pixel SURF crops its pairs itself (surf.tda); qpa.augmentation applies to a PEBBLE-pixel base "
+            "(method pebble or qpa) only");
+    require(!c.qpa.augmentation || c.feedback.segment > 15,
+            "config: qpa.augmentation from pixels needs feedback.segment > 15 (crops of H-15 .. H-5 steps)");
   }
   if (c.pixels_run() && c.method == "surf") {
     require(c.surf.augmentation == "none", "config: pixel SURF has no state augmentation (S: img_shift 0): set "

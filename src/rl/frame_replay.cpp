@@ -172,18 +172,44 @@ void FrameReplay::gather(const std::vector<std::pair<size_t, int>>& at, FrameBat
   for (int row = 0; row < n; ++row) fill_row(at[row].first, at[row].second, row, out);
 }
 
-void FrameReplay::sample(int batch, Rng& rng, FrameBatch& out) const {
-  require(batch >= 1, str("FrameReplay: batch must be >= 1, got ", batch));
+std::vector<size_t> FrameReplay::sampleable_episodes() const {
   std::vector<size_t> eligible;
   for (size_t e = 0; e < episodes_.size(); ++e)
     if (episodes_[e].complete && episodes_[e].steps() >= config_.n_step) eligible.push_back(e);
   if (eligible.empty())
     throw std::logic_error(str("FrameReplay: no complete episode with >= ", config_.n_step, " steps to sample"));
-  std::vector<std::pair<size_t, int>> at(batch);
-  for (auto& [e, t] : at) {
-    e = eligible[rng.integer(0, static_cast<int64_t>(eligible.size()) - 1)];
-    t = static_cast<int>(rng.integer(1, episodes_[e].steps() - config_.n_step + 1));
+  return eligible;
+}
+
+void FrameReplay::draw(const std::vector<size_t>& from, size_t first, int count, Rng& rng,
+                       std::vector<std::pair<size_t, int>>& at) const {
+  const int64_t n = static_cast<int64_t>(from.size() - first);
+  for (int i = 0; i < count; ++i) {
+    const size_t e = from[first + static_cast<size_t>(rng.integer(0, n - 1))];
+    const int t = static_cast<int>(rng.integer(1, episodes_[e].steps() - config_.n_step + 1));
+    at.emplace_back(e, t);
   }
+}
+
+void FrameReplay::sample(int batch, Rng& rng, FrameBatch& out) const {
+  require(batch >= 1, str("FrameReplay: batch must be >= 1, got ", batch));
+  const std::vector<size_t> eligible = sampleable_episodes();
+  std::vector<std::pair<size_t, int>> at;
+  at.reserve(batch);
+  draw(eligible, 0, batch, rng, at);
+  gather(at, out);
+}
+
+void FrameReplay::sample_hybrid(int uniform, int recent, int recent_episodes, Rng& rng, FrameBatch& out) const {
+  require(uniform >= 0 && recent >= 0 && uniform + recent >= 1,
+          str("FrameReplay sample_hybrid: bad split ", uniform, " + ", recent));
+  require(recent_episodes >= 1, str("FrameReplay sample_hybrid: recent_episodes must be >= 1, got ", recent_episodes));
+  const std::vector<size_t> eligible = sampleable_episodes();
+  const size_t newest = eligible.size() - std::min(eligible.size(), static_cast<size_t>(recent_episodes));
+  std::vector<std::pair<size_t, int>> at;
+  at.reserve(uniform + recent);
+  draw(eligible, 0, uniform, rng, at);       // QPA: floor(B (1 - omega)) rows from the whole buffer
+  draw(eligible, newest, recent, rng, at);   // then floor(B omega) rows from the latest n complete episodes
   gather(at, out);
 }
 

@@ -80,16 +80,16 @@ TEST(PixelRunTest, ResumedRunIsByteIdenticalToTheUninterruptedOne) {
   fs::remove_all(resumed);
 }
 
-TEST(PixelRunTest, QpaAndPpeAreRefusedWithPixels) {
-  for (const char* method : {"qpa", "ppe"}) {
-    try {
-      load_experiment_config(SURF_CONFIG_DEFAULT, "smoke",
-                             {std::string("method=") + method, "observation=pixels", "schedule.unsup_steps=0"});
-      ADD_FAILURE() << method << " with pixels was accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("no pixel version"), std::string::npos) << e.what();
-    }
+TEST(PixelRunTest, PpeIsRefusedWithPixelsAndQpaLoads) {
+  try {
+    load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"method=ppe", "observation=pixels", "schedule.unsup_steps=0"});
+    ADD_FAILURE() << "ppe with pixels was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no pixel version"), std::string::npos) << e.what();
   }
+  // qpa: QPA's options on PEBBLE-pixel (loop_pixel_qpa_test runs it).
+  EXPECT_NO_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke",
+                                         {"method=qpa", "observation=pixels", "schedule.unsup_steps=0"}));
   // surf: like pebble, its pre-training steps are refused and 0 is accepted (loop_pixel_surf_test runs it).
   EXPECT_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"method=surf", "observation=pixels"}),
                std::invalid_argument);
@@ -131,7 +131,7 @@ TEST(PixelRunTest, PixelSettingsComeFromTheObservationAndTaskSections) {
 TEST(PixelRunTest, UnknownMethodUnderThePixelSectionIsRefusedByName) {
   YAML::Node file = YAML::LoadFile(SURF_CONFIG_DEFAULT);
   ASSERT_TRUE(file["observations"]["pixels"]["methods"].IsMap());
-  file["observations"]["pixels"]["methods"]["qpa"]["reward"]["ensemble"] = 1;
+  file["observations"]["pixels"]["methods"]["ppe"]["reward"]["ensemble"] = 1;
   const std::string folder = fresh_folder("unknown_method");
   fs::create_directories(folder);
   const std::string path = folder + "/experiment.yaml";
@@ -144,9 +144,9 @@ TEST(PixelRunTest, UnknownMethodUnderThePixelSectionIsRefusedByName) {
   EXPECT_NO_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", {"method=sac", "observation=pixels"}));
   try {
     load_experiment_config(path, "smoke", {"method=sac", "observation=pixels"});
-    FAIL() << "observations.pixels.methods.qpa was accepted";
+    FAIL() << "observations.pixels.methods.ppe was accepted";
   } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("observations.pixels.methods.qpa is not one of: sac, pebble, surf"),
+    EXPECT_NE(std::string(e.what()).find("observations.pixels.methods.ppe is not one of: sac, pebble, surf, qpa"),
               std::string::npos)
         << e.what();
   }

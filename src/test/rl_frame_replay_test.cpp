@@ -221,6 +221,38 @@ TEST(FrameReplay, SamplingIsDeterministicBySeed) {
   EXPECT_NE(a.t, c.t) << "another seed should draw other samples";
 }
 
+// QPA's hybrid replay (docs/pixels.md): the uniform rows are sample()'s draws, the recent rows come only from the
+// latest n complete episodes (never the open one), uniformly among them; the split is exact.
+TEST(FrameReplay, HybridSamplesDrawTheRecentRowsFromTheLatestCompleteEpisodes) {
+  FrameReplay replay(small_config());
+  for (int e = 0; e < 6; ++e) add_episode(replay, e, 12);
+  add_episode(replay, 6, 12, /*end=*/false);  // open: never sampled
+  FrameBatch hybrid, uniform;
+  Rng r1(5), r2(5);
+  replay.sample_hybrid(300, 0, 2, r1, hybrid);
+  replay.sample(300, r2, uniform);
+  EXPECT_EQ(hybrid.episode_id, uniform.episode_id) << "no recent rows: sample()'s draws";
+  EXPECT_EQ(hybrid.t, uniform.t);
+  Rng r3(7);
+  replay.sample_hybrid(40, 4000, 2, r3, hybrid);
+  ASSERT_EQ(hybrid.size, 4040);
+  std::map<uint64_t, int> recent;
+  for (int i = 40; i < hybrid.size; ++i) ++recent[hybrid.episode_id[i]];
+  ASSERT_EQ(recent.size(), 2u) << "the latest 2 complete episodes only";
+  EXPECT_NEAR(recent[4], 2000, 200);
+  EXPECT_NEAR(recent[5], 2000, 200);
+  std::set<uint64_t> uniform_ids(hybrid.episode_id.begin(), hybrid.episode_id.begin() + 40);
+  EXPECT_GT(uniform_ids.size(), 2u) << "the uniform rows span the whole buffer";
+  EXPECT_EQ(uniform_ids.count(6), 0u);
+  replay.sample_hybrid(0, 500, 100, r3, hybrid);  // n beyond the complete episodes: all of them
+  EXPECT_EQ(std::set<uint64_t>(hybrid.episode_id.begin(), hybrid.episode_id.end()).size(), 6u);
+  EXPECT_THROW(replay.sample_hybrid(0, 0, 2, r3, hybrid), std::invalid_argument);
+  EXPECT_THROW(replay.sample_hybrid(-1, 5, 2, r3, hybrid), std::invalid_argument);
+  EXPECT_THROW(replay.sample_hybrid(5, 5, 0, r3, hybrid), std::invalid_argument);
+  FrameReplay empty(small_config());
+  EXPECT_THROW(empty.sample_hybrid(5, 5, 2, r3, hybrid), std::logic_error);
+}
+
 TEST(FrameReplay, EvictsTheOldestEpisodesBeyondTheCapacity) {
   FrameReplayConfig c = small_config(1);
   c.capacity = 25;

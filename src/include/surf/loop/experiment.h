@@ -127,6 +127,8 @@ class Experiment {
   // std::logic_error in any other run.
   void set_pixel_labeller(PixelLabeller labeller);
   int pixel_rounds() const;  // sessions a pixel PEBBLE / SURF run has held (0 in any other run)
+  // Whether the next due DrQ-v2 update samples QPA's hybrid minibatch (qpa.hybrid_replay from pixels).
+  bool pixel_hybrid_replay_due() const;
   double wall_seconds() const;
   const TimeSplit& time_split() const { return time_; }
   // Step of the next feedback round, or -1 when no more will happen.

@@ -9,6 +9,7 @@
 
 #include "surf/common/rng.h"
 #include "surf/reward/pixel_reward_model.h"
+#include "surf/reward/qpa_crops.h"
 #include "surf/rl/frame_replay.h"
 
 namespace surf {
@@ -51,9 +52,12 @@ struct PebblePixelStats {
 // PEBBLE-pixel (S pixel_train_PEBBLE.py): up to `max_passes` shuffled passes over `labelled` in minibatches of
 // `batch` (a train_step each), stopping after the first pass whose mean accuracy exceeds `stop_accuracy` (0.97).
 // Requires spec.shift = 0 (PEBBLE-pixel's time_shift): the loss sums every stored step, the labels the central H.
+// With `crops` (qpa.augmentation; pixel_qpa_loss.h) each step takes QPA's crop loss instead, drawing its crops
+// from `rng` after the pass's shuffle, and the accuracy counts crops.
 PebblePixelStats train_pebble_pixel(reward::PixelRewardModel& model, const rl::FrameReplay& replay,
                                     const PixelQuerySpec& spec, const std::vector<PixelPair>& labelled,
-                                    int max_passes, int batch, double stop_accuracy, Rng& rng);
+                                    int max_passes, int batch, double stop_accuracy, Rng& rng,
+                                    const reward::QpaCropConfig* crops = nullptr);
 
 // The replay's model rewards from the ensemble mean (FrameReplay::relabel).
 void relabel_with_pixel_model(reward::PixelRewardModel& model, rl::FrameReplay& replay, int chunk = 64);

@@ -94,6 +94,11 @@ class FrameReplay {
 
   // `batch` samples with replacement. Throws std::logic_error when no complete episode has >= n_step steps.
   void sample(int batch, Rng& rng, FrameBatch& out) const;
+  // QPA's hybrid replay from pixels (docs/pixels.md): `uniform` rows as sample() draws them, then `recent` rows
+  // drawn the same way among the latest min(recent_episodes, sampleable) complete episodes only. With equal
+  // episode lengths (DMC) this is the state buffer's window [idx - n T, idx). Throws std::invalid_argument for a
+  // bad split or recent_episodes < 1, std::logic_error as sample().
+  void sample_hybrid(int uniform, int recent, int recent_episodes, Rng& rng, FrameBatch& out) const;
   // The samples at (episode position in episodes(), t) pairs, t in 1 .. T-n+1 of a complete episode.
   void gather(const std::vector<std::pair<size_t, int>>& at, FrameBatch& out) const;
   // Writes the stack ending at entry j of episode position e (k * frame_bytes() bytes) to `out`.
@@ -132,6 +137,11 @@ class FrameReplay {
   static constexpr size_t kEpisodesPerFramesFile = 8;
 
  private:
+  // Positions of the complete episodes with >= n_step steps, oldest first (std::logic_error when none).
+  std::vector<size_t> sampleable_episodes() const;
+  // `count` (episode, t) draws: an episode uniform among from[first ..], then t ~ U{1 .. T - n + 1}.
+  void draw(const std::vector<size_t>& from, size_t first, int count, Rng& rng,
+            std::vector<std::pair<size_t, int>>& at) const;
   void evict();
   void check_sampleable(size_t e, int t) const;
   void fill_row(size_t e, int t, int row, FrameBatch& out) const;
