@@ -3,7 +3,13 @@
 // whose true reward is their brightness.
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <functional>
+#include <initializer_list>
 #include <vector>
 
 #include "surf/common/rng.h"
@@ -54,6 +60,36 @@ inline PixelSegmentPairs brightness_pairs(const PixelRewardConfig& c, int pairs,
     out.labels.push_back(sums[1] > sums[0] ? 1 : 0);
   }
   return out;
+}
+
+// Member m's gradients (already accumulated by one loss evaluation) against central differences of `loss` at the
+// largest entry of each parameter: the step in `steps` closest to the analytic value counts, within `relative`
+// of the larger magnitude plus 2e-4. `loss` must re-evaluate the member's loss (its gradient accumulation is
+// ignored: the gradients are copied first). Returns how many parameters were checked.
+inline int expect_member_gradients_match(PixelRewardModel& model, int m, const std::function<double()>& loss,
+                                         std::initializer_list<float> steps = {1e-3f}, double relative = 0.03) {
+  std::vector<nn::Matrix> grads;
+  for (nn::Parameter* p : model.parameters(m)) grads.push_back(p->grad());
+  int checked = 0;
+  for (nn::Parameter* p : model.parameters(m)) {
+    const nn::Matrix& grad = grads[checked++];
+    Eigen::Index r = 0, col = 0;
+    const double analytic = grad.cwiseAbs().maxCoeff(&r, &col) > 0 ? grad(r, col) : 0.0f;
+    double best = 1e300, numeric = 0.0;
+    for (float eps : steps) {
+      const float saved = p->value()(r, col);
+      p->mutable_value()(r, col) = saved + eps;
+      const double up = loss();
+      p->mutable_value()(r, col) = saved - eps;
+      const double down = loss();
+      p->mutable_value()(r, col) = saved;
+      const double n = (up - down) / (2 * eps);
+      if (std::abs(n - analytic) < best) best = std::abs(n - analytic), numeric = n;
+    }
+    EXPECT_LE(best, relative * std::max(std::abs(numeric), std::abs(analytic)) + 2e-4)
+        << p->name() << " [" << r << "," << col << "]: numeric " << numeric << ", analytic " << analytic;
+  }
+  return checked;
 }
 
 }  // namespace surf::reward::test

@@ -37,30 +37,11 @@ TEST(PixelQpaLossTest, GradientsMatchCentralDifferences) {
   const PixelRewardStats stats = pixel_qpa_member_loss(model, 0, pairs, crops, 3);
   EXPECT_GT(stats.loss, 0.0);
   for (nn::Parameter* p : model.parameters(1)) EXPECT_EQ(p->grad().cwiseAbs().maxCoeff(), 0.0f) << p->name();
-  std::vector<Matrix> grads;
-  for (nn::Parameter* p : model.parameters(0)) grads.push_back(p->grad());
-  int checked = 0;
-  for (nn::Parameter* p : model.parameters(0)) {
-    const Matrix& grad = grads[checked];
-    Eigen::Index r = 0, col = 0;
-    const float analytic = grad.cwiseAbs().maxCoeff(&r, &col) > 0 ? grad(r, col) : 0.0f;
-    // Several step sizes, the closest counts: a bias moves every ReLU of its unit, so a step can cross a kink
-    // (seen: 1e-3 off by 5 %, 3e-5 within 0.3 %); a wrong gradient disagrees at every size.
-    double best = 1e9, numeric = 0.0;
-    for (float eps : {1e-3f, 3e-4f, 1e-4f, 3e-5f}) {
-      const float saved = p->value()(r, col);
-      p->mutable_value()(r, col) = saved + eps;
-      const double up = pixel_qpa_member_loss(model, 0, pairs, crops, 3).loss;
-      p->mutable_value()(r, col) = saved - eps;
-      const double down = pixel_qpa_member_loss(model, 0, pairs, crops, 3).loss;
-      p->mutable_value()(r, col) = saved;
-      const double n = (up - down) / (2 * eps);
-      if (std::abs(n - analytic) < best) best = std::abs(n - analytic), numeric = n;
-    }
-    EXPECT_LE(best, 0.02 * std::max(std::abs(numeric), std::abs(double(analytic))) + 2e-4)
-        << p->name() << " [" << r << "," << col << "]: numeric " << numeric << ", analytic " << analytic;
-    ++checked;
-  }
+  const int checked = test::expect_member_gradients_match(
+      model, 0, [&] { return pixel_qpa_member_loss(model, 0, pairs, crops, 3).loss; },
+      // several steps, the closest counts: a bias moves every ReLU of its unit, so a step can cross a kink
+      // (seen: 1e-3 off by 5 %, 3e-5 within 0.3 %); a wrong gradient disagrees at every step
+      {1e-3f, 3e-4f, 1e-4f, 3e-5f}, 0.02);
   EXPECT_EQ(checked, 2 * 4 + 2 * 3);  // 4 convs and 3 Linears, weight and bias each
 }
 

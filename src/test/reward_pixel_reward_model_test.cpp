@@ -58,25 +58,8 @@ TEST(PixelRewardModelTest, GradientsMatchCentralDifferences) {
   for (nn::Parameter* p : model.parameters(1)) p->zero_grad();
   model.member_loss(0, pairs);
   for (nn::Parameter* p : model.parameters(1)) EXPECT_EQ(p->grad().cwiseAbs().maxCoeff(), 0.0f) << p->name();
-  // The gradients first: the loss evaluations below accumulate into them.
-  std::vector<Matrix> grads;
-  for (nn::Parameter* p : model.parameters(0)) grads.push_back(p->grad());
-  int checked = 0;
-  for (nn::Parameter* p : model.parameters(0)) {
-    const Matrix& grad = grads[checked];
-    Eigen::Index r = 0, col = 0;
-    const float analytic = grad.cwiseAbs().maxCoeff(&r, &col) > 0 ? grad(r, col) : 0.0f;
-    const float eps = 1e-3f, saved = p->value()(r, col);
-    p->mutable_value()(r, col) = saved + eps;
-    const double up = model.member_loss(0, pairs).loss;
-    p->mutable_value()(r, col) = saved - eps;
-    const double down = model.member_loss(0, pairs).loss;
-    p->mutable_value()(r, col) = saved;
-    const double numeric = (up - down) / (2 * eps);
-    EXPECT_NEAR(numeric, analytic, 0.03 * std::max(std::abs(numeric), std::abs(double(analytic))) + 2e-4)
-        << p->name() << " [" << r << "," << col << "]";
-    ++checked;
-  }
+  const int checked =
+      test::expect_member_gradients_match(model, 0, [&] { return model.member_loss(0, pairs).loss; });
   EXPECT_EQ(checked, 2 * 4 + 2 * 3);  // 4 convs and 3 Linears, weight and bias each
 }
 

@@ -58,23 +58,8 @@ TEST(PixelSurfLossTest, GradientsMatchCentralDifferences) {
   EXPECT_GT(stats.unlabelled_loss, 0.0);
   EXPECT_NEAR(stats.loss, stats.labelled_loss + 0.7 * stats.unlabelled_loss, 1e-12);
   for (nn::Parameter* p : model.parameters(1)) EXPECT_EQ(p->grad().cwiseAbs().maxCoeff(), 0.0f) << p->name();
-  const std::vector<Matrix> grads = gradients(model, 0);
-  int checked = 0;
-  for (nn::Parameter* p : model.parameters(0)) {
-    const Matrix& grad = grads[checked];
-    Eigen::Index r = 0, col = 0;
-    const float analytic = grad.cwiseAbs().maxCoeff(&r, &col) > 0 ? grad(r, col) : 0.0f;
-    const float eps = 1e-3f, saved = p->value()(r, col);
-    p->mutable_value()(r, col) = saved + eps;
-    const double up = pixel_surf_member_loss(model, 0, batch, config).loss;
-    p->mutable_value()(r, col) = saved - eps;
-    const double down = pixel_surf_member_loss(model, 0, batch, config).loss;
-    p->mutable_value()(r, col) = saved;
-    const double numeric = (up - down) / (2 * eps);
-    EXPECT_NEAR(numeric, analytic, 0.03 * std::max(std::abs(numeric), std::abs(double(analytic))) + 2e-4)
-        << p->name() << " [" << r << "," << col << "]";
-    ++checked;
-  }
+  const int checked = test::expect_member_gradients_match(
+      model, 0, [&] { return pixel_surf_member_loss(model, 0, batch, config).loss; });
   EXPECT_EQ(checked, 2 * 4 + 2 * 3);  // 4 convs and 3 Linears, weight and bias each
 }
 
