@@ -24,12 +24,8 @@ namespace fs = std::filesystem;
 ExperimentConfig tiny_config(const std::string& method = "pebble") {
   return load_experiment_config(
       SURF_CONFIG_DEFAULT, "smoke",
-      {"method=" + method, "observation=pixels", "precision=fp32", "task=walker-walk", "steps=700",
-       "schedule.seed_steps=500", "schedule.unsup_steps=0", "schedule.eval_every=500", "schedule.eval_episodes=1",
-       "schedule.checkpoint_every=0", "feedback.budget=20", "feedback.per_round=10", "feedback.interval=100",
-       "feedback.segment=20", "pixels.size=32", "pixels.filters=8", "pixels.feature_dim=8", "pixels.hidden=32",
-       "pixels.batch=16", "pixels.shift_pad=2", "pixels.replay_capacity=2000", "reward.hidden=[16,16]",
-       "reward.pebble_epochs=3", "reward.ensemble=2", "reward.surf_update=2", "surf.unlabelled_ratio=2"});
+      test::tiny_pixel_preference_overrides(method, 700, 0, {"reward.pebble_epochs=3", "reward.ensemble=2",
+                                                             "reward.surf_update=2", "surf.unlabelled_ratio=2"}));
 }
 
 struct RunResult {

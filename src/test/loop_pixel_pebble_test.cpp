@@ -30,14 +30,9 @@ namespace fs = std::filesystem;
 
 // 32x32 frames, tiny networks; the first round at step 500 (the first episode has ended), the second at 600.
 ExperimentConfig tiny_pebble_config(int64_t checkpoint_every) {
-  return load_experiment_config(
-      SURF_CONFIG_DEFAULT, "smoke",
-      {"method=pebble", "observation=pixels", "precision=fp32", "task=walker-walk", "steps=700",
-       "schedule.seed_steps=500", "schedule.unsup_steps=0", "schedule.eval_every=500", "schedule.eval_episodes=1",
-       "schedule.checkpoint_every=" + std::to_string(checkpoint_every), "feedback.budget=20",
-       "feedback.per_round=10", "feedback.interval=100", "feedback.segment=20", "pixels.size=32",
-       "pixels.filters=8", "pixels.feature_dim=8", "pixels.hidden=32", "pixels.batch=16", "pixels.shift_pad=2",
-       "pixels.replay_capacity=2000", "reward.hidden=[16,16]", "reward.pebble_epochs=3", "reward.ensemble=2"});
+  return load_experiment_config(SURF_CONFIG_DEFAULT, "smoke",
+                                test::tiny_pixel_preference_overrides(
+                                    "pebble", 700, checkpoint_every, {"reward.pebble_epochs=3", "reward.ensemble=2"}));
 }
 
 TEST(PixelPebbleTest, RoundsOnScheduleAndTheAgentLearnsFromTheModelReward) {

@@ -22,20 +22,11 @@ using test::run_whole_and_resumed;
 
 std::string fresh_folder(const std::string& name) { return test::fresh_folder("surf_pixel_qpa_test_", name); }
 
-// loop_pixel_pebble_test's tiny run (32x32 frames; sessions at steps 500 and 600) with method qpa.
-std::vector<std::string> tiny_overrides(const std::string& method, int64_t checkpoint_every = 0) {
-  return {"method=" + method, "observation=pixels", "precision=fp32", "task=walker-walk", "steps=700",
-          "schedule.seed_steps=500", "schedule.unsup_steps=0", "schedule.eval_every=500", "schedule.eval_episodes=1",
-          "schedule.checkpoint_every=" + std::to_string(checkpoint_every), "feedback.budget=20",
-          "feedback.per_round=10", "feedback.interval=100", "feedback.segment=20", "pixels.size=32",
-          "pixels.filters=8", "pixels.feature_dim=8", "pixels.hidden=32", "pixels.batch=16", "pixels.shift_pad=2",
-          "pixels.replay_capacity=2000", "reward.hidden=[16,16]", "reward.pebble_epochs=3"};
-}
-
+// loop_pixel_pebble_test's tiny run (32x32 frames; sessions at steps 500 and 600) with `method`.
 ExperimentConfig tiny(const std::string& method, std::vector<std::string> extra = {}, int64_t checkpoint_every = 0) {
-  std::vector<std::string> o = tiny_overrides(method, checkpoint_every);
-  o.insert(o.end(), extra.begin(), extra.end());
-  return load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", o);
+  extra.insert(extra.begin(), "reward.pebble_epochs=3");
+  return load_experiment_config(SURF_CONFIG_DEFAULT, "smoke",
+                                test::tiny_pixel_preference_overrides(method, 700, checkpoint_every, extra));
 }
 
 void run_into(const ExperimentConfig& config, const std::string& folder) {

@@ -37,16 +37,11 @@ std::vector<std::string> fields(const std::string& row) {
 
 // 32x32 frames, tiny networks; sessions at steps 500 and 600 (10 queries each), segments of 20 + 2 x 2 steps.
 ExperimentConfig tiny_surf_config(int64_t steps, int64_t checkpoint_every, std::vector<std::string> extra = {}) {
-  std::vector<std::string> overrides = {
-       "method=surf", "observation=pixels", "precision=fp32", "task=walker-walk", "steps=" + std::to_string(steps),
-       "schedule.seed_steps=500", "schedule.unsup_steps=0", "schedule.eval_every=500", "schedule.eval_episodes=1",
-       "schedule.checkpoint_every=" + std::to_string(checkpoint_every), "feedback.budget=20",
-       "feedback.per_round=10", "feedback.interval=100", "feedback.segment=20", "pixels.size=32",
-       "pixels.filters=8", "pixels.feature_dim=8", "pixels.hidden=32", "pixels.batch=16", "pixels.shift_pad=2",
-       "pixels.replay_capacity=2000", "reward.hidden=[16,16]", "reward.ensemble=2", "reward.batch=8",
-       "reward.surf_update=2", "surf.unlabelled_ratio=2", "surf.threshold=0.6"};
-  overrides.insert(overrides.end(), extra.begin(), extra.end());
-  return load_experiment_config(SURF_CONFIG_DEFAULT, "smoke", overrides);
+  std::vector<std::string> specific = {"reward.ensemble=2", "reward.batch=8", "reward.surf_update=2",
+                                       "surf.unlabelled_ratio=2", "surf.threshold=0.6"};
+  specific.insert(specific.end(), extra.begin(), extra.end());
+  return load_experiment_config(SURF_CONFIG_DEFAULT, "smoke",
+                                test::tiny_pixel_preference_overrides("surf", steps, checkpoint_every, specific));
 }
 
 TEST(PixelSurfTest, SettingsComeFromTheObservationSectionAndOthersAreRefused) {

@@ -87,4 +87,21 @@ inline void expect_same_run(const std::string& a, const std::string& b, const st
   for (const auto& csv : csvs) EXPECT_EQ(rows_without_times(a + "/" + csv), rows_without_times(b + "/" + csv)) << csv;
 }
 
+// The tiny pixel preference run of the loop_pixel_* tests: walker-walk at 32x32 frames with tiny networks,
+// `steps` agent steps, the first session at step 500 (the first episode has ended) and one every 100 steps after,
+// 10 queries each up to 20, segments of 20 steps; then `extra` (later keys win).
+inline std::vector<std::string> tiny_pixel_preference_overrides(const std::string& method, int64_t steps,
+                                                                int64_t checkpoint_every,
+                                                                const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> o = {
+      "method=" + method, "observation=pixels", "precision=fp32", "task=walker-walk", "steps=" + std::to_string(steps),
+      "schedule.seed_steps=500", "schedule.unsup_steps=0", "schedule.eval_every=500", "schedule.eval_episodes=1",
+      "schedule.checkpoint_every=" + std::to_string(checkpoint_every), "feedback.budget=20", "feedback.per_round=10",
+      "feedback.interval=100", "feedback.segment=20", "pixels.size=32", "pixels.filters=8", "pixels.feature_dim=8",
+      "pixels.hidden=32", "pixels.batch=16", "pixels.shift_pad=2", "pixels.replay_capacity=2000",
+      "reward.hidden=[16,16]"};
+  o.insert(o.end(), extra.begin(), extra.end());
+  return o;
+}
+
 }  // namespace surf::test
