@@ -140,6 +140,9 @@ def main():
     parser.add_argument("--population-std", action="store_true",
                         help="std over seeds divided by n (the reference's), not n-1")
     parser.add_argument("--json", help="write the figures as a JSON list of {name, value, unit}")
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="runs at once (scripts/multiseed --jobs; default 1). Their wall times are then "
+                        "shared-machine figures")
     parser.add_argument("--report-only", action="store_true", help="do not run, only summarise existing runs")
     parser.add_argument("--score-episodes", help="episode store on which every final reward model is scored "
                         "(default for walker-walk: results/label_efficiency/walker_walk_episodes.ckpt.heldout if it "
@@ -155,7 +158,7 @@ def main():
     if not args.report_only:
         cmd = [os.path.join(ROOT, "scripts", "multiseed"), "--out", args.out, "--methods", args.methods,
                "--seeds", args.seeds, "--table-steps", ",".join(map(str, args.steps)), "--task", args.task,
-               "--preset", args.preset] + protocol.get("options", []) + passthrough
+               "--preset", args.preset, "--jobs", str(args.jobs)] + protocol.get("options", []) + passthrough
         print("+ " + " ".join(cmd), flush=True)
         status = subprocess.call(cmd)
         if status != 0:

@@ -18,6 +18,10 @@ CASES = [
     ("test_help", ["scripts/test", "--help"], "usage: scripts/test"),
     ("run_print_config", ["scripts/run", "--print-config", "--preset", "smoke"], "surf_update: 20"),
     ("multiseed_help", ["scripts/multiseed", "--help"], "usage"),
+    # Two short runs at once (--jobs): both must finish; their folders are removed again.
+    ("multiseed_jobs", ["bash", "-c", "d=$(mktemp -d) && scripts/multiseed --out $d --methods sac,pebble --seeds 1 "
+                        "--jobs 2 --preset smoke --set steps=1200 && ls $d/sac-s1/eval.csv $d/pebble-s1/eval.csv && "
+                        "rm -rf $d"], "pebble seed 1 finished"),
     ("bench_list", ["scripts/bench", "--help"], "Benchmarks"),
     ("bench_graph_help", ["scripts/bench", "graph", "--help"], "usage"),
     # roslaunch resolves $(find surf_agent) etc. to list the launch file's arguments: the bug of issue 22.
