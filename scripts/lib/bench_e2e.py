@@ -10,7 +10,8 @@ Runs go through scripts/multiseed into --out (default results/e2e); finished run
 campaign continues where it stopped (an interrupted run resumes from its last checkpoint, every 20k steps; "wall per run" is then the compute time). This takes hours per run on
 a 2-core machine: start it in the background, e.g.
     nohup scripts/bench e2e --json results/e2e/e2e.json > results/e2e.log 2>&1 &
---report-only summarises whatever runs exist without starting any.
+--report-only summarises whatever runs exist without starting any, with a table of the runs in progress (their
+last progress line: step, ETA, and whether the log is still being written).
 
 The report also scores each finished pebble / surf run's final reward model against the true reward
 (surf_score_reward, 5000 pairs of 50 steps): on the run's own last 100 training episodes (where its agent
@@ -21,8 +22,10 @@ import argparse
 import csv
 import json
 import os
+import re
 import subprocess
 import sys
+import time
 
 import numpy as np
 
@@ -124,6 +127,38 @@ def reward_model_report(args, records):
         records.append({"name": "reward_acc_own/%s" % method, "value": float(np.mean(values)), "unit": "fraction"})
 
 
+PROGRESS = re.compile(r"step (\d+)/(\d+) \(([\d.]+)%\).*\| ETA ([^|]+?) \|")
+
+
+def progress_report(args):
+    """Runs not finished yet: their last progress line (scripts/run's, with the run's ETA) and how old it is."""
+    lines = []
+    for method in args.methods.split(","):
+        for seed in args.seeds.split(","):
+            folder = os.path.join(args.out, "%s-s%s" % (method, seed))
+            log = os.path.join(folder, "run.log.tmp")  # multiseed renames it to run.log when the run ends
+            if not os.path.exists(log):
+                continue
+            last = None
+            with open(log, errors="replace") as f:
+                for line in f:
+                    m = PROGRESS.search(line)
+                    if m:
+                        last = m
+            age = time.time() - os.path.getmtime(log)
+            state = "running" if age < 600 else "stopped %.1f h ago" % (age / 3600)
+            if last:
+                lines.append("| %s s%s | %s / %s (%s %%) | %s | %s |" % (method, seed, last.group(1), last.group(2),
+                                                                        last.group(3), last.group(4).strip(), state))
+            else:
+                lines.append("| %s s%s | — | — | %s |" % (method, seed, state))
+    if lines:
+        print("\nruns in progress (their last progress line; the ETA counts the rounds to come, docs/loop.md):")
+        print("| run | step | ETA then | state |")
+        print("|---|---|---|---|")
+        print("\n".join(lines))
+
+
 def summarise(values, population):
     mean = float(np.mean(values))
     std = float(np.std(values, ddof=0 if population or len(values) < 2 else 1))
@@ -195,6 +230,7 @@ def main():
         print("\npublished at %dk (%s, re-runs of the official code, PPE NeurIPS 2025 Table 1, 5 seeds): " %
               (args.steps[-1] // 1000, "success %" if metric == "success" else "return") +
               ", ".join("%s %.0f ± %.0f" % (m, a, b) for m, (a, b) in reference.items()))
+    progress_report(args)
     reward_model_report(args, records)
     if args.json:
         with open(args.json, "w") as f:
