@@ -144,12 +144,17 @@ void Experiment::begin_episode(ExperimentObserver* observer) {
 }
 
 void Experiment::feedback_round(ExperimentObserver* observer, int queries) {
-  if (observer)
+  PreferenceLearner* in_process = in_process_learner();
+  if (observer) {
     learner_->set_progress_sink([observer](const LearnerProgress& p) { observer->on_learner_progress(p); });
+    if (in_process)
+      in_process->set_answers_sink([observer, this](const RoundAnswers& a) { observer->on_feedback_answers(step_, a); });
+  }
   const double start = now_seconds();
   const FeedbackRoundStats round = learner_->feedback_round(queries, recent_true_returns_);
   time_.feedback_rounds += now_seconds() - start;
   learner_->set_progress_sink(nullptr);
+  if (in_process) in_process->set_answers_sink(nullptr);
   refresh_behaviour();
   if (observer) observer->on_feedback_round(step_, round);
 }

@@ -99,6 +99,9 @@ FeedbackRoundStats PreferenceLearner::feedback_round(int max_queries, const std:
   p.asked = p.answered = queries.size();
   p.stage_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - teacher_start).count();
   report(p);
+  if (answers_sink_)
+    answers_sink_(RoundAnswers{rounds_, static_cast<uint64_t>(total_feedback_) + 1, &queries, &answers,
+                               config_.feedback.teacher, segment_});
   return complete_round(answers);
 }
 

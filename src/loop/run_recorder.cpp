@@ -80,6 +80,7 @@ void RunRecorder::open_new() {
   fs::create_directories(options_.folder);
   if (fs::exists(options_.folder + "/eval.csv"))
     throw std::runtime_error(str("results folder ", options_.folder, " already holds a run (eval.csv); choose another"));
+  if (options_.record_data) open_data_log();  // refuses a pixel run before anything is written
   {
     std::ofstream config(options_.folder + "/config.yaml");
     config << "# resolved configuration of this run\ncommit: " << options_.commit << "\n"
@@ -126,6 +127,7 @@ void RunRecorder::open_resumed() {
   feedback_.open(csv_path("feedback.csv"), std::ios::app);
   require(eval_.good() && train_.good() && feedback_.good(),
           str("cannot append to CSV files in ", options_.folder));
+  resume_data_log(note);
   // The ETA's round costs: the rounds before the resume, from their feedback.csv rows (reward_steps, the
   // feedback totals and seconds, the last column).
   {
@@ -175,6 +177,7 @@ void RunRecorder::on_feedback_round(int64_t step, const FeedbackRoundStats& r) {
             << r.update.unlabelled_loss << "," << r.update.confident_fraction << "," << r.model_accuracy_before << ","
             << r.model_accuracy_after << "," << r.seconds << "\n"
             << std::flush;
+  if (data_ && experiment_.in_process_learner()) log_model(uint32_t(r.round) + 1, uint32_t(r.round), step);
   eta_.add_round(r);
   outcome_.reward_training_seconds += round_training_seconds_;
   outcome_.teacher_seconds += round_teacher_seconds_;
@@ -317,6 +320,7 @@ void RunRecorder::checkpoint() {
   note << std::setprecision(17);
   for (std::ofstream* file : {&eval_, &train_, &feedback_}) file->flush();
   for (const char* name : kCsvFiles) note << name << " " << fs::file_size(csv_path(name)) << "\n";
+  if (data_) note << kDataLogNoteKey << " " << data_->flush() << "\n";
   note << "critic_loss " << critic_loss_ << "\nalpha " << alpha_ << "\n";
   experiment_.save_checkpoint(dir, note.str());
   std::ostream& out = options_.progress ? *options_.progress : std::cout;

@@ -29,8 +29,12 @@ learning_curve.png. Defaults come from launch/config/experiment.yaml.
   --commit HASH       recorded in config.yaml (scripts/run passes git's)
   --progress-every S  seconds between progress lines (default 10; 0 = none)
   --resume DIR        continue the run in DIR from DIR/checkpoint with DIR/config.yaml (no other options
-                      but --progress-every and --commit); the CSV files continue from the checkpoint's rows;
-                      a run whose checkpoint is at its last step is left as it is
+                      but --progress-every and --commit); the CSV files (and a data log) continue from the
+                      checkpoint's rows; a run whose checkpoint is at its last step is left as it is
+  --record-data       also write the run's data log into DIR/data/ (every transition, query, answer and
+                      reward-model version; export it with export_dataset --run DIR; state runs only);
+                      not a config setting: config.yaml is the same; a resume continues the log
+  --record-states     with --record-data: each transition's simulator state too (about 4x the size)
   --print-config      print the resolved configuration and exit
   -h, --help
 )";
@@ -98,7 +102,7 @@ int main(int argc, char** argv) {
   std::string preset, config_path = surf::default_experiment_config_path(), out, commit = "unknown";
   std::vector<std::string> overrides;
   double progress_every = 10.0;
-  bool print_config = false, other_options = false;
+  bool print_config = false, other_options = false, record_data = false, record_states = false;
   std::string resume;
   try {
     for (int i = 1; i < argc; ++i) {
@@ -136,6 +140,10 @@ int main(int argc, char** argv) {
         commit = value();
       } else if (arg == "--progress-every") {
         progress_every = std::stod(value());
+      } else if (arg == "--record-data") {
+        record_data = other_options = true;
+      } else if (arg == "--record-states") {
+        record_states = other_options = true;
       } else if (arg == "--print-config") {
         print_config = true;
       } else {
@@ -154,8 +162,11 @@ int main(int argc, char** argv) {
       std::cout << config.to_yaml();
       return 0;
     }
+    if (record_states && !record_data) throw std::invalid_argument("--record-states needs --record-data");
     surf::Experiment experiment(config);
     surf::RunRecorderOptions options;
+    options.record_data = record_data;
+    options.record_states = record_states;
     options.folder = out.empty() ? surf::default_run_folder(config) : out;
     options.commit = commit;
     options.progress_every_s = progress_every;

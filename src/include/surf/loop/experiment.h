@@ -78,6 +78,9 @@ class ExperimentObserver {
   virtual void on_episode(const EpisodeSummary&) {}
   virtual void on_evaluation(const EvaluationSummary&) {}
   virtual void on_feedback_round(int64_t /*step*/, const FeedbackRoundStats&) {}
+  // An in-process round's queries and answers, asked at `step`, before its reward training (the round's
+  // on_feedback_round follows). Not called for a learner in another process, nor in pixel runs.
+  virtual void on_feedback_answers(int64_t /*step*/, const RoundAnswers&) {}
   // Inside a feedback round: the teacher's answers coming in, the reward model's training steps (often; throttle).
   virtual void on_learner_progress(const LearnerProgress&) {}
   virtual void on_step(int64_t /*step*/, const rl::SacUpdateStats* /*update, null when none*/) {}

@@ -4,8 +4,10 @@
 
 #include <chrono>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "surf/common/rng.h"
 #include "surf/common/segment_geometry.h"
@@ -23,6 +25,18 @@
 
 namespace surf {
 
+// One in-process feedback round's queries and the scripted teacher's answers, as the round reports them (before
+// the reward model trains on them): what a data log keeps of a round.
+struct RoundAnswers {
+  int round = 0;               // 0-based
+  uint64_t first_query_id = 1; // query i has id first_query_id + i: 1 + the queries asked before (a resume agrees)
+  const reward::SegmentPairs* queries = nullptr;  // with their origins (episode number + start step)
+  const std::vector<teacher::Preference>* answers = nullptr;  // one per query, same order
+  std::string teacher;         // the B-Pref teacher's name (config.feedback.teacher)
+  SegmentGeometry segment;     // the stored segments' length and judged window
+};
+using RoundAnswersSink = std::function<void(const RoundAnswers&)>;
+
 class PreferenceLearner : public RewardLearning {
  public:
   // method "pebble" (segments of `segment` steps, epochs with early stop) or "surf" (segments of
@@ -37,6 +51,9 @@ class PreferenceLearner : public RewardLearning {
   // One feedback round in process (spec §1, §3, §4): begin_round, the scripted teacher of the config (thresholds
   // from `recent_true_returns`, draws from teacher_round_seed(config.seed, round)), complete_round.
   FeedbackRoundStats feedback_round(int max_queries, const std::deque<double>& recent_true_returns) override;
+  // Where feedback_round reports its queries and answers (null: nowhere). Reporting draws nothing and changes
+  // nothing in the round.
+  void set_answers_sink(RoundAnswersSink sink) { answers_sink_ = std::move(sink); }
 
   // The two halves of a round, for a teacher elsewhere. begin_round samples at most `max_queries` queries
   // (uniformly at the first round, the configured scheme afterwards) and keeps them open; complete_round
@@ -95,6 +112,7 @@ class PreferenceLearner : public RewardLearning {
   reward::SegmentPairs open_queries_;
   std::chrono::steady_clock::time_point round_start_;
   nn::Matrix step_features_;
+  RoundAnswersSink answers_sink_;
 };
 
 }  // namespace surf

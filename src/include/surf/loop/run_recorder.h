@@ -4,9 +4,12 @@
 
 #include <fstream>
 #include <iosfwd>
+#include <map>
+#include <memory>
 #include <string>
 
 #include "surf/loop/experiment.h"
+#include "surf/loop/run_data_log.h"
 #include "surf/loop/run_eta.h"
 #include "surf/loop/run_summary.h"
 
@@ -21,6 +24,11 @@ struct RunRecorderOptions {
   // the CSV files are cut back to their length at that checkpoint (rows written after it are redone) and
   // appended to.
   bool resume = false;
+  // Also write the run's data log into <folder>/data/ (surf/loop/run_data_log.h: transitions, queries,
+  // answers, reward-model versions; what export_dataset needs). State runs with the learner in process only.
+  // A resume continues the log when the run began with one (this flag is then taken from the checkpoint).
+  bool record_data = false;
+  bool record_states = false;  // with record_data: each transition's simulator state before the step too
 };
 
 class RunRecorder : public ExperimentObserver {
@@ -34,6 +42,9 @@ class RunRecorder : public ExperimentObserver {
   void on_episode(const EpisodeSummary& e) override;
   void on_evaluation(const EvaluationSummary& e) override;
   void on_feedback_round(int64_t step, const FeedbackRoundStats& r) override;
+  void on_feedback_answers(int64_t step, const RoundAnswers& a) override;
+  void on_transition(const TransitionRecord& t) override;
+  bool wants_sim_states() const override;
   void on_step(int64_t step, const rl::SacUpdateStats* update) override;
   // A line at most every progress_every_s while a round waits for its teacher or trains the reward model.
   void on_learner_progress(const LearnerProgress& p) override;
@@ -54,11 +65,16 @@ class RunRecorder : public ExperimentObserver {
   void progress_line();
   void open_new();
   void open_resumed();
+  // The data log's parts (run_recorder_data.cpp): a new log, or the one of the run being resumed.
+  void open_data_log();
+  void resume_data_log(const std::map<std::string, std::string>& note);
+  void log_model(uint32_t version, uint32_t round, int64_t step);
   std::string csv_path(const char* name) const { return options_.folder + "/" + name; }
 
   Experiment& experiment_;
   RunRecorderOptions options_;
   std::ofstream eval_, train_, feedback_;
+  std::unique_ptr<RunDataLogWriter> data_;  // null unless record_data
   double last_progress_ = -1e9;
   RunEta eta_;
   RunOutcome outcome_;                 // evaluations, feedback and time split, for the summary
