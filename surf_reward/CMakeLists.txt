@@ -1,10 +1,11 @@
 cmake_minimum_required(VERSION 3.10)
 project(surf_reward)
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs surf_msgs surf_core)
+# surf_sim: its header-only SimState conversion (run_data_folder.cpp).
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs surf_msgs surf_core surf_sim)
 find_package(Eigen3 REQUIRED NO_MODULE)
 catkin_package(INCLUDE_DIRS include LIBRARIES surf_reward_conversion
-               CATKIN_DEPENDS roscpp rosbag std_msgs surf_msgs surf_core)
+               CATKIN_DEPENDS roscpp rosbag std_msgs surf_msgs surf_core surf_sim)
 
 # surf_core data <-> surf_msgs (queries, labels, transitions, reward-model snapshots); used by agent_node too.
 add_library(surf_reward_conversion src/message_conversion.cpp src/coverage_model_conversion.cpp)

@@ -12,5 +12,6 @@
   <depend>rosbag</depend>
   <depend>std_msgs</depend>
   <depend>surf_core</depend>
+  <depend>surf_sim</depend>
   <test_depend>rostest</test_depend>
 </package>

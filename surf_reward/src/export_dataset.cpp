@@ -9,6 +9,7 @@
 
 #include "bag_dataset.h"
 #include "dataset_h5.h"
+#include "run_data_folder.h"
 
 namespace {
 
@@ -20,7 +21,9 @@ constexpr const char* kUsage =
     "  --bag FILE   a bag of a run (/surf/config, /surf/queries, /surf/labels, /surf/transitions,\n"
     "               /surf/reward_model); several bags of one task are combined (runs told apart by their\n"
     "               /surf/config)\n"
-    "  --run DIR    a run folder: its DIR/run.bag (the split graph's and experiment_driver's recording)\n"
+    "  --run DIR    a run folder: its DIR/run.bag (the split graph's and experiment_driver's recording), or\n"
+    "               without a bag its data log DIR/data/ (an in-process run of surf_run --record-data;\n"
+    "               label and model times are 0 there)\n"
     "  --out FILE   the HDF5 file to write (must not exist; written to a temporary file, then renamed)\n"
     "  --states     also write every step's simulator state (when the transitions carry one)\n"
     "  --quiet      no progress lines on stderr\n"
@@ -63,7 +66,8 @@ Arguments parse_arguments(int argc, char** argv) {
   return a;
 }
 
-// The bags of a run folder: run.bag, or the pieces of a split recording (run_*.bag).
+// The bags of a run folder: run.bag, or the pieces of a split recording (run_*.bag); none when the folder has
+// an in-process data log instead.
 std::vector<std::string> bags_of_run(const std::string& dir) {
   if (!fs::is_directory(dir)) throw std::runtime_error("--run " + dir + ": no such folder");
   std::vector<std::string> bags;
@@ -73,12 +77,12 @@ std::vector<std::string> bags_of_run(const std::string& dir) {
       bags.push_back(entry.path().string());
   }
   std::sort(bags.begin(), bags.end());
-  if (bags.empty())
+  if (bags.empty() && !surf_reward::has_run_data_log(dir))
     throw std::runtime_error(
         "--run " + dir +
-        ": no run.bag (an in-process scripts/run folder keeps only its last 100 episodes and labelled pairs "
-        "in checkpoint/, without query ids, teachers or times; export_dataset reads runs recorded through ROS: "
-        "roslaunch launch/experiment.launch, graph:=true or false)");
+        ": no run.bag and no data/run.log (an in-process run records its data only with scripts/run "
+        "--record-data; its checkpoint/ keeps only the last 100 episodes and the labelled pairs, without "
+        "query ids; or record the run through ROS: roslaunch launch/experiment.launch)");
   return bags;
 }
 
@@ -103,15 +107,16 @@ int main(int argc, char** argv) {
     read_options.tool = "export_dataset";
     read_options.keep_states = args.states;
     read_options.read_reward_models = true;
-    const RecordedRuns runs = read_recorded_runs(bags, read_options);
+    const RecordedRuns runs =
+        bags.empty() ? read_run_data_folder(args.run, read_options) : read_recorded_runs(bags, read_options);
     DatasetExportOptions options;
     options.states = args.states;
     options.progress = !args.quiet;
     const DatasetExportSummary s = write_dataset_h5(runs, args.out, options);
     std::printf(
-        "exported %zu bag(s), %d run(s): %d episodes (%lld steps; %d incomplete dropped), %d queries, %d labels, "
+        "exported %d %s(s), %d run(s): %d episodes (%lld steps; %d incomplete dropped), %d queries, %d labels, "
         "%d reward-model versions -> %s (%.1f MB)\n",
-        bags.size(), s.runs, s.episodes, static_cast<long long>(s.steps), s.incomplete_episodes, s.queries,
+        runs.sources, runs.source_kind.c_str(), s.runs, s.episodes, static_cast<long long>(s.steps), s.incomplete_episodes, s.queries,
         s.labels, s.reward_models, args.out.c_str(), double(fs::file_size(args.out)) / 1e6);
     if (args.states && s.episodes_without_states > 0)
       std::printf("  %d episode(s) without simulator states (their transitions carried none)\n",

@@ -10,18 +10,21 @@
 
 #include "bag_dataset.h"
 #include "dataset_h5.h"
+#include "run_data_folder.h"
 #include "offline_trainer.h"
 
 namespace {
 
 constexpr const char* kUsage =
-    "usage: train_offline --bag FILE [--bag FILE ...] | --dataset FILE.h5  --method surf|pebble|supervised|qpa\n"
+    "usage: train_offline --bag FILE [--bag FILE ...] | --dataset FILE.h5 | --run DIR\n"
+    "                     --method surf|pebble|supervised|qpa\n"
     "                     --out DIR\n"
     "                     [--folds K] [--seed N] [--precision auto|fp32|bf16] [--set key=value ...]\n"
     "                     [--agreement-pairs N] [--quiet] [--help]\n"
     "  --bag FILE        a bag of a run (/surf/config, /surf/queries, /surf/labels, /surf/transitions);\n"
     "                    several bags of one task are combined\n"
     "  --dataset FILE    instead of bags: an HDF5 file written by export_dataset (docs/datasets.md)\n"
+    "  --run DIR         instead of bags: the data log DIR/data/ of an in-process run (surf_run --record-data)\n"
     "  --method M        surf (SSL + TDA as configured), pebble (epochs, early stop),\n"
     "                    supervised (labels only, judged window, SURF's step schedule),\n"
     "                    qpa (QPA's crops and schedule, ensemble 1; the shipped qpa preset on other runs)\n"
@@ -39,7 +42,7 @@ struct UsageError : std::runtime_error {
 
 struct Arguments {
   std::vector<std::string> bags, overrides;
-  std::string method, out, precision, dataset;
+  std::string method, out, precision, dataset, run;
   std::optional<uint64_t> seed;
   int folds = 5, agreement_pairs = 1000;
   bool quiet = false, help = false;
@@ -71,6 +74,8 @@ Arguments parse_arguments(int argc, char** argv) {
       a.bags.push_back(value);
     else if (flag == "--dataset")
       a.dataset = value;
+    else if (flag == "--run")
+      a.run = value;
     else if (flag == "--method")
       a.method = value;
     else if (flag == "--out")
@@ -89,8 +94,9 @@ Arguments parse_arguments(int argc, char** argv) {
       throw UsageError("unknown option " + flag);
   }
   if (a.help) return a;
-  if (a.bags.empty() && a.dataset.empty()) throw UsageError("at least one --bag is required (or a --dataset)");
-  if (!a.bags.empty() && !a.dataset.empty()) throw UsageError("give --bag or --dataset, not both");
+  const int sources = int(!a.bags.empty()) + int(!a.dataset.empty()) + int(!a.run.empty());
+  if (sources == 0) throw UsageError("at least one --bag is required (or a --dataset, or a --run)");
+  if (sources > 1) throw UsageError("give one of --bag, --dataset and --run, not both");
   if (a.method.empty()) throw UsageError("--method is required");
   if (a.out.empty()) throw UsageError("--out is required");
   if (a.folds == 1) throw UsageError("--folds must be 0 (none) or >= 2");
@@ -117,9 +123,9 @@ int main(int argc, char** argv) {
   }
   try {
     OfflineTrainer::check_output_folder(args.out);
-    const BagDataset data = args.dataset.empty()
-                                ? BagDataset::read(args.bags, BagDatasetOptions{!args.quiet, 2.0})
-                                : BagDataset::from_runs(read_dataset_h5(args.dataset));
+    const BagDataset data = !args.dataset.empty() ? BagDataset::from_runs(read_dataset_h5(args.dataset))
+                            : !args.run.empty()   ? BagDataset::from_runs(read_run_data_folder(args.run))
+                                                  : BagDataset::read(args.bags, BagDatasetOptions{!args.quiet, 2.0});
     std::printf("%s", data.summary().c_str());
     surf::ExperimentConfig config;
     try {
@@ -132,7 +138,10 @@ int main(int argc, char** argv) {
                 config.to_yaml().c_str());
     OfflineTrainer trainer(data, config, options);
     const OfflineReport report = trainer.run();
-    trainer.write(args.out, report, args.dataset.empty() ? args.bags : std::vector<std::string>{args.dataset});
+    const std::vector<std::string> sources = !args.dataset.empty() ? std::vector<std::string>{args.dataset}
+                                             : !args.run.empty()   ? std::vector<std::string>{args.run}
+                                                                   : args.bags;
+    trainer.write(args.out, report, sources);
     std::printf(
         "held-out label accuracy %.3f +- %.3f (%zu folds); agreement with true returns %.3f (%d pairs); "
         "%.1f s; wrote %s\n",
