@@ -19,4 +19,13 @@ if(CATKIN_ENABLE_TESTING)
     SURF_DATASET_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
   target_link_libraries(surf_reward_dataset_h5_test surf_reward_offline_fixture gtest_main)
   add_dependencies(surf_reward_dataset_h5_test export_dataset train_offline)
+
+  # An in-process run's data log (surf_run --record-data) exported and trained from; no master.
+  catkin_add_gtest(surf_reward_run_data_folder_test test/run_data_folder_test.cpp)
+  target_compile_options(surf_reward_run_data_folder_test PRIVATE -Wall -Wextra)
+  target_compile_definitions(surf_reward_run_data_folder_test PRIVATE
+    EXPORT_DATASET_BIN="$<TARGET_FILE:export_dataset>"
+    TRAIN_OFFLINE_BIN="$<TARGET_FILE:train_offline>")
+  target_link_libraries(surf_reward_run_data_folder_test surf_reward_offline_fixture gtest_main)
+  add_dependencies(surf_reward_run_data_folder_test export_dataset train_offline)
 endif()

@@ -27,20 +27,6 @@ namespace {
 namespace fs = std::filesystem;
 using surf::teacher::Preference;
 
-std::string file_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// Runs a command; returns its exit code and puts stdout + stderr in `output`.
-int run(const std::string& command, std::string& output, const std::string& log) {
-  const int status = std::system((command + " > " + log + " 2>&1").c_str());
-  output = file_text(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 class DatasetH5 : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {

@@ -4,9 +4,13 @@
 #include <std_msgs/String.h>
 #include <surf_msgs/QueryRound.h>
 #include <surf_msgs/segment_geometry.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <map>
 
 #include "bag_dataset.h"
@@ -119,6 +123,19 @@ std::string scratch_folder(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();
+}
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+int run(const std::string& command, std::string& output, const std::string& log) {
+  const int status = std::system((command + " > " + log + " 2>&1").c_str());
+  output = file_text(log);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 }  // namespace surf_reward::test

@@ -49,4 +49,9 @@ void write_bag(const std::string& path, const Fixture& fixture, const BagContent
 // A per-test scratch folder under /tmp (created empty).
 std::string scratch_folder(const std::string& name);
 
+// A file's bytes ("" if missing).
+std::string file_text(const std::string& path);
+// Runs a shell command; returns its exit code and puts stdout + stderr (through the file `log`) in `output`.
+int run(const std::string& command, std::string& output, const std::string& log);
+
 }  // namespace surf_reward::test
