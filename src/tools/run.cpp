@@ -34,7 +34,7 @@ learning_curve.png. Defaults come from launch/config/experiment.yaml.
   --record-data       also write the run's data log into DIR/data/ (every transition, query, answer and
                       reward-model version; export it with export_dataset --run DIR; state runs only);
                       not a config setting: config.yaml is the same; a resume continues the log
-  --record-states     with --record-data: each transition's simulator state too (about 4x the size)
+  --record-states     with --record-data: each transition's simulator state too (about 5x the size)
   --print-config      print the resolved configuration and exit
   -h, --help
 )";
