@@ -20,14 +20,16 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(surf_integration_sim_matches_core_test ${catkin_EXPORTED_TARGETS})
 
   # Smoke runs through the split graph: bag contents and determinism against surf_run (one binary, three launches).
-  add_executable(surf_integration_graph_run_test EXCLUDE_FROM_ALL src/graph_run_test.cpp)
+  # graph_export_check.cpp reads the exports with surf_reward's dataset reader (surf_reward_offline).
+  add_executable(surf_integration_graph_run_test EXCLUDE_FROM_ALL src/graph_run_test.cpp src/graph_export_check.cpp)
   target_compile_options(surf_integration_graph_run_test PRIVATE -Wall -Wextra)
   target_compile_definitions(surf_integration_graph_run_test PRIVATE SURF_RUN_EXE="$<TARGET_FILE:surf_run>"
-                             TRAIN_OFFLINE_EXE="$<TARGET_FILE:train_offline>")
+                             TRAIN_OFFLINE_EXE="$<TARGET_FILE:train_offline>"
+                             EXPORT_DATASET_EXE="$<TARGET_FILE:export_dataset>")
   target_include_directories(surf_integration_graph_run_test PRIVATE ${catkin_INCLUDE_DIRS} ${GTEST_INCLUDE_DIRS})
-  target_link_libraries(surf_integration_graph_run_test ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
+  target_link_libraries(surf_integration_graph_run_test surf_reward_offline ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
   add_dependencies(surf_integration_graph_run_test ${catkin_EXPORTED_TARGETS} surf_run agent_node reward_node sim_node
-                   scripted_teacher_node train_offline)
+                   scripted_teacher_node train_offline export_dataset)
   add_dependencies(tests surf_integration_graph_run_test)
   # A recorded run replayed into a live reward_node (rosbag play, launch/replay.launch).
   add_rostest_gtest(surf_integration_replay_test launch/graph_replay.test src/replay_test.cpp)

@@ -148,7 +148,8 @@ void Experiment::feedback_round(ExperimentObserver* observer, int queries) {
   if (observer) {
     learner_->set_progress_sink([observer](const LearnerProgress& p) { observer->on_learner_progress(p); });
     if (in_process)
-      in_process->set_answers_sink([observer, this](const RoundAnswers& a) { observer->on_feedback_answers(step_, a); });
+      in_process->set_answers_sink(
+          [observer, this](const RoundAnswers& a) { observer->on_feedback_answers(step_, a); });
   }
   const double start = now_seconds();
   const FeedbackRoundStats round = learner_->feedback_round(queries, recent_true_returns_);

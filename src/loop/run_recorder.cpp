@@ -100,6 +100,7 @@ void RunRecorder::open_resumed() {
   require(fs::exists(options_.folder + "/config.yaml"),
           str("cannot resume ", options_.folder, ": no config.yaml (not a run folder)"));
   const auto note = parse_note(experiment_.checkpoint_note());
+  resume_data_log(note);  // first: a refused log leaves the CSV files as they are
   for (size_t f = 0; f < std::size(kCsvFiles); ++f) {
     const char* name = kCsvFiles[f];
     const std::string path = csv_path(name);
@@ -127,7 +128,6 @@ void RunRecorder::open_resumed() {
   feedback_.open(csv_path("feedback.csv"), std::ios::app);
   require(eval_.good() && train_.good() && feedback_.good(),
           str("cannot append to CSV files in ", options_.folder));
-  resume_data_log(note);
   // The ETA's round costs: the rounds before the resume, from their feedback.csv rows (reward_steps, the
   // feedback totals and seconds, the last column).
   {

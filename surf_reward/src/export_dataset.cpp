@@ -1,4 +1,5 @@
-// export_dataset: the episodes, queries, labels and reward-model versions of recorded runs (their bags) as one
+// export_dataset: the episodes, queries, labels and reward-model versions of recorded runs (their bags, or an
+// in-process run's data log) as one
 // HDF5 file readable without ROS (docs/datasets.md). Exit codes: 0 done, 1 error (data, writing), 2 bad usage.
 #include <algorithm>
 #include <cstdio>
@@ -116,8 +117,9 @@ int main(int argc, char** argv) {
     std::printf(
         "exported %d %s(s), %d run(s): %d episodes (%lld steps; %d incomplete dropped), %d queries, %d labels, "
         "%d reward-model versions -> %s (%.1f MB)\n",
-        runs.sources, runs.source_kind.c_str(), s.runs, s.episodes, static_cast<long long>(s.steps), s.incomplete_episodes, s.queries,
-        s.labels, s.reward_models, args.out.c_str(), double(fs::file_size(args.out)) / 1e6);
+        runs.sources, runs.source_kind.c_str(), s.runs, s.episodes, static_cast<long long>(s.steps),
+        s.incomplete_episodes, s.queries, s.labels, s.reward_models, args.out.c_str(),
+        double(fs::file_size(args.out)) / 1e6);
     if (args.states && s.episodes_without_states > 0)
       std::printf("  %d episode(s) without simulator states (their transitions carried none)\n",
                   s.episodes_without_states);

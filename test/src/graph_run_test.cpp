@@ -1,7 +1,7 @@
 // A smoke experiment through the split ROS graph (experiment.launch graph:=true): it ends by itself, its bag holds
 // every topic of the run with counts that agree with what the run did, and - the determinism test - the same
 // configuration run in one process (surf_run) ends with byte-identical agent and reward-model checkpoints and
-// the same evaluation returns.
+// the same evaluation returns (graph_surf: and the same dataset export as the in-process run's data log).
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
@@ -28,6 +28,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "graph_export_check.h"
 
 namespace {
 
@@ -308,8 +310,12 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
   std::string inprocess_args;
   if (!ros::NodeHandle("~").getParam("inprocess_args", inprocess_args)) return;
   const std::string reference = folder + "_inprocess";
+  // compare_export: the in-process run also writes its data log, whose export must be the bag's (below).
+  bool compare_export = false;
+  ros::NodeHandle("~").getParam("compare_export", compare_export);
   const std::string command = std::string(SURF_RUN_EXE) + " " + inprocess_args + " --out " + reference +
-                              " --progress-every 0 > " + reference + ".log 2>&1";
+                              (compare_export ? " --record-data" : "") + " --progress-every 0 > " + reference +
+                              ".log 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
   EXPECT_EQ(eval_returns(folder + "/eval.csv"), eval_returns(reference + "/eval.csv"));
   EXPECT_EQ(eval_returns(folder + "/eval.csv").size(), 3u);
@@ -319,6 +325,7 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
     EXPECT_TRUE(read_file(folder + "/checkpoint/reward.ckpt") == read_file(reference + "/checkpoint/reward.ckpt"))
         << "the reward models differ after the run";
   }
+  if (compare_export) expect_same_exports(folder, reference);
   // The agent's other files (e.g. EXT's behaviour.ckpt: its stream drew as often as in process).
   std::string agent_files;
   ros::NodeHandle("~").getParam("agent_files", agent_files);
