@@ -4,6 +4,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "dataset_h5.h"
 
@@ -17,6 +19,17 @@ surf_reward::RecordedRun exported(const std::string& folder, const std::string& 
   const surf_reward::RecordedRuns runs = surf_reward::read_dataset_h5(out);
   EXPECT_EQ(runs.runs.size(), 1u) << out;
   return runs.runs.empty() ? surf_reward::RecordedRun() : runs.runs.front();
+}
+
+// train_offline's fp32 SURF model from `source` ("--bag FILE" or "--dataset FILE"), as bytes.
+std::string trained(const std::string& source, const std::string& out) {
+  std::filesystem::remove_all(out);
+  const std::string command = std::string(TRAIN_OFFLINE_EXE) + " " + source +
+                              " --method surf --folds 0 --precision fp32 --quiet --out " + out + " > " + out +
+                              ".log 2>&1";
+  EXPECT_EQ(std::system(command.c_str()), 0) << command;
+  std::ifstream in(out + "/checkpoint/reward.ckpt", std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 bool same_segment(const surf_msgs::Segment& a, const surf_msgs::Segment& b) {
@@ -62,4 +75,9 @@ void expect_same_exports(const std::string& graph, const std::string& inprocess)
     EXPECT_TRUE(m.fnv1a == n.fnv1a && m.bytes == n.bytes && m.step == n.step && m.feedback_round == n.feedback_round)
         << "reward-model version " << version << " differs in process";
   }
+  // And the same model trained offline (fp32 SURF) from the bag and from the in-process export.
+  const std::string from_bag = trained("--bag " + graph + "/run.bag", graph + "_offline_bag");
+  EXPECT_FALSE(from_bag.empty());
+  EXPECT_TRUE(from_bag == trained("--dataset " + inprocess + "_log.h5", inprocess + "_offline_log"))
+      << "train_offline's model from the in-process export differs from the bag's";
 }
