@@ -58,6 +58,10 @@ class DataLog : public ::testing::Test {
     plain_ = test::fresh_folder("surf_data_log_test_", "plain");
     run(smoke(), logging(logged_));
     run(smoke(), quiet(plain_));
+    // And without any observer: no hook is set, nothing is reported.
+    Experiment experiment(smoke());
+    experiment.run();
+    experiment.save_checkpoint(plain_ + "/bare");
   }
   static void TearDownTestSuite() {
     fs::remove_all(logged_);
@@ -123,12 +127,15 @@ TEST_F(DataLog, HoldsEveryTransitionQueryAnswerAndModelVersion) {
   EXPECT_EQ(text, "commit: unknown\nrun_folder: " + logged_ + "\n" + config.to_yaml());
 }
 
+// The same checkpoint files as a run without the log, and as one without any observer (the hook draws nothing).
 TEST_F(DataLog, ChangesNothingInTheRun) {
-  for (const auto& entry : fs::directory_iterator(plain_ + "/checkpoint")) {
-    const std::string name = entry.path().filename().string();
-    if (name == "experiment.ckpt") continue;  // wall time and the recorder's note
-    EXPECT_TRUE(read_bytes(entry.path().string()) == read_bytes(logged_ + "/checkpoint/" + name)) << name;
-  }
+  for (const std::string& other : {plain_ + "/checkpoint", plain_ + "/bare"})
+    for (const auto& entry : fs::directory_iterator(other)) {
+      const std::string name = entry.path().filename().string();
+      if (name == "experiment.ckpt") continue;  // wall time and the recorder's note
+      EXPECT_TRUE(read_bytes(entry.path().string()) == read_bytes(logged_ + "/checkpoint/" + name))
+          << name << " differs from " << other;
+    }
   EXPECT_EQ(read_bytes(plain_ + "/config.yaml"), read_bytes(logged_ + "/config.yaml"));
   for (const char* csv : {"eval.csv", "train.csv"})
     EXPECT_EQ(test::rows_without_times(plain_ + "/" + csv), test::rows_without_times(logged_ + "/" + csv)) << csv;
