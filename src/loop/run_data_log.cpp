@@ -101,16 +101,7 @@ void RunDataLogWriter::transition(const TransitionRecord& t) {
 
 void RunDataLogWriter::query(const LoggedQuery& q) {
   std::string p;
-  put(p, q.id);
-  put(p, q.round);
-  put(p, q.step);
-  put(p, q.origin.episode_first);
-  put(p, q.origin.start_first);
-  put(p, q.origin.episode_second);
-  put(p, q.origin.start_second);
-  put(p, q.length);
-  put(p, q.label_window_start);
-  put(p, q.label_window_steps);
+  data_log::query_fields(data_log::Out{p}, q);
   append(DataRecordKind::kQuery, p);
 }
 
@@ -126,11 +117,7 @@ void RunDataLogWriter::answer(const LoggedAnswer& a) {
 
 void RunDataLogWriter::model(const LoggedModel& m) {
   std::string p;
-  put(p, m.version);
-  put(p, m.round);
-  put(p, m.step);
-  put(p, m.bytes);
-  put(p, m.fnv1a);
+  data_log::model_fields(data_log::Out{p}, m);
   append(DataRecordKind::kModel, p);
 }
 

@@ -59,4 +59,43 @@ class Cursor {
   std::string context_;
 };
 
+// The writer's and the reader's side of a field: `io(field, name)` appends it or reads it into place.
+struct Out {
+  std::string& payload;
+  template <typename T>
+  void operator()(const T& value, const char* /*name*/) {
+    put(payload, value);
+  }
+};
+struct In {
+  Cursor& cursor;
+  template <typename T>
+  void operator()(T& value, const char* name) {
+    value = cursor.get<T>(name);
+  }
+};
+
+// The all-number records' fields in file order, one list for both sides (docs/datasets.md's table).
+template <typename Io, typename Query>
+void query_fields(Io&& io, Query& q) {
+  io(q.id, "query id");
+  io(q.round, "round");
+  io(q.step, "step");
+  io(q.origin.episode_first, "first episode");
+  io(q.origin.start_first, "first start");
+  io(q.origin.episode_second, "second episode");
+  io(q.origin.start_second, "second start");
+  io(q.length, "length");
+  io(q.label_window_start, "label window start");
+  io(q.label_window_steps, "label window steps");
+}
+template <typename Io, typename Model>
+void model_fields(Io&& io, Model& m) {
+  io(m.version, "version");
+  io(m.round, "round");
+  io(m.step, "step");
+  io(m.bytes, "bytes");
+  io(m.fnv1a, "fnv1a");
+}
+
 }  // namespace surf::data_log

@@ -52,16 +52,7 @@ LoggedTransition read_transition(Cursor& c, const RunDataLog& log, bool keep_sta
 
 LoggedQuery read_query(Cursor& c) {
   LoggedQuery q;
-  q.id = c.get<uint64_t>("query id");
-  q.round = c.get<uint32_t>("round");
-  q.step = c.get<int64_t>("step");
-  q.origin.episode_first = c.get<int64_t>("first episode");
-  q.origin.start_first = c.get<int64_t>("first start");
-  q.origin.episode_second = c.get<int64_t>("second episode");
-  q.origin.start_second = c.get<int64_t>("second start");
-  q.length = c.get<uint32_t>("length");
-  q.label_window_start = c.get<uint32_t>("label window start");
-  q.label_window_steps = c.get<uint32_t>("label window steps");
+  data_log::query_fields(data_log::In{c}, q);
   if (q.origin.episode_first < 0 || q.origin.start_first < 0 || q.origin.episode_second < 0 ||
       q.origin.start_second < 0 || q.length == 0 ||
       uint64_t(q.label_window_start) + q.label_window_steps > q.length)
@@ -83,11 +74,7 @@ LoggedAnswer read_answer(Cursor& c) {
 
 LoggedModel read_model(Cursor& c) {
   LoggedModel m;
-  m.version = c.get<uint32_t>("version");
-  m.round = c.get<uint32_t>("round");
-  m.step = c.get<int64_t>("step");
-  m.bytes = c.get<uint64_t>("bytes");
-  m.fnv1a = c.get<uint64_t>("fnv1a");
+  data_log::model_fields(data_log::In{c}, m);
   return m;
 }
 
