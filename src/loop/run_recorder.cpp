@@ -77,10 +77,11 @@ RunRecorder::RunRecorder(Experiment& experiment, RunRecorderOptions options)
 }
 
 void RunRecorder::open_new() {
+  if (options_.record_data) require_data_log_supported();  // e.g. a pixel run, before anything is written
   fs::create_directories(options_.folder);
   if (fs::exists(options_.folder + "/eval.csv"))
     throw std::runtime_error(str("results folder ", options_.folder, " already holds a run (eval.csv); choose another"));
-  if (options_.record_data) open_data_log();  // refuses a pixel run before anything is written
+  if (options_.record_data) open_data_log();
   {
     std::ofstream config(options_.folder + "/config.yaml");
     config << "# resolved configuration of this run\ncommit: " << options_.commit << "\n"

@@ -15,11 +15,15 @@ std::string data_folder(const std::string& run) { return run + "/data"; }
 
 }  // namespace
 
-void RunRecorder::open_data_log() {
-  const ExperimentConfig& c = experiment_.config();
-  require(!c.pixels_run(), "--record-data: pixel runs cannot record a data log (their queries are pixel pairs)");
+void RunRecorder::require_data_log_supported() const {
+  require(!experiment_.config().pixels_run(),
+          "--record-data: pixel runs cannot record a data log (their queries are pixel pairs)");
   require(!experiment_.learner() || experiment_.in_process_learner(),
           "--record-data: the reward learner runs in another process (the ROS graph records run.bag instead)");
+}
+
+void RunRecorder::open_data_log() {
+  const ExperimentConfig& c = experiment_.config();
   const std::string folder = data_folder(options_.folder);
   require(!fs::exists(folder), str("results folder ", options_.folder, " already holds a data log (data/)"));
   fs::create_directories(folder);

@@ -214,7 +214,7 @@ TEST(DataLogRefusals, PixelRunsAreRefusedBeforeAnythingIsWritten) {
   const std::string folder = test::fresh_folder("surf_data_log_test_", "pixels");
   const std::string e = error_of([&] { RunRecorder recorder(experiment, logging(folder)); });
   EXPECT_NE(e.find("pixel runs cannot record a data log"), std::string::npos) << e;
-  EXPECT_FALSE(fs::exists(folder + "/eval.csv"));
+  EXPECT_FALSE(fs::exists(folder));
   fs::remove_all(folder);
 }
 

@@ -66,6 +66,7 @@ class RunRecorder : public ExperimentObserver {
   void open_new();
   void open_resumed();
   // The data log's parts (run_recorder_data.cpp): a new log, or the one of the run being resumed.
+  void require_data_log_supported() const;  // before anything is written
   void open_data_log();
   void resume_data_log(const std::map<std::string, std::string>& note);
   void log_model(uint32_t version, uint32_t round, int64_t step);
