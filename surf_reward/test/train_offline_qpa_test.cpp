@@ -40,7 +40,9 @@ TEST_F(TrainOffline, QpaTrainsWithTheShippedQpaPresetOnARunOfAnotherMethod) {
       surf::reward::surf_iterations(50, data.judged_pairs().size(), config.reward.batch);
   EXPECT_GT(ra.final_update.steps, 0);
   EXPECT_LE(ra.final_update.steps, planned);
-  if (ra.final_update.steps < planned) EXPECT_GE(ra.final_update.accuracy, config.qpa.stop_accuracy);
+  if (ra.final_update.steps < planned) {
+    EXPECT_GE(ra.final_update.accuracy, config.qpa.stop_accuracy);
+  }
   EXPECT_GT(ra.agreement, 0.5);
   // Deterministic per seed; another seed, another model.
   OfflineTrainer b(data, config, quiet_options(OfflineMethod::kQpa, 0));
