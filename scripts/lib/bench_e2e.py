@@ -127,7 +127,7 @@ def reward_model_report(args, records):
         records.append({"name": "reward_acc_own/%s" % method, "value": float(np.mean(values)), "unit": "fraction"})
 
 
-PROGRESS = re.compile(r"step (\d+)/(\d+) \(([\d.]+)%\).*\| ETA ([^|]+?) \|")
+PROGRESS = re.compile(r"step (\d+)/(\d+) \(([\d.]+)%\).*\| ETA ([^|]+?)\s*(?:\||$)")
 
 
 def progress_report(args):
