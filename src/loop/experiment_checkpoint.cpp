@@ -127,6 +127,7 @@ void Experiment::save_checkpoint(const std::string& folder, const std::string& n
   }
   if (learner_) learner_->save(prefix);
   if (behaviour_) behaviour_->save(prefix + "behaviour.ckpt");
+  if (checkpoint_extra_) checkpoint_extra_(tmp);
   const auto files = checkpoint_files(tmp);
 
   nn::BinaryWriter out;

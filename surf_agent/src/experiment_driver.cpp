@@ -234,6 +234,9 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
     o.send_true_rewards = pixel_true_rewards;
     o.status_period = status_period_;
     pixel_exchange_ = std::make_unique<PixelLabelExchange>(nh, *experiment_, o);
+    experiment_->set_checkpoint_extra(
+        [this](const std::string& checkpoint) { pixel_exchange_->save_states(checkpoint); });
+    if (resuming_) pixel_exchange_->load_states(surf::Experiment::checkpoint_location(options.folder + "/checkpoint"));
     experiment_->set_pixel_labeller(
         [this](const surf::PixelLabelRequest& request) { return pixel_exchange_->label(request); });
     ROS_INFO("agent: pixel sessions are answered by the %s teacher on %s / %s (the reward model trains here)",

@@ -5,19 +5,20 @@
 #include <surf_msgs/preference_choice.h>
 #include <surf_msgs/segment_geometry.h>
 
+#include <filesystem>
 #include <stdexcept>
 
 #include "surf/common/check.h"
 #include "surf_reward/message_conversion.h"
+#include "surf_sim/sim_state_conversion.h"
 
 namespace surf_agent {
 
 PixelLabelExchange::PixelLabelExchange(ros::NodeHandle& nh, const surf::Experiment& experiment,
                                        const PixelLabelExchangeOptions& o)
-    : experiment_(experiment), options_(o) {
+    // Queries come from the latest feedback.pool complete episodes; the open one becomes one of them.
+    : experiment_(experiment), options_(o), states_(static_cast<size_t>(experiment.config().feedback.pool) + 1) {
   const auto& c = experiment.config();
-  // Queries come from the latest feedback.pool complete episodes; the open one becomes one of them.
-  keep_episodes_ = static_cast<size_t>(c.feedback.pool) + 1;
   rounds_planned_ = c.feedback.per_round > 0 ? (c.feedback.budget + c.feedback.per_round - 1) / c.feedback.per_round : 0;
   next_round_ = static_cast<uint32_t>(experiment.pixel_rounds());
   queries_pub_ = nh.advertise<surf_msgs::QueryRound>(o.queries_topic, 1, /*latch=*/true);
@@ -31,14 +32,23 @@ PixelLabelExchange::PixelLabelExchange(ros::NodeHandle& nh, const surf::Experime
 
 void PixelLabelExchange::record_step(uint64_t episode, int episode_step, const float* obs, int obs_dim,
                                      const surf_msgs::SimState& state_before) {
-  EpisodeLog& log = episodes_[episode];
-  // A step not following the log's last one (a resumed agent repeating steps after its checkpoint) restarts it.
-  if (static_cast<int>(log.states.size()) != episode_step) log = EpisodeLog();
-  if (episode_step != 0 && log.states.empty()) return;  // an episode begun before a resume: no states for it
-  log.states.push_back(state_before);
-  log.obs.insert(log.obs.end(), obs, obs + obs_dim);
-  log.obs_dim = obs_dim;
-  while (episodes_.size() > keep_episodes_) episodes_.erase(episodes_.begin());
+  states_.record(episode, episode_step, obs, obs_dim, surf_sim::from_msg(state_before));
+}
+
+void PixelLabelExchange::save_states(const std::string& checkpoint_folder) const {
+  states_.save(checkpoint_folder + "/" + kStatesFile);
+}
+
+void PixelLabelExchange::load_states(const std::string& checkpoint_folder) {
+  const std::string path = checkpoint_folder + "/" + kStatesFile;
+  if (!std::filesystem::exists(path)) {
+    ROS_WARN("agent: %s has no %s (a checkpoint from before it was saved): queries from the episodes before "
+             "this resume carry no simulator states", checkpoint_folder.c_str(), kStatesFile);
+    return;
+  }
+  states_.load(path);
+  ROS_INFO("agent: the states of %zu recent episodes are back from %s (for the GUI's clips)", states_.episodes(),
+           path.c_str());
 }
 
 surf_msgs::Segment PixelLabelExchange::segment(const surf::rl::FrameReplay& replay, const surf::PixelQuerySpec& spec,
@@ -55,19 +65,17 @@ surf_msgs::Segment PixelLabelExchange::segment(const surf::rl::FrameReplay& repl
   m.start_step = static_cast<uint32_t>(s.start - 1);
   m.steps = static_cast<uint32_t>(length);
   m.action_dim = static_cast<uint32_t>(da);
-  const auto log = episodes_.find(s.episode_id);
-  // Both or neither: an episode of this process's log has every step of the segment.
-  const bool logged = log != episodes_.end() && static_cast<int>(log->second.states.size()) >= s.start - 1 + length;
-  if (logged) m.obs_dim = static_cast<uint32_t>(log->second.obs_dim);
+  // Both or neither: states and observations for every step of the segment, or none.
+  const surf::PixelQueryStates::Episode* log = states_.covering(s.episode_id, s.start - 1, length);
+  if (log) m.obs_dim = static_cast<uint32_t>(log->obs_dim);
   for (int i = 0; i < length; ++i) {
     const int t = s.start + i;
     for (int a = 0; a < da; ++a) m.action.push_back(ep->action[static_cast<size_t>(t) * da + a]);
     if (options_.send_true_rewards) m.true_reward.push_back(ep->true_reward[static_cast<size_t>(t)]);
-    if (!logged) continue;
-    const EpisodeLog& l = log->second;
-    m.states.push_back(l.states[static_cast<size_t>(t - 1)]);
-    m.obs.insert(m.obs.end(), l.obs.begin() + static_cast<std::ptrdiff_t>(t - 1) * l.obs_dim,
-                 l.obs.begin() + static_cast<std::ptrdiff_t>(t) * l.obs_dim);
+    if (!log) continue;
+    m.states.push_back(surf_sim::to_msg(log->states[static_cast<size_t>(t - 1)]));
+    m.obs.insert(m.obs.end(), log->obs.begin() + static_cast<std::ptrdiff_t>(t - 1) * log->obs_dim,
+                 log->obs.begin() + static_cast<std::ptrdiff_t>(t) * log->obs_dim);
   }
   return m;
 }
@@ -106,8 +114,9 @@ std::vector<int> PixelLabelExchange::label(const surf::PixelLabelRequest& reques
            static_cast<long>(experiment_.step_count()), pairs.size(), static_cast<unsigned long>(first_id),
            static_cast<unsigned long>(first_id + pairs.size() - 1));
   if (without_states > 0)
-    ROS_WARN("agent: %d segments come from episodes before this agent's resume and carry no simulator states "
-             "(the GUI cannot render them; the teacher can still answer or skip)", without_states);
+    ROS_WARN("agent: %d segments come from episodes whose states this agent does not hold (begun before a "
+             "resume from a checkpoint without them): the GUI cannot render them; the teacher can still answer or "
+             "skip", without_states);
   stage_start_ = ros::WallTime::now();
   publish_status();
   publish_progress();
@@ -192,7 +201,7 @@ void PixelLabelExchange::publish_status() {
   s.budget = static_cast<uint32_t>(c.feedback.budget);
   s.model_version = static_cast<uint32_t>(experiment_.pixel_rounds());
   s.transitions_stored = static_cast<uint64_t>(experiment_.step_count());
-  s.complete_episodes = static_cast<uint32_t>(episodes_.size());  // the episodes whose states are held
+  s.complete_episodes = static_cast<uint32_t>(states_.episodes());  // the episodes whose states are held
   s.labels_accepted = book_.accepted_count();
   s.labels_refused = book_.refused_count();
   s.last_refusal = book_.last_refusal();

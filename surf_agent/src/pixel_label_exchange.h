@@ -21,6 +21,7 @@
 #include "surf/loop/experiment.h"
 #include "surf/loop/pixel_labeller.h"
 #include "surf/loop/pixel_query_book.h"
+#include "surf/loop/pixel_query_states.h"
 #include "surf/loop/reward_learning.h"
 
 namespace surf_agent {
@@ -41,6 +42,12 @@ class PixelLabelExchange {
   // (the frame replay's episode id) at `episode_step`. Keeps the latest feedback.pool + 1 episodes.
   void record_step(uint64_t episode, int episode_step, const float* obs, int obs_dim,
                    const surf_msgs::SimState& state_before);
+  // The recorded steps go into every checkpoint (kStatesFile) and come back on a resume, so that queries from
+  // the episodes before it still carry states. load_states() warns and keeps none for a checkpoint without it
+  // (written before this file existed) and throws for a corrupt one.
+  static constexpr const char* kStatesFile = "pixel_query_states.ckpt";
+  void save_states(const std::string& checkpoint_folder) const;
+  void load_states(const std::string& checkpoint_folder);
   // The labeller (surf::PixelLabeller): one session's queries out, the answers back (EQUAL and SKIP as no label).
   std::vector<int> label(const surf::PixelLabelRequest& request);
   // The reward training's end, from the experiment (the GUI's progress line).
@@ -56,17 +63,10 @@ class PixelLabelExchange {
   void publish_status();
   void publish_progress();
 
-  struct EpisodeLog {
-    std::vector<surf_msgs::SimState> states;  // before each training step
-    std::vector<float> obs;                   // the true observations, obs_dim per step
-    int obs_dim = 0;
-  };
-
   const surf::Experiment& experiment_;
   PixelLabelExchangeOptions options_;
-  size_t keep_episodes_ = 21;
   int rounds_planned_ = 0;
-  std::map<uint64_t, EpisodeLog> episodes_;
+  surf::PixelQueryStates states_;  // the latest feedback.pool + 1 episodes, saved with every checkpoint
   surf::PixelQueryBook book_;
   uint32_t next_round_ = 0;  // the open session, or the next one
   ros::WallTime stage_start_, last_status_;

@@ -3,7 +3,8 @@
 on /surf/queries through /surf/submit_labels, from the true rewards the test lets agent_node send
 (~pixel_send_true_rewards). ~mode oracle answers as the in-process perfect teacher (label_pixel_pairs: the larger
 sum of the label window's true rewards, in order, ties to the first segment), so the run must equal the
-in-process one byte for byte; opposite answers the other segment. Resends until every label is acknowledged."""
+in-process one byte for byte; opposite answers the other segment. Resends until every label is acknowledged; a
+round asked again (by a resumed agent: another stamp) is answered again."""
 import threading
 
 import rospy
@@ -47,7 +48,8 @@ def main():
     while not rospy.is_shutdown():
         with cv:
             cv.wait(0.5)
-            todo = [r for r in rounds if r.feedback_round not in answered]
+            # A resumed agent asks a round again (a new stamp): answered again, as a person would.
+            todo = [r for r in rounds if (r.feedback_round, r.header.stamp) not in answered]
         for r in todo:
             labels = []
             for q in r.queries:
@@ -75,7 +77,7 @@ def main():
                     rospy.logerr("pixel_teacher: query %d refused: %s", i, why)
                     pending.pop(i, None)
             rospy.loginfo("pixel_teacher: round %d: %d labels (%s)", r.feedback_round, len(labels), mode)
-            answered.add(r.feedback_round)
+            answered.add((r.feedback_round, r.header.stamp))
 
 
 if __name__ == "__main__":

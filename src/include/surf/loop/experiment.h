@@ -4,8 +4,10 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "surf/common/rng.h"
@@ -164,6 +166,12 @@ class Experiment {
   // The folder a checkpoint saved to `folder` is in now: `folder`, or `folder`.old when a save was killed
   // between its renames; throws if neither holds a complete checkpoint.
   static std::string checkpoint_location(const std::string& folder);
+  // Files of the caller's in every checkpoint: `write` is called with the folder being saved, before the
+  // manifest lists its files, so they are swapped in with the rest and their sizes checked on load (agent_node
+  // saves a pixel run's PixelQueryStates this way).
+  void set_checkpoint_extra(std::function<void(const std::string& folder)> write) {
+    checkpoint_extra_ = std::move(write);
+  }
 
   // The sampling and critic reward of a training update at this step (QPA's hybrid replay while feedback
   // remains, never in the updates after the critic reset; RUNE's beta_t); plain SAC with the options off.
@@ -221,6 +229,7 @@ class Experiment {
   double start_time_ = 0.0;
   TimeSplit time_;
   std::string loaded_note_;
+  std::function<void(const std::string&)> checkpoint_extra_;
 };
 
 }  // namespace surf
