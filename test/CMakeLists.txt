@@ -64,6 +64,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("scripts" "fresh_shell" "scripts-fresh_shell.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/fresh_shell_test.py ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-fresh_shell.xml"
     DEPENDENCIES surf_run)
+  # surf_run's polite stop on SIGINT / SIGTERM: a checkpoint at the step, a resume equal to the whole run.
+  catkin_run_tests_target("scripts" "run_interrupt" "scripts-run_interrupt.xml"
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/run_interrupt_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-run_interrupt.xml"
+    DEPENDENCIES surf_run)
   foreach(method sac pebble surf segment40_equal mw_window_open qpa surf_rune ppe pixel_sac pixel_surf
                  pixel_qpa pixel_external)
     add_rostest(launch/graph_${method}.test DEPENDENCIES surf_integration_graph_run_test)

@@ -1,6 +1,7 @@
 // surf_run: the in-process experiment runner (simulator, agent, reward learner, scripted teacher in one process).
 #include <algorithm>
 #include <cstring>
+#include <string.h>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "surf/common/stop_request.h"
 #include "surf/loop/config_flags.h"
 #include "surf/loop/experiment.h"
 #include "surf/loop/experiment_config.h"
@@ -37,7 +39,26 @@ learning_curve.png. Defaults come from launch/config/experiment.yaml.
   --record-states     with --record-data: each transition's simulator state too (about 5x the size)
   --print-config      print the resolved configuration and exit
   -h, --help
+
+Ctrl-C or SIGTERM stops the run after the current step (a feedback round in progress ends first) with a
+checkpoint there (exit status 130 / 143); --resume continues from that step. A second signal quits at once.
 )";
+
+// Steps to the end and writes the final checkpoint, or, on SIGINT / SIGTERM, stops at the next step boundary
+// with a checkpoint there: returns 128 + the signal, the shell's status for a process it ended.
+int run_to_end_or_stop(surf::Experiment& experiment, surf::RunRecorder& recorder, const std::string& folder) {
+  while (!experiment.finished() && !surf::stop_requested()) experiment.step(&recorder);
+  if (!experiment.finished()) {
+    recorder.checkpoint();
+    const int signal = surf::stop_signal();
+    std::cout << "surf_run: stopped by " << strsignal(signal) << " at step " << experiment.step_count() << " of "
+              << experiment.config().steps << "; continue with: scripts/run --resume " << folder << std::endl;
+    return 128 + signal;
+  }
+  experiment.finish(&recorder);
+  recorder.checkpoint();
+  return 0;
+}
 
 // surf_run --resume DIR: the run of DIR/config.yaml, continued from DIR/checkpoint.
 // The commit config.yaml records (the run's first start), "" if none.
@@ -73,8 +94,7 @@ int resume_run(const std::string& folder, const std::string& commit, double prog
   std::cout << "surf_run: resuming " << config.task << " " << config.method << " seed " << config.seed
             << " at step " << experiment.step_count() << " of " << config.steps << " -> " << folder
             << std::endl;
-  experiment.run(&recorder);
-  recorder.checkpoint();
+  if (const int stopped = run_to_end_or_stop(experiment, recorder, folder)) return stopped;
   std::cout << "surf_run: done in " << surf::format_duration(experiment.wall_seconds())
             << " (run time, resumed); "
             << "results in " << folder << std::endl;
@@ -99,6 +119,7 @@ std::string usage() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  surf::install_stop_handlers();
   std::string preset, config_path = surf::default_experiment_config_path(), out, commit = "unknown";
   std::vector<std::string> overrides;
   double progress_every = 10.0;
@@ -173,8 +194,7 @@ int main(int argc, char** argv) {
     surf::RunRecorder recorder(experiment, options);
     std::cout << "surf_run: " << config.task << " " << config.method << " seed " << config.seed << " preset " << config.preset
               << ", " << config.steps << " steps -> " << options.folder << std::endl;
-    experiment.run(&recorder);
-    recorder.checkpoint();
+    if (const int stopped = run_to_end_or_stop(experiment, recorder, options.folder)) return stopped;
     std::cout << "surf_run: done in " << surf::format_duration(experiment.wall_seconds()) << "; results in "
               << options.folder << std::endl;
     std::cout << "RESULTS_DIR " << options.folder << std::endl;
