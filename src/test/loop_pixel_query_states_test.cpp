@@ -11,6 +11,7 @@
 
 #include "surf/loop/experiment.h"
 #include "surf/loop/pixel_query_states.h"
+#include "sim_state_test_util.h"
 #include "test/corruption_mutations.h"
 
 namespace surf {
@@ -29,7 +30,11 @@ SimState state_of(uint64_t episode, int step) {
   s.time = 0.01 * step;
   s.qpos = {v, v + 0.5, -v};
   s.qvel = {v * 0.25, 3.0};
+  s.act = {-0.5 * v};
   s.ctrl = {0.1 * step};
+  s.qfrc_applied = {0.0, v * 0.125};
+  s.xfrc_applied = {v, 0.0, 0.0, 0.0, 0.0, -v};
+  s.userdata = {7.0};
   s.qacc_warmstart = {v - 1.0};
   s.mocap_pos = {1.0, 2.0, v};
   s.mocap_quat = {1.0, 0.0, 0.0, 0.0};
@@ -52,17 +57,8 @@ void expect_episode(const PixelQueryStates& log, uint64_t episode, int steps) {
   ASSERT_EQ(e->states.size(), static_cast<size_t>(steps));
   ASSERT_EQ(e->obs.size(), static_cast<size_t>(2 * steps));
   for (int t = 0; t < steps; ++t) {
-    const SimState want = state_of(episode, t), &got = e->states[static_cast<size_t>(t)];
-    EXPECT_EQ(got.qpos, want.qpos);
-    EXPECT_EQ(got.qvel, want.qvel);
-    EXPECT_EQ(got.ctrl, want.ctrl);
-    EXPECT_EQ(got.qacc_warmstart, want.qacc_warmstart);
-    EXPECT_EQ(got.mocap_pos, want.mocap_pos);
-    EXPECT_EQ(got.sensordata, want.sensordata);
-    EXPECT_EQ(got.time, want.time);
-    EXPECT_EQ(got.task, want.task);
-    EXPECT_EQ(got.episode_step, t);
-    EXPECT_EQ(got.episode_over, want.episode_over);
+    test::expect_same_sim_state(e->states[static_cast<size_t>(t)], state_of(episode, t),
+                                "episode " + std::to_string(episode) + " step " + std::to_string(t));
     EXPECT_EQ(e->obs[static_cast<size_t>(2 * t + 1)], static_cast<float>(t));
   }
 }

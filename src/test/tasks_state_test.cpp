@@ -3,6 +3,7 @@
 // object and in a fresh one, for every registered task.
 #include <vector>
 
+#include "sim_state_test_util.h"
 #include "surf/tasks/task.h"
 #include "tasks_test_util.h"
 
@@ -85,13 +86,7 @@ TEST_P(TaskStateReplay, MidEpisodeAcrossContactsIsBitExact) {
 
   // Saving again after a restore gives back the same snapshot.
   fresh->restore_state(saved);
-  const SimState again = fresh->save_state();
-  EXPECT_EQ(again.qpos, saved.qpos);
-  EXPECT_EQ(again.qvel, saved.qvel);
-  EXPECT_EQ(again.act, saved.act);
-  EXPECT_EQ(again.qacc_warmstart, saved.qacc_warmstart);
-  EXPECT_EQ(again.sensordata, saved.sensordata);
-  EXPECT_EQ(again.time, saved.time);
+  test::expect_same_sim_state(fresh->save_state(), saved, name + " (saved again after a restore)");
 }
 
 TEST_P(TaskStateReplay, EpisodeBookkeepingIsPartOfTheState) {
