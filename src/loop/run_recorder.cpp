@@ -257,6 +257,9 @@ void RunRecorder::progress_line() {
     // their measured cost (surf/loop/run_eta.h).
     const double counted = eta_.remaining_seconds(step, elapsed - start_wall_, start_step_);
     if (std::isfinite(counted)) eta = counted;
+    // The rate shown is that one too (not the whole run's mean, which the reward rounds pull far down).
+    const double stepping = elapsed - start_wall_ - eta_.process_round_seconds();
+    if (step > start_step_ && stepping > 0) rate = (step - start_step_) / stepping;
   }
   std::ostream& out = options_.progress ? *options_.progress : std::cout;
   out << "[" << c.task << " " << c.method << " s" << c.seed << "] step " << step << "/" << c.steps << " ("
