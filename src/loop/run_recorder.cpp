@@ -172,6 +172,7 @@ void RunRecorder::on_evaluation(const EvaluationSummary& e) {
 }
 
 void RunRecorder::on_feedback_round(int64_t step, const FeedbackRoundStats& r) {
+  round_ended_ = true;
   feedback_ << r.round << "," << step << "," << r.asked << "," << r.labelled << "," << r.total_feedback << ","
             << r.labelled_feedback << "," << r.unlabelled_pairs << "," << r.teacher_agreement << "," << r.update.steps
             << "," << r.update.epochs << "," << r.update.accuracy << "," << r.update.labelled_loss << ","
@@ -228,7 +229,9 @@ void RunRecorder::on_learner_progress(const LearnerProgress& p) {
 void RunRecorder::on_step_end(int64_t steps_done) {
   const int64_t every = experiment_.config().schedule.checkpoint_every;
   // Not at the last step: the run's final checkpoint follows finish() (surf_run, the agent node).
-  if (every > 0 && steps_done % every == 0 && steps_done != last_checkpoint_step_ &&
+  const bool after_round = round_ended_ && options_.checkpoint_after_round;
+  round_ended_ = false;
+  if (every > 0 && (steps_done % every == 0 || after_round) && steps_done != last_checkpoint_step_ &&
       !experiment_.finished()) {
     last_checkpoint_step_ = steps_done;
     checkpoint();

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "surf/reward/reward_update.h"
 
@@ -155,6 +156,34 @@ TEST(RunProgress, ReportsInsideRoundsAndEndsWithASummary) {
   EXPECT_GT(t.evaluation, 0.0);
   EXPECT_LE(t.simulation + t.agent_updates + t.feedback_rounds + t.evaluation, experiment.wall_seconds() + 1e-6);
   std::filesystem::remove_all(folder);
+}
+
+// The steps of the "checkpoint @ N" lines of a smoke SURF run (rounds at steps 1000 and 2000) with checkpoints
+// every 1500 steps, with or without checkpoint_after_round.
+std::vector<int64_t> checkpoint_steps(bool after_round, const std::string& name) {
+  const std::string folder = ::testing::TempDir() + "/surf_run_checkpoint_steps_" + name;
+  std::filesystem::remove_all(folder);
+  Experiment experiment(smoke("surf", {"schedule.checkpoint_every=1500"}));
+  std::ostringstream progress;
+  RunRecorderOptions options;
+  options.folder = folder;
+  options.progress = &progress;
+  options.progress_every_s = 0;
+  options.checkpoint_after_round = after_round;
+  RunRecorder recorder(experiment, options);
+  experiment.run(&recorder);
+  std::vector<int64_t> steps;
+  std::istringstream lines(progress.str());
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("checkpoint @ ", 0) == 0) steps.push_back(std::stoll(line.substr(13)));
+  std::filesystem::remove_all(folder);
+  return steps;
+}
+
+TEST(RunProgress, ACheckpointFollowsEveryRoundWhenAsked) {
+  // A round runs inside the step at which it is due, so its checkpoint is at the next step boundary.
+  EXPECT_EQ(checkpoint_steps(true, "after"), (std::vector<int64_t>{1001, 1500, 2001}));
+  EXPECT_EQ(checkpoint_steps(false, "periodic"), (std::vector<int64_t>{1500}));
 }
 
 }  // namespace

@@ -40,6 +40,7 @@ learning_curve.png. Defaults come from launch/config/experiment.yaml.
   --print-config      print the resolved configuration and exit
   -h, --help
 
+A run checkpoints every schedule.checkpoint_every steps and right after each feedback round (0: only at the end).
 Ctrl-C or SIGTERM stops the run after the current step (a feedback round in progress ends first) with a
 checkpoint there (exit status 130 / 143); --resume continues from that step. A second signal quits at once.
 )";
@@ -90,6 +91,7 @@ int resume_run(const std::string& folder, const std::string& commit, double prog
   options.folder = folder;
   options.progress_every_s = progress_every;
   options.resume = true;
+  options.checkpoint_after_round = true;
   surf::RunRecorder recorder(experiment, options);
   std::cout << "surf_run: resuming " << config.task << " " << config.method << " seed " << config.seed
             << " at step " << experiment.step_count() << " of " << config.steps << " -> " << folder
@@ -191,6 +193,7 @@ int main(int argc, char** argv) {
     options.folder = out.empty() ? surf::default_run_folder(config) : out;
     options.commit = commit;
     options.progress_every_s = progress_every;
+    options.checkpoint_after_round = true;
     surf::RunRecorder recorder(experiment, options);
     std::cout << "surf_run: " << config.task << " " << config.method << " seed " << config.seed << " preset " << config.preset
               << ", " << config.steps << " steps -> " << options.folder << std::endl;

@@ -29,6 +29,10 @@ struct RunRecorderOptions {
   // A resume continues the log when the run began with one (this flag is then taken from the checkpoint).
   bool record_data = false;
   bool record_states = false;  // with record_data: each transition's simulator state before the step too
+  // With schedule.checkpoint_every > 0: also a checkpoint right after every feedback round (or pixel session), the
+  // run's most expensive steps, so that a stop or crash soon after one does not redo it (surf_run; agent_node
+  // has its own ~checkpoint_after_round). Checkpoints change no result.
+  bool checkpoint_after_round = false;
 };
 
 class RunRecorder : public ExperimentObserver {
@@ -85,6 +89,7 @@ class RunRecorder : public ExperimentObserver {
   double start_wall_ = 0.0;  // the run's wall seconds then
   double last_eval_mean_ = NAN;
   int64_t last_checkpoint_step_ = 0;
+  bool round_ended_ = false;  // a feedback round ended in the current step
   int64_t last_rate_step_ = -1;  // step and run time of the previous progress line (pixel runs' rate)
   double last_rate_time_ = 0.0;
   double last_rate_round_seconds_ = 0.0;  // eta_.process_round_seconds() then
