@@ -22,7 +22,7 @@
   <arg name="set" default="" doc="other config keys, space-separated key=value, e.g. set:='feedback.segment=40 surf.tda=false'" />
   <arg name="precision" default="" doc="auto | fp32 | bf16 (yaml: auto)" />
   <arg name="graph" default="true" doc="true: separate simulator / agent / reward / teacher nodes; false: one process" />
-  <arg name="teacher" default="scripted" doc="scripted (B-Pref node; pixel runs: the perfect teacher inside agent_node) | human (GUI, needs a display) | external (no teacher node: any node speaking SubmitLabels answers)" />
+  <arg name="teacher" default="scripted" doc="scripted (B-Pref node; pixel runs: the B-Pref teacher of teacher_preset inside agent_node) | human (GUI, needs a display) | external (no teacher node: any node speaking SubmitLabels answers)" />
   <arg name="teacher_preset" default="" doc="oracle|noisy|myopic|mistake|skip|equal (yaml: oracle)" />
   <arg name="feedback" default="sync" doc="sync (the agent waits for each round, as the paper) | async (keeps training while the teacher labels; for humans)" />
   <arg name="teacher_id" default="human" doc="teacher:=human: your name, written into every label" />

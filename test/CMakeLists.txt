@@ -69,7 +69,7 @@ if(CATKIN_ENABLE_TESTING)
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/run_interrupt_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-run_interrupt.xml"
     DEPENDENCIES surf_run)
   foreach(method sac pebble surf segment40_equal mw_window_open qpa surf_rune ppe pixel_sac pixel_surf
-                 pixel_qpa pixel_external)
+                 pixel_qpa pixel_external pixel_scripted_node)
     add_rostest(launch/graph_${method}.test DEPENDENCIES surf_integration_graph_run_test)
   endforeach()
 endif()

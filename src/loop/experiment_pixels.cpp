@@ -66,7 +66,8 @@ void Experiment::pixel_step(ExperimentObserver* observer) {
     const int queries = schedule_.queries(step_, run.total_feedback());
     auto round = [&] {
       double training_seconds = 0.0;
-      const FeedbackRoundStats r = run.feedback_round(queries, training_seconds);
+      const FeedbackRoundStats r = run.feedback_round(
+          queries, training_seconds, {recent_true_returns_.begin(), recent_true_returns_.end()});
       round_seconds += r.seconds;
       if (!observer) return;
       LearnerProgress trained;  // one report at the end of training, so the run's time split has it

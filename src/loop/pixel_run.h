@@ -14,6 +14,7 @@
 #include "surf/loop/experiment_config.h"
 #include "surf/loop/pixel_labeller.h"
 #include "surf/loop/pixel_preferences.h"
+#include "surf/loop/pixel_scripted_teacher.h"
 #include "surf/loop/pixel_surf.h"
 #include "surf/loop/reward_learning.h"
 #include "surf/reward/pixel_reward_model.h"
@@ -62,7 +63,9 @@ class PixelRun {
   // the reward training (PEBBLE-pixel's passes, or SURF-pixel's iterations with queries * unlabelled_ratio new
   // unlabelled pairs), then every stored step relabelled.
   // `training_seconds`: the reward model's share of the round (for the run's time split).
-  FeedbackRoundStats feedback_round(int queries, double& training_seconds);
+  // `recent_true_returns` (the run's last 10 episode returns) set a B-Pref teacher's skip / equal thresholds.
+  FeedbackRoundStats feedback_round(int queries, double& training_seconds,
+                                    const std::vector<double>& recent_true_returns);
   int total_feedback() const { return feedback_total_; }
   int labelled_feedback() const { return labelled_feedback_; }
   // SURF-pixel's pairs (the labelled ones kept within their capacity, the unlabelled pool), for tests.
@@ -93,7 +96,9 @@ class PixelRun {
   int rounds_ = 0, max_passes_ = 0, reward_batch_ = 0, feedback_budget_ = 0;
   int feedback_total_ = 0;  // labels asked so far (SURF keeps at most labelled_capacity_ of them)
   int labelled_feedback_ = 0;  // of them answered with a label (the rest skipped)
-  PixelLabeller labeller_;     // empty: the perfect teacher
+  PixelLabeller labeller_;     // empty: the run's own teacher (teacher_, or the perfect one)
+  std::unique_ptr<PixelScriptedTeacher> teacher_;  // feedback.teacher other than oracle
+  void make_teacher(const ExperimentConfig& c);
   // QPA from pixels (qpa.hybrid_replay, qpa.augmentation on a PEBBLE-pixel base).
   bool hybrid_replay_ = false;
   double omega_ = 0.5;
@@ -102,6 +107,8 @@ class PixelRun {
   reward::QpaCropConfig crop_config_;
   // The labeller's answers for `asked` written into it; returns how many of them agree with the perfect teacher.
   int label_with_labeller(std::vector<PixelPair>& asked, int budget_left);
+  // `labels` (one per pair: 0, 1 or kPixelNoLabel, else std::runtime_error) written into `asked`; the same count.
+  int apply_labels(std::vector<PixelPair>& asked, const std::vector<int>& labels);
   // SURF from pixels (surf_ false: PEBBLE-pixel).
   bool surf_ = false;
   PixelSurfSpec surf_spec_;

@@ -10,6 +10,7 @@
 
 #include "loop/pixel_run.h"
 #include "surf/common/check.h"
+#include "surf/loop/algorithm_configs.h"
 
 namespace surf {
 
@@ -39,7 +40,7 @@ void PixelRun::enable_preferences(const ExperimentConfig& c, uint64_t model_seed
   crop_config_.crops = c.qpa.crops;
   if (crops_) crop_config_.validate();
   surf_ = c.method == "surf";
-  if (!surf_) return;
+  if (!surf_) return make_teacher(c);
   query_.shift = c.surf.window;  // w (time_shift): stored segments of H + 2w steps
   surf_spec_.reward_update = c.reward.surf_update;
   surf_spec_.batch = c.reward.batch;
@@ -53,6 +54,16 @@ void PixelRun::enable_preferences(const ExperimentConfig& c, uint64_t model_seed
   unlabelled_ratio_ = c.surf.ssl ? c.surf.unlabelled_ratio : 0;
   labelled_capacity_ = c.pixels.labelled_capacity;
   unlabelled_capacity_ = c.pixels.unlabelled_capacity;
+  make_teacher(c);
+}
+
+void PixelRun::make_teacher(const ExperimentConfig& c) {
+  if (c.feedback.teacher == "oracle") return;  // label_pixel_pairs, the unchanged path
+  SegmentGeometry segment;
+  segment.label_steps = query_.label_steps;
+  segment.margin = query_.shift;
+  // The thresholds' margin: mean return * H / episode length, both in agent steps.
+  teacher_ = std::make_unique<PixelScriptedTeacher>(teacher_config(c, segment, env_.episode_length()), c.seed);
 }
 
 namespace {
@@ -89,7 +100,10 @@ int PixelRun::label_with_labeller(std::vector<PixelPair>& asked, int budget_left
   request.replay = &replay_;
   request.spec = &query_;
   request.pairs = &asked;
-  const std::vector<int> labels = labeller_(request);
+  return apply_labels(asked, labeller_(request));
+}
+
+int PixelRun::apply_labels(std::vector<PixelPair>& asked, const std::vector<int>& labels) {
   if (labels.size() != asked.size())
     throw std::runtime_error(str("pixel session ", rounds_, ": the teacher answered ", labels.size(), " of ",
                                  asked.size(), " queries"));
@@ -107,12 +121,14 @@ int PixelRun::label_with_labeller(std::vector<PixelPair>& asked, int budget_left
   return agree;
 }
 
-FeedbackRoundStats PixelRun::feedback_round(int queries, double& training_seconds) {
+FeedbackRoundStats PixelRun::feedback_round(int queries, double& training_seconds,
+                                            const std::vector<double>& recent_true_returns) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<PixelPair> asked = sample_pixel_pairs(replay_, queries, query_, query_rng_);
   int labelled = queries, agree = queries;  // the perfect teacher labels every pair by the true return
-  if (labeller_) {
-    agree = label_with_labeller(asked, feedback_budget_ - feedback_total_ - queries);
+  if (labeller_ || teacher_) {
+    agree = labeller_ ? label_with_labeller(asked, feedback_budget_ - feedback_total_ - queries)
+                      : apply_labels(asked, teacher_->label(replay_, query_, asked, recent_true_returns, rounds_));
     // Only pairs with a label are trained on; the rest count against the budget (total feedback = asked).
     asked.erase(std::remove_if(asked.begin(), asked.end(), [](const PixelPair& p) { return p.label < 0; }),
                 asked.end());

@@ -141,8 +141,6 @@ void validate_pixel_settings(const ExperimentConfig& c) {
                                              "schedule.unsup_steps=0"));
     require(c.feedback.sampler == "uniform", str("config: ", m, " samples queries uniformly: set "
                                                  "feedback.sampler=uniform"));
-    require(c.feedback.teacher == "oracle",
-            str("config: ", m, " has only the perfect teacher (feedback.teacher=oracle)"));
     require(!c.rune.bonus && !c.ppe.morse && !c.ppe.ext && !c.ppe.mdq,
             str("config: ", m, " takes neither rune.bonus nor ppe.* (no pixel version)"));
     require(!c.qpa.schedule, str("config: ", m, " trains with PEBBLE-pixel's passes or SURF-pixel's iterations, "

@@ -21,11 +21,12 @@ using teacher::Preference;
 namespace fs = std::filesystem;
 
 // loop_pixel_pebble_test's tiny run: sessions of 10 queries at steps 500 and 600, budget 20.
-ExperimentConfig tiny_config(const std::string& method = "pebble") {
+ExperimentConfig tiny_config(const std::string& method = "pebble", const std::string& teacher = "oracle") {
   return load_experiment_config(
       SURF_CONFIG_DEFAULT, "smoke",
       test::tiny_pixel_preference_overrides(method, 700, 0, {"reward.pebble_epochs=3", "reward.ensemble=2",
-                                                             "reward.surf_update=2", "surf.unlabelled_ratio=2"}));
+                                                             "reward.surf_update=2", "surf.unlabelled_ratio=2",
+                                                             "feedback.teacher=" + teacher}));
 }
 
 struct RunResult {
@@ -90,6 +91,37 @@ TEST(PixelLabellerTest, TheOppositeTeacherTrainsAnotherModel) {
   }
   fs::remove_all(plain.folder);
   fs::remove_all(opposite.folder);
+}
+
+TEST(PixelLabellerTest, ABPrefTeacherLabelsInProcessAndResumesExactly) {
+  for (const std::string method : {"pebble", "surf"}) {
+    // noisy (beta 1): a Boltzmann choice on the segment sums, so some answers disagree with the perfect teacher.
+    const RunResult plain = run(tiny_config(method), method + "_plain", nullptr);
+    const RunResult noisy = run(tiny_config(method, "noisy"), method + "_noisy", nullptr);
+    EXPECT_EQ(noisy.total, 20) << method;
+    EXPECT_EQ(noisy.labelled, 20) << method << ": noisy answers every pair";
+    EXPECT_FALSE(plain.reward_ckpt == noisy.reward_ckpt) << method;
+    const auto rows = test::rows_without_times(noisy.folder + "/feedback.csv");
+    ASSERT_EQ(rows.size(), 3u);
+    double agreement = 0;  // teacher_agreement: column 8
+    for (size_t r = 1; r < rows.size(); ++r) {
+      std::stringstream fields(rows[r]);
+      std::string cell;
+      for (int c = 0; c < 8; ++c) std::getline(fields, cell, ',');
+      agreement += std::stod(cell) / 2;
+    }
+    EXPECT_LT(agreement, 1.0) << method << ": no noisy answer disagreed with the perfect teacher";
+    // The same seed draws the same labels, also across a resume between the sessions (thresholds and draws come
+    // from the checkpointed returns and the session number).
+    ExperimentConfig c = tiny_config(method, "noisy");
+    c.schedule.checkpoint_every = 550;
+    const std::string whole = test::fresh_folder("surf_pixel_labeller_test_", method + "_noisy_whole");
+    const std::string resumed = test::fresh_folder("surf_pixel_labeller_test_", method + "_noisy_resumed");
+    test::run_whole_and_resumed(c, whole, resumed, 580, [](const Experiment& e) { EXPECT_EQ(e.step_count(), 550); });
+    test::expect_same_run(whole, resumed, {"agent.ckpt", "pixel.ckpt", "replay.ckpt", "reward.ckpt"});
+    EXPECT_TRUE(test::read_bytes(whole + "/checkpoint/reward.ckpt") == noisy.reward_ckpt) << method;
+    for (const auto& f : {plain.folder, noisy.folder, whole, resumed}) fs::remove_all(f);
+  }
 }
 
 TEST(PixelLabellerTest, SkippedAnswersCountAgainstTheBudgetAndSurviveAResume) {

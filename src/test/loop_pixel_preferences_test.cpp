@@ -5,11 +5,15 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <vector>
 
+#include "surf/loop/pixel_labeller.h"
 #include "surf/loop/pixel_preferences.h"
+#include "surf/loop/pixel_scripted_teacher.h"
 
 namespace surf {
 namespace {
@@ -108,6 +112,66 @@ TEST(PixelPreferencesTest, LabelsSumTheCentralTrueRewards) {
     }
     EXPECT_EQ(p.label, sums[0] < sums[1] ? 1 : 0);
   }
+}
+
+// PixelScriptedTeacher on the same pairs: `preset`'s B-Pref teacher judging the central H of the stored H + 2w.
+PixelScriptedTeacher pixel_teacher(const std::string& preset, const PixelQuerySpec& q) {
+  teacher::TeacherConfig c = teacher::teacher_preset(preset);
+  c.segment.label_steps = q.label_steps;
+  c.segment.margin = q.shift;
+  c.episode_length = kSteps;
+  return PixelScriptedTeacher(c, /*run_seed=*/17);
+}
+
+double central_sum(const rl::FrameReplay& replay, const PixelQuerySpec& q, const PixelSegment& s) {
+  double sum = 0;
+  for (int i = q.shift; i < q.shift + q.label_steps; ++i) sum += replay.episodes()[s.episode_id].true_reward[s.start + i];
+  return sum;
+}
+
+TEST(PixelPreferencesTest, ScriptedTeachersJudgeTheCentralStepsAsTheirPresetSays) {
+  const rl::FrameReplay replay = brightness_replay(6, false, 21);
+  Rng rng(22);
+  const PixelQuerySpec q = query_spec();
+  auto oracle = sample_pixel_pairs(replay, 300, q, rng);
+  label_pixel_pairs(replay, q, oracle);
+  const std::vector<double> returns(10, 15.0);  // margin = 15 * H / episode length = 3
+  // The rational B-Pref teacher is the perfect one: the central window, not the stored margins.
+  EXPECT_EQ(pixel_teacher("oracle", q).label(replay, q, oracle, returns, 0),
+            [&] { std::vector<int> y; for (const auto& p : oracle) y.push_back(p.label); return y; }());
+  // mistake: about 10 % flipped, the same draws for the same session, others for the next one.
+  PixelScriptedTeacher mistake = pixel_teacher("mistake", q);
+  const std::vector<int> m0 = mistake.label(replay, q, oracle, returns, 0);
+  int flipped = 0;
+  for (size_t i = 0; i < oracle.size(); ++i) flipped += m0[i] != oracle[i].label ? 1 : 0;
+  EXPECT_GT(flipped, 10);
+  EXPECT_LT(flipped, 55);
+  EXPECT_EQ(pixel_teacher("mistake", q).label(replay, q, oracle, returns, 0), m0);
+  EXPECT_NE(mistake.label(replay, q, oracle, returns, 1), m0);
+  // equal: no label exactly where the central sums differ by less than margin * 0.1 (first session), else rational.
+  PixelScriptedTeacher equal = pixel_teacher("equal", q);
+  const std::vector<int> e0 = equal.label(replay, q, oracle, returns, 0);
+  EXPECT_DOUBLE_EQ(equal.teacher().equal_threshold(), 0.3);
+  int none = 0;
+  for (size_t i = 0; i < oracle.size(); ++i) {
+    const double d = std::abs(central_sum(replay, q, oracle[i].first) - central_sum(replay, q, oracle[i].second));
+    EXPECT_EQ(e0[i], d < 0.3 ? kPixelNoLabel : oracle[i].label) << i << ": difference " << d;
+    none += e0[i] == kPixelNoLabel ? 1 : 0;
+  }
+  EXPECT_GT(none, 5) << "the check must see some equal pairs";
+  // skip: no label where neither central sum exceeds the threshold.
+  PixelScriptedTeacher skip = pixel_teacher("skip", q);
+  const std::vector<int> s0 = skip.label(replay, q, oracle, {125.0}, 0);  // margin 25, threshold 2.5
+  int skipped = 0;
+  for (size_t i = 0; i < oracle.size(); ++i) {
+    const double best = std::max(central_sum(replay, q, oracle[i].first), central_sum(replay, q, oracle[i].second));
+    EXPECT_EQ(s0[i] == kPixelNoLabel, !(best > 2.5)) << i << ": best " << best;
+    skipped += s0[i] == kPixelNoLabel ? 1 : 0;
+  }
+  EXPECT_GT(skipped, 0);
+  PixelQuerySpec other = q;
+  other.shift = 1;
+  EXPECT_THROW(pixel_teacher("noisy", q).label(replay, other, oracle, returns, 0), std::invalid_argument);
 }
 
 TEST(PixelPreferencesTest, GatheredRowsAreTheStackBeforeEachActionAndTheAction) {

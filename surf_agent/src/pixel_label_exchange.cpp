@@ -91,7 +91,10 @@ std::vector<int> PixelLabelExchange::label(const surf::PixelLabelRequest& reques
   msg.header.stamp = ros::Time::now();
   msg.feedback_round = round;
   msg.first_round = round == 0;
-  msg.episode_length = static_cast<uint32_t>(experiment_.task_spec().episode_length);
+  // In the segments' steps: agent steps (a scripted teacher's threshold margin is mean return * H / this).
+  msg.episode_length = static_cast<uint32_t>(experiment_.pixel_env()->episode_length());
+  if (options_.send_true_rewards)  // an outside scripted teacher's thresholds (a human never gets them)
+    msg.recent_true_returns.assign(experiment_.recent_true_returns().begin(), experiment_.recent_true_returns().end());
   msg.budget_left = static_cast<uint32_t>(std::max(0, request.budget_left));
   surf::SegmentGeometry geometry;
   geometry.label_steps = request.spec->label_steps;

@@ -246,14 +246,18 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
       EXPECT_GE(most, 2u) << "no round was published again: the restart's states were not checked";
     }
   } else if (preferences && learner == "agent_node_teacher") {
-    // A pixel run answered by an outside teacher (test/scripts/pixel_teacher_node.py): agent_node's queries and
+    // A pixel run answered by an outside teacher (test/scripts/pixel_teacher_node.py, or scripted_teacher_node with
+    // ~teacher_kind scripted): agent_node's queries and
     // the accepted labels are in the bag, every query with the simulator states of its steps; no reward model.
     EXPECT_EQ(counts["/surf/queries"], 2);
     EXPECT_EQ(counts["/surf/reward_model"], 0);
+    std::string kind = "external";  // or scripted: the C++ scripted_teacher_node as the outside teacher
+    ros::NodeHandle("~").getParam("teacher_kind", kind);
     std::set<uint64_t> labelled_ids;
     for (const auto& l : labels) {
       labelled_ids.insert(l.query_id);
-      EXPECT_EQ(l.teacher_kind, surf_msgs::PreferenceLabel::TEACHER_EXTERNAL);
+      EXPECT_EQ(l.teacher_kind, kind == "scripted" ? surf_msgs::PreferenceLabel::TEACHER_SCRIPTED
+                                                   : surf_msgs::PreferenceLabel::TEACHER_EXTERNAL);
     }
     EXPECT_EQ(labelled_ids.size(), 20u);
     EXPECT_EQ(*labelled_ids.begin(), 1u);

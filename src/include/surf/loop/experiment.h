@@ -136,6 +136,8 @@ class Experiment {
   bool pixel_hybrid_replay_due() const;
   double wall_seconds() const;
   const TimeSplit& time_split() const { return time_; }
+  // The true returns of the last 10 training episodes (a scripted teacher's skip / equal thresholds).
+  const std::deque<double>& recent_true_returns() const { return recent_true_returns_; }
   // Step of the next feedback round, or -1 when no more will happen.
   int64_t next_feedback_step() const;
 
