@@ -96,6 +96,13 @@ TEST(PixelPreferencesTest, PairsComeFromTheLatestCompleteEpisodesWithRoomForTheS
   EXPECT_THROW(sample_pixel_pairs(brightness_replay(0, true, 1), 1, q, again), std::logic_error);
 }
 
+// The central H true rewards of a segment, summed in step order (no eviction in these replays: position = id).
+double central_sum(const rl::FrameReplay& replay, const PixelQuerySpec& q, const PixelSegment& s) {
+  double sum = 0;
+  for (int i = q.shift; i < q.shift + q.label_steps; ++i) sum += replay.episodes()[s.episode_id].true_reward[s.start + i];
+  return sum;
+}
+
 TEST(PixelPreferencesTest, LabelsSumTheCentralTrueRewards) {
   const rl::FrameReplay replay = brightness_replay(4, false, 4);
   Rng rng(5);
@@ -103,13 +110,7 @@ TEST(PixelPreferencesTest, LabelsSumTheCentralTrueRewards) {
   auto pairs = sample_pixel_pairs(replay, 200, q, rng);
   label_pixel_pairs(replay, q, pairs);
   for (const PixelPair& p : pairs) {
-    double sums[2] = {0, 0};
-    int s = 0;
-    for (const PixelSegment& seg : {p.first, p.second}) {
-      const auto& ep = replay.episodes()[seg.episode_id];  // no eviction: position = id
-      for (int i = q.shift; i < q.shift + q.label_steps; ++i) sums[s] += ep.true_reward[seg.start + i];
-      ++s;
-    }
+    const double sums[2] = {central_sum(replay, q, p.first), central_sum(replay, q, p.second)};
     EXPECT_EQ(p.label, sums[0] < sums[1] ? 1 : 0);
   }
 }
@@ -121,12 +122,6 @@ PixelScriptedTeacher pixel_teacher(const std::string& preset, const PixelQuerySp
   c.segment.margin = q.shift;
   c.episode_length = kSteps;
   return PixelScriptedTeacher(c, /*run_seed=*/17);
-}
-
-double central_sum(const rl::FrameReplay& replay, const PixelQuerySpec& q, const PixelSegment& s) {
-  double sum = 0;
-  for (int i = q.shift; i < q.shift + q.label_steps; ++i) sum += replay.episodes()[s.episode_id].true_reward[s.start + i];
-  return sum;
 }
 
 TEST(PixelPreferencesTest, ScriptedTeachersJudgeTheCentralStepsAsTheirPresetSays) {
