@@ -125,6 +125,10 @@ defaults:
     replay_capacity: 1000000 # transitions (D replay_buffer_size); ~21.2 kB per agent step at 84x84 (docs/pixels.md)
     labelled_capacity: 2000  # method surf: labelled pairs kept, the oldest dropped beyond (S: capacity 2000, spec §6)
     unlabelled_capacity: 10000  # method surf: unlabelled pairs kept (S: 2000 x inv_label_ratio 5, spec §6)
+    reward_pass_pairs: 1     # methods pebble / surf / qpa: segment pairs per forward + backward pass of the pixel
+                             # reward model. Memory, not maths: the loss is the same sum in passes (rounding
+                             # differs). Measured at 16 + 16 pairs of 54 steps: 1 pair 1.8 GB peak, 4 pairs 5.2 GB,
+                             # same speed; all 32 at once (S's one PyTorch pass) did not fit in 24 GB (docs/pixels.md)
 
 # Method presets: `method: <name>` applies these values on the defaults (before the task, preset and overrides).
 # Their reward learning is PEBBLE's (segments of feedback.segment steps); SURF combinations are `method: surf`

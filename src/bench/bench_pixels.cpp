@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <sys/resource.h>
 #include <ctime>
 #include <functional>
 #include <string>
@@ -100,9 +101,10 @@ std::vector<uint8_t> random_frames(size_t bytes, Rng& rng) {
 // One SURF-pixel reward iteration at 84x84 (spec/pixels.md §5-6): 3 members, each its own member step (zero,
 // loss on `pairs` labelled + `pairs` unlabelled pairs of 54 steps with crops of [48, 52], one Adam step). The
 // paper's minibatch is 16 + 16 pairs; the cost is linear in the pairs (every image goes through the encoder).
-void measure_pixel_surf_step(int pairs, bool quick, std::vector<Record>& records) {
+void measure_pixel_surf_step(int pairs, int pass_pairs, bool quick, std::vector<Record>& records) {
   reward::PixelRewardConfig config;
   config.action_dim = 6;  // walker
+  config.pass_pairs = pass_pairs;
   reward::PixelRewardModel model(config, 5);
   const int length = 54, h = 50;
   Rng data(6);
@@ -142,7 +144,13 @@ void measure_pixel_surf_step(int pairs, bool quick, std::vector<Record>& records
               "pairs would be %.0fx this\n",
               config.members, pairs, pairs, length, images, t.median / 1e3, t.best / 1e3, t.cpu_median / 1e3,
               t.median / images, 16.0 / pairs);
+  // The process's peak resident memory so far: with --surf-only, the model's activations dominate it.
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  std::printf("  passes of %d pairs: peak resident memory of the process %.0f MB\n", pass_pairs, peak_mb);
   const std::string suffix = "fp32/p" + std::to_string(pairs);
+  records.push_back({"pixel_surf_peak_rss_mb/" + suffix + "/pass" + std::to_string(pass_pairs), peak_mb, "MB"});
   records.push_back({"pixel_surf_step_s/" + suffix, t.median / 1e3, "s"});
   records.push_back({"pixel_surf_step_cpu_s/" + suffix, t.cpu_median / 1e3, "s"});
   records.push_back({"pixel_surf_image_ms/fp32", t.median / images, "ms"});
@@ -159,7 +167,9 @@ void usage() {
       "  batch; --quick fewer repetitions; --threads N caps threads per product. Then one full DrQ-v2 agent\n"
       "  update (fp32; walker's action dim 6) against the same peak; --agent-only measures the peak and that\n"
       "  update alone. Then one SURF-pixel reward iteration (3 members, --surf-pairs N labelled + N unlabelled\n"
-      "  pairs of 54 steps, default 2; 0 skips it); --surf-only measures the peak and that iteration alone.\n");
+      "  pairs of 54 steps, default 2; 0 skips it) in forward/backward passes of --pass-pairs N pairs (default 1,\n"
+      "  as pixels.reward_pass_pairs), with the process's peak resident memory; --surf-only measures the peak and\n"
+      "  that iteration alone.\n");
 }
 
 }  // namespace
@@ -167,7 +177,7 @@ void usage() {
 int main(int argc, char** argv) {
   int64_t batch = 256;
   bool agent_only = false, surf_only = false;
-  int surf_pairs = 2;
+  int surf_pairs = 2, pass_pairs = 1;
   bench::CommonOptions common;
   auto own_options = [&](bench::ArgReader& a) {
     if (a.is("--agent-only"))
@@ -176,6 +186,8 @@ int main(int argc, char** argv) {
       surf_only = true;
     else if (a.is("--surf-pairs"))
       surf_pairs = static_cast<int>(a.positive());
+    else if (a.is("--pass-pairs"))
+      pass_pairs = static_cast<int>(a.positive());
     else if (a.is("--batch"))
       batch = a.positive();
     else
@@ -235,7 +247,7 @@ int main(int argc, char** argv) {
   };
 
   if (surf_only) {
-    measure_pixel_surf_step(surf_pairs, quick, records);
+    measure_pixel_surf_step(surf_pairs, pass_pairs, quick, records);
     return finish();
   }
   // One full agent update: shifts, encoder on next_obs and obs, target, critic + encoder step, actor step,
@@ -283,7 +295,7 @@ int main(int argc, char** argv) {
     records.push_back({"drqv2_update_peak_fraction/fp32", fraction, "fraction"});
     records.push_back({"drqv2_update_cpu_fraction/fp32", cpu_fraction, "fraction"});
   }
-  if (surf_pairs > 0 && !agent_only) measure_pixel_surf_step(surf_pairs, quick, records);
+  if (surf_pairs > 0 && !agent_only) measure_pixel_surf_step(surf_pairs, pass_pairs, quick, records);
   if (agent_only) return finish();
 
   const nn::DrqEncoderSpec spec;

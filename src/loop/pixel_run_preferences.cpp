@@ -22,6 +22,7 @@ void PixelRun::enable_preferences(const ExperimentConfig& c, uint64_t model_seed
   m.members = c.reward.ensemble;
   m.hidden = c.reward.hidden;
   m.lr = static_cast<float>(c.reward.lr);
+  m.pass_pairs = c.pixels.reward_pass_pairs;
   model_ = std::make_unique<reward::PixelRewardModel>(m, model_seed);
   query_.label_steps = c.feedback.segment;
   query_.shift = 0;  // PEBBLE-pixel's time_shift
@@ -156,6 +157,7 @@ FeedbackRoundStats PixelRun::feedback_round(int queries, double& training_second
   }
   training_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - train_start).count();
   relabel_with_pixel_model(*model_, replay_);
+  model_->release_workspaces();  // idle until the next session: give its activations back
   r.round = rounds_++;
   r.asked = queries;
   r.labelled = labelled;

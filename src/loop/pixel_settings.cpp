@@ -45,6 +45,7 @@ const std::vector<PixelKey>& pixel_keys() {
       key("replay_capacity", &PixelSettings::replay_capacity),
       key("labelled_capacity", &PixelSettings::labelled_capacity, /*optional=*/true),
       key("unlabelled_capacity", &PixelSettings::unlabelled_capacity, /*optional=*/true),
+      key("reward_pass_pairs", &PixelSettings::reward_pass_pairs, /*optional=*/true),
   };
   return keys;
 }
@@ -136,6 +137,8 @@ void validate_pixel_settings(const ExperimentConfig& c) {
               "': its components (PPE's Morse net, EXT and MDQ) have no pixel version; pixel runs take method sac "
               "(DrQ-v2 with the true reward), pebble, surf or qpa (docs/pixels.md)"));
   if (c.pixels_run() && c.method != "sac") {  // what the pixel loops implement
+    require(c.pixels.reward_pass_pairs >= 1,
+            str("config: pixels.reward_pass_pairs must be >= 1, got ", c.pixels.reward_pass_pairs));
     const std::string m = c.method == "surf" ? "pixel SURF" : c.method == "qpa" ? "pixel QPA" : "pixel PEBBLE";
     require(c.schedule.unsup_steps == 0, str("config: ", m, " has no unsupervised pre-training: set "
                                              "schedule.unsup_steps=0"));

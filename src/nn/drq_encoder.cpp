@@ -187,6 +187,7 @@ void DrqEncoder::zero_grad() {
 
 void DrqEncoder::release_workspaces() {
   for (Conv2d& c : impl_->convs) c.release_workspaces();
+  impl_->scaled = Matrix();
   impl_->batch = 0;
 }
 

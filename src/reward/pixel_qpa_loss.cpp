@@ -25,28 +25,25 @@ PixelRewardStats pixel_qpa_member_loss(PixelRewardModel& model, int m, const Pix
     require(c.length >= 1 && c.start_first >= 0 && c.start_second >= 0 && c.start_first + c.length <= pairs.length &&
                 c.start_second + c.length <= pairs.length,
             str("pixel QPA loss: a crop of ", c.length, " steps outside segments of ", pairs.length));
-  // One forward over [first segments, second segments]: rows p * length + i, so [pairs, length] row-major views.
-  std::vector<std::uint8_t> stacks(pairs.first_stacks);
-  stacks.insert(stacks.end(), pairs.second_stacks.begin(), pairs.second_stacks.end());
-  Matrix actions(2 * rows, mc.action_dim);
-  actions.topRows(rows) = pairs.first_actions;
-  actions.bottomRows(rows) = pairs.second_actions;
-  const Matrix& r = model.member_forward(m, stacks.data(), actions);
-  const Eigen::Map<const Matrix> first(r.data(), pairs.pairs, pairs.length),
-      second(r.data() + rows, pairs.pairs, pairs.length);
-  Eigen::VectorXd r0, r1;
-  qpa_crop_returns(first, second, crops, crops_per_pair, r0, r1);
-  std::vector<int> repeated(crops.size());
-  for (size_t j = 0; j < crops.size(); ++j) repeated[j] = pairs.labels[j / crops_per_pair];
-  const PreferenceLoss loss = preference_loss(r0, r1, repeated);
-  Matrix grad = Matrix::Zero(2 * rows, 1);  // steps no crop covers get none
-  Eigen::Map<Matrix> grad_first(grad.data(), pairs.pairs, pairs.length),
-      grad_second(grad.data() + rows, pairs.pairs, pairs.length);
-  qpa_crop_backward(loss.grad_first, loss.grad_second, crops, crops_per_pair, 1.0, grad_first, grad_second);
-  model.member_backward(m, grad);
+  // In passes of pass_pairs pairs (PixelRewardModel::member_passes), each scaled by its share of the crop mean.
   PixelRewardStats stats;
-  stats.loss = loss.loss;
-  stats.accuracy = static_cast<double>(loss.correct) / static_cast<double>(crops.size());
+  int correct = 0;
+  model.member_passes(m, pairs, [&](int begin, int count, const PixelRewardModel::PassReturns& first,
+                                    const PixelRewardModel::PassReturns& second, PixelRewardModel::PassGrads& g_first,
+                                    PixelRewardModel::PassGrads& g_second) {
+    const auto from = crops.begin() + int64_t{begin} * crops_per_pair;
+    const std::vector<QpaCrop> mine(from, from + int64_t{count} * crops_per_pair);
+    Eigen::VectorXd r0, r1;
+    qpa_crop_returns(first, second, mine, crops_per_pair, r0, r1);
+    std::vector<int> repeated(mine.size());
+    for (size_t j = 0; j < mine.size(); ++j) repeated[j] = pairs.labels[begin + j / crops_per_pair];
+    const PreferenceLoss loss = preference_loss(r0, r1, repeated);
+    const double share = static_cast<double>(count) / pairs.pairs;  // steps no crop covers get no gradient
+    qpa_crop_backward(loss.grad_first, loss.grad_second, mine, crops_per_pair, share, g_first, g_second);
+    stats.loss += share * loss.loss;
+    correct += loss.correct;
+  });
+  stats.accuracy = static_cast<double>(correct) / static_cast<double>(crops.size());
   return stats;
 }
 

@@ -44,6 +44,7 @@ void PixelRewardConfig::validate() const {
   require(!hidden.empty(), "PixelRewardConfig: hidden needs at least one layer");
   for (int h : hidden) require(h >= 1, str("PixelRewardConfig: hidden widths must be >= 1, got ", h));
   require(lr > 0.0f, str("PixelRewardConfig: lr must be > 0, got ", lr));
+  require(pass_pairs >= 1, str("PixelRewardConfig: pass_pairs must be >= 1, got ", pass_pairs));
 }
 
 struct PixelRewardModel::Impl {
@@ -122,43 +123,65 @@ void PixelRewardModel::predict(const std::uint8_t* stacks, const Matrix& actions
 }
 
 PixelRewardStats PixelRewardModel::member_loss(int m, const PixelSegmentPairs& pairs) {
+  require(static_cast<int>(pairs.labels.size()) == pairs.pairs, "PixelRewardModel: one label per pair needed");
+  PixelRewardStats stats;
+  int correct = 0;
+  member_passes(m, pairs, [&](int begin, int count, const PassReturns& first, const PassReturns& second,
+                              PassGrads& grad_first, PassGrads& grad_second) {
+    const std::vector<int> labels(pairs.labels.begin() + begin, pairs.labels.begin() + begin + count);
+    const PreferenceLoss loss = preference_loss(first.cast<double>().rowwise().sum(),
+                                                second.cast<double>().rowwise().sum(), labels);
+    const double share = static_cast<double>(count) / pairs.pairs;  // the pass's part of the batch mean
+    for (int p = 0; p < count; ++p) {  // d(sum)/d(r̂_i) = 1 for every step of the segment
+      grad_first.row(p).setConstant(static_cast<float>(share * loss.grad_first(p)));
+      grad_second.row(p).setConstant(static_cast<float>(share * loss.grad_second(p)));
+    }
+    stats.loss += share * loss.loss;
+    correct += loss.correct;
+  });
+  stats.accuracy = static_cast<double>(correct) / pairs.pairs;
+  return stats;
+}
+
+void PixelRewardModel::member_passes(int m, const PixelSegmentPairs& pairs, const PassLoss& loss) {
   Impl& im = *impl_;
   require(m >= 0 && m < im.config.members, str("PixelRewardModel: no member ", m));
   const int64_t rows = static_cast<int64_t>(pairs.pairs) * pairs.length, bytes = im.config.encoder.input_size();
-  require(pairs.pairs >= 1 && pairs.length >= 1 && static_cast<int>(pairs.labels.size()) == pairs.pairs &&
-              static_cast<int64_t>(pairs.first_stacks.size()) == rows * bytes &&
+  require(pairs.pairs >= 1 && pairs.length >= 1 && static_cast<int64_t>(pairs.first_stacks.size()) == rows * bytes &&
               static_cast<int64_t>(pairs.second_stacks.size()) == rows * bytes &&
               pairs.first_actions.rows() == rows && pairs.second_actions.rows() == rows &&
               pairs.first_actions.cols() == im.config.action_dim &&
               pairs.second_actions.cols() == im.config.action_dim,
           "PixelRewardModel: segment pairs of inconsistent sizes");
-  // One forward over both segments of every pair, so one backward serves the whole loss.
-  im.both.assign(pairs.first_stacks.begin(), pairs.first_stacks.end());
-  im.both.insert(im.both.end(), pairs.second_stacks.begin(), pairs.second_stacks.end());
-  im.both_actions.resize(2 * rows, im.config.action_dim);
-  im.both_actions.topRows(rows) = pairs.first_actions;
-  im.both_actions.bottomRows(rows) = pairs.second_actions;
-  const Matrix& r = im.forward(m, im.both.data(), im.both_actions);
-  Eigen::VectorXd first(pairs.pairs), second(pairs.pairs);
-  for (int p = 0; p < pairs.pairs; ++p) {
-    first(p) = r.middleRows(static_cast<int64_t>(p) * pairs.length, pairs.length).cast<double>().sum();
-    second(p) = r.middleRows(rows + static_cast<int64_t>(p) * pairs.length, pairs.length).cast<double>().sum();
+  const int64_t length = pairs.length;
+  for (int begin = 0; begin < pairs.pairs; begin += im.config.pass_pairs) {
+    const int count = std::min(im.config.pass_pairs, pairs.pairs - begin);
+    const int64_t first_row = begin * length, n = count * length;
+    // One forward over both segments of the pass's pairs, so one backward serves its part of the loss.
+    const auto stacks = [&](const std::vector<std::uint8_t>& v) { return v.begin() + first_row * bytes; };
+    im.both.assign(stacks(pairs.first_stacks), stacks(pairs.first_stacks) + n * bytes);
+    im.both.insert(im.both.end(), stacks(pairs.second_stacks), stacks(pairs.second_stacks) + n * bytes);
+    im.both_actions.resize(2 * n, im.config.action_dim);
+    im.both_actions.topRows(n) = pairs.first_actions.middleRows(first_row, n);
+    im.both_actions.bottomRows(n) = pairs.second_actions.middleRows(first_row, n);
+    const Matrix& r = im.forward(m, im.both.data(), im.both_actions);
+    im.grad = Matrix::Zero(2 * n, 1);
+    const PassReturns first(r.data(), count, length), second(r.data() + n, count, length);
+    PassGrads grad_first(im.grad.data(), count, length), grad_second(im.grad.data() + n, count, length);
+    loss(begin, count, first, second, grad_first, grad_second);
+    member_backward(m, im.grad);
   }
-  const PreferenceLoss loss = preference_loss(first, second, pairs.labels);
-  im.grad.resize(2 * rows, 1);
-  for (int p = 0; p < pairs.pairs; ++p) {  // d(sum)/d(r̂_i) = 1 for every step of the segment
-    im.grad.middleRows(static_cast<int64_t>(p) * pairs.length, pairs.length).setConstant(
-        static_cast<float>(loss.grad_first(p)));
-    im.grad.middleRows(rows + static_cast<int64_t>(p) * pairs.length, pairs.length)
-        .setConstant(static_cast<float>(loss.grad_second(p)));
+}
+
+void PixelRewardModel::release_workspaces() {
+  for (auto& mb : impl_->members) {
+    mb->encoder.release_workspaces();
+    mb->head.release_workspaces();
+    mb->input = Matrix();
   }
-  Member& mb = *im.members[m];
-  const Matrix& grad_input = mb.head.backward(im.grad, nn::GradMode::kAll);
-  mb.encoder.backward(grad_input.leftCols(grad_input.cols() - im.config.action_dim));
-  PixelRewardStats stats;
-  stats.loss = loss.loss;
-  stats.accuracy = static_cast<double>(loss.correct) / pairs.pairs;
-  return stats;
+  impl_->both = {};
+  impl_->both_actions = Matrix();
+  impl_->grad = Matrix();
 }
 
 PixelRewardStats PixelRewardModel::train_step(const PixelSegmentPairs& pairs) {

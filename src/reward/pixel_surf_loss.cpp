@@ -26,43 +26,17 @@ int64_t checked_rows(const PixelSegmentPairs& pairs, const CropMasks& crops, int
   return rows;
 }
 
-// Masked per-pair sums of r̂ rows [offset, offset + pairs * length) (first sides) and the next block (second).
-void masked_sums(const Matrix& r, int64_t offset, const PixelSegmentPairs& pairs, const Matrix& first_mask,
-                 const Matrix& second_mask, Eigen::VectorXd& first, Eigen::VectorXd& second) {
-  const int64_t rows = static_cast<int64_t>(pairs.pairs) * pairs.length;
-  first.resize(pairs.pairs);
-  second.resize(pairs.pairs);
-  for (int p = 0; p < pairs.pairs; ++p) {
-    double a = 0.0, b = 0.0;
-    for (int i = 0; i < pairs.length; ++i) {
-      const int64_t row = static_cast<int64_t>(p) * pairs.length + i;
-      a += static_cast<double>(first_mask(p, i)) * r(offset + row, 0);
-      b += static_cast<double>(second_mask(p, i)) * r(offset + rows + row, 0);
-    }
-    first(p) = a;
-    second(p) = b;
-  }
+// Masked sums of one pass's rows: sums(p) = sum_i mask(begin + p, i) * r(p, i).
+Eigen::VectorXd masked_sums(const PixelRewardModel::PassReturns& r, const Matrix& mask, int begin) {
+  return r.cwiseProduct(mask.middleRows(begin, r.rows())).cast<double>().rowwise().sum();
 }
 
-// dLoss/dr̂ of the rows of one side: weight * dLoss/dR_p * mask(p, i).
-void scatter(const PreferenceLoss& loss, double weight, int64_t offset, const PixelSegmentPairs& pairs,
-             const CropMasks& crops, Matrix& grad) {
-  const int64_t rows = static_cast<int64_t>(pairs.pairs) * pairs.length;
-  for (int p = 0; p < pairs.pairs; ++p)
-    for (int i = 0; i < pairs.length; ++i) {
-      const int64_t row = static_cast<int64_t>(p) * pairs.length + i;
-      grad(offset + row, 0) = static_cast<float>(weight * loss.grad_first(p) * crops.first(p, i));
-      grad(offset + rows + row, 0) = static_cast<float>(weight * loss.grad_second(p) * crops.second(p, i));
-    }
-}
-
-void append(const PixelSegmentPairs& pairs, std::vector<std::uint8_t>& stacks, Matrix& actions, int64_t& row) {
-  stacks.insert(stacks.end(), pairs.first_stacks.begin(), pairs.first_stacks.end());
-  stacks.insert(stacks.end(), pairs.second_stacks.begin(), pairs.second_stacks.end());
-  const int64_t n = pairs.first_actions.rows();
-  actions.middleRows(row, n) = pairs.first_actions;
-  actions.middleRows(row + n, n) = pairs.second_actions;
-  row += 2 * n;
+// dLoss/dr̂ of one side of a pass: weight * dLoss/dR_p * mask(begin + p, i).
+void scatter(const Eigen::VectorXd& grad_sums, double weight, const Matrix& mask, int begin,
+             PixelRewardModel::PassGrads& grad) {
+  for (int p = 0; p < grad.rows(); ++p)
+    for (int i = 0; i < grad.cols(); ++i)
+      grad(p, i) = static_cast<float>(weight * grad_sums(p) * mask(begin + p, i));
 }
 
 }  // namespace
@@ -80,27 +54,26 @@ PixelSurfLossStats pixel_surf_member_loss(PixelRewardModel& model, int m, const 
   const int64_t bytes = mc.encoder.input_size();
   const PixelSegmentPairs &lab = batch.labelled, &unl = batch.unlabelled;
   require(lab.pairs >= 1, "pixel SURF loss: needs at least one labelled pair");
-  const int64_t rows_l = checked_rows(lab, batch.labelled_crops, bytes, mc.action_dim, true, "labelled");
-  const int64_t rows_u = checked_rows(unl, batch.unlabelled_crops, bytes, mc.action_dim, false, "unlabelled");
+  checked_rows(lab, batch.labelled_crops, bytes, mc.action_dim, true, "labelled");
   for (int y : lab.labels) require(y == 0 || y == 1, "pixel SURF loss: labels must be 0 or 1");
-  // One forward over [labelled first, labelled second, unlabelled first, unlabelled second].
-  std::vector<std::uint8_t> stacks;
-  stacks.reserve(static_cast<size_t>(2 * (rows_l + rows_u) * bytes));
-  Matrix actions(2 * (rows_l + rows_u), mc.action_dim);
-  int64_t row = 0;
-  append(lab, stacks, actions, row);
-  append(unl, stacks, actions, row);
-  const Matrix& r = model.member_forward(m, stacks.data(), actions);
-  Matrix grad = Matrix::Zero(r.rows(), 1);
-
+  checked_rows(unl, batch.unlabelled_crops, bytes, mc.action_dim, false, "unlabelled");
   PixelSurfLossStats stats;
-  Eigen::VectorXd first, second;
-  masked_sums(r, 0, lab, batch.labelled_crops.first, batch.labelled_crops.second, first, second);
-  const PreferenceLoss labelled = preference_loss(first, second, lab.labels);
-  scatter(labelled, 1.0, 0, lab, batch.labelled_crops, grad);
-  stats.labelled_loss = labelled.loss;
-  stats.accuracy = static_cast<double>(labelled.correct) / lab.pairs;
-  stats.loss = labelled.loss;
+  int correct = 0;
+  // In passes of pass_pairs pairs (PixelRewardModel::member_passes), each scaled by its share of its mean.
+  model.member_passes(m, lab, [&](int begin, int count, const PixelRewardModel::PassReturns& first,
+                                  const PixelRewardModel::PassReturns& second, PixelRewardModel::PassGrads& g_first,
+                                  PixelRewardModel::PassGrads& g_second) {
+    const std::vector<int> labels(lab.labels.begin() + begin, lab.labels.begin() + begin + count);
+    const PreferenceLoss loss = preference_loss(masked_sums(first, batch.labelled_crops.first, begin),
+                                                masked_sums(second, batch.labelled_crops.second, begin), labels);
+    const double share = static_cast<double>(count) / lab.pairs;
+    scatter(loss.grad_first, share, batch.labelled_crops.first, begin, g_first);
+    scatter(loss.grad_second, share, batch.labelled_crops.second, begin, g_second);
+    stats.labelled_loss += share * loss.loss;
+    correct += loss.correct;
+  });
+  stats.accuracy = static_cast<double>(correct) / lab.pairs;
+  stats.loss = stats.labelled_loss;
   if (unl.pairs > 0) {
     require(unl.length >= config.label_steps && (unl.length - config.label_steps) % 2 == 0,
             str("pixel SURF loss: unlabelled segments of ", unl.length, " steps have no central ", config.label_steps));
@@ -109,18 +82,25 @@ PixelSurfLossStats pixel_surf_member_loss(PixelRewardModel& model, int m, const 
     centre.base_length = config.label_steps;
     centre.crop_range = 0;
     const CropMasks central = centre_masks(unl.pairs, centre);
-    Eigen::VectorXd c0, c1;  // the weak view: values only, no gradient flows through the pseudo-labels
-    masked_sums(r, 2 * rows_l, unl, central.first, central.second, c0, c1);
-    const PseudoLabels pseudo = pseudo_labels(c0, c1, config.tau);
-    masked_sums(r, 2 * rows_l, unl, batch.unlabelled_crops.first, batch.unlabelled_crops.second, first, second);
-    const PreferenceLoss unlabelled = preference_loss(first, second, pseudo.labels, 0.0, &pseudo.confident);
-    scatter(unlabelled, config.lambda, 2 * rows_l, unl, batch.unlabelled_crops, grad);
-    stats.unlabelled_loss = unlabelled.loss;
-    stats.loss += config.lambda * unlabelled.loss;
-    stats.confident = pseudo.num_confident;
+    model.member_passes(m, unl, [&](int begin, int count, const PixelRewardModel::PassReturns& first,
+                                    const PixelRewardModel::PassReturns& second,
+                                    PixelRewardModel::PassGrads& g_first, PixelRewardModel::PassGrads& g_second) {
+      // The weak view: values only, no gradient flows through the pseudo-labels.
+      const PseudoLabels pseudo = pseudo_labels(masked_sums(first, central.first, begin),
+                                                masked_sums(second, central.second, begin), config.tau);
+      const PreferenceLoss loss =
+          preference_loss(masked_sums(first, batch.unlabelled_crops.first, begin),
+                          masked_sums(second, batch.unlabelled_crops.second, begin), pseudo.labels, 0.0,
+                          &pseudo.confident);
+      const double share = static_cast<double>(count) / unl.pairs;
+      scatter(loss.grad_first, config.lambda * share, batch.unlabelled_crops.first, begin, g_first);
+      scatter(loss.grad_second, config.lambda * share, batch.unlabelled_crops.second, begin, g_second);
+      stats.unlabelled_loss += share * loss.loss;
+      stats.confident += pseudo.num_confident;
+    });
+    stats.loss += config.lambda * stats.unlabelled_loss;
     stats.unlabelled = unl.pairs;
   }
-  model.member_backward(m, grad);
   return stats;
 }
 

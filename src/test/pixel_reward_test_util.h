@@ -92,4 +92,33 @@ inline int expect_member_gradients_match(PixelRewardModel& model, int m, const s
   return checked;
 }
 
+// `loss` (one member's loss, its gradients accumulated) on models of `config` with passes of 1 and 2 pairs
+// against one pass over all `pairs` (PixelRewardModel::member_passes): the same loss and member-0 gradients to
+// float rounding, since only the order of the sums differs.
+inline void expect_passes_match_one_pass(PixelRewardConfig config, int pairs,
+                                         const std::function<double(PixelRewardModel&)>& loss) {
+  auto run = [&](int pass_pairs, std::vector<nn::Matrix>& grads) {
+    config.pass_pairs = pass_pairs;
+    PixelRewardModel model(config, 3);
+    model.zero_grad();
+    const double value = loss(model);
+    grads.clear();
+    for (nn::Parameter* p : model.parameters(0)) grads.push_back(p->grad());
+    return value;
+  };
+  std::vector<nn::Matrix> one, passes;
+  const double whole = run(pairs, one);
+  for (int pass_pairs : {1, 2}) {
+    const double value = run(pass_pairs, passes);
+    EXPECT_NEAR(value, whole, 1e-6 * std::abs(whole) + 1e-9) << "passes of " << pass_pairs;
+    ASSERT_EQ(passes.size(), one.size());
+    for (size_t i = 0; i < one.size(); ++i) {
+      const double scale = one[i].cwiseAbs().maxCoeff();
+      EXPECT_GT(scale, 0.0) << "parameter " << i << " has no gradient";
+      EXPECT_LE((passes[i] - one[i]).cwiseAbs().maxCoeff(), 1e-4 * scale + 1e-6)  // a bias sums terms of both signs
+          << "passes of " << pass_pairs << ", parameter " << i;
+    }
+  }
+}
+
 }  // namespace surf::reward::test

@@ -27,7 +27,8 @@ QpaCropConfig crop_config(int length) {
 }
 
 TEST(PixelQpaLossTest, GradientsMatchCentralDifferences) {
-  const PixelRewardConfig c = test::small_pixel_reward_config();
+  PixelRewardConfig c = test::small_pixel_reward_config();
+  c.pass_pairs = 1;  // one pass per pair: the differences check the passes' scaling too
   PixelRewardModel model(c, 3);
   Rng rng(9);
   const int length = 18;  // crops of 3 .. 13 steps
@@ -43,6 +44,17 @@ TEST(PixelQpaLossTest, GradientsMatchCentralDifferences) {
       // (seen: 1e-3 off by 5 %, 3e-5 within 0.3 %); a wrong gradient disagrees at every step
       {1e-3f, 3e-4f, 1e-4f, 3e-5f}, 0.02);
   EXPECT_EQ(checked, 2 * 4 + 2 * 3);  // 4 convs and 3 Linears, weight and bias each
+}
+
+TEST(PixelQpaLossTest, PassesGiveTheOnePassLossAndGradients) {
+  const PixelRewardConfig c = test::small_pixel_reward_config();
+  Rng rng(17);
+  const int length = 18;
+  const PixelSegmentPairs pairs = brightness_pairs(c, 5, length, length, rng, /*noise=*/true);
+  const std::vector<QpaCrop> crops = sample_qpa_crops(5, crop_config(length), rng);
+  test::expect_passes_match_one_pass(c, 5, [&](PixelRewardModel& m) {
+    return pixel_qpa_member_loss(m, 0, pairs, crops, 3).loss;
+  });
 }
 
 TEST(PixelQpaLossTest, OneWholeSegmentCropIsTheModelsOwnLoss) {

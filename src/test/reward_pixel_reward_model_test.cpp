@@ -50,7 +50,8 @@ double accuracy(PixelRewardModel& model, const PixelSegmentPairs& pairs) {
 }
 
 TEST(PixelRewardModelTest, GradientsMatchCentralDifferences) {
-  const PixelRewardConfig c = small_config();
+  PixelRewardConfig c = small_config();
+  c.pass_pairs = 2;  // passes of 2 + 1 pairs: the differences check the passes' scaling too
   PixelRewardModel model(c, 3);
   Rng rng(5);
   const PixelSegmentPairs pairs = random_pairs(c, 3, 4, rng);
@@ -61,6 +62,14 @@ TEST(PixelRewardModelTest, GradientsMatchCentralDifferences) {
   const int checked =
       test::expect_member_gradients_match(model, 0, [&] { return model.member_loss(0, pairs).loss; });
   EXPECT_EQ(checked, 2 * 4 + 2 * 3);  // 4 convs and 3 Linears, weight and bias each
+}
+
+TEST(PixelRewardModelTest, PassesGiveTheOnePassLossAndGradients) {
+  Rng rng(13);
+  const PixelSegmentPairs pairs = random_pairs(small_config(), 5, 4, rng);
+  test::expect_passes_match_one_pass(small_config(), 5, [&](PixelRewardModel& m) {
+    return m.member_loss(0, pairs).loss;
+  });
 }
 
 TEST(PixelRewardModelTest, OneAdamStepPerMemberPerIteration) {

@@ -39,7 +39,8 @@ std::vector<Matrix> gradients(PixelRewardModel& model, int m) {
 }
 
 TEST(PixelSurfLossTest, GradientsMatchCentralDifferences) {
-  const PixelRewardConfig c = small_config();
+  PixelRewardConfig c = small_config();
+  c.pass_pairs = 2;  // labelled 2, unlabelled 2 + 1: the differences check the passes' scaling too
   PixelRewardModel model(c, 3);
   Rng rng(5);
   PixelSurfBatch batch;
@@ -61,6 +62,31 @@ TEST(PixelSurfLossTest, GradientsMatchCentralDifferences) {
   const int checked = test::expect_member_gradients_match(
       model, 0, [&] { return pixel_surf_member_loss(model, 0, batch, config).loss; });
   EXPECT_EQ(checked, 2 * 4 + 2 * 3);  // 4 convs and 3 Linears, weight and bias each
+}
+
+TEST(PixelSurfLossTest, PassesGiveTheOnePassLossAndGradients) {
+  const PixelRewardConfig c = small_config();
+  Rng rng(15);
+  PixelSurfBatch batch;
+  const int length = 6, h = 4;
+  batch.labelled = brightness_pairs(c, 3, length, h, rng, /*noise=*/true);
+  batch.unlabelled = brightness_pairs(c, 5, length, h, rng, /*noise=*/true);
+  batch.labelled_crops = sample_crop_masks(3, crop_config(length, h, 1), rng);
+  batch.unlabelled_crops = sample_crop_masks(5, crop_config(length, h, 1), rng);
+  PixelSurfLossConfig config;
+  config.label_steps = h;
+  config.tau = 0.5;
+  config.lambda = 0.7;
+  int confident = -1;
+  test::expect_passes_match_one_pass(c, 5, [&](PixelRewardModel& m) {
+    const PixelSurfLossStats s = pixel_surf_member_loss(m, 0, batch, config);
+    if (confident >= 0) {
+      EXPECT_EQ(s.confident, confident);
+    }
+    confident = s.confident;
+    EXPECT_EQ(s.unlabelled, 5);
+    return s.loss;
+  });
 }
 
 TEST(PixelSurfLossTest, WholeSegmentsWithoutUnlabelledPairsAreTheModelsOwnLoss) {

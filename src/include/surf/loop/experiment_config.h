@@ -106,6 +106,7 @@ struct PixelSettings {
   int64_t replay_capacity = 1000000;  // transitions (agent steps)
   // SURF-pixel's pair buffers (S: 2000 labelled, 2000 x inv_label_ratio 5 unlabelled); the oldest go first.
   int64_t labelled_capacity = 2000, unlabelled_capacity = 10000;
+  int reward_pass_pairs = 1;  // pairs per forward/backward pass of the pixel reward model (its memory bound)
 };
 
 struct ExperimentConfig {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,6 +24,10 @@ struct PixelRewardConfig {
   int members = 3;
   std::vector<int> hidden = {256, 256};
   float lr = 3e-5f;                // S README reward_lr
+  // Pairs per forward/backward pass of a loss (member_passes): bounds the activations a member keeps, which grow
+  // with the rows of one pass (≈ 3.5 MB per 84x84 row measured; a SURF-pixel minibatch of 16 + 16 pairs of 54
+  // steps is 3456 rows). The gradients are the same sums in another order: passes change results by rounding.
+  int pass_pairs = 1;
   void validate() const;           // throws std::invalid_argument naming the bad field
 };
 
@@ -66,6 +71,19 @@ class PixelRewardModel {
   // optimizer.zero_grad over the ensemble); adam_step: one step of the one Adam over every member.
   const nn::Matrix& member_forward(int m, const std::uint8_t* stacks, const nn::Matrix& actions);
   void member_backward(int m, const nn::Matrix& grad);
+  // Member m's forward and backward over `pairs` in passes of at most config().pass_pairs pairs. For each pass,
+  // `loss` gets its first pair, its pair count, member m's r̂ of the pass's first and second segments as
+  // [count, length] (row p = the pass's pair p) and fills dLoss/dr̂ in the same shape (zero on entry); the
+  // parameter gradients ACCUMULATE over the passes. So the loss must be a sum over pairs, each pass scaled by its
+  // share of the batch, as every loss here is (a mean over the pairs). `pairs.labels` is not read.
+  using PassReturns = Eigen::Map<const nn::Matrix>;
+  using PassGrads = Eigen::Map<nn::Matrix>;
+  using PassLoss = std::function<void(int begin, int count, const PassReturns& first, const PassReturns& second,
+                                      PassGrads& grad_first, PassGrads& grad_second)>;
+  void member_passes(int m, const PixelSegmentPairs& pairs, const PassLoss& loss);
+  // Frees every member's cached activations (the loop calls it after each feedback session: the model is idle
+  // for thousands of steps in between); the next forward allocates them again.
+  void release_workspaces();
   void zero_grad();
   void adam_step();
   // Member m's parameters (its encoder's, then its head's).
