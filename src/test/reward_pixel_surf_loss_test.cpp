@@ -38,21 +38,34 @@ std::vector<Matrix> gradients(PixelRewardModel& model, int m) {
   return out;
 }
 
+// Random-pixel segments of 6 steps (H = 4, crops of 1) and a loss at tau 0.5, so every unlabelled pair is
+// confident and the unlabelled term is in the gradient.
+constexpr int kLength = 6, kLabelSteps = 4;
+
+PixelSurfBatch noisy_batch(const PixelRewardConfig& c, int labelled, int unlabelled, Rng& rng) {
+  PixelSurfBatch batch;
+  batch.labelled = brightness_pairs(c, labelled, kLength, kLabelSteps, rng, /*noise=*/true);
+  batch.unlabelled = brightness_pairs(c, unlabelled, kLength, kLabelSteps, rng, /*noise=*/true);
+  batch.labelled_crops = sample_crop_masks(labelled, crop_config(kLength, kLabelSteps, 1), rng);
+  batch.unlabelled_crops = sample_crop_masks(unlabelled, crop_config(kLength, kLabelSteps, 1), rng);
+  return batch;
+}
+
+PixelSurfLossConfig all_confident_loss() {
+  PixelSurfLossConfig config;
+  config.label_steps = kLabelSteps;
+  config.tau = 0.5;
+  config.lambda = 0.7;
+  return config;
+}
+
 TEST(PixelSurfLossTest, GradientsMatchCentralDifferences) {
   PixelRewardConfig c = small_config();
   c.pass_pairs = 2;  // labelled 2, unlabelled 2 + 1: the differences check the passes' scaling too
   PixelRewardModel model(c, 3);
   Rng rng(5);
-  PixelSurfBatch batch;
-  const int length = 6, h = 4;
-  batch.labelled = brightness_pairs(c, 2, length, h, rng, /*noise=*/true);
-  batch.unlabelled = brightness_pairs(c, 3, length, h, rng, /*noise=*/true);
-  batch.labelled_crops = sample_crop_masks(2, crop_config(length, h, 1), rng);
-  batch.unlabelled_crops = sample_crop_masks(3, crop_config(length, h, 1), rng);
-  PixelSurfLossConfig config;
-  config.label_steps = h;
-  config.tau = 0.5;  // every pair confident, so the unlabelled term is in the gradient
-  config.lambda = 0.7;
+  const PixelSurfBatch batch = noisy_batch(c, 2, 3, rng);
+  const PixelSurfLossConfig config = all_confident_loss();
   model.zero_grad();
   const PixelSurfLossStats stats = pixel_surf_member_loss(model, 0, batch, config);
   EXPECT_EQ(stats.confident, 3);
@@ -67,16 +80,8 @@ TEST(PixelSurfLossTest, GradientsMatchCentralDifferences) {
 TEST(PixelSurfLossTest, PassesGiveTheOnePassLossAndGradients) {
   const PixelRewardConfig c = small_config();
   Rng rng(15);
-  PixelSurfBatch batch;
-  const int length = 6, h = 4;
-  batch.labelled = brightness_pairs(c, 3, length, h, rng, /*noise=*/true);
-  batch.unlabelled = brightness_pairs(c, 5, length, h, rng, /*noise=*/true);
-  batch.labelled_crops = sample_crop_masks(3, crop_config(length, h, 1), rng);
-  batch.unlabelled_crops = sample_crop_masks(5, crop_config(length, h, 1), rng);
-  PixelSurfLossConfig config;
-  config.label_steps = h;
-  config.tau = 0.5;
-  config.lambda = 0.7;
+  const PixelSurfBatch batch = noisy_batch(c, 3, 5, rng);
+  const PixelSurfLossConfig config = all_confident_loss();
   int confident = -1;
   test::expect_passes_match_one_pass(c, 5, [&](PixelRewardModel& m) {
     const PixelSurfLossStats s = pixel_surf_member_loss(m, 0, batch, config);
