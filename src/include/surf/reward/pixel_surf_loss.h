@@ -34,8 +34,9 @@ struct PixelSurfLossStats {
   int unlabelled = 0;            // unlabelled pairs seen
 };
 
-// Member m's loss on `batch`, its gradients ACCUMULATED (one forward and one backward over every segment of
-// both kinds of pairs). No Adam step. Throws std::invalid_argument on inconsistent sizes.
+// Member m's loss on `batch`, its gradients ACCUMULATED (a forward and a backward per pass of the model's
+// pass_pairs pairs, labelled passes first: PixelRewardModel::member_passes). No Adam step. Throws
+// std::invalid_argument on inconsistent sizes.
 PixelSurfLossStats pixel_surf_member_loss(PixelRewardModel& model, int m, const PixelSurfBatch& batch,
                                           const PixelSurfLossConfig& config);
 
