@@ -14,6 +14,7 @@
 #include "surf/loop/config_flags.h"
 #include "surf/loop/experiment.h"
 #include "surf/loop/experiment_config.h"
+#include "surf/loop/memory_forecast.h"
 #include "surf/loop/run_recorder.h"
 
 namespace {
@@ -47,6 +48,14 @@ checkpoint there (exit status 130 / 143); --resume continues from that step. A s
 
 // Steps to the end and writes the final checkpoint, or, on SIGINT / SIGTERM, stops at the next step boundary
 // with a checkpoint there: returns 128 + the signal, the shell's status for a process it ended.
+// A pixel run's frame replay grows for days: say now when it will not fit (surf/loop/memory_forecast.h).
+void warn_if_replay_will_not_fit(const surf::Experiment& experiment) {
+  if (!experiment.pixels()) return;
+  const std::string warning =
+      surf::replay_memory_warning(surf::forecast_frame_replay(experiment), surf::available_memory_bytes());
+  if (!warning.empty()) std::cout << "surf_run: " << warning << std::endl;
+}
+
 int run_to_end_or_stop(surf::Experiment& experiment, surf::RunRecorder& recorder, const std::string& folder) {
   while (!experiment.finished() && !surf::stop_requested()) experiment.step(&recorder);
   if (!experiment.finished()) {
@@ -96,6 +105,7 @@ int resume_run(const std::string& folder, const std::string& commit, double prog
   std::cout << "surf_run: resuming " << config.task << " " << config.method << " seed " << config.seed
             << " at step " << experiment.step_count() << " of " << config.steps << " -> " << folder
             << std::endl;
+  warn_if_replay_will_not_fit(experiment);
   if (const int stopped = run_to_end_or_stop(experiment, recorder, folder)) return stopped;
   std::cout << "surf_run: done in " << surf::format_duration(experiment.wall_seconds())
             << " (run time, resumed); "
@@ -197,6 +207,7 @@ int main(int argc, char** argv) {
     surf::RunRecorder recorder(experiment, options);
     std::cout << "surf_run: " << config.task << " " << config.method << " seed " << config.seed << " preset " << config.preset
               << ", " << config.steps << " steps -> " << options.folder << std::endl;
+    warn_if_replay_will_not_fit(experiment);
     if (const int stopped = run_to_end_or_stop(experiment, recorder, options.folder)) return stopped;
     std::cout << "surf_run: done in " << surf::format_duration(experiment.wall_seconds()) << "; results in "
               << options.folder << std::endl;

@@ -10,6 +10,7 @@
 
 #include "surf/common/check.h"
 #include "surf/loop/config_flags.h"
+#include "surf/loop/memory_forecast.h"
 #include "surf_reward/message_conversion.h"
 #include "remote_pixel_task.h"
 #include "surf_sim/frame_conversion.h"
@@ -223,6 +224,11 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
     experiment_->load_checkpoint(options.folder + "/checkpoint");
     ROS_INFO("agent: resuming %s at step %ld of %ld from %s/checkpoint", config.method.c_str(),
              static_cast<long>(experiment_->step_count()), static_cast<long>(config.steps), options.folder.c_str());
+  }
+  if (experiment_->pixels()) {  // the frame replay grows for days (surf/loop/memory_forecast.h)
+    const std::string warning = surf::replay_memory_warning(surf::forecast_frame_replay(*experiment_),
+                                                            surf::available_memory_bytes());
+    if (!warning.empty()) ROS_WARN("agent: %s", warning.c_str());
   }
   if (pixel_preferences && teacher != "scripted") {
     PixelLabelExchangeOptions o;
