@@ -26,7 +26,7 @@ ReplayMemoryForecast forecast_frame_replay(const Experiment& experiment) {
   if (!experiment.pixels()) throw std::logic_error("forecast_frame_replay: not a pixel run");
   const ExperimentConfig& c = experiment.config();
   ReplayMemoryForecast f;
-  f.bytes_per_entry = rl::FrameReplay::bytes_per_entry(3, c.pixels.size, c.pixels.size,
+  f.bytes_per_entry = rl::FrameReplay::bytes_per_entry(/*RGB*/ 3, c.pixels.size, c.pixels.size,
                                                        experiment.pixel_env()->action_dim());
   f.entries_now = std::min(experiment.step_count(), c.pixels.replay_capacity);
   f.entries_at_end = std::min(c.steps, c.pixels.replay_capacity);

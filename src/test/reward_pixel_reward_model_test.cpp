@@ -97,6 +97,22 @@ TEST(PixelRewardModelTest, LearnsPreferencesBetweenBrightnessSegments) {
   EXPECT_GT(after, before + 0.2);
 }
 
+TEST(PixelRewardModelTest, ReleasedWorkspacesChangeNeitherPredictionsNorTraining) {
+  // The loop releases the model's activations after each session; the next forward must allocate them again.
+  const PixelRewardConfig c = small_config();
+  PixelRewardModel a(c, 25), b(c, 25);
+  Rng rng(27);
+  const PixelSegmentPairs pairs = brightness_pairs(c, 3, 4, rng);
+  EXPECT_EQ(a.train_step(pairs).loss, b.train_step(pairs).loss);
+  b.release_workspaces();
+  EXPECT_EQ(a.train_step(pairs).loss, b.train_step(pairs).loss);
+  b.release_workspaces();
+  Matrix ra, rb;
+  a.predict(pairs.first_stacks.data(), pairs.first_actions, ra);
+  b.predict(pairs.first_stacks.data(), pairs.first_actions, rb);
+  EXPECT_TRUE(ra == rb);
+}
+
 TEST(PixelRewardModelTest, CheckpointRestoresPredictionsAndTraining) {
   const PixelRewardConfig c = small_config();
   PixelRewardModel a(c, 21);
