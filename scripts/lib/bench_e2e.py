@@ -92,6 +92,36 @@ def score_models(folders, episodes):
     return scores
 
 
+SCORES_FILE = "reward_scores.csv"  # per run folder: the final model's scores, kept so they outlive the checkpoint
+
+
+def cached_scores(folder):
+    path = os.path.join(folder, SCORES_FILE)
+    if not os.path.exists(path):
+        return {}
+    with open(path) as f:
+        return {row["episodes"]: (float(row["accuracy"]), float(row["pearson"])) for row in csv.DictReader(f)}
+
+
+def score_once(folder, episodes, key):
+    """The run's final reward model scored on `episodes`, computed once and kept in the run's reward_scores.csv
+    (campaigns committed under docs/results/ have no checkpoints, but keep their scores)."""
+    known = cached_scores(folder)
+    if key in known:
+        return known[key]
+    if not os.path.exists(os.path.join(folder, "checkpoint", "reward.ckpt")) or not os.path.exists(episodes):
+        return None
+    score = score_models([folder], episodes).get(folder)
+    if score:
+        path = os.path.join(folder, SCORES_FILE)
+        new_file = not os.path.exists(path)
+        with open(path, "a") as f:
+            if new_file:
+                f.write("episodes,accuracy,pearson\n")
+            f.write("%s,%.6f,%.6f\n" % (key, score[0], score[1]))
+    return score
+
+
 def reward_model_report(args, records):
     finished = []
     for method in [m for m in args.methods.split(",") if m != "sac"]:
@@ -99,7 +129,7 @@ def reward_model_report(args, records):
             folder = os.path.join(args.out, "%s-s%s" % (method, seed))
             rows = read_eval(folder)
             if rows and int(rows[-1]["step"]) == args.steps[-1] and \
-                    os.path.exists(os.path.join(folder, "checkpoint", "reward.ckpt")):
+                    (os.path.exists(os.path.join(folder, "checkpoint", "reward.ckpt")) or cached_scores(folder)):
                 finished.append((method, seed, folder))
     if not finished:
         return
@@ -108,20 +138,20 @@ def reward_model_report(args, records):
         default = os.path.join(ROOT, "results", "label_efficiency", "walker_walk_episodes.ckpt.heldout")
         shared = default if os.path.exists(default) else ""
     shared = shared or ""
-    common = score_models([f for _, _, f in finished], shared) if shared else {}
     print("\nfinal reward models against the true reward (surf_score_reward, 5000 pairs of 50 steps):")
     print("| run | own last 100 episodes: accuracy / pearson | %s |" %
           ("shared episodes (%s): accuracy / pearson" % os.path.basename(shared) if shared else "—"))
     print("|---|---|---|")
     own_by_method = {}
     for method, seed, folder in finished:
-        own = score_models([folder], os.path.join(folder, "checkpoint", "episodes.ckpt")).get(folder)
-        cells = ["%.3f / %.3f" % own if own else "—", "%.3f / %.3f" % common[folder] if folder in common else "—"]
+        own = score_once(folder, os.path.join(folder, "checkpoint", "episodes.ckpt"), "own")
+        common = score_once(folder, shared, os.path.basename(shared)) if shared else None
+        cells = ["%.3f / %.3f" % own if own else "—", "%.3f / %.3f" % common if common else "—"]
         print("| %s s%s | %s | %s |" % (method, seed, cells[0], cells[1]))
         if own:
             own_by_method.setdefault(method, []).append(own[0])
-        if folder in common:
-            records.append({"name": "reward_acc_shared/%s/s%s" % (method, seed), "value": common[folder][0],
+        if common:
+            records.append({"name": "reward_acc_shared/%s/s%s" % (method, seed), "value": common[0],
                             "unit": "fraction"})
     for method, values in own_by_method.items():
         records.append({"name": "reward_acc_own/%s" % method, "value": float(np.mean(values)), "unit": "fraction"})

@@ -15,6 +15,8 @@ using detail::ConvPrimitives;
 using detail::ConvShape;
 using detail::DType;
 
+int blocked_channel_block() { return detail::blocked_channel_block(); }
+
 ConvLayout parse_conv_layout(const std::string& text) {
   if (text == "plain") return ConvLayout::kPlain;
   if (text == "blocked") return ConvLayout::kBlocked;

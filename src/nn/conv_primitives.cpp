@@ -71,6 +71,21 @@ bool bf16_convolution_supported() {
   return supported;
 }
 
+int blocked_channel_block() {
+  static const int block = [] {
+    const memory::dims src{1, 32, 8, 8}, weights{32, 32, 3, 3}, dst{1, 32, 6, 6}, bias{32};
+    const auto f32 = memory::data_type::f32;
+    const dnnl::convolution_forward::desc desc(
+        dnnl::prop_kind::forward_training, dnnl::algorithm::convolution_direct, memory::desc(src, f32, tag::any),
+        memory::desc(weights, f32, tag::any), memory::desc(bias, f32, tag::x), memory::desc(dst, f32, tag::any),
+        {1, 1}, {0, 0}, {0, 0});
+    const dnnl::convolution_forward::primitive_desc pd(desc, cpu_engine());
+    const dnnl_blocking_desc_t& blocking = pd.dst_desc().data.format_desc.blocking;
+    return blocking.inner_nblks > 0 ? static_cast<int>(blocking.inner_blks[0]) : 1;
+  }();
+  return block;
+}
+
 void ConvPrimitives::build(DType type, bool relu, int max_threads, ConvBoundary src_io, ConvBoundary dst_io) {
   const ConvShape& s = shape_;
   const ConvLayout layout = layout_;

@@ -27,6 +27,9 @@ struct ConvShape {
 
 // Whether oneDNN can build bf16 convolutions on this CPU (2.6: AVX-512 only), probed once.
 bool bf16_convolution_supported();
+// The channel block of the layouts oneDNN picks for blocked fp32 convolutions on this CPU (8 on AVX2, 16 on
+// AVX-512; 1 if it picks an unblocked one), probed once. Channel counts that are a multiple of it chain unpadded.
+int blocked_channel_block();
 
 class ConvPrimitives {
  public:

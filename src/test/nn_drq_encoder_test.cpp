@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <utility>
+#include <vector>
 
 #include "conv_reference.h"
 #include "surf/nn/adam.h"
+#include "surf/nn/conv2d.h"
 #include "surf/nn/drq_encoder.h"
 #include "surf/nn/loss.h"
 #include "surf/nn/serialize.h"
@@ -17,8 +19,9 @@ namespace {
 
 using test::Vec;
 
-// A small encoder with the DrQ-v2 structure: 3x19x17 -> 9x8 -> 7x6 -> 5x4 -> 3x2. With 8 filters the blocked
-// layers chain on oneDNN's 8-channel blocks (AVX2: nChw8c); with 4 they would be padded, so NCHW in between.
+// A small encoder with the DrQ-v2 structure: 3x19x17 -> 9x8 -> 7x6 -> 5x4 -> 3x2. With filters a multiple of
+// oneDNN's channel block (8 on AVX2: nChw8c; 16 on AVX-512: nChw16c) the blocked layers chain natively;
+// otherwise the blocks would be padded, so NCHW in between.
 DrqEncoderSpec small_spec(int filters = 4) {
   DrqEncoderSpec s;
   s.channels = 3;
@@ -96,7 +99,10 @@ TEST(DrqEncoderTest, SpecMatchesDrqV2) {
 }
 
 TEST(DrqEncoderTest, ForwardAndEveryGradientMatchTheReference) {
-  for (int filters : {4, 8})
+  const int block = blocked_channel_block();
+  std::vector<int> filter_counts{4, 8};
+  if (block > 8) filter_counts.push_back(block);  // a case that chains natively on this CPU as well
+  for (int filters : filter_counts)
   for (ConvLayout layout : {ConvLayout::kPlain, ConvLayout::kBlocked})
   for (bool first_nhwc : {false, true}) {
     if (layout == ConvLayout::kPlain && first_nhwc) continue;  // the option applies to the blocked chain
@@ -116,17 +122,31 @@ TEST(DrqEncoderTest, ForwardAndEveryGradientMatchTheReference) {
     const Matrix out = trunk.forward(h);
     enc.backward(trunk.backward(weights));
 
-    EXPECT_EQ(enc.chains_natively(), layout == ConvLayout::kBlocked && filters == 8);
+    EXPECT_EQ(enc.chains_natively(), layout == ConvLayout::kBlocked && filters % block == 0) << "block " << block;
     Reference ref(enc, trunk);
     EXPECT_LT(test::relative_error(test::to_vec(out), ref.forward(frames, batch)), 1e-5);
     std::vector<const Parameter*> params = std::as_const(enc).parameters();
     for (const Parameter* p : trunk.parameters()) params.push_back(p);
     const Vec wd = test::to_vec(weights);
     auto loss = [&] { return test::dot(ref.forward(frames, batch), wd); };
+    // Wider than 8 filters (AVX-512's block): every 8th element, or the check alone would take ~20 s.
+    const size_t stride = filters > 8 ? 8 : 1;
     for (size_t i = 0; i < params.size(); ++i) {
-      const Vec numeric = test::numeric_gradient(loss, ref.params[i]);
+      const Vec analytic = test::to_vec(params[i]->grad());
+      Vec picked, numeric;
+      Vec& v = ref.params[i];
+      for (size_t j = 0; j < v.size(); j += stride) {
+        const double saved = v[j];
+        v[j] = saved + 1e-6;
+        const double up = loss();
+        v[j] = saved - 1e-6;
+        const double down = loss();
+        v[j] = saved;
+        numeric.push_back((up - down) / 2e-6);
+        picked.push_back(analytic[j]);
+      }
       // fp32 through 4 convs, a Linear and a LayerNorm, against a double reference.
-      EXPECT_LT(test::relative_error(test::to_vec(params[i]->grad()), numeric), 2e-4)
+      EXPECT_LT(test::relative_error(picked, numeric), 2e-4)
           << "parameter " << i << " (" << params[i]->name() << ")";
     }
   }

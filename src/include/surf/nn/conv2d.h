@@ -28,6 +28,10 @@ std::string to_string(ConvLayout layout);
 // on; fp32 and unpadded only, else NCHW). Same element count in every case.
 enum class ConvBoundary { kNchw, kNhwc, kNative };
 
+// The channel block of kBlocked's layouts on this CPU as oneDNN picks them (8 on AVX2, 16 on AVX-512): layers
+// whose channel counts are multiples of it hand activations to each other without padding or reorders.
+int blocked_channel_block();
+
 struct Conv2dSpec {
   int in_channels = 0, out_channels = 0;
   int height = 0, width = 0;  // input size (fixed per layer: the primitives are built for it)
