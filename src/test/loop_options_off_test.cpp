@@ -5,6 +5,10 @@
 // copied into its src/test/, built there (Release, the same flags) and run; the hashes it printed are the
 // constants below. A change of them means the default run changed: it must not, unless on purpose (then
 // rebuild the base and re-record, saying why in the commit).
+//
+// The bytes depend on the instruction set the build targets (-march=native: Eigen's packet width and the FMA
+// order of oneDNN's fp32 kernels), so the base was built and run on each kind of machine the project has run on;
+// elsewhere the test skips and says how to record the hashes.
 #include "surf/loop/experiment.h"
 
 #include <gtest/gtest.h>
@@ -59,13 +63,32 @@ uint64_t run_hash(const std::string& method) {
   return h;
 }
 
-TEST(OptionsOff, PebbleSmokeRunIsByteIdenticalToTheBaseCommit) {
-  EXPECT_EQ(run_hash("pebble"), 0xd88efd41268056a5ull);  // base f60aa00, printed by this test there
+struct BaseHashes {
+  const char* machine;
+  uint64_t pebble, surf;
+};
+
+// Base f60aa00, printed by this test there.
+#if defined(__AVX512F__)
+constexpr BaseHashes kBase{"AVX-512 (AMD EPYC, avx512_bf16; recorded 2026-12-18)", 0xab298ef8612a0f00ull,
+                           0x73204fdfe4dfb2b7ull};
+#elif defined(__AVX2__) && defined(__FMA__)
+constexpr BaseHashes kBase{"AVX2 + FMA (AMD EPYC; recorded 2026-12-17)", 0xd88efd41268056a5ull,
+                           0xf1fe58c692ec371eull};
+#else
+constexpr BaseHashes kBase{nullptr, 0, 0};
+#endif
+
+void expect_base_hash(const std::string& method, uint64_t expected) {
+  if (kBase.machine == nullptr)
+    GTEST_SKIP() << "no base hashes recorded for this instruction set: build f60aa00 with this test as the "
+                    "comment at the top says, and add its hashes";
+  EXPECT_EQ(run_hash(method), expected) << "base hashes of " << kBase.machine;
 }
 
-TEST(OptionsOff, SurfSmokeRunIsByteIdenticalToTheBaseCommit) {
-  EXPECT_EQ(run_hash("surf"), 0xf1fe58c692ec371eull);  // base f60aa00, printed by this test there
-}
+TEST(OptionsOff, PebbleSmokeRunIsByteIdenticalToTheBaseCommit) { expect_base_hash("pebble", kBase.pebble); }
+
+TEST(OptionsOff, SurfSmokeRunIsByteIdenticalToTheBaseCommit) { expect_base_hash("surf", kBase.surf); }
 
 }  // namespace
 }  // namespace surf
