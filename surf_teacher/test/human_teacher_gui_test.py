@@ -201,7 +201,9 @@ class HumanTeacherGuiTest(unittest.TestCase):
             self.assertEqual(x["feedback_round"], 0)
             self.assertGreater(x["shown"], 0.0)
             self.assertLessEqual(x["shown"], x["answered"])
-        self.assertEqual(self.state["errors"], {})
+        # The delivery thread marks the labels acknowledged before the GUI thread handles its report and clears
+        # the lost response's error, so a state between the two can show both: the error must clear, soon.
+        self.wait_for("the learner error to clear", lambda: self.state["errors"] == {}, timeout=10.0)
 
         # A second restart: everything is acknowledged in the journal, so nothing is asked or sent again.
         calls = self.stored["calls"]
