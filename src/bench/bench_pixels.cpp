@@ -165,8 +165,8 @@ void usage() {
       "  forward + backward, encoder backward, Adam) per layout and precision with its GFLOP and fraction of\n"
       "  the peak, the same on one thread, and the random shift. --batch (default 256, DrQ-v2's) sets the\n"
       "  batch; --quick fewer repetitions; --threads N caps threads per product. Then one full DrQ-v2 agent\n"
-      "  update (fp32; walker's action dim 6) against the same peak; --agent-only measures the peak and that\n"
-      "  update alone. Then one SURF-pixel reward iteration (3 members, --surf-pairs N labelled + N unlabelled\n"
+      "  update (fp32, and bf16 where the CPU has it; walker's action dim 6) against the same precision's peak;\n"
+      "  --agent-only measures the peaks and those updates alone. Then one SURF-pixel reward iteration (3 members, --surf-pairs N labelled + N unlabelled\n"
       "  pairs of 54 steps, default 2; 0 skips it) in forward/backward passes of --pass-pairs N pairs (default 1,\n"
       "  as pixels.reward_pass_pairs), with the process's peak resident memory; --surf-only measures the peak and\n"
       "  that iteration alone.\n");
@@ -251,11 +251,13 @@ int main(int argc, char** argv) {
     return finish();
   }
   // One full agent update: shifts, encoder on next_obs and obs, target, critic + encoder step, actor step,
-  // Polyak. fp32 only (the agent refuses bf16). The batch is random data: the arithmetic does not depend on it.
-  {
+  // Polyak; in fp32 and, where the CPU has it, bf16 (against that precision's peak). The batch is random data:
+  // the arithmetic does not depend on it.
+  for (Precision p : precisions) {
     rl::DrqV2Config config;
     config.action_dim = 6;
     config.batch = static_cast<int>(batch);
+    config.precision = p;
     rl::DrqV2Agent agent(config, 1);
     rl::FrameBatch fb;
     fb.size = static_cast<int>(batch);
@@ -281,19 +283,20 @@ int main(int argc, char** argv) {
       }
     });
     for (double& x : phase) x /= std::max(1, counted);
-    const int fp32 = static_cast<int>(Precision::kFp32);
-    const double fraction = flop / (u.median * 1e-3) / 1e9 / peak[fp32];
-    const double cpu_fraction = flop / (u.cpu_median * 1e-3) / 1e9 / cpu_peak[fp32];
-    std::printf("\n== one DrQ-v2 agent update, batch %ld, fp32, %d thr: %.1f GFLOP\n"
+    const int i = static_cast<int>(p);
+    const std::string name = nn::to_string(p);
+    const double fraction = flop / (u.median * 1e-3) / 1e9 / peak[i];
+    const double cpu_fraction = flop / (u.cpu_median * 1e-3) / 1e9 / cpu_peak[i];
+    std::printf("\n== one DrQ-v2 agent update, batch %ld, %s, %d thr: %.1f GFLOP\n"
                 "  %8.1f ms (best %.1f, cpu %.1f)  %5.1f%% of peak, %5.1f%% per cpu-s"
                 "  [shift + encode + target %.1f / critic + encoder step %.1f / actor %.1f / polyak %.1f ms]\n",
-                static_cast<long>(batch), threads, flop / 1e9, u.median, u.best, u.cpu_median, 100 * fraction,
-                100 * cpu_fraction, phase[0], phase[1], phase[2], phase[3]);
-    records.push_back({"drqv2_update_gflop", flop / 1e9, "GFLOP"});
-    records.push_back({"drqv2_update_ms/fp32", u.median, "ms"});
-    records.push_back({"drqv2_update_cpu_ms/fp32", u.cpu_median, "ms"});
-    records.push_back({"drqv2_update_peak_fraction/fp32", fraction, "fraction"});
-    records.push_back({"drqv2_update_cpu_fraction/fp32", cpu_fraction, "fraction"});
+                static_cast<long>(batch), name.c_str(), threads, flop / 1e9, u.median, u.best, u.cpu_median,
+                100 * fraction, 100 * cpu_fraction, phase[0], phase[1], phase[2], phase[3]);
+    if (p == Precision::kFp32) records.push_back({"drqv2_update_gflop", flop / 1e9, "GFLOP"});
+    records.push_back({"drqv2_update_ms/" + name, u.median, "ms"});
+    records.push_back({"drqv2_update_cpu_ms/" + name, u.cpu_median, "ms"});
+    records.push_back({"drqv2_update_peak_fraction/" + name, fraction, "fraction"});
+    records.push_back({"drqv2_update_cpu_fraction/" + name, cpu_fraction, "fraction"});
   }
   if (surf_pairs > 0 && !agent_only) measure_pixel_surf_step(surf_pairs, pass_pairs, quick, records);
   if (agent_only) return finish();

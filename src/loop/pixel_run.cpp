@@ -37,7 +37,9 @@ rl::DrqV2Config drqv2_config(const ExperimentConfig& c, int action_dim) {
   d.batch = p.batch;
   d.n_step = p.n_step;
   d.gamma = p.discount;
-  d.precision = nn::Precision::kFp32;  // the agent is fp32 only; "auto" means fp32 here (bf16 refused in validate)
+  // Only an explicit "bf16" puts the agent on bf16 (docs/pixels.md): "auto" stays fp32 for pixel runs, whose
+  // learning in bf16 has not been measured at scale. The pixel reward model is fp32 in every case.
+  d.precision = c.precision == "bf16" ? nn::Precision::kBf16 : nn::Precision::kFp32;
   d.validate();
   return d;
 }

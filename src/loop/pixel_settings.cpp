@@ -4,6 +4,7 @@
 #include <set>
 
 #include "surf/common/check.h"
+#include "surf/nn/precision.h"
 
 namespace surf {
 namespace {
@@ -129,9 +130,9 @@ void validate_pixel_settings(const ExperimentConfig& c) {
   require(p.std_init >= 0 && p.std_final >= 0 && p.std_duration >= 1 && p.stddev_clip > 0,
           "config: pixels.std_init, std_final >= 0, std_duration >= 1, stddev_clip > 0");
   require(p.replay_capacity >= 1, "config: pixels.replay_capacity must be >= 1");
-  require(!c.pixels_run() || c.precision != "bf16",
-          "config: observation = pixels runs in fp32 only (the DrQ-v2 agent has no bf16 path yet): set precision to "
-          "fp32 or auto");
+  require(!c.pixels_run() || c.precision != "bf16" || nn::cpu_supports_bf16(),
+          "config: precision bf16 for a pixel run needs a CPU with AVX512-BF16 (this one has none): set precision "
+          "to fp32 or auto");
   require(!c.pixels_run() || c.method == "sac" || c.method == "pebble" || c.method == "surf" || c.method == "qpa",
           str("config: observation = pixels with method '", c.method,
               "': its components (PPE's Morse net, EXT and MDQ) have no pixel version; pixel runs take method sac "

@@ -54,8 +54,9 @@ void DrqV2Config::validate() const {
   require(batch >= 1, str("DrqV2Config: batch must be >= 1, got ", batch));
   require(n_step >= 1, str("DrqV2Config: n_step must be >= 1, got ", n_step));
   require(gamma >= 0.0 && gamma <= 1.0, str("DrqV2Config: gamma must be in [0, 1], got ", gamma));
-  require(precision == nn::Precision::kFp32,
-          "DrqV2Config: only fp32 is implemented for the agent (bf16 convolutions need AVX-512 BF16)");
+  // bf16 (convolutions and matrix products on bf16 inputs, fp32 accumulation, parameters and optimiser state in
+  // fp32) needs AVX512-BF16; resolve() names the missing instructions.
+  nn::resolve(precision);
 }
 
 DrqNetShape DrqV2Config::net_shape() const {

@@ -1,6 +1,6 @@
 // The DrQ-v2 agent: the std schedule and acting, determinism by seed (byte-identical checkpoints), resuming,
-// the target critic's Polyak update, the encoder learning from the critic loss only, bad inputs, and a
-// learning test on a synthetic pixel task built here (a bright dot the 2-D action moves towards a fixed
+// the target critic's Polyak update, the encoder learning from the critic loss only, bf16 against fp32, bad inputs, and a
+// learning test on a synthetic pixel task built here (fp32 and bf16) (a bright dot the 2-D action moves towards a fixed
 // target, seen only through 32x32 frames).
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
@@ -272,8 +272,40 @@ TEST(DrqV2Test, BadInputsAreRefused) {
   EXPECT_THROW(DrqV2Agent(c, 1), std::invalid_argument);
   c = small_config();
   c.precision = nn::Precision::kBf16;
-  EXPECT_THROW(DrqV2Agent(c, 1), std::invalid_argument);
+  if (nn::cpu_supports_bf16()) {
+    EXPECT_EQ(DrqV2Agent(c, 1).encoder().precision(), nn::Precision::kBf16);
+  } else {
+    EXPECT_THROW(DrqV2Agent(c, 1), std::invalid_argument);
+  }
   EXPECT_THROW(small_config().replay_config(2), std::invalid_argument);  // 3 channels are not 2-frame stacks
+}
+
+TEST(DrqV2Test, Bf16AgentFollowsTheFp32OneToRounding) {
+  if (!nn::cpu_supports_bf16()) GTEST_SKIP() << "no AVX512-BF16 on this CPU";
+  // Same seed, same batches: the nets start equal (the weights are fp32 in both) and the bf16 products round
+  // their inputs to 8 bits of mantissa, so losses and weights stay close but not equal.
+  DrqV2Config c32 = small_config(), c16 = small_config();
+  c16.precision = nn::Precision::kBf16;
+  const FrameReplay replay = random_replay(c32, 8);
+  DrqV2Agent a(c32, 4), b(c16, 4);
+  EXPECT_EQ(flat(a.encoder().parameters()), flat(b.encoder().parameters()));
+  Rng ra(2), rb(2);
+  FrameBatch batch;
+  for (int64_t step = 0; step < 20; step += 2) {
+    replay.sample(c32.batch, ra, batch);
+    const DrqV2UpdateStats sa = a.update(batch, step);
+    replay.sample(c16.batch, rb, batch);
+    const DrqV2UpdateStats sb = b.update(batch, step);
+    SCOPED_TRACE("step " + std::to_string(step));
+    EXPECT_NEAR(sb.mean_q1, sa.mean_q1, 0.02 * std::abs(sa.mean_q1) + 1e-2);
+    EXPECT_NEAR(sb.critic_loss, sa.critic_loss, 0.05 * sa.critic_loss + 1e-3);
+    EXPECT_NEAR(sb.actor_loss, sa.actor_loss, 0.02 * std::abs(sa.actor_loss) + 1e-2);
+  }
+  const std::vector<float> wa = flat(a.encoder().parameters()), wb = flat(b.encoder().parameters());
+  double diff = 0, norm = 0;
+  for (size_t i = 0; i < wa.size(); ++i) diff += (wa[i] - wb[i]) * (wa[i] - wb[i]), norm += wa[i] * wa[i];
+  EXPECT_NE(wa, wb);                              // bf16 did run
+  EXPECT_LT(std::sqrt(diff / norm), 1e-2);        // 10 Adam steps at lr 1e-4 apart by rounding only
 }
 
 // ---- learning on pixels
@@ -337,8 +369,9 @@ double evaluate(Policy policy) {
   return total / 10;
 }
 
-TEST(DrqV2Test, LearnsToMoveADotSeenOnlyInPixels) {
+void learns_to_move_a_dot(nn::Precision precision) {
   DrqV2Config c = small_config();
+  c.precision = precision;
   c.lr = 1e-3f;  // the test's budget is ~1,500 updates, not DrQ-v2's 500k
   c.hidden = 128;
   c.batch = 64;
@@ -385,6 +418,13 @@ TEST(DrqV2Test, LearnsToMoveADotSeenOnlyInPixels) {
   // The cost (negative return) at most half the random policy's, and clearly below the untrained agent's.
   EXPECT_GT(trained, 0.5 * random_return);
   EXPECT_GT(trained, 0.5 * untrained);
+}
+
+TEST(DrqV2Test, LearnsToMoveADotSeenOnlyInPixels) { learns_to_move_a_dot(nn::Precision::kFp32); }
+
+TEST(DrqV2Test, LearnsToMoveADotSeenOnlyInPixelsInBf16) {
+  if (!nn::cpu_supports_bf16()) GTEST_SKIP() << "no AVX512-BF16 on this CPU";
+  learns_to_move_a_dot(nn::Precision::kBf16);
 }
 
 }  // namespace
