@@ -16,7 +16,9 @@ last progress line: step, ETA, and whether the log is still being written).
 The report also scores each finished pebble / surf run's final reward model against the true reward
 (surf_score_reward, 5000 pairs of 50 steps): on the run's own last 100 training episodes (where its agent
 plateaued) and, with --score-episodes FILE (default: the label-efficiency benchmark's held-out episodes when they
-exist), on one episode set shared by all runs.
+exist), on one episode set shared by all runs; and it tabulates and plots (<out>/reward_accuracy.png) each method's
+reward-model accuracy after its feedback rounds, at a quarter, half, three quarters and all of its labels
+(scripts/lib/reward_accuracy.py).
 """
 import argparse
 import csv
@@ -28,6 +30,8 @@ import sys
 import time
 
 import numpy as np
+
+import reward_accuracy
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # Per task: the campaign's fixed options (walker's are the yaml defaults written out, as earlier campaigns ran them),
@@ -189,6 +193,25 @@ def progress_report(args):
         print("\n".join(lines))
 
 
+def round_accuracy_report(args, records):
+    """The reward model's accuracy after each feedback round (feedback.csv), per method over its seeds, finished
+    runs and runs in progress alike: how good a reward each method's agent had along the run. Plot in
+    <out>/reward_accuracy.png."""
+    folders = [os.path.join(args.out, "%s-s%s" % (m, s)) for m in args.methods.split(",") if m != "sac"
+               for s in args.seeds.split(",")]
+    groups = reward_accuracy.group_runs([f for f in folders if os.path.isdir(f)])
+    if not groups:
+        return
+    lines, round_records = reward_accuracy.table(groups, reward_accuracy.default_label_points(groups))
+    print("\nreward-model accuracy after the round (feedback.csv model_accuracy_after: 1000 fresh pairs of each "
+          "run's own latest episodes; mean ± sample std over seeds, seeds):")
+    print("\n".join(lines))
+    out = os.path.join(args.out, "reward_accuracy.png")
+    reward_accuracy.plot(groups, out, "%s: reward-model accuracy over the feedback rounds" % args.task)
+    print("plot: %s" % out)
+    records.extend(round_records)
+
+
 def summarise(values, population):
     mean = float(np.mean(values))
     std = float(np.std(values, ddof=0 if population or len(values) < 2 else 1))
@@ -261,6 +284,7 @@ def main():
               (args.steps[-1] // 1000, "success %" if metric == "success" else "return") +
               ", ".join("%s %.0f ± %.0f" % (m, a, b) for m, (a, b) in reference.items()))
     progress_report(args)
+    round_accuracy_report(args, records)
     reward_model_report(args, records)
     if args.json:
         with open(args.json, "w") as f:

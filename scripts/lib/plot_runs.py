@@ -86,16 +86,16 @@ def main():
         ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
         if success_ax is not None:
             success_ax.plot(steps, success, linestyle="--", color=line.get_color(), label=label + ", success %")
+        for s in [int(x) for x in args.table_steps.split(",") if x]:
+            if s in steps.tolist():
+                i = steps.tolist().index(s)
+                table.append((method, s, mean[i], std[i], len(runs)))
     if len(args.folders) == 1:  # the feedback rounds of one run, as thin vertical lines
         for i, s in enumerate(read_round_steps(args.folders[0])):
             ax.axvline(s, color="grey", linewidth=0.6, linestyle=":", label="feedback round" if i == 0 else None)
     if success_ax is not None:
         success_ax.set_ylabel("success rate [%] (dashed)")
         success_ax.set_ylim(-5, 105)
-        for s in [int(x) for x in args.table_steps.split(",") if x] if len(steps) else []:
-            if s in steps.tolist():
-                i = steps.tolist().index(s)
-                table.append((method, s, mean[i], std[i], len(runs)))
     ax.set_xlabel("environment steps")
     ax.set_ylabel("true episode return")
     budget = first_config.get("feedback", {}).get("budget")
