@@ -1,5 +1,6 @@
 #include "surf/nn/conv2d.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -76,6 +77,7 @@ struct Conv2d::Impl {
     std::vector<uint16_t> input_bf16;
     Matrix output, dz, grad_input, grad_weight, grad_bias;
     std::vector<uint16_t> dz_bf16;
+    std::vector<uint16_t> output_bf16, grad_input_bf16;  // bf16 chaining: native-layout activations
   };
 
   Conv2dSpec spec;
@@ -122,8 +124,22 @@ struct Conv2d::Impl {
     // The backward-data primitive is built too: whether a caller wants the input gradient is per call.
     work->primitives = std::make_unique<ConvPrimitives>(shape, bf16() ? DType::kBf16 : DType::kF32, spec.relu,
                                                         layout, true, thread_cap, input_boundary, output_boundary);
-    work->output.resize(batch, spec.output_size());
+    if (bf16() && work->primitives->dst_native()) {
+      work->output_bf16.resize(static_cast<size_t>(batch * spec.output_size()));
+    } else {
+      work->output.resize(batch, spec.output_size());
+    }
     return *cache.emplace(batch, std::move(work)).first->second;
+  }
+
+  // Parameter gradients from diff_dst (bf16 or fp32 per the precision), accumulated.
+  void accumulate_weight_grads(Workspace& work, const void* diff_dst) {
+    // oneDNN overwrites its weight gradient: compute into scratch, then accumulate.
+    work.grad_weight.resize(weight.value().rows(), weight.value().cols());
+    work.grad_bias.resize(1, spec.out_channels);
+    work.primitives->backward_weights(diff_dst, work.grad_weight.data(), work.grad_bias.data());
+    weight.mutable_grad() += work.grad_weight;
+    bias.mutable_grad() += work.grad_bias;
   }
 };
 
@@ -168,6 +184,8 @@ const Matrix& Conv2d::run_forward(const Matrix& input, bool copy) {
           str("Conv2d forward: input has ", input.cols(), " columns, ", im.spec.describe(), " expects ",
               im.spec.input_size(), " (", im.spec.in_channels, "x", im.spec.height, "x", im.spec.width, ")"));
   Impl::Workspace& work = im.workspace(input.rows());
+  require(!im.bf16() || (!work.primitives->src_native() && !work.primitives->dst_native()),
+          "Conv2d forward: a bf16 layer with native boundaries runs through forward_bf16_chained");
   const void* src = input.data();
   if (im.bf16()) {
     work.input_bf16.resize(input.size());
@@ -214,17 +232,71 @@ const Matrix& Conv2d::backward(const Matrix& grad_output, bool want_input_grad) 
     detail::to_bf16(dz, work.dz_bf16.data(), grad_output.size());
     diff_dst = work.dz_bf16.data();
   }
-  // oneDNN overwrites its weight gradient: compute into scratch, then accumulate.
-  work.grad_weight.resize(im.weight.value().rows(), im.weight.value().cols());
-  work.grad_bias.resize(1, im.spec.out_channels);
-  work.primitives->backward_weights(diff_dst, work.grad_weight.data(), work.grad_bias.data());
-  im.weight.mutable_grad() += work.grad_weight;
-  im.bias.mutable_grad() += work.grad_bias;
+  im.accumulate_weight_grads(work, diff_dst);
   if (!want_input_grad) return im.empty;
   work.grad_input.resize(work.batch, im.spec.input_size());
   work.primitives->backward_data(diff_dst, im.weight_data(), work.grad_input.data());
   return work.grad_input;
 }
+
+void Conv2d::prepare(int64_t batch) {
+  require(batch > 0, str("Conv2d prepare: batch must be > 0, got ", batch));
+  impl_->last = &impl_->workspace(batch);
+}
+
+const void* Conv2d::forward_bf16_chained(const uint16_t* input, int64_t batch) {
+  Impl& im = *impl_;
+  require(im.bf16(), "Conv2d forward_bf16_chained: the layer is not bf16");
+  require(input != nullptr && batch > 0, "Conv2d forward_bf16_chained: no input");
+  Impl::Workspace& work = im.workspace(batch);
+  void* dst = work.primitives->dst_native() ? static_cast<void*>(work.output_bf16.data())
+                                            : static_cast<void*>(work.output.data());
+  work.input = nullptr;
+  work.primitives->forward(input, im.weight_data(), im.bias.value().data(), dst);
+  im.last = &work;
+  return dst;
+}
+
+const uint16_t* Conv2d::backward_bf16_chained(const void* grad_output, bool want_input_grad) {
+  Impl& im = *impl_;
+  require(im.bf16(), "Conv2d backward_bf16_chained: the layer is not bf16");
+  require(im.last != nullptr, "Conv2d backward_bf16_chained: no forward pass to differentiate");
+  require(grad_output != nullptr, "Conv2d backward_bf16_chained: no gradient");
+  Impl::Workspace& work = *im.last;
+  const int64_t n = work.batch * im.spec.output_size();
+  work.dz_bf16.resize(static_cast<size_t>(n));
+  uint16_t* __restrict d = work.dz_bf16.data();
+  if (work.primitives->dst_native()) {
+    // bf16 in and out; the ReLU passes the gradient where the (bf16) output is positive, as the fp32 test
+    // y > 0 would: rounding keeps the sign, and only denormals (flushed by the conversion) could differ.
+    const uint16_t* __restrict g = static_cast<const uint16_t*>(grad_output);
+    const uint16_t* __restrict y = work.output_bf16.data();
+    if (im.spec.relu) {
+      for (int64_t i = 0; i < n; ++i) d[i] = (y[i] & 0x8000u) == 0 && y[i] != 0 ? g[i] : uint16_t{0};
+    } else {
+      std::copy(g, g + n, d);
+    }
+  } else {
+    const float* g = static_cast<const float*>(grad_output);
+    if (im.spec.relu) {
+      work.dz.resize(work.batch, im.spec.output_size());
+      const float* __restrict y = work.output.data();
+      float* __restrict z = work.dz.data();
+      for (int64_t i = 0; i < n; ++i) z[i] = y[i] > 0.0f ? g[i] : 0.0f;
+      g = work.dz.data();
+    }
+    detail::to_bf16(g, d, n);
+  }
+  im.accumulate_weight_grads(work, d);
+  if (!want_input_grad) return nullptr;
+  require(work.primitives->src_native(),
+          "Conv2d backward_bf16_chained: an input gradient needs a native (chained) input boundary");
+  work.grad_input_bf16.resize(static_cast<size_t>(work.batch * im.spec.input_size()));
+  work.primitives->backward_data(d, im.weight_data(), work.grad_input_bf16.data());
+  return work.grad_input_bf16.data();
+}
+
+const Matrix& Conv2d::output() const { return impl_->last ? impl_->last->output : impl_->empty; }
 
 void Conv2d::zero_grad() {
   impl_->weight.zero_grad();

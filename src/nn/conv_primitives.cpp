@@ -116,36 +116,49 @@ void ConvPrimitives::build(DType type, bool relu, int max_threads, ConvBoundary 
   // "any" except in the plain layout.
   const tag act = layout == ConvLayout::kBlocked ? tag::any : layout == ConvLayout::kChannelsLast ? tag::nhwc : tag::nchw;
   const tag wei = layout == ConvLayout::kPlain ? tag::oihw : tag::any;
-  const memory::desc q_src(src_dims, dt, act), q_weights(weight_dims, dt, wei), q_dst(dst_dims, f32, act);
-  const memory::desc q_diff_dst(dst_dims, dt, act), q_diff_src(src_dims, f32, act);
+  const bool bf16 = type == DType::kBf16;
+  // A bf16 layer chained at its output (kNative, blocked) writes its activations as bf16: the next layer
+  // would round them to bf16 anyway, so the values are the same and the fp32 copy and two reorders go.
+  const bool bf16_native_dst = bf16 && dst_io == ConvBoundary::kNative && layout == ConvLayout::kBlocked;
+  const memory::desc q_src(src_dims, dt, act), q_weights(weight_dims, dt, wei);
+  const memory::desc q_diff_dst(dst_dims, dt, act);
   const memory::desc q_diff_weights(weight_dims, f32, wei);
 
   dnnl::post_ops ops;
   if (relu) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_relu, 0.0f, 0.0f);
   dnnl::primitive_attr attr;
   attr.set_post_ops(ops);
-  const dnnl::convolution_forward::desc fwd_desc(dnnl::prop_kind::forward_training,
-                                                 dnnl::algorithm::convolution_direct, q_src, q_weights, user_bias,
-                                                 q_dst, strides, padding, padding);
-  const dnnl::convolution_forward::primitive_desc fwd_pd(fwd_desc, attr, cpu_engine());
+  auto forward_pd = [&](memory::data_type dst_type) {
+    const dnnl::convolution_forward::desc desc(dnnl::prop_kind::forward_training,
+                                               dnnl::algorithm::convolution_direct, q_src, q_weights, user_bias,
+                                               memory::desc(dst_dims, dst_type, act), strides, padding, padding);
+    return dnnl::convolution_forward::primitive_desc(desc, attr, cpu_engine());
+  };
+  dnnl::convolution_forward::primitive_desc fwd_pd = forward_pd(bf16_native_dst ? dt : f32);
+  const auto unpadded = [](const memory::desc& native, const memory::dims& dims) {
+    return native.get_size() == memory::desc(dims, native.data_type(), tag::nchw).get_size();
+  };
+  if (bf16_native_dst && !unpadded(fwd_pd.dst_desc(), dst_dims)) fwd_pd = forward_pd(f32);  // padded: NCHW fp32
   forward_ = dnnl::convolution_forward(fwd_pd);
   kernel_fwd_ = fwd_pd.impl_info_str();
-  // Other boundaries: the caller's buffers take NHWC or the forward's own layouts (fp32; unpadded only: the
-  // ReLU mask and the Matrix sizes assume NCHW's element count).
-  const bool chainable = type == DType::kF32;
-  if (chainable && src_io == ConvBoundary::kNhwc) {
+  // Other boundaries: the caller's buffers take NHWC or the forward's own layouts (unpadded only: the ReLU mask
+  // and the buffer sizes assume NCHW's element count). fp32 layers pass fp32 there; bf16 layers pass bf16 in
+  // the native layouts (activations and their gradients), and NHWC is fp32 only.
+  const bool fp32 = type == DType::kF32;
+  const bool native_ok = layout != ConvLayout::kPlain;
+  if (fp32 && src_io == ConvBoundary::kNhwc) {
     user_src = user_diff_src = memory::desc(src_dims, f32, tag::nhwc);
     src_native_ = true;
-  } else if (chainable && src_io == ConvBoundary::kNative && layout != ConvLayout::kPlain &&
-             fwd_pd.src_desc().get_size() == user_src.get_size()) {
-    user_src = user_diff_src = fwd_pd.src_desc();
+  } else if (src_io == ConvBoundary::kNative && native_ok && (fp32 || layout == ConvLayout::kBlocked) &&
+             unpadded(fwd_pd.src_desc(), src_dims)) {
+    user_src = user_diff_src = fwd_pd.src_desc();  // bf16: the input gradient is bf16 in that layout too
     src_native_ = true;
   }
-  if (chainable && dst_io == ConvBoundary::kNhwc) {
+  if (fp32 && dst_io == ConvBoundary::kNhwc) {
     user_dst = user_diff_dst = memory::desc(dst_dims, f32, tag::nhwc);
     dst_native_ = true;
-  } else if (chainable && dst_io == ConvBoundary::kNative && layout != ConvLayout::kPlain &&
-             fwd_pd.dst_desc().get_size() == user_dst.get_size()) {
+  } else if (dst_io == ConvBoundary::kNative && native_ok && (fp32 || fwd_pd.dst_desc().data_type() == dt) &&
+             unpadded(fwd_pd.dst_desc(), dst_dims)) {
     user_dst = user_diff_dst = fwd_pd.dst_desc();
     dst_native_ = true;
   }
@@ -157,6 +170,8 @@ void ConvPrimitives::build(DType type, bool relu, int max_threads, ConvBoundary 
   fwd_dst_ = make_port(user_dst, fwd_pd.dst_desc(), false);
 
   if (need_backward_data) {
+    // A bf16 layer with a native input writes its input gradient as bf16 in the forward's input layout.
+    const memory::desc q_diff_src = bf16 && src_native_ ? fwd_pd.src_desc() : memory::desc(src_dims, f32, act);
     const dnnl::convolution_backward_data::desc bwd_d_desc(dnnl::algorithm::convolution_direct, q_diff_src,
                                                            q_weights, q_diff_dst, strides, padding, padding);
     const dnnl::convolution_backward_data::primitive_desc bwd_d_pd(bwd_d_desc, cpu_engine(), fwd_pd);
@@ -181,7 +196,7 @@ void ConvPrimitives::build(DType type, bool relu, int max_threads, ConvBoundary 
   bwd_w_diff_bias_ = make_port(user_bias, bwd_w_pd.diff_bias_desc(), false);
 }
 
-void ConvPrimitives::forward(const void* src, const void* weights, const float* bias, float* dst) {
+void ConvPrimitives::forward(const void* src, const void* weights, const float* bias, void* dst) {
   ScopedThreads scope(threads_);
   load(fwd_src_, src);
   load(fwd_weights_, weights);
@@ -197,7 +212,7 @@ void ConvPrimitives::forward(const void* src, const void* weights, const float* 
   last_weights_diff_dst_ = nullptr;
 }
 
-void ConvPrimitives::backward_data(const void* diff_dst, const void* weights, float* diff_src) {
+void ConvPrimitives::backward_data(const void* diff_dst, const void* weights, void* diff_src) {
   require(has_backward_data_, "conv: backward_data on a layer built without it");
   ScopedThreads scope(threads_);
   // Right after backward_weights on the same gradient, its reordered copy serves here too.

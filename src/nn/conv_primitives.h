@@ -36,19 +36,22 @@ class ConvPrimitives {
   // `type` is the element type of src, weights and diff_dst (bf16: fp32 accumulation, outputs and
   // gradients stay fp32). `need_backward_data` false skips that primitive (a first layer on data).
   // src_io / dst_io: the layout of the caller's src and diff_src (dst and diff_dst) buffers, so consecutive
-  // layers chain without reorders. Non-NCHW only for fp32; kNative only where the primitives' layout has no
-  // padding (same element count as NCHW), else NCHW; see src_native() / dst_native().
+  // layers chain without reorders. kNative only where the primitives' layout has no padding (same element
+  // count as NCHW), else NCHW; see src_native() / dst_native(). kNhwc: fp32 only. A bf16 layer's native
+  // buffers are bf16 (dst, diff_dst, src, diff_src; blocked layout only), its NCHW ones as below.
   ConvPrimitives(const ConvShape& shape, DType type, bool relu, ConvLayout layout, bool need_backward_data,
                  int max_threads, ConvBoundary src_io = ConvBoundary::kNchw,
                  ConvBoundary dst_io = ConvBoundary::kNchw);
   ConvPrimitives(const ConvPrimitives&) = delete;
   ConvPrimitives& operator=(const ConvPrimitives&) = delete;
 
-  // dst = act(conv(src, weights) + bias); src [N,C,H,W], weights [O,C,k,k], dst [N,O,OH,OW] fp32.
-  void forward(const void* src, const void* weights, const float* bias, float* dst);
-  // diff_src = conv_transpose(diff_dst, weights), fp32 out. diff_dst is what the ReLU mask already applied.
-  // Called right after backward_weights() with the same, unchanged diff_dst, it reuses that reorder.
-  void backward_data(const void* diff_dst, const void* weights, float* diff_src);
+  // dst = act(conv(src, weights) + bias); src [N,C,H,W], weights [O,C,k,k], dst [N,O,OH,OW] fp32 (bf16 at a
+  // bf16 layer's native output).
+  void forward(const void* src, const void* weights, const float* bias, void* dst);
+  // diff_src = conv_transpose(diff_dst, weights), fp32 out (bf16 at a bf16 layer's native input). diff_dst is
+  // what the ReLU mask already applied. Called right after backward_weights() with the same, unchanged
+  // diff_dst, it reuses that reorder.
+  void backward_data(const void* diff_dst, const void* weights, void* diff_src);
   // diff_weights [O,C,k,k], diff_bias [O] (both fp32, overwritten). Uses the src of the last forward().
   void backward_weights(const void* diff_dst, float* diff_weights, float* diff_bias);
 

@@ -1,8 +1,10 @@
 #include "surf/nn/drq_encoder.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "surf/common/check.h"
+#include "gemm.h"
 #include "surf/nn/serialize.h"
 
 namespace surf::nn {
@@ -72,9 +74,12 @@ struct DrqEncoder::Impl {
   std::vector<Conv2d> convs;
   Matrix scaled;  // the first conv's input (it keeps a reference to it until backward)
   int64_t batch = 0;
-  // Blocked fp32: the convs hand activations and gradients to each other in oneDNN's blocked layout (no
-  // reorders in between; measured ~20 % of the encoder's time). Turned off if two layers ever disagree.
+  // Blocked: the convs hand activations and gradients to each other in oneDNN's blocked layout (no reorders in
+  // between; measured ~20 % of the fp32 encoder's time, ~45 % of the bf16 one's, where the activations also
+  // pass as bf16). Turned off if two layers ever disagree.
   bool chained = false;
+  bool bf16 = false;
+  std::vector<uint16_t> scaled_bf16;  // bf16 chaining: the first conv's input
   // The first conv (9 input channels, which blocked layouts pad to 16) computes on NHWC: the scaling pass
   // writes its input as NHWC, and the second conv reorders NHWC to its blocks.
   bool first_channels_last = false;
@@ -111,8 +116,9 @@ DrqEncoder::DrqEncoder(const DrqEncoderSpec& spec, Rng& rng, Precision precision
     : impl_(std::make_unique<Impl>()) {
   spec.validate();
   impl_->spec = spec;
-  const bool chain = layout == ConvLayout::kBlocked && resolve(precision) == Precision::kFp32;
-  impl_->first_channels_last = chain && first_conv_channels_last;
+  const bool chain = layout == ConvLayout::kBlocked;
+  impl_->bf16 = resolve(precision) == Precision::kBf16;
+  impl_->first_channels_last = chain && !impl_->bf16 && first_conv_channels_last;  // an fp32 variant
   for (int i = 0; i < spec.layers; ++i) {
     const ConvLayout l = i == 0 && impl_->first_channels_last ? ConvLayout::kChannelsLast : layout;
     impl_->convs.emplace_back(spec.conv(i), rng, std::sqrt(2.0), precision, l);
@@ -136,6 +142,7 @@ const Matrix& DrqEncoder::forward(const uint8_t* frames, int64_t batch) {
   require(frames != nullptr, "DrqEncoder forward: null frames");
   require(batch > 0, str("DrqEncoder forward: batch must be > 0, got ", batch));
   const int64_t size = im.spec.input_size();
+  if (im.chained && im.bf16) return forward_bf16_chained(frames, batch);
   im.scaled.resize(batch, size);
   float* x = im.scaled.data();
   if (im.nhwc_input) {
@@ -164,6 +171,30 @@ const Matrix& DrqEncoder::forward(const uint8_t* frames, int64_t batch) {
   return out;
 }
 
+const Matrix& DrqEncoder::forward_bf16_chained(const uint8_t* frames, int64_t batch) {
+  Impl& im = *impl_;
+  for (size_t i = 0; i < im.convs.size(); ++i) {
+    im.convs[i].prepare(batch);
+    if (i > 0 && !im.convs[i].chains_after(im.convs[i - 1])) {
+      im.set_chained(false);  // correct but slower: fp32 NCHW between the layers
+      return forward(frames, batch);
+    }
+  }
+  // The same values as the Matrix path: x/255 - 0.5 in fp32, then rounded to bf16 (in chunks).
+  const int64_t n = batch * im.spec.input_size();
+  im.scaled_bf16.resize(static_cast<size_t>(n));
+  float chunk[4096];
+  for (int64_t start = 0; start < n; start += 4096) {
+    const int64_t m = std::min<int64_t>(4096, n - start);
+    for (int64_t i = 0; i < m; ++i) chunk[i] = static_cast<float>(frames[start + i]) * (1.0f / 255.0f) - 0.5f;
+    detail::to_bf16(chunk, im.scaled_bf16.data() + start, m);
+  }
+  const void* h = im.scaled_bf16.data();
+  for (Conv2d& c : im.convs) h = c.forward_bf16_chained(static_cast<const uint16_t*>(h), batch);
+  im.batch = batch;
+  return im.convs.back().output();
+}
+
 const Matrix& DrqEncoder::forward(const std::vector<uint8_t>& frames, int64_t batch) {
   require(batch > 0 && static_cast<int64_t>(frames.size()) == batch * impl_->spec.input_size(),
           str("DrqEncoder forward: ", frames.size(), " bytes for batch ", batch, ", expected ",
@@ -177,6 +208,11 @@ void DrqEncoder::backward(const Matrix& grad_features) {
   require(grad_features.rows() == im.batch && grad_features.cols() == im.spec.output_dim(),
           str("DrqEncoder backward: gradient is ", grad_features.rows(), "x", grad_features.cols(), ", expected ",
               im.batch, "x", im.spec.output_dim()));
+  if (im.chained && im.bf16) {
+    const void* g = grad_features.data();
+    for (int i = static_cast<int>(im.convs.size()) - 1; i >= 0; --i) g = im.convs[i].backward_bf16_chained(g, i > 0);
+    return;
+  }
   const Matrix* g = &grad_features;
   for (int i = static_cast<int>(im.convs.size()) - 1; i >= 0; --i) g = &im.convs[i].backward(*g, i > 0);
 }
@@ -188,6 +224,7 @@ void DrqEncoder::zero_grad() {
 void DrqEncoder::release_workspaces() {
   for (Conv2d& c : impl_->convs) c.release_workspaces();
   impl_->scaled = Matrix();
+  impl_->scaled_bf16 = std::vector<uint16_t>();
   impl_->batch = 0;
 }
 

@@ -3,6 +3,7 @@
 // full 9x84x84 shape, layouts, determinism, serialisation and errors.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <utility>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "surf/nn/conv2d.h"
 #include "surf/nn/drq_encoder.h"
 #include "surf/nn/loss.h"
+#include "surf/nn/precision.h"
 #include "surf/nn/serialize.h"
 #include "surf/nn/trunk.h"
 
@@ -177,6 +179,50 @@ TEST(DrqEncoderTest, FullSizeShapesForwardAndBackward) {
   for (const Parameter* p : enc.parameters()) {
     EXPECT_TRUE(p->grad().allFinite()) << p->name();
     EXPECT_GT(p->grad().cwiseAbs().maxCoeff(), 0.0f) << p->name();
+  }
+}
+
+// bf16 chaining (activations pass between the convs as bf16 in oneDNN's blocked layout) against the same
+// convs run one by one through the Matrix path (fp32 NCHW between them, each layer rounding its input to
+// bf16): the same numbers, forward and every gradient, at the DrQ-v2 size and where the filters do not fill
+// a block (then the encoder falls back to that Matrix path itself).
+TEST(DrqEncoderTest, Bf16ChainMatchesTheLayerByLayerPath) {
+  if (!cpu_supports_bf16()) GTEST_SKIP() << "no AVX512-BF16 on this CPU";
+  for (const bool full : {true, false}) {
+    DrqEncoderSpec spec = full ? DrqEncoderSpec{} : small_spec(4);
+    SCOPED_TRACE(spec.describe());
+    Rng rng(31), twin(31), data(4);
+    DrqEncoder enc(spec, rng, Precision::kBf16);
+    std::vector<Conv2d> convs;
+    for (int l = 0; l < spec.layers; ++l) convs.emplace_back(spec.conv(l), twin, std::sqrt(2.0), Precision::kBf16);
+    randomise_biases(enc, rng);
+    auto params = enc.parameters();
+    for (int l = 0; l < spec.layers; ++l) {
+      convs[l].parameters()[0]->mutable_value() = params[2 * l]->value();
+      convs[l].parameters()[1]->mutable_value() = params[2 * l + 1]->value();
+    }
+    const int64_t batch = 3;
+    const std::vector<uint8_t> frames = random_frames(batch * spec.input_size(), data);
+    Matrix grad(batch, spec.output_dim());
+    for (int64_t i = 0; i < grad.size(); ++i) grad.data()[i] = static_cast<float>(data.normal());
+
+    enc.zero_grad();
+    const Matrix out = enc.forward(frames, batch);
+    enc.backward(grad);
+    EXPECT_EQ(enc.chains_natively(), full) << "32 filters fill whole blocks; 4 do not";
+
+    Matrix h(batch, spec.input_size());
+    for (int64_t i = 0; i < h.size(); ++i) h.data()[i] = static_cast<float>(frames[i]) * (1.0f / 255.0f) - 0.5f;
+    std::vector<Matrix> inputs{h};
+    for (Conv2d& c : convs) inputs.push_back(c.forward(inputs.back()));
+    const Matrix* g = &grad;
+    for (int l = spec.layers - 1; l >= 0; --l) g = &convs[l].backward(*g, l > 0);
+
+    EXPECT_EQ(out, inputs.back()) << "the features";
+    for (int l = 0; l < spec.layers; ++l) {
+      EXPECT_EQ(params[2 * l]->grad(), convs[l].parameters()[0]->grad()) << "conv" << l << ".weight gradient";
+      EXPECT_EQ(params[2 * l + 1]->grad(), convs[l].parameters()[1]->grad()) << "conv" << l << ".bias gradient";
+    }
   }
 }
 

@@ -85,10 +85,24 @@ class Conv2d {
   std::vector<Parameter*> parameters();
   std::vector<const Parameter*> parameters() const;
   void copy_from(const Conv2d& other);
-  // For chaining layers without reorders (DrqEncoder; fp32 only, bf16 stays NCHW): the layouts of the input
-  // (and its gradient) and the output (and its gradient) Matrices. Drops cached primitives. Use only between
-  // layers that agree (chains_after()).
+  // For chaining layers without reorders (DrqEncoder): the layouts of the input (and its gradient) and the
+  // output (and its gradient). fp32 layers keep Matrices in those layouts; bf16 layers chain through the
+  // *_bf16_chained calls below. Drops cached primitives. Use only between layers that agree (chains_after()).
   void set_boundaries(ConvBoundary input, ConvBoundary output);
+  // bf16 layers chained natively (blocked layout): activations and their gradients pass between layers as
+  // bf16 in oneDNN's own layout, with no fp32 copies, conversions or reorders in between. The values equal
+  // those of the Matrix path, which rounds every layer's input to bf16 anyway.
+  // Builds this batch size's primitives, so chains_after() can be asked before running the layer.
+  void prepare(int64_t batch);
+  // input: bf16, batch images in this layer's input layout (native at a kNative boundary, else NCHW); it must
+  // stay alive and unchanged until backward. Returns the output: bf16 in the native layout where
+  // non_nchw_output(), else the fp32 NCHW output(). Valid until the next forward.
+  const void* forward_bf16_chained(const uint16_t* input, int64_t batch);
+  // grad_output: in the output's form (bf16 native, or fp32 NCHW). Accumulates the parameter gradients and,
+  // with want_input_grad (native input only), returns dL/d(input) as bf16 in the input's layout.
+  const uint16_t* backward_bf16_chained(const void* grad_output, bool want_input_grad);
+  // The last forward's output as an fp32 NCHW Matrix (empty for a bf16 layer with a native output).
+  const Matrix& output() const;
   // True when, at the batch size of the last forward, `previous`'s output layout is this layer's input layout.
   bool chains_after(const Conv2d& previous) const;
   // Whether the last forward's input / output were in a layout other than NCHW.

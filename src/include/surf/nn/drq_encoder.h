@@ -37,7 +37,8 @@ struct DrqEncoderSpec {
 class DrqEncoder {
  public:
   // Convs initialised orthogonal with gain sqrt(2), zero bias (DrQ-v2's weight_init).
-  // Blocked fp32 chains the convs on oneDNN's layouts; first_conv_channels_last then runs the first conv
+  // The blocked layout chains the convs on oneDNN's layouts (fp32, or bf16 activations in bf16); fp32 with
+  // first_conv_channels_last then runs the first conv
   // on NHWC instead of channel blocks padded from 9 to 16. Off by default: measured no faster here (the
   // conv itself gains, the transposing scale pass and the second conv's reorders cost as much; docs/nn.md).
   DrqEncoder(const DrqEncoderSpec& spec, Rng& rng, Precision precision = Precision::kAuto,
@@ -66,13 +67,15 @@ class DrqEncoder {
   void copy_from(const DrqEncoder& other);
   std::string kernels() const;  // per layer, one line each
   // True when, at the last forward's batch size, the convs passed activations and gradients to each other in
-  // oneDNN's blocked layout without reorders (blocked fp32, channel counts that fill whole blocks).
+  // oneDNN's blocked layout without reorders (blocked layout, channel counts that fill whole blocks; in bf16
+  // the activations between the layers are bf16).
   bool chains_natively() const;
 
   void write(BinaryWriter& out) const;
   void read(BinaryReader& in);  // requires the same spec
 
  private:
+  const Matrix& forward_bf16_chained(const uint8_t* frames, int64_t batch);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
