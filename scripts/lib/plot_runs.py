@@ -75,12 +75,14 @@ def main():
         if len(runs) == 1:
             _, _, (steps, mean, std, success) = runs[0]
             label = "%s (seed %s)" % (method, runs[0][1].get("seed"))
+            success_std = np.zeros_like(success)
         else:
             common = sorted(set.intersection(*[set(r[2][0].tolist()) for r in runs]))
             per_run = np.array([[dict(zip(r[2][0], r[2][1]))[s] for s in common] for r in runs])
             per_run_success = np.array([[dict(zip(r[2][0], r[2][3]))[s] for s in common] for r in runs])
             steps, mean, std = np.array(common), per_run.mean(axis=0), per_run.std(axis=0)
             success = per_run_success.mean(axis=0)
+            success_std = per_run_success.std(axis=0, ddof=1)
             label = "%s (%d seeds)" % (method, len(runs))
         line, = ax.plot(steps, mean, label=label)
         ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
@@ -89,7 +91,7 @@ def main():
         for s in [int(x) for x in args.table_steps.split(",") if x]:
             if s in steps.tolist():
                 i = steps.tolist().index(s)
-                table.append((method, s, mean[i], std[i], len(runs)))
+                table.append((method, s, mean[i], std[i], (success[i], success_std[i]), len(runs)))
     if len(args.folders) == 1:  # the feedback rounds of one run, as thin vertical lines
         for i, s in enumerate(read_round_steps(args.folders[0])):
             ax.axvline(s, color="grey", linewidth=0.6, linestyle=":", label="feedback round" if i == 0 else None)
@@ -105,11 +107,15 @@ def main():
     fig.tight_layout()
     fig.savefig(out)
     print("plot_runs: wrote %s" % out)
+    # Several runs of a method: mean ± std over the runs (sample std for the success rate); one run: the std
+    # of the return over its evaluation episodes. Meta-world: the success rate next to the return.
     if table:
-        print("| method | step | return (mean ± std) | runs |")
-        print("|---|---|---|---|")
-        for method, s, m, sd, n in table:
-            print("| %s | %d | %.1f ± %.1f | %d |" % (method, s, m, sd, n))
+        with_success = success_ax is not None
+        print("| method | step | return (mean ± std) |%s runs |" % (" success % |" if with_success else ""))
+        print("|---|---|---|%s---|" % ("---|" if with_success else ""))
+        for method, s, m, sd, rate, n in table:
+            print("| %s | %d | %.1f ± %.1f |%s %d |" % (method, s, m, sd, " %.0f ± %.0f |" % rate if with_success else "",
+                                                      n))
     return 0
 
 
