@@ -4,6 +4,7 @@
 
 #include "surf/reward/preference_score.h"
 
+#include <cmath>
 #include <chrono>
 #include <limits>
 #include <numeric>
@@ -129,7 +130,44 @@ const reward::SegmentPairs& PreferenceLearner::begin_round(int max_queries) {
   else
     open_queries_ = reward::sample_queries(episodes_, *ensemble_, labelled_, sampling, max_queries, rounds_ == 0, rng_);
   round_open_ = true;
+  open_newest_episode_ = episodes_.evicted() + episodes_.num_episodes() - 1;
   return open_queries_;
+}
+
+void PreferenceLearner::measure_queries(const reward::SegmentPairs& queries, FeedbackRoundStats& stats) {
+  const int w0 = segment_.label_start(), h = segment_.label_steps;
+  if (queries.size() == 0 || queries.reward_first.cols() < w0 + h) return;  // no true rewards to judge by
+  reward::HeldOutPairs window;  // the pairs with distinct true returns, cut to the labelled window
+  std::vector<int> kept;
+  double gap = 0;
+  for (int i = 0; i < queries.size(); ++i) {
+    const double r0 = queries.reward_first.row(i).segment(w0, h).sum();
+    const double r1 = queries.reward_second.row(i).segment(w0, h).sum();
+    if (r0 == r1) continue;
+    kept.push_back(i);
+    window.second_better.push_back(r1 > r0 ? 1 : 0);
+    gap += std::abs(r1 - r0) / h;
+  }
+  if (kept.empty()) return;
+  const int n = static_cast<int>(kept.size());
+  window.pairs = reward::SegmentPairs(n, h, queries.feature_dim);
+  for (int k = 0; k < n; ++k) {
+    const int64_t from = static_cast<int64_t>(kept[k]) * queries.length + w0, to = static_cast<int64_t>(k) * h;
+    window.pairs.first.middleRows(to, h) = queries.first.middleRows(from, h);
+    window.pairs.second.middleRows(to, h) = queries.second.middleRows(from, h);
+    window.pairs.reward_first.row(k) = queries.reward_first.row(kept[k]).segment(w0, h);
+    window.pairs.reward_second.row(k) = queries.reward_second.row(kept[k]).segment(w0, h);
+  }
+  stats.query_model_accuracy = reward::score_preferences(*ensemble_, window).accuracy;
+  stats.query_reward_gap = gap / n;
+  if (static_cast<int>(queries.origins.size()) == queries.size()) {
+    double age = 0;
+    for (int i : kept) {
+      const reward::PairOrigin& o = queries.origins[static_cast<size_t>(i)];
+      age += 0.5 * static_cast<double>((open_newest_episode_ - o.episode_first) + (open_newest_episode_ - o.episode_second));
+    }
+    stats.query_episode_age = age / n;
+  }
 }
 
 FeedbackRoundStats PreferenceLearner::complete_round(const std::vector<teacher::Preference>& answers) {
@@ -169,6 +207,7 @@ FeedbackRoundStats PreferenceLearner::complete_round(const std::vector<teacher::
     score_pairs = reward::make_held_out_pairs(episodes_, kModelScorePairs, segment_.label_steps, score_rng);
     stats.model_accuracy_before = reward::score_preferences(*ensemble_, score_pairs).accuracy;
   }
+  measure_queries(queries, stats);  // inference only, no draws: the run is the same without it
   if (labelled_.size() > 0) {
     const auto training_start = std::chrono::steady_clock::now();
     const reward::UpdateProgress progress = [&](int64_t done, int64_t planned, double accuracy) {

@@ -124,6 +124,48 @@ TEST(Experiment, SurfSmokeRunStoresLabelledAndUnlabelledPairs) {
   EXPECT_LT(hi, 1.0f);
 }
 
+// The round's query figures (issue 18's "query quality"): the mean reward gap equals the one recomputed from
+// the labelled store, the model's accuracy on the queries is a fraction, and the segments' age follows the
+// pool: 0 with a pool of one episode, at most the episodes seen so far otherwise.
+TEST(Experiment, RoundsMeasureTheirQueries) {
+  for (const int pool : {1, 100}) {
+    SCOPED_TRACE("pool " + std::to_string(pool));
+    Experiment experiment(
+        small_config("pebble", {"steps=3500", "feedback.budget=30", "feedback.pool=" + std::to_string(pool)}));
+    Recorder r;
+    experiment.run(&r);
+    const reward::PairStore& labelled = experiment.in_process_learner()->labelled();
+    ASSERT_EQ(r.rounds.size(), 3u);
+    int64_t first = 0;
+    bool older = false;
+    for (size_t k = 0; k < r.rounds.size(); ++k) {
+      const FeedbackRoundStats& round = r.rounds[k];
+      ASSERT_EQ(round.labelled, round.asked) << "the oracle labels every query";
+      double gap = 0;
+      int distinct = 0;
+      for (int64_t i = first; i < first + round.labelled; ++i) {
+        const int h = labelled.length();
+        const double r0 = Eigen::Map<const Eigen::VectorXf>(labelled.true_rewards(i, 0), h).sum();
+        const double r1 = Eigen::Map<const Eigen::VectorXf>(labelled.true_rewards(i, 1), h).sum();
+        if (r0 == r1) continue;
+        gap += std::abs(r1 - r0) / h;
+        ++distinct;
+      }
+      first += round.labelled;
+      ASSERT_GT(distinct, 0);
+      // float sums in another order: equal to about 1e-7
+      EXPECT_NEAR(round.query_reward_gap, gap / distinct, 1e-6 * gap / distinct);
+      EXPECT_GE(round.query_model_accuracy, 0.0);
+      EXPECT_LE(round.query_model_accuracy, 1.0);
+      // Round k at step 1000 (k + 1) of 1000-step episodes: k + 1 complete episodes, so ages 0..k.
+      EXPECT_GE(round.query_episode_age, 0.0);
+      EXPECT_LE(round.query_episode_age, pool == 1 ? 0.0 : static_cast<double>(k));
+      older = older || round.query_episode_age > 0.0;
+    }
+    EXPECT_EQ(older, pool > 1) << "a larger pool also queries older episodes";
+  }
+}
+
 TEST(Experiment, SameSeedSameRunInFp32) {
   auto run = [](uint64_t seed) {
     Experiment e(small_config("pebble", {"steps=2000", "seed=" + std::to_string(seed)}));

@@ -17,3 +17,6 @@ float64 confident_fraction    # SURF: unlabelled pairs with max p >= tau
 float64 seconds               # wall time of the round
 float64 model_accuracy_before # reward model's preference accuracy against the true reward on 1000 fresh pairs of
 float64 model_accuracy_after  #   the learner's recent episodes, before / after this round's update (NaN: none)
+float64 query_model_accuracy  # the round's queries with distinct true returns on the labelled window (NaN: none):
+float64 query_reward_gap      #   the model's accuracy on them before the update, the mean |true return difference|
+float64 query_episode_age     #   per labelled step, their segments' mean age in episodes before the newest

@@ -222,6 +222,9 @@ surf_msgs::FeedbackRoundResult to_result_msg(const surf::FeedbackRoundStats& r, 
   m.seconds = r.seconds;
   m.model_accuracy_before = r.model_accuracy_before;
   m.model_accuracy_after = r.model_accuracy_after;
+  m.query_model_accuracy = r.query_model_accuracy;
+  m.query_reward_gap = r.query_reward_gap;
+  m.query_episode_age = r.query_episode_age;
   return m;
 }
 
@@ -243,6 +246,9 @@ surf::FeedbackRoundStats from_result_msg(const surf_msgs::FeedbackRoundResult& r
   s.seconds = r.seconds;
   s.model_accuracy_before = r.model_accuracy_before;
   s.model_accuracy_after = r.model_accuracy_after;
+  s.query_model_accuracy = r.query_model_accuracy;
+  s.query_reward_gap = r.query_reward_gap;
+  s.query_episode_age = r.query_episode_age;
   return s;
 }
 

@@ -153,6 +153,9 @@ TEST(MessageConversion, FeedbackRoundFiguresRoundTrip) {
   s.update.confident_fraction = 0.0625;
   s.seconds = 1.5;
   s.model_accuracy_before = 0.75;
+  s.query_model_accuracy = 0.4;
+  s.query_reward_gap = 0.125;
+  s.query_episode_age = 3.5;
   s.model_accuracy_after = 0.8125;
   const surf_msgs::FeedbackRoundResult m = to_result_msg(s, 20000);
   EXPECT_EQ(m.step, 20000u);
@@ -172,6 +175,9 @@ TEST(MessageConversion, FeedbackRoundFiguresRoundTrip) {
   EXPECT_EQ(back.update.confident_fraction, 0.0625);
   EXPECT_EQ(back.seconds, 1.5);
   EXPECT_EQ(back.model_accuracy_before, 0.75);
+  EXPECT_EQ(back.query_model_accuracy, 0.4);
+  EXPECT_EQ(back.query_reward_gap, 0.125);
+  EXPECT_EQ(back.query_episode_age, 3.5);
   EXPECT_EQ(back.model_accuracy_after, 0.8125);
 }
 

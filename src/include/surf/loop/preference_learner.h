@@ -95,6 +95,8 @@ class PreferenceLearner : public RewardLearning {
   void load(const std::string& prefix) override;
 
  private:
+  // The round's query-quality figures (FeedbackRoundStats::query_*), with the model before its update.
+  void measure_queries(const reward::SegmentPairs& queries, FeedbackRoundStats& stats);
   const ExperimentConfig config_;
   const bool surf_;
   const int obs_dim_, action_dim_, episode_length_;
@@ -110,6 +112,7 @@ class PreferenceLearner : public RewardLearning {
   int rounds_ = 0, total_feedback_ = 0, labelled_feedback_ = 0;
   bool round_open_ = false;
   reward::SegmentPairs open_queries_;
+  int64_t open_newest_episode_ = -1;  // the newest complete episode's index when the round opened
   std::chrono::steady_clock::time_point round_start_;
   nn::Matrix step_features_;
   RoundAnswersSink answers_sink_;

@@ -32,6 +32,15 @@ struct FeedbackRoundStats {
   // with the model before and after this round's update; NaN when not measured (no update, no episode).
   double model_accuracy_before = std::numeric_limits<double>::quiet_NaN();
   double model_accuracy_after = std::numeric_limits<double>::quiet_NaN();
+  // What the round asked (issue 18's "query quality"), over its queries whose true returns differ on the
+  // labelled window; NaN when there are none or the learner does not measure it (pixel runs):
+  // - query_model_accuracy: the model's accuracy on them before the update (low: they told it something new);
+  // - query_reward_gap: the mean |true return difference| of the pair per labelled step;
+  // - query_episode_age: the mean age of their segments in complete episodes before the newest one when the
+  //   round opened (0: the latest; QPA's "policy-aligned" queries are young).
+  double query_model_accuracy = std::numeric_limits<double>::quiet_NaN();
+  double query_reward_gap = std::numeric_limits<double>::quiet_NaN();
+  double query_episode_age = std::numeric_limits<double>::quiet_NaN();
 };
 constexpr int kModelScorePairs = 1000;
 
