@@ -206,6 +206,10 @@ def round_accuracy_report(args, records):
     print("\nreward-model accuracy after the round (feedback.csv model_accuracy_after: 1000 fresh pairs of each "
           "run's own latest episodes; mean ± sample std over seeds, seeds):")
     print("\n".join(lines))
+    queries = reward_accuracy.query_table(groups)
+    if queries:
+        print("\nthe rounds' queries (feedback.csv query_*: mean over a run's rounds; mean ± sample std over seeds):")
+        print("\n".join(queries))
     out = os.path.join(args.out, "reward_accuracy.png")
     reward_accuracy.plot(groups, out, "%s: reward-model accuracy over the feedback rounds" % args.task)
     print("plot: %s" % out)

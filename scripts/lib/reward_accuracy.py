@@ -9,7 +9,9 @@ one shared set (surf_score_reward --episodes does that for final models).
 
 A RUN is a run folder (feedback.csv and config.yaml, as scripts/run writes) or a `<method>-s<seed>[-tag]-feedback.csv`
 file (the flat layout of older campaigns under docs/results/). Prints a markdown table at chosen label counts (the
-first round at or past each), and with --out writes a plot of accuracy against labels.
+first round at or past each), the rounds' query quality where feedback.csv has it (the model's accuracy on the
+queries before the update, their true reward gap, their segments' age), and with --out writes a plot of accuracy
+against labels.
 """
 import argparse
 import csv
@@ -20,6 +22,8 @@ import sys
 
 import numpy as np
 
+# Query quality per round (feedback.csv of runs since 2026-12-24; NaN for pixel runs): see docs/loop.md.
+QUERY_COLUMNS = ("query_model_accuracy", "query_reward_gap", "query_episode_age")
 FLAT = re.compile(r"^(?P<method>[a-z0-9_]+)-s(?P<seed>\d+)(?P<tag>-[a-z0-9_]+)?-feedback\.csv$")
 
 
@@ -31,8 +35,9 @@ def read_rows(path):
         print("reward_accuracy: %s lacks the column(s) %s: skipped" % (path, ", ".join(sorted(missing))),
               file=sys.stderr)
         return []
-    return [{"step": int(r["step"]), "labels": int(r["labelled_feedback"]),
-             "accuracy": float(r["model_accuracy_after"])} for r in rows]
+    return [dict({"step": int(r["step"]), "labels": int(r["labelled_feedback"]),
+                  "accuracy": float(r["model_accuracy_after"])},
+                 **{q: float(r[q]) for q in QUERY_COLUMNS if q in r}) for r in rows]
 
 
 def method_of_folder(folder):
@@ -108,6 +113,28 @@ def table(groups, label_points):
     return lines, records
 
 
+def query_table(groups):
+    """Markdown lines: per method, each query-quality column averaged over a run's rounds, then mean ± sample
+    std over its runs; [] when no run has the columns."""
+    lines = []
+    for method in sorted(groups):
+        cells = []
+        for column in QUERY_COLUMNS:
+            per_run = [np.nanmean([row[column] for row in rows]) for _, rows in groups[method]
+                       if rows and column in rows[0] and not all(np.isnan(row[column]) for row in rows)]
+            if per_run:
+                std = float(np.std(per_run, ddof=1)) if len(per_run) > 1 else 0.0
+                cells.append("%.3f ± %.3f (%d)" % (float(np.mean(per_run)), std, len(per_run)))
+            else:
+                cells.append("—")
+        if any(c != "—" for c in cells):
+            lines.append("| %s | %s |" % (method, " | ".join(cells)))
+    if not lines:
+        return []
+    return ["| method | model accuracy on the queries, before the update | true reward gap per step | "
+            "segment age (episodes) |", "|---|---|---|---|"] + lines
+
+
 def plot(groups, out, title):
     import matplotlib
     matplotlib.use("Agg")
@@ -155,6 +182,10 @@ def main():
         raise SystemExit("reward_accuracy: --labels wants comma-separated integers, got %r" % args.labels)
     lines, records = table(groups, points)
     print("\n".join(lines))
+    queries = query_table(groups)
+    if queries:
+        print("\nthe rounds' queries (mean over a run's rounds; mean ± sample std over runs):")
+        print("\n".join(queries))
     if args.out:
         plot(groups, args.out, args.title)
         print("reward_accuracy: wrote %s" % args.out)

@@ -70,6 +70,21 @@ class RewardAccuracy(unittest.TestCase):
         self.assertIn("| pebble | 0.650 ± 0.071 (2) | 0.700 ± 0.000 (1) | 0.800 ± 0.000 (1) | 0.900 ± 0.000 (1) | 2 |",
                       out)
 
+    def test_query_quality_table(self):
+        # Two runs with the query columns (one round NaN, as a pixel run writes), one older run without them.
+        for seed, ages in ((1, ["0", "2"]), (2, ["1", "nan"])):
+            with open(os.path.join(self.dir, "qpa-s%d-feedback.csv" % seed), "w") as f:
+                f.write("round,step,labelled_feedback,model_accuracy_after,query_model_accuracy,query_reward_gap,"
+                        "query_episode_age,seconds\n")
+                for i, age in enumerate(ages):
+                    f.write("%d,%d,%d,0.7,0.5,0.25,%s,1.0\n" % (i, 1000 * (i + 1), 10 * (i + 1), age))
+        write_feedback(os.path.join(self.dir, "pebble-s1-feedback.csv"), [0.6, 0.7])
+        code, out, err = self.tool(*[os.path.join(self.dir, f) for f in sorted(os.listdir(self.dir))])
+        self.assertEqual(code, 0, err)
+        # ages: run 1 mean 1.0, run 2 mean 1.0 (the NaN round left out) -> 1.000 ± 0.000 over 2 runs.
+        self.assertIn("| qpa | 0.500 ± 0.000 (2) | 0.250 ± 0.000 (2) | 1.000 ± 0.000 (2) |", out)
+        self.assertNotIn("| pebble | —", out, "a run without the columns has no query row")
+
     def test_old_files_are_skipped_and_nothing_left_is_an_error(self):
         old = os.path.join(self.dir, "pebble-s1-feedback.csv")
         with open(old, "w") as f:
