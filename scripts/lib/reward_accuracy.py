@@ -22,8 +22,9 @@ import sys
 
 import numpy as np
 
-# Query quality per round (feedback.csv of runs since 2026-12-24; NaN for pixel runs): see docs/loop.md.
-QUERY_COLUMNS = ("query_model_accuracy", "query_reward_gap", "query_episode_age")
+# Query quality and label coverage per round (feedback.csv of runs since 2026-12-24; NaN for pixel runs):
+# see docs/loop.md. A column a run lacks shows as "—".
+QUERY_COLUMNS = ("query_model_accuracy", "query_reward_gap", "query_episode_age", "label_distance")
 FLAT = re.compile(r"^(?P<method>[a-z0-9_]+)-s(?P<seed>\d+)(?P<tag>-[a-z0-9_]+)?-feedback\.csv$")
 
 
@@ -132,7 +133,7 @@ def query_table(groups):
     if not lines:
         return []
     return ["| method | model accuracy on the queries, before the update | true reward gap per step | "
-            "segment age (episodes) |", "|---|---|---|---|"] + lines
+            "segment age (episodes) | policy's states to the nearest label (std units) |", "|---|---|---|---|---|"] + lines
 
 
 def plot(groups, out, title):

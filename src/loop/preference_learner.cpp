@@ -2,6 +2,7 @@
 
 #include "surf/loop/ensemble_reward.h"
 
+#include "surf/reward/label_coverage.h"
 #include "surf/reward/preference_score.h"
 
 #include <cmath>
@@ -208,6 +209,7 @@ FeedbackRoundStats PreferenceLearner::complete_round(const std::vector<teacher::
     stats.model_accuracy_before = reward::score_preferences(*ensemble_, score_pairs).accuracy;
   }
   measure_queries(queries, stats);  // inference only, no draws: the run is the same without it
+  stats.label_distance = reward::label_distance(episodes_, labelled_);
   if (labelled_.size() > 0) {
     const auto training_start = std::chrono::steady_clock::now();
     const reward::UpdateProgress progress = [&](int64_t done, int64_t planned, double accuracy) {

@@ -49,7 +49,7 @@ const char* const kCsvHeaders[] = {
     "episode,step,true_return,model_return,success,diverged,critic_loss,alpha,wall_s",
     "round,step,asked,labelled,total_feedback,labelled_feedback,unlabelled_pairs,teacher_agreement,reward_steps,"
     "reward_epochs,train_accuracy,labelled_loss,unlabelled_loss,confident_fraction,model_accuracy_before,"
-    "model_accuracy_after,query_model_accuracy,query_reward_gap,query_episode_age,seconds"};  // the wall time last, as in the other files
+    "model_accuracy_after,query_model_accuracy,query_reward_gap,query_episode_age,label_distance,seconds"};  // the wall time last, as in the other files
 
 // The recorder's part of a checkpoint note: "key value" lines.
 std::map<std::string, std::string> parse_note(const std::string& note) {
@@ -139,13 +139,13 @@ void RunRecorder::open_resumed() {
       std::vector<std::string> cell;
       std::stringstream fields(line);
       for (std::string f; std::getline(fields, f, ',');) cell.push_back(f);
-      require(cell.size() == 20, str("cannot resume ", options_.folder, ": feedback.csv row '", line, "' has ",
-                                     cell.size(), " columns, not 20"));
+      require(cell.size() == 21, str("cannot resume ", options_.folder, ": feedback.csv row '", line, "' has ",
+                                     cell.size(), " columns, not 21"));
       FeedbackRoundStats r;
       r.total_feedback = std::stoi(cell[4]);
       r.labelled_feedback = std::stoi(cell[5]);
       r.update.steps = std::stoll(cell[8]);
-      r.seconds = std::stod(cell[19]);
+      r.seconds = std::stod(cell[20]);
       eta_.add_round(r, /*this_process=*/false);
     }
   }
@@ -178,7 +178,7 @@ void RunRecorder::on_feedback_round(int64_t step, const FeedbackRoundStats& r) {
             << "," << r.update.epochs << "," << r.update.accuracy << "," << r.update.labelled_loss << ","
             << r.update.unlabelled_loss << "," << r.update.confident_fraction << "," << r.model_accuracy_before << ","
             << r.model_accuracy_after << "," << r.query_model_accuracy << "," << r.query_reward_gap << ","
-            << r.query_episode_age << "," << r.seconds << "\n"
+            << r.query_episode_age << "," << r.label_distance << "," << r.seconds << "\n"
             << std::flush;
   if (data_ && experiment_.in_process_learner()) log_model(uint32_t(r.round) + 1, uint32_t(r.round), step);
   eta_.add_round(r);

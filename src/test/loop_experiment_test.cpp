@@ -161,6 +161,7 @@ TEST(Experiment, RoundsMeasureTheirQueries) {
       EXPECT_GE(round.query_episode_age, 0.0);
       EXPECT_LE(round.query_episode_age, pool == 1 ? 0.0 : static_cast<double>(k));
       older = older || round.query_episode_age > 0.0;
+      EXPECT_TRUE(std::isfinite(round.label_distance) && round.label_distance > 0.0) << round.label_distance;
     }
     EXPECT_EQ(older, pool > 1) << "a larger pool also queries older episodes";
   }

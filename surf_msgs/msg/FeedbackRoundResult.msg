@@ -20,3 +20,4 @@ float64 model_accuracy_after  #   the learner's recent episodes, before / after 
 float64 query_model_accuracy  # the round's queries with distinct true returns on the labelled window (NaN: none):
 float64 query_reward_gap      #   the model's accuracy on them before the update, the mean |true return difference|
 float64 query_episode_age     #   per labelled step, their segments' mean age in episodes before the newest
+float64 label_distance        # mean distance from the policy's latest states to the nearest labelled state (std units)

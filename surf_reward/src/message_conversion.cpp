@@ -225,6 +225,7 @@ surf_msgs::FeedbackRoundResult to_result_msg(const surf::FeedbackRoundStats& r, 
   m.query_model_accuracy = r.query_model_accuracy;
   m.query_reward_gap = r.query_reward_gap;
   m.query_episode_age = r.query_episode_age;
+  m.label_distance = r.label_distance;
   return m;
 }
 
@@ -249,6 +250,7 @@ surf::FeedbackRoundStats from_result_msg(const surf_msgs::FeedbackRoundResult& r
   s.query_model_accuracy = r.query_model_accuracy;
   s.query_reward_gap = r.query_reward_gap;
   s.query_episode_age = r.query_episode_age;
+  s.label_distance = r.label_distance;
   return s;
 }
 

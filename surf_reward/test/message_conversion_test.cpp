@@ -156,6 +156,7 @@ TEST(MessageConversion, FeedbackRoundFiguresRoundTrip) {
   s.query_model_accuracy = 0.4;
   s.query_reward_gap = 0.125;
   s.query_episode_age = 3.5;
+  s.label_distance = 0.625;
   s.model_accuracy_after = 0.8125;
   const surf_msgs::FeedbackRoundResult m = to_result_msg(s, 20000);
   EXPECT_EQ(m.step, 20000u);
@@ -178,6 +179,7 @@ TEST(MessageConversion, FeedbackRoundFiguresRoundTrip) {
   EXPECT_EQ(back.query_model_accuracy, 0.4);
   EXPECT_EQ(back.query_reward_gap, 0.125);
   EXPECT_EQ(back.query_episode_age, 3.5);
+  EXPECT_EQ(back.label_distance, 0.625);
   EXPECT_EQ(back.model_accuracy_after, 0.8125);
 }
 

@@ -82,7 +82,7 @@ class RewardAccuracy(unittest.TestCase):
         code, out, err = self.tool(*[os.path.join(self.dir, f) for f in sorted(os.listdir(self.dir))])
         self.assertEqual(code, 0, err)
         # ages: run 1 mean 1.0, run 2 mean 1.0 (the NaN round left out) -> 1.000 ± 0.000 over 2 runs.
-        self.assertIn("| qpa | 0.500 ± 0.000 (2) | 0.250 ± 0.000 (2) | 1.000 ± 0.000 (2) |", out)
+        self.assertIn("| qpa | 0.500 ± 0.000 (2) | 0.250 ± 0.000 (2) | 1.000 ± 0.000 (2) | — |", out)
         self.assertNotIn("| pebble | —", out, "a run without the columns has no query row")
 
     def test_old_files_are_skipped_and_nothing_left_is_an_error(self):

@@ -41,6 +41,10 @@ struct FeedbackRoundStats {
   double query_model_accuracy = std::numeric_limits<double>::quiet_NaN();
   double query_reward_gap = std::numeric_limits<double>::quiet_NaN();
   double query_episode_age = std::numeric_limits<double>::quiet_NaN();
+  // How well the labels (this round's included) cover where the policy goes now: the mean distance from the
+  // states of its latest 10 episodes to the nearest labelled state, in those states' per-dimension std
+  // (reward/label_coverage.h); NaN when not measured (pixel runs).
+  double label_distance = std::numeric_limits<double>::quiet_NaN();
 };
 constexpr int kModelScorePairs = 1000;
 
