@@ -48,7 +48,8 @@ def main():
             problems.append("exit status %d" % code)
         if expected not in text:
             problems.append("output lacks %r" % expected)
-        for bad in ("Resource not found", "setup.bash missing"):
+        # "command not found": a help text whose backticks the shell ran (an unquoted heredoc).
+        for bad in ("Resource not found", "setup.bash missing", "command not found"):
             if bad in text:
                 problems.append("output says %r" % bad)
         cases.append((name, " ".join(command), problems, text, seconds))
