@@ -125,8 +125,9 @@ TEST(Experiment, SurfSmokeRunStoresLabelledAndUnlabelledPairs) {
 }
 
 // The round's query figures (issue 18's "query quality"): the mean reward gap equals the one recomputed from
-// the labelled store, the model's accuracy on the queries is a fraction, and the segments' age follows the
-// pool: 0 with a pool of one episode, at most the episodes seen so far otherwise.
+// the labelled store, the model's accuracy on the queries is a fraction (its value: loop_query_measures_test),
+// and the segments' age follows the pool: 0 with a pool of one episode, at most the episodes seen so far
+// otherwise.
 TEST(Experiment, RoundsMeasureTheirQueries) {
   for (const int pool : {1, 100}) {
     SCOPED_TRACE("pool " + std::to_string(pool));
