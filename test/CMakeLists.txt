@@ -71,6 +71,9 @@ if(CATKIN_ENABLE_TESTING)
   # scripts/lib/reward_accuracy.py: the per-round reward-model accuracy of the e2e report (issue 18 item 5).
   catkin_run_tests_target("scripts" "reward_accuracy" "scripts-reward_accuracy.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/reward_accuracy_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-reward_accuracy.xml")
+  # scripts/lib/progress_report.py: where long runs stand, their rates and projections (issue 21 item 6).
+  catkin_run_tests_target("scripts" "progress_report" "scripts-progress_report.xml"
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/progress_report_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-progress_report.xml")
   foreach(method sac pebble surf segment40_equal mw_window_open qpa surf_rune ppe pixel_sac pixel_surf
                  pixel_qpa pixel_external pixel_scripted_node)
     add_rostest(launch/graph_${method}.test DEPENDENCIES surf_integration_graph_run_test)
