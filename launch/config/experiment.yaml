@@ -129,6 +129,9 @@ defaults:
                              # reward model. Memory, not maths: the loss is the same sum in passes (rounding
                              # differs). Measured at 16 + 16 pairs of 54 steps: 1 pair 1.8 GB peak, 4 pairs 5.2 GB,
                              # same speed; all 32 at once (S's one PyTorch pass) did not fit in 24 GB (docs/pixels.md)
+    reward_precision: fp32   # the pixel reward model's products: fp32 (S) | bf16 (OURS, not the reference: needs
+                             # AVX512-BF16; fp32 parameters and Adam as the bf16 agent; speed in docs/pixels.md).
+                             # Independent of `precision`, which sets the agent's
 
 # Method presets: `method: <name>` applies these values on the defaults (before the task, preset and overrides).
 # Their reward learning is PEBBLE's (segments of feedback.segment steps); SURF combinations are `method: surf`

@@ -101,10 +101,12 @@ std::vector<uint8_t> random_frames(size_t bytes, Rng& rng) {
 // One SURF-pixel reward iteration at 84x84 (spec/pixels.md §5-6): 3 members, each its own member step (zero,
 // loss on `pairs` labelled + `pairs` unlabelled pairs of 54 steps with crops of [48, 52], one Adam step). The
 // paper's minibatch is 16 + 16 pairs; the cost is linear in the pairs (every image goes through the encoder).
-void measure_pixel_surf_step(int pairs, int pass_pairs, bool quick, std::vector<Record>& records) {
+void measure_pixel_surf_step(int pairs, int pass_pairs, Precision precision, bool quick,
+                             std::vector<Record>& records) {
   reward::PixelRewardConfig config;
   config.action_dim = 6;  // walker
   config.pass_pairs = pass_pairs;
+  config.precision = precision;  // pixels.reward_precision
   reward::PixelRewardModel model(config, 5);
   const int length = 54, h = 50;
   Rng data(6);
@@ -139,21 +141,22 @@ void measure_pixel_surf_step(int pairs, int pass_pairs, bool quick, std::vector<
     }
   });
   const int images = config.members * 4 * pairs * length;
-  std::printf("\n== one SURF-pixel reward iteration, fp32, 84x84, %d members x (%d labelled + %d unlabelled pairs "
+  const std::string name = nn::to_string(precision);
+  std::printf("\n== one SURF-pixel reward iteration, %s, 84x84, %d members x (%d labelled + %d unlabelled pairs "
               "of %d steps) = %d images\n  %.2f s (best %.2f, cpu %.2f), %.2f ms per image; the paper's 16 + 16 "
               "pairs would be %.0fx this\n",
-              config.members, pairs, pairs, length, images, t.median / 1e3, t.best / 1e3, t.cpu_median / 1e3,
+              name.c_str(), config.members, pairs, pairs, length, images, t.median / 1e3, t.best / 1e3, t.cpu_median / 1e3,
               t.median / images, 16.0 / pairs);
   // The process's peak resident memory so far: with --surf-only, the model's activations dominate it.
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   const double peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
   std::printf("  passes of %d pairs: peak resident memory of the process %.0f MB\n", pass_pairs, peak_mb);
-  const std::string suffix = "fp32/p" + std::to_string(pairs);
+  const std::string suffix = name + "/p" + std::to_string(pairs);
   records.push_back({"pixel_surf_peak_rss_mb/" + suffix + "/pass" + std::to_string(pass_pairs), peak_mb, "MB"});
   records.push_back({"pixel_surf_step_s/" + suffix, t.median / 1e3, "s"});
   records.push_back({"pixel_surf_step_cpu_s/" + suffix, t.cpu_median / 1e3, "s"});
-  records.push_back({"pixel_surf_image_ms/fp32", t.median / images, "ms"});
+  records.push_back({"pixel_surf_image_ms/" + name, t.median / images, "ms"});
 }
 
 void usage() {
@@ -167,7 +170,7 @@ void usage() {
       "  batch; --quick fewer repetitions; --threads N caps threads per product. Then one full DrQ-v2 agent\n"
       "  update (fp32, and bf16 where the CPU has it; walker's action dim 6) against the same precision's peak;\n"
       "  --agent-only measures the peaks and those updates alone. Then one SURF-pixel reward iteration (3 members, --surf-pairs N labelled + N unlabelled\n"
-      "  pairs of 54 steps, default 2; 0 skips it) in forward/backward passes of --pass-pairs N pairs (default 1,\n"
+      "  pairs of 54 steps, default 2; 0 skips it; fp32 and bf16 as pixels.reward_precision) in forward/backward passes of --pass-pairs N pairs (default 1,\n"
       "  as pixels.reward_pass_pairs), with the process's peak resident memory; --surf-only measures the peak and\n"
       "  that iteration alone.\n");
 }
@@ -247,7 +250,7 @@ int main(int argc, char** argv) {
   };
 
   if (surf_only) {
-    measure_pixel_surf_step(surf_pairs, pass_pairs, quick, records);
+    for (Precision p : precisions) measure_pixel_surf_step(surf_pairs, pass_pairs, p, quick, records);
     return finish();
   }
   // One full agent update: shifts, encoder on next_obs and obs, target, critic + encoder step, actor step,
@@ -298,7 +301,8 @@ int main(int argc, char** argv) {
     records.push_back({"drqv2_update_peak_fraction/" + name, fraction, "fraction"});
     records.push_back({"drqv2_update_cpu_fraction/" + name, cpu_fraction, "fraction"});
   }
-  if (surf_pairs > 0 && !agent_only) measure_pixel_surf_step(surf_pairs, pass_pairs, quick, records);
+  if (surf_pairs > 0 && !agent_only)
+    for (Precision p : precisions) measure_pixel_surf_step(surf_pairs, pass_pairs, p, quick, records);
   if (agent_only) return finish();
 
   const nn::DrqEncoderSpec spec;

@@ -11,6 +11,7 @@
 #include "loop/pixel_run.h"
 #include "surf/common/check.h"
 #include "surf/loop/algorithm_configs.h"
+#include "surf/nn/precision.h"
 
 namespace surf {
 
@@ -23,6 +24,7 @@ void PixelRun::enable_preferences(const ExperimentConfig& c, uint64_t model_seed
   m.hidden = c.reward.hidden;
   m.lr = static_cast<float>(c.reward.lr);
   m.pass_pairs = c.pixels.reward_pass_pairs;
+  m.precision = nn::parse_precision(c.pixels.reward_precision);  // fp32 | bf16 (validate_pixel_settings)
   model_ = std::make_unique<reward::PixelRewardModel>(m, model_seed);
   query_.label_steps = c.feedback.segment;
   query_.shift = 0;  // PEBBLE-pixel's time_shift

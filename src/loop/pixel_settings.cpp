@@ -47,6 +47,7 @@ const std::vector<PixelKey>& pixel_keys() {
       key("labelled_capacity", &PixelSettings::labelled_capacity, /*optional=*/true),
       key("unlabelled_capacity", &PixelSettings::unlabelled_capacity, /*optional=*/true),
       key("reward_pass_pairs", &PixelSettings::reward_pass_pairs, /*optional=*/true),
+      key("reward_precision", &PixelSettings::reward_precision, /*optional=*/true),
   };
   return keys;
 }
@@ -140,6 +141,10 @@ void validate_pixel_settings(const ExperimentConfig& c) {
   if (c.pixels_run() && c.method != "sac") {  // what the pixel loops implement
     require(c.pixels.reward_pass_pairs >= 1,
             str("config: pixels.reward_pass_pairs must be >= 1, got ", c.pixels.reward_pass_pairs));
+    require(c.pixels.reward_precision == "fp32" || c.pixels.reward_precision == "bf16",
+            str("config: pixels.reward_precision = '", c.pixels.reward_precision, "' is not one of: fp32, bf16"));
+    require(c.pixels.reward_precision != "bf16" || nn::cpu_supports_bf16(),
+            "config: pixels.reward_precision bf16 needs a CPU with AVX512-BF16 (this one has none): set it to fp32");
     const std::string m = c.method == "surf" ? "pixel SURF" : c.method == "qpa" ? "pixel QPA" : "pixel PEBBLE";
     require(c.schedule.unsup_steps == 0, str("config: ", m, " has no unsupervised pre-training: set "
                                              "schedule.unsup_steps=0"));

@@ -45,6 +45,7 @@ void PixelRewardConfig::validate() const {
   for (int h : hidden) require(h >= 1, str("PixelRewardConfig: hidden widths must be >= 1, got ", h));
   require(lr > 0.0f, str("PixelRewardConfig: lr must be > 0, got ", lr));
   require(pass_pairs >= 1, str("PixelRewardConfig: pass_pairs must be >= 1, got ", pass_pairs));
+  require(precision != nn::Precision::kAuto, "PixelRewardConfig: precision must be fp32 or bf16, not auto");
 }
 
 struct PixelRewardModel::Impl {
@@ -74,8 +75,8 @@ PixelRewardModel::PixelRewardModel(const PixelRewardConfig& config, uint64_t see
   std::vector<nn::Parameter*> all;
   for (int m = 0; m < config.members; ++m) {
     // The encoder first, then the head, from one stream: members differ by where they start in it.
-    nn::DrqEncoder encoder(config.encoder, rng, nn::Precision::kFp32);
-    nn::Mlp head(head_spec(config), rng, nn::Precision::kFp32);
+    nn::DrqEncoder encoder(config.encoder, rng, config.precision);
+    nn::Mlp head(head_spec(config), rng, config.precision);
     impl_->members.push_back(std::make_unique<Member>(Member{std::move(encoder), std::move(head), Matrix()}));
   }
   for (int m = 0; m < config.members; ++m)

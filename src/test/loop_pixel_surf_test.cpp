@@ -15,6 +15,7 @@
 #include "pixel_reward_test_util.h"
 #include "surf/loop/pixel_surf.h"
 #include "surf/loop/run_recorder.h"
+#include "surf/nn/precision.h"
 #include "surf/rl/drqv2.h"
 
 namespace surf {
@@ -60,6 +61,7 @@ TEST(PixelSurfTest, SettingsComeFromTheObservationSectionAndOthersAreRefused) {
   EXPECT_EQ(walker.feedback.interval, 15000);
   EXPECT_EQ(walker.pixels.labelled_capacity, 2000);
   EXPECT_EQ(walker.pixels.unlabelled_capacity, 10000);
+  EXPECT_EQ(walker.pixels.reward_precision, "fp32");  // S's; bf16 only when asked for
   const ExperimentConfig cheetah =
       load_experiment_config(SURF_CONFIG_DEFAULT, "paper", {"method=surf", "observation=pixels", "task=cheetah-run"});
   EXPECT_EQ(cheetah.surf.lambda, 1.0);
@@ -82,6 +84,9 @@ TEST(PixelSurfTest, SettingsComeFromTheObservationSectionAndOthersAreRefused) {
                std::invalid_argument);
   EXPECT_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "paper",
                                       {"method=surf", "observation=pixels", "feedback.sampler=disagreement"}),
+               std::invalid_argument);
+  EXPECT_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "paper",
+                                      {"method=surf", "observation=pixels", "pixels.reward_precision=auto"}),
                std::invalid_argument);
 }
 
@@ -133,6 +138,28 @@ TEST(PixelSurfTest, SameSeedGivesTheSameRewardCheckpoint) {
   }
   EXPECT_FALSE(bytes[0].empty());
   EXPECT_TRUE(bytes[0] == bytes[1]);
+}
+
+// pixels.reward_precision = bf16 reaches the model: the same seed gives the same reward.ckpt again, and another
+// one than fp32's.
+TEST(PixelSurfTest, Bf16RewardModelIsTakenAndReproducible) {
+  if (!nn::cpu_supports_bf16()) GTEST_SKIP() << "no AVX512-BF16 on this CPU";
+  std::string bytes[3];
+  for (int run = 0; run < 3; ++run) {
+    const std::string folder = fresh_folder("precision" + std::to_string(run));
+    {
+      const std::string precision = run < 2 ? "bf16" : "fp32";
+      Experiment experiment(tiny_surf_config(520, 0, {"pixels.reward_precision=" + precision}));
+      RunRecorder recorder(experiment, quiet(folder));
+      experiment.run(&recorder);
+      recorder.checkpoint();
+    }
+    bytes[run] = read_bytes(folder + "/checkpoint/reward.ckpt");
+    fs::remove_all(folder);
+  }
+  EXPECT_FALSE(bytes[0].empty());
+  EXPECT_TRUE(bytes[0] == bytes[1]);
+  EXPECT_FALSE(bytes[0] == bytes[2]);
 }
 
 TEST(PixelSurfTest, ResumedRunIsByteIdenticalToTheUninterruptedOne) {

@@ -1,7 +1,8 @@
 // The pixel reward model (spec/pixels.md §5): its gradients through the head and every conv against central
 // differences, each member's loss touching only that member, one Adam step per member per iteration, learning
 // preferences between segments of synthetic frames whose true reward is their brightness, and a checkpoint
-// that restores predictions and training exactly.
+// that restores predictions and training exactly; the bf16 model (pixels.reward_precision) agrees with fp32 up
+// to rounding, learns the same task and round-trips its checkpoint.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
@@ -113,8 +114,7 @@ TEST(PixelRewardModelTest, ReleasedWorkspacesChangeNeitherPredictionsNorTraining
   EXPECT_TRUE(ra == rb);
 }
 
-TEST(PixelRewardModelTest, CheckpointRestoresPredictionsAndTraining) {
-  const PixelRewardConfig c = small_config();
+void expect_checkpoint_round_trip(const PixelRewardConfig& c) {
   PixelRewardModel a(c, 21);
   Rng rng(23);
   a.train_step(brightness_pairs(c, 4, 3, rng));
@@ -138,9 +138,68 @@ TEST(PixelRewardModelTest, CheckpointRestoresPredictionsAndTraining) {
   std::remove(path.c_str());
 }
 
+TEST(PixelRewardModelTest, CheckpointRestoresPredictionsAndTraining) {
+  expect_checkpoint_round_trip(small_config());
+  if (!nn::cpu_supports_bf16()) return;
+  PixelRewardConfig bf16 = small_config();
+  bf16.encoder.filters = 16;  // the natively chained bf16 encoder
+  bf16.precision = nn::Precision::kBf16;
+  SCOPED_TRACE("bf16");
+  expect_checkpoint_round_trip(bf16);
+}
+
+// pixels.reward_precision = bf16: from the same seed the same fp32 parameters; the loss and every gradient as
+// fp32's up to bf16 rounding of the products' inputs (8 bits of mantissa). 16 filters fill the bf16 blocks, so the
+// encoder chains its convs natively in bf16 (DrqEncoder), the path the runs take.
+TEST(PixelRewardModelTest, Bf16AgreesWithFp32UpToRounding) {
+  if (!nn::cpu_supports_bf16()) GTEST_SKIP() << "no AVX512-BF16 on this CPU";
+  PixelRewardConfig c = small_config();
+  c.encoder.filters = 16;
+  PixelRewardConfig cb = c;
+  cb.precision = nn::Precision::kBf16;
+  PixelRewardModel fp32(c, 3), bf16(cb, 3);
+  Rng rng(5);
+  const PixelSegmentPairs pairs = random_pairs(c, 3, 4, rng);
+  const auto pf = fp32.parameters(0), pb = bf16.parameters(0);
+  ASSERT_EQ(pf.size(), pb.size());
+  for (size_t i = 0; i < pf.size(); ++i) ASSERT_TRUE(pf[i]->value() == pb[i]->value()) << pf[i]->name();
+  fp32.zero_grad();
+  bf16.zero_grad();
+  const double lf = fp32.member_loss(0, pairs).loss, lb = bf16.member_loss(0, pairs).loss;
+  EXPECT_NEAR(lb, lf, 0.02 * std::abs(lf)) << "bf16 loss " << lb << ", fp32 " << lf;
+  EXPECT_NE(lb, lf) << "bitwise the fp32 loss: the bf16 products were not taken";
+  for (size_t i = 0; i < pf.size(); ++i) {
+    const Matrix& gf = pf[i]->grad();
+    const Matrix& gb = pb[i]->grad();
+    const double cosine = gf.cwiseProduct(gb).sum() / (gf.norm() * gb.norm() + 1e-30);
+    EXPECT_GT(cosine, 0.99) << pf[i]->name();
+    EXPECT_NEAR(gb.norm(), gf.norm(), 0.05 * gf.norm()) << pf[i]->name();
+  }
+}
+
+TEST(PixelRewardModelTest, Bf16LearnsPreferencesBetweenBrightnessSegments) {
+  if (!nn::cpu_supports_bf16()) GTEST_SKIP() << "no AVX512-BF16 on this CPU";
+  PixelRewardConfig c = small_config();
+  c.encoder.filters = 16;
+  c.precision = nn::Precision::kBf16;
+  c.lr = 1e-3f;  // as the fp32 learning test
+  PixelRewardModel model(c, 11);
+  Rng rng(13);
+  const PixelSegmentPairs held_out = brightness_pairs(c, 64, 4, rng);
+  const double before = accuracy(model, held_out);
+  for (int it = 0; it < 400; ++it) model.train_step(brightness_pairs(c, 16, 4, rng));
+  const double after = accuracy(model, held_out);
+  std::printf("[ learn    ] bf16: held-out pair accuracy %.3f before, %.3f after 400 iterations\n", before, after);
+  EXPECT_GE(after, 0.9);
+  EXPECT_GT(after, before + 0.2);
+}
+
 TEST(PixelRewardModelTest, RejectsBadInput) {
   PixelRewardConfig c = small_config();
   c.action_dim = 0;
+  EXPECT_THROW(PixelRewardModel(c, 1), std::invalid_argument);
+  c = small_config();
+  c.precision = nn::Precision::kAuto;  // the caller says which
   EXPECT_THROW(PixelRewardModel(c, 1), std::invalid_argument);
   PixelRewardModel model(small_config(), 1);
   Rng rng(1);

@@ -107,6 +107,7 @@ struct PixelSettings {
   // SURF-pixel's pair buffers (S: 2000 labelled, 2000 x inv_label_ratio 5 unlabelled); the oldest go first.
   int64_t labelled_capacity = 2000, unlabelled_capacity = 10000;
   int reward_pass_pairs = 1;  // pairs per forward/backward pass of the pixel reward model (its memory bound)
+  std::string reward_precision = "fp32";  // the pixel reward model's: fp32 (S) | bf16 (ours, an AVX512-BF16 CPU)
 };
 
 struct ExperimentConfig {

@@ -28,6 +28,9 @@ struct PixelRewardConfig {
   // with the rows of one pass (≈ 3.5 MB per 84x84 row measured; a SURF-pixel minibatch of 16 + 16 pairs of 54
   // steps is 3456 rows). The gradients are the same sums in another order: passes change results by rounding.
   int pass_pairs = 1;
+  // fp32 as S; bf16 (pixels.reward_precision, ours): the encoder's convs and the head's products in bf16 with
+  // fp32 parameters, gradients and Adam, as the bf16 agent (docs/pixels.md). kAuto is refused: say which.
+  nn::Precision precision = nn::Precision::kFp32;
   void validate() const;           // throws std::invalid_argument naming the bad field
 };
 
