@@ -134,8 +134,9 @@ defaults:
                              # Independent of `precision`, which sets the agent's
 
 # Method presets: `method: <name>` applies these values on the defaults (before the task, preset and overrides).
-# Their reward learning is PEBBLE's (segments of feedback.segment steps); SURF combinations are `method: surf`
-# with the options set (e.g. --set feedback.pool=10 --set qpa.hybrid_replay=true).
+# qpa and ppe run PEBBLE's reward learning (segments of feedback.segment steps); a preset named surf_<name> runs
+# SURF's, pebble_<name> PEBBLE's (the name says the learner, so a run's config.yaml does too). Any combination is
+# also `method: surf` with the options set (e.g. --set feedback.pool=10 --set qpa.hybrid_replay=true).
 methods:
   qpa:                       # QPA on PEBBLE [QPA-code run_QPA.sh, DMC]; SAC settings: the task's (see docs)
     feedback: {pool: 10, sampler: uniform}
@@ -145,6 +146,16 @@ methods:
     feedback: {pool: 10, sampler: uniform}
     reward: {ensemble: 1}
     qpa: {augmentation: true, schedule: true, hybrid_replay: true, omega: 0.5}
+    ppe: {morse: true, ext: true, mdq: true}
+  # SURF combinations (OURS, docs/beyond_surf.md "SURF combinations"): a preset named surf_<name> runs SURF's reward
+  # learning (pseudo-labels, temporal crops, its ensemble and update count) with the options below; pebble_<name>
+  # would run PEBBLE's. QPA's augmentation is not among them: it crops as SURF's TDA does (refused together).
+  surf_qpa:                  # SURF + QPA's policy-aligned query pool (the last 10 episodes, uniform) and hybrid replay
+    feedback: {pool: 10, sampler: uniform}
+    qpa: {hybrid_replay: true, omega: 0.5}
+  surf_ppe:                  # surf_qpa + PPE's Morse coverage net, EXT behaviour policy and MDQ queries
+    feedback: {pool: 10, sampler: uniform}
+    qpa: {hybrid_replay: true, omega: 0.5}
     ppe: {morse: true, ext: true, mdq: true}
 
 # observation = pixels applies this after the task section (before presets and overrides): DrQ-v2's schedule in

@@ -13,7 +13,7 @@ const std::vector<ConfigFlag>& config_flags() {
       {"--task", "task", "task",
        "walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run|mw-window-open|mw-door-open|"
        "mw-button-press|mw-drawer-open|mw-sweep-into|mw-hammer"},
-      {"--method", "method", "method", "sac (true reward) | pebble | surf | qpa | ppe (presets: methods.qpa, methods.ppe)"},
+      {"--method", "method", "method", "sac (true reward) | pebble | surf | qpa | ppe | surf_qpa | surf_ppe (presets: the yaml's methods table)"},
       {"--budget", "budget", "feedback.budget", "total queries over the run"},
       {"--per-round", "per_round", "feedback.per_round", "queries per feedback round"},
       {"--interval", "interval", "feedback.interval", "environment steps between feedback rounds"},

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "surf/common/check.h"
+#include "loop/method_names.h"
 #include "loop/pixel_settings.h"
 #include "surf/loop/config_flags.h"
 
@@ -240,21 +241,12 @@ bool uses_disagreement(const std::string& sampler) {
 
 }  // namespace
 
-const std::vector<std::string>& known_methods() {
-  static const std::vector<std::string> methods = {"sac", "pebble", "surf", "qpa", "ppe"};
-  return methods;
-}
-
-std::string ExperimentConfig::learner_method() const {
-  return method == "qpa" || method == "ppe" ? "pebble" : method;
-}
-
 double RuneSettings::beta(int64_t step) const {
   return beta0 * std::pow(1.0 - decay, static_cast<double>(step));
 }
 
 void ExperimentConfig::validate() const {
-  require_one_of("method", method, known_methods());
+  require_known_method(method);
   require_one_of("precision", precision, {"auto", "fp32", "bf16"});
   require_one_of("feedback.sampler", feedback.sampler,
                  {"uniform", "disagreement", "entropy", "kcenter", "kcenter_disagreement", "kcenter_entropy"});
@@ -334,7 +326,7 @@ ExperimentConfig load_experiment_config(const std::string& path, const std::stri
   // A method preset (e.g. qpa) is a set of option values applied first, so tasks, presets and overrides refine it.
   const std::string method =
       from_overrides["method"] ? from_overrides["method"].as<std::string>() : defaults["method"].as<std::string>();
-  require_one_of("method", method, known_methods());
+  require_known_method(method);
   YAML::Node resolved = YAML::Clone(defaults);
   if (method != "sac" && method != "pebble" && method != "surf") {
     YAML::Node methods = file["methods"];

@@ -1,7 +1,7 @@
 // The beyond-SURF options in the loop (docs/beyond_surf.md): the yaml keys and the qpa method preset, QPA's
 // query pool and uniform sampling with one member, hybrid replay's schedule in a run (split window while
-// feedback remains, uniform after the budget and after the reset), RUNE's beta_t, and smoke runs of qpa and of
-// surf + RUNE + QPA's pool and replay.
+// feedback remains, uniform after the budget and after the reset), RUNE's beta_t, smoke runs of qpa and of
+// surf + RUNE + QPA's pool and replay, and the surf_<name> presets of SURF combinations.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -57,6 +57,53 @@ TEST(BeyondSurfConfig, OptionsAreOffByDefaultAndQpaIsAPreset) {
   EXPECT_THROW(with_overrides(surf, {"method=qpa"}), std::invalid_argument);
   EXPECT_EQ(with_overrides(qpa20, {"feedback.pool=30"}).feedback.pool, 30);
   EXPECT_EQ(with_overrides(qpa20, {"method=surf", "surf.tda=false"}).method, "surf");
+}
+
+// SURF combinations as presets (methods.surf_qpa, surf_ppe): the name says the learner, the values are the
+// documented options on method surf, and a run of the preset is the run of those options.
+TEST(BeyondSurfConfig, SurfCombinationPresetsAreSurfWithTheirOptions) {
+  EXPECT_TRUE(is_method_preset_name("surf_qpa") && is_method_preset_name("pebble_x1") && is_method_preset_name("qpa"));
+  for (const char* bad : {"surf_", "surf_QPA", "qpa_surf", "surfqpa", "surf-qpa", "sac_x"})
+    EXPECT_FALSE(is_method_preset_name(bad)) << bad;
+  const ExperimentConfig combo = smoke({"method=surf_qpa"});
+  EXPECT_EQ(combo.learner_method(), "surf");
+  const ExperimentConfig options = smoke({"method=surf", "feedback.pool=10", "feedback.sampler=uniform",
+                                          "qpa.hybrid_replay=true", "qpa.omega=0.5"});
+  ExperimentConfig renamed = combo;
+  renamed.method = "surf";
+  EXPECT_EQ(renamed.to_yaml(), options.to_yaml()) << "surf_qpa is more than its documented options";
+  const ExperimentConfig ppe = smoke({"method=surf_ppe"});
+  EXPECT_EQ(ppe.learner_method(), "surf");
+  EXPECT_TRUE(ppe.ppe.morse && ppe.ppe.ext && ppe.ppe.mdq && ppe.qpa.hybrid_replay);
+  EXPECT_EQ(ppe.reward.ensemble, smoke({"method=surf"}).reward.ensemble);  // SURF's members, not QPA's one
+  // A resolved config.yaml says the learner without the methods table.
+  EXPECT_EQ(parse_resolved_config_text(combo.to_yaml(), "test").learner_method(), "surf");
+  try {
+    smoke({"method=surf_nope"});
+    ADD_FAILURE() << "an undefined preset was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("methods.surf_nope"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(smoke({"method=qpa_surf"}), std::invalid_argument);
+
+  // The same seed: the preset's run is the options' run, and its learner stores SURF's margins.
+  struct Evaluations : ExperimentObserver {
+    std::vector<double> means;
+    void on_evaluation(const EvaluationSummary& e) override { means.push_back(e.mean_return); }
+  };
+  auto returns = [](const ExperimentConfig& c, int* margin) {
+    Experiment experiment(c);
+    Evaluations r;
+    experiment.run(&r);
+    *margin = experiment.in_process_learner()->segment().margin;
+    return r.means;
+  };
+  int m1 = -1, m2 = -1;
+  const std::vector<double> a = returns(combo, &m1), b = returns(options, &m2);
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(m1, combo.surf.window);
+  EXPECT_GT(m1, 0);
 }
 
 TEST(BeyondSurfConfig, BadCombinationsAreNamedErrors) {

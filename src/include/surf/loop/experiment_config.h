@@ -127,7 +127,8 @@ struct ExperimentConfig {
 
   bool pixels_run() const { return observation == "pixels"; }
   // The reward learning a method runs: "sac" (none), "pebble" or "surf". Method presets map to their base:
-  // qpa, ppe -> pebble (their other differences are the option values of `methods.qpa` in the yaml).
+  // qpa, ppe -> pebble (their other differences are the option values of `methods.qpa` in the yaml); a preset
+  // named surf_<name> or pebble_<name> (e.g. surf_qpa) runs the learner its name starts with.
   std::string learner_method() const;
   // The resolved configuration as yaml (written to each results folder and published by the nodes).
   std::string to_yaml() const;
@@ -135,8 +136,12 @@ struct ExperimentConfig {
   void validate() const;
 };
 
-// The methods a configuration may name: the reward-learning bases and the presets of the yaml's `methods` table.
+// The methods a configuration may name: the reward-learning bases and the papers' presets (qpa, ppe). Any
+// other preset of the yaml's `methods` table is named after its learner, surf_<name> or pebble_<name>
+// (is_method_preset_name), so a run's resolved configuration says which learner it ran without the table.
 const std::vector<std::string>& known_methods();
+// True for qpa, ppe and names of the form surf_<name> / pebble_<name> (<name>: lower-case letters, digits, _).
+bool is_method_preset_name(const std::string& method);
 
 // Loads `path`, applies the `methods.<method>` section of a method preset (qpa), then the `tasks.<task>` section of the task chosen (after overrides), then `presets.<preset>`,
 // then each override "dotted.key=value" (e.g. "feedback.budget=50", "sac.hidden=[256,256]"), and validates.
