@@ -122,44 +122,37 @@ TEST(PixelSurfTest, SessionsOnScheduleWithThePoolTheIterationsAndTheCapacities) 
   fs::remove_all(folder);
 }
 
+// The reward.ckpt bytes of a run of the first session only.
+std::string reward_checkpoint(const ExperimentConfig& config, const std::string& name) {
+  const std::string folder = fresh_folder(name);
+  {
+    Experiment experiment(config);
+    RunRecorder recorder(experiment, quiet(folder));
+    experiment.run(&recorder);
+    recorder.checkpoint();
+  }
+  const std::string bytes = read_bytes(folder + "/checkpoint/reward.ckpt");
+  fs::remove_all(folder);
+  return bytes;
+}
+
 TEST(PixelSurfTest, SameSeedGivesTheSameRewardCheckpoint) {
   const ExperimentConfig config = tiny_surf_config(520, 0);  // the first session only
-  std::string bytes[2];
-  for (int run = 0; run < 2; ++run) {
-    const std::string folder = fresh_folder("same" + std::to_string(run));
-    {
-      Experiment experiment(config);
-      RunRecorder recorder(experiment, quiet(folder));
-      experiment.run(&recorder);
-      recorder.checkpoint();
-    }
-    bytes[run] = read_bytes(folder + "/checkpoint/reward.ckpt");
-    fs::remove_all(folder);
-  }
-  EXPECT_FALSE(bytes[0].empty());
-  EXPECT_TRUE(bytes[0] == bytes[1]);
+  const std::string a = reward_checkpoint(config, "same0"), b = reward_checkpoint(config, "same1");
+  EXPECT_FALSE(a.empty());
+  EXPECT_TRUE(a == b);
 }
 
 // pixels.reward_precision = bf16 reaches the model: the same seed gives the same reward.ckpt again, and another
 // one than fp32's.
 TEST(PixelSurfTest, Bf16RewardModelIsTakenAndReproducible) {
   if (!nn::cpu_supports_bf16()) GTEST_SKIP() << "no AVX512-BF16 on this CPU";
-  std::string bytes[3];
-  for (int run = 0; run < 3; ++run) {
-    const std::string folder = fresh_folder("precision" + std::to_string(run));
-    {
-      const std::string precision = run < 2 ? "bf16" : "fp32";
-      Experiment experiment(tiny_surf_config(520, 0, {"pixels.reward_precision=" + precision}));
-      RunRecorder recorder(experiment, quiet(folder));
-      experiment.run(&recorder);
-      recorder.checkpoint();
-    }
-    bytes[run] = read_bytes(folder + "/checkpoint/reward.ckpt");
-    fs::remove_all(folder);
-  }
-  EXPECT_FALSE(bytes[0].empty());
-  EXPECT_TRUE(bytes[0] == bytes[1]);
-  EXPECT_FALSE(bytes[0] == bytes[2]);
+  const ExperimentConfig bf16 = tiny_surf_config(520, 0, {"pixels.reward_precision=bf16"});
+  const std::string a = reward_checkpoint(bf16, "bf16_0"), b = reward_checkpoint(bf16, "bf16_1");
+  const std::string fp32 = reward_checkpoint(tiny_surf_config(520, 0, {"pixels.reward_precision=fp32"}), "fp32");
+  EXPECT_FALSE(a.empty());
+  EXPECT_TRUE(a == b);
+  EXPECT_FALSE(a == fp32);
 }
 
 TEST(PixelSurfTest, ResumedRunIsByteIdenticalToTheUninterruptedOne) {

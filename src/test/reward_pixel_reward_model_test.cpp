@@ -84,8 +84,8 @@ TEST(PixelRewardModelTest, OneAdamStepPerMemberPerIteration) {
   EXPECT_NE(model.parameters(1).back()->value()(0, 0), before[0]);  // member 1 learnt too
 }
 
-TEST(PixelRewardModelTest, LearnsPreferencesBetweenBrightnessSegments) {
-  PixelRewardConfig c = small_config();
+// 400 iterations on fresh brightness pairs lift the held-out pair accuracy to >= 0.9.
+void expect_learns_brightness(PixelRewardConfig c, const char* label) {
   c.lr = 1e-3f;  // the test's budget; S uses 3e-5 over far more iterations
   PixelRewardModel model(c, 11);
   Rng rng(13);
@@ -93,9 +93,14 @@ TEST(PixelRewardModelTest, LearnsPreferencesBetweenBrightnessSegments) {
   const double before = accuracy(model, held_out);
   for (int it = 0; it < 400; ++it) model.train_step(brightness_pairs(c, 16, 4, rng));
   const double after = accuracy(model, held_out);
-  std::printf("[ learn    ] held-out pair accuracy %.3f before, %.3f after 400 iterations\n", before, after);
+  std::printf("[ learn    ] %s: held-out pair accuracy %.3f before, %.3f after 400 iterations\n", label, before,
+              after);
   EXPECT_GE(after, 0.9);
   EXPECT_GT(after, before + 0.2);
+}
+
+TEST(PixelRewardModelTest, LearnsPreferencesBetweenBrightnessSegments) {
+  expect_learns_brightness(small_config(), "fp32");
 }
 
 TEST(PixelRewardModelTest, ReleasedWorkspacesChangeNeitherPredictionsNorTraining) {
@@ -182,16 +187,7 @@ TEST(PixelRewardModelTest, Bf16LearnsPreferencesBetweenBrightnessSegments) {
   PixelRewardConfig c = small_config();
   c.encoder.filters = 16;
   c.precision = nn::Precision::kBf16;
-  c.lr = 1e-3f;  // as the fp32 learning test
-  PixelRewardModel model(c, 11);
-  Rng rng(13);
-  const PixelSegmentPairs held_out = brightness_pairs(c, 64, 4, rng);
-  const double before = accuracy(model, held_out);
-  for (int it = 0; it < 400; ++it) model.train_step(brightness_pairs(c, 16, 4, rng));
-  const double after = accuracy(model, held_out);
-  std::printf("[ learn    ] bf16: held-out pair accuracy %.3f before, %.3f after 400 iterations\n", before, after);
-  EXPECT_GE(after, 0.9);
-  EXPECT_GT(after, before + 0.2);
+  expect_learns_brightness(c, "bf16");
 }
 
 TEST(PixelRewardModelTest, RejectsBadInput) {
