@@ -71,6 +71,10 @@ if(CATKIN_ENABLE_TESTING)
   # scripts/lib/reward_accuracy.py: the per-round reward-model accuracy of the e2e report (issue 18 item 5).
   catkin_run_tests_target("scripts" "reward_accuracy" "scripts-reward_accuracy.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/reward_accuracy_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-reward_accuracy.xml")
+  # scripts/multiseed --hours: a campaign stopped politely at its deadline, then resumed to its end.
+  catkin_run_tests_target("scripts" "multiseed_deadline" "scripts-multiseed_deadline.xml"
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/multiseed_deadline_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-multiseed_deadline.xml"
+    DEPENDENCIES surf_run)
   # scripts/lib/progress_report.py: where long runs stand, their rates and projections (issue 21 item 6).
   catkin_run_tests_target("scripts" "progress_report" "scripts-progress_report.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/progress_report_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-progress_report.xml")

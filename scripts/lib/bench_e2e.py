@@ -235,6 +235,8 @@ def main():
     parser.add_argument("--jobs", type=int, default=1,
                         help="runs at once (scripts/multiseed --jobs; default 1). Their wall times are then "
                         "shared-machine figures")
+    parser.add_argument("--hours", help="stop the campaign politely after this many hours (scripts/multiseed "
+                        "--hours: the running runs checkpoint, re-running resumes them), then report")
     parser.add_argument("--report-only", action="store_true", help="do not run, only summarise existing runs")
     parser.add_argument("--score-episodes", help="episode store on which every final reward model is scored "
                         "(default for walker-walk: results/label_efficiency/walker_walk_episodes.ckpt.heldout if it "
@@ -250,10 +252,14 @@ def main():
     if not args.report_only:
         cmd = [os.path.join(ROOT, "scripts", "multiseed"), "--out", args.out, "--methods", args.methods,
                "--seeds", args.seeds, "--table-steps", ",".join(map(str, args.steps)), "--task", args.task,
-               "--preset", args.preset, "--jobs", str(args.jobs)] + protocol.get("options", []) + passthrough
+               "--preset", args.preset, "--jobs", str(args.jobs)] + (["--hours", args.hours] if args.hours else []) + \
+            protocol.get("options", []) + passthrough
         print("+ " + " ".join(cmd), flush=True)
         status = subprocess.call(cmd)
-        if status != 0:
+        if status == 3:
+            print("bench e2e: stopped at the --hours deadline (re-run to resume); reporting what exists",
+                  file=sys.stderr)
+        elif status != 0:
             print("bench e2e: multiseed failed (exit %d); reporting what exists" % status, file=sys.stderr)
 
     records = []
