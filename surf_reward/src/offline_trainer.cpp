@@ -81,6 +81,11 @@ std::string to_string(OfflineMethod method) {
 surf::ExperimentConfig training_config(const surf::ExperimentConfig& recorded_run, OfflineMethod method,
                                        const std::vector<std::string>& overrides,
                                        const std::string& precision, std::optional<uint64_t> seed) {
+  // A pixel run's reward model is a conv net on its frame stacks, and its reward settings are the pixel ones
+  // (e.g. reward.surf_update counts iterations per labelled batch, not the state formula): no state model here.
+  require(!recorded_run.pixels_run(),
+          "train_offline: the recorded run learnt from pixels (observation: pixels); train_offline trains state "
+          "reward models only, and the pixel reward model trains inside its run (docs/pixels.md, \"Not done\")");
   // QPA's values: a qpa or ppe run recorded them; any other run takes the shipped preset's.
   const bool has_qpa_values = recorded_run.method == "qpa" || recorded_run.method == "ppe";
   const surf::ExperimentConfig recorded =

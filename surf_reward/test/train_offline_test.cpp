@@ -323,6 +323,15 @@ TEST_F(TrainOffline, BadLabelsAndMessagesAreRefused) {
   EXPECT_NE(tasks.find("cheetah-run"), std::string::npos) << tasks;
 }
 
+TEST_F(TrainOffline, PixelRunsAreRefusedByName) {
+  const surf::ExperimentConfig pixels = surf::load_experiment_config(
+      SURF_CONFIG_DEFAULT, "smoke", {"method=surf", "observation=pixels", "schedule.unsup_steps=0"});
+  for (OfflineMethod m : {OfflineMethod::kSurf, OfflineMethod::kPebble, OfflineMethod::kSupervised}) {
+    const std::string error = error_of([&] { training_config(pixels, m, {}, "", {}); });
+    EXPECT_NE(error.find("the recorded run learnt from pixels"), std::string::npos) << error;
+  }
+}
+
 TEST_F(TrainOffline, MethodsCheckTheirData) {
   // A PEBBLE run's 50-step segments have no margin for SURF's crops; pebble and supervised train on them.
   FixtureOptions o;
