@@ -135,9 +135,10 @@ void validate_pixel_settings(const ExperimentConfig& c) {
           "config: precision bf16 for a pixel run needs a CPU with AVX512-BF16 (this one has none): set precision "
           "to fp32 or auto");
   require(!c.pixels_run() || c.method == "sac" || c.method == "pebble" || c.method == "surf" || c.method == "qpa",
-          str("config: observation = pixels with method '", c.method,
-              "': its components (PPE's Morse net, EXT and MDQ) have no pixel version; pixel runs take method sac "
-              "(DrQ-v2 with the true reward), pebble, surf or qpa (docs/pixels.md)"));
+          str("config: observation = pixels with method '", c.method, "': ",
+              c.method == "ppe" ? "its components (PPE's Morse net, EXT and MDQ) have no pixel version"
+                                : "it has no pixel version",
+              "; pixel runs take method sac (DrQ-v2 with the true reward), pebble, surf or qpa (docs/pixels.md)"));
   if (c.pixels_run() && c.method != "sac") {  // what the pixel loops implement
     require(c.pixels.reward_pass_pairs >= 1,
             str("config: pixels.reward_pass_pairs must be >= 1, got ", c.pixels.reward_pass_pairs));

@@ -87,6 +87,10 @@ TEST(PixelRunTest, PpeIsRefusedWithPixelsAndQpaLoads) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("no pixel version"), std::string::npos) << e.what();
   }
+  // The SURF combinations (surf_qpa, ...) have no pixel version either.
+  EXPECT_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke",
+                                      {"method=surf_qpa", "observation=pixels", "schedule.unsup_steps=0"}),
+               std::invalid_argument);
   // qpa: QPA's options on PEBBLE-pixel (loop_pixel_qpa_test runs it).
   EXPECT_NO_THROW(load_experiment_config(SURF_CONFIG_DEFAULT, "smoke",
                                          {"method=qpa", "observation=pixels", "schedule.unsup_steps=0"}));
