@@ -155,6 +155,7 @@ void measure_pixel_surf_step(int pairs, int pass_pairs, Precision precision, boo
   const std::string suffix = name + "/p" + std::to_string(pairs);
   records.push_back({"pixel_surf_peak_rss_mb/" + suffix + "/pass" + std::to_string(pass_pairs), peak_mb, "MB"});
   records.push_back({"pixel_surf_step_s/" + suffix, t.median / 1e3, "s"});
+  records.push_back({"pixel_reward_step_s/" + suffix, t.median / 1e3, "s"});  // issue 21's name for the same figure
   records.push_back({"pixel_surf_step_cpu_s/" + suffix, t.cpu_median / 1e3, "s"});
   records.push_back({"pixel_surf_image_ms/" + name, t.median / images, "ms"});
 }
