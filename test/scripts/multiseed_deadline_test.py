@@ -2,7 +2,8 @@
 """scripts/multiseed --hours (a campaign time-boxed to a working session): at the deadline the running run gets
 SIGTERM, saves a checkpoint after its step and exits, the runs not yet started are held back, the exit status
 is 3 ("stopped, resumable"), and the run's log stays run.log.tmp, so re-running the same command without --hours
-resumes it to its end (status 0, run.log with both parts). Bad --hours values are refused."""
+resumes it to its end (status 0, run.log with both parts); --status reports a stopped run without starting
+anything. Bad --hours values are refused."""
 import os
 import shutil
 import subprocess
@@ -47,6 +48,12 @@ class MultiseedDeadline(unittest.TestCase):
         self.assertFalse(os.path.exists(s2), "a run held back by the deadline leaves no folder")
         stopped_at = last_step(os.path.join(s1, "eval.csv"))
         self.assertLess(stopped_at, 30000)
+        # --status: where the stopped run stands, without starting anything.
+        code, out = multiseed("--out", self.dir, "--status")
+        self.assertEqual(code, 0, out)
+        self.assertIn("### sac-s1: walker-walk sac, 30000 steps, seed 1", out)
+        self.assertIn("left at that rate", out)
+        self.assertFalse(os.path.exists(s2))
 
         code, out = multiseed("--out", self.dir, "--seeds", "1", *RUN)
         self.assertEqual(code, 0, out[-2000:])
@@ -60,6 +67,11 @@ class MultiseedDeadline(unittest.TestCase):
         code, out = multiseed("--out", self.dir, "--seeds", "1", *RUN)
         self.assertEqual(code, 0)
         self.assertIn("done already", out)
+
+    def test_status_of_an_empty_folder(self):
+        code, out = multiseed("--out", self.dir, "--status")
+        self.assertEqual(code, 2)
+        self.assertIn("no run folders in", out)
 
     def test_bad_hours(self):
         for bad in ("abc", "0", "-1", "1h"):
