@@ -98,10 +98,15 @@ def main():
     if success_ax is not None:
         success_ax.set_ylabel("success rate [%] (dashed)")
         success_ax.set_ylim(-5, 105)
-    ax.set_xlabel("environment steps")
+    if first_config.get("observation") == "pixels":  # steps count agent steps of action_repeat frames
+        repeat = (first_config.get("pixels") or {}).get("action_repeat", 1)
+        ax.set_xlabel("agent steps (%s frames each)" % repeat)
+    else:
+        ax.set_xlabel("environment steps")
     ax.set_ylabel("true episode return")
     budget = first_config.get("feedback", {}).get("budget")
-    ax.set_title(args.title or "%s, preset %s, budget %s" % (first_config.get("task"), first_config.get("preset"), budget))
+    setting = "from pixels" if first_config.get("observation") == "pixels" else "preset %s" % first_config.get("preset")
+    ax.set_title(args.title or "%s, %s, budget %s" % (first_config.get("task"), setting, budget))
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
