@@ -237,6 +237,9 @@ def main():
                         "shared-machine figures")
     parser.add_argument("--hours", help="stop the campaign politely after this many hours (scripts/multiseed "
                         "--hours: the running runs checkpoint, re-running resumes them), then report")
+    parser.add_argument("--order", choices=["methods", "seeds"], default="methods",
+                        help="scripts/multiseed --order: every seed of a method before the next (methods, default), "
+                        "or seed 1 of every method first (seeds: a campaign stopped early has seeds of each method)")
     parser.add_argument("--report-only", action="store_true", help="do not run, only summarise existing runs")
     parser.add_argument("--score-episodes", help="episode store on which every final reward model is scored "
                         "(default for walker-walk: results/label_efficiency/walker_walk_episodes.ckpt.heldout if it "
@@ -252,7 +255,8 @@ def main():
     if not args.report_only:
         cmd = [os.path.join(ROOT, "scripts", "multiseed"), "--out", args.out, "--methods", args.methods,
                "--seeds", args.seeds, "--table-steps", ",".join(map(str, args.steps)), "--task", args.task,
-               "--preset", args.preset, "--jobs", str(args.jobs)] + (["--hours", args.hours] if args.hours else []) + \
+               "--preset", args.preset, "--jobs", str(args.jobs), "--order", args.order] + \
+            (["--hours", args.hours] if args.hours else []) + \
             protocol.get("options", []) + passthrough
         print("+ " + " ".join(cmd), flush=True)
         status = subprocess.call(cmd)
