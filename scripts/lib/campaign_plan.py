@@ -1,0 +1,135 @@
+#!/usr/bin/python3
+"""The runs of a campaign in the order scripts/multiseed would go (its --plan), each as done, resume or new, with
+the run time each needs, and the campaign's time left.
+
+A run is done when its eval.csv exists and its run.log has the results line (multiseed's rule), resumable when it
+has config.yaml and a checkpoint, and new otherwise. The run time of a method is the mean final `wall_s` of this
+folder's finished runs of it (eval.csv; a resumed run's wall_s is its compute time), so it holds for runs made the
+same way (task, preset, --jobs) on the same machine; a resumable run needs that time times the fraction of its
+steps still to do. The campaign's time left is the sum over the runs left divided by --jobs: arithmetic on
+measured times, not a measurement."""
+import argparse
+import os
+import statistics
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from progress_report import hours, read_csv  # noqa: E402
+
+
+def config_steps(folder):
+    """`steps:` of a run's config.yaml (top level), or None."""
+    try:
+        with open(os.path.join(folder, "config.yaml")) as f:
+            for line in f:
+                if line.startswith("steps:"):
+                    return int(line.split(":", 1)[1].split("#")[0])
+    except (OSError, ValueError):
+        pass
+    return None
+
+
+def is_done(folder):
+    try:
+        with open(os.path.join(folder, "run.log"), errors="replace") as f:
+            logged = "RESULTS_DIR" in f.read()
+    except OSError:
+        return False
+    return logged and os.path.exists(os.path.join(folder, "eval.csv"))
+
+
+def has_checkpoint(folder):
+    return os.path.exists(os.path.join(folder, "config.yaml")) and any(
+        os.path.exists(os.path.join(folder, c, "experiment.ckpt")) for c in ("checkpoint", "checkpoint.old"))
+
+
+def final_wall(folder):
+    rows = read_csv(os.path.join(folder, "eval.csv"))
+    try:
+        return float(rows[-1]["wall_s"]) if rows else None
+    except (KeyError, ValueError):
+        return None
+
+
+def last_eval_step(folder):
+    rows = read_csv(os.path.join(folder, "eval.csv"))
+    return int(float(rows[-1]["step"])) if rows else 0
+
+
+def plan(out, pairs, jobs):
+    """Rows (n, method, seed, state, estimate) and the closing summary line."""
+    folders = [(m, s, os.path.join(out, "%s-s%s" % (m, s))) for m, s in pairs]
+    walls = {}  # method -> final wall_s of its finished runs here
+    for name in sorted(os.listdir(out)) if os.path.isdir(out) else []:
+        folder = os.path.join(out, name)
+        method = name.rsplit("-s", 1)[0]
+        if "-s" in name and is_done(folder) and final_wall(folder) is not None:
+            walls.setdefault(method, []).append(final_wall(folder))
+    rows, left_s, counts, unknown = [], 0.0, {"done": 0, "resume": 0, "new": 0}, set()
+    for n, (method, seed, folder) in enumerate(folders, 1):
+        mean = statistics.mean(walls[method]) if method in walls else None
+        basis = "mean of %d finished %s run%s here" % (len(walls.get(method, [])), method,
+                                                       "" if len(walls.get(method, [])) == 1 else "s")
+        if is_done(folder):
+            state, wall = "done", final_wall(folder)
+            estimate = "took %s" % hours(wall) if wall is not None else ""
+            counts["done"] += 1
+        elif has_checkpoint(folder):
+            counts["resume"] += 1
+            step, steps = last_eval_step(folder), config_steps(folder)
+            state = "resume" + (" (last evaluation at step %d of %s)" % (step, steps or "?") if step else "")
+            log = os.path.join(folder, "run.log.tmp")
+            # A run going now (in another multiseed) also has a checkpoint: say so when its log is fresh.
+            if os.path.exists(log) and os.path.getmtime(log) > time.time() - 120:
+                state += "; running now? (its run.log.tmp changed in the last 2 minutes)"
+            if mean is not None and steps:
+                need = mean * max(0.0, 1.0 - step / float(steps))
+                left_s += need
+                estimate = "~%s left (%s)" % (hours(need), basis)
+            else:
+                unknown.add(method)
+                estimate = "time unknown (no finished %s run here)" % method
+        else:
+            counts["new"] += 1
+            state = "new"
+            if mean is not None:
+                left_s += mean
+                estimate = "~%s (%s)" % (hours(mean), basis)
+            else:
+                unknown.add(method)
+                estimate = "time unknown (no finished %s run here)" % method
+        rows.append((n, method, seed, state, estimate))
+    summary = "%d runs: %d done, %d to resume, %d new" % (len(folders), counts["done"], counts["resume"],
+                                                          counts["new"])
+    if counts["resume"] + counts["new"]:
+        summary += "; ~%s of run time left, ~%s of machine time with --jobs %d" % (hours(left_s),
+                                                                                  hours(left_s / jobs), jobs)
+        if unknown:
+            summary += ", not counting the runs of %s (no finished run here to time them by)" % ", ".join(
+                sorted(unknown))
+    return rows, summary
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", required=True, help="the campaign folder")
+    parser.add_argument("--jobs", type=int, default=1, help="runs at once (multiseed --jobs)")
+    parser.add_argument("pairs", nargs="+", metavar="METHOD:SEED", help="the runs, in their order")
+    args = parser.parse_args()
+    if args.jobs < 1:
+        parser.error("--jobs must be >= 1")
+    pairs = []
+    for p in args.pairs:
+        method, sep, seed = p.partition(":")
+        if not sep or not method or not seed:
+            parser.error("expected METHOD:SEED, got %r" % p)
+        pairs.append((method, seed))
+    rows, summary = plan(args.out, pairs, args.jobs)
+    for n, method, seed, state, estimate in rows:
+        print("%3d  %-16s seed %-4s %s   %s" % (n, method, seed, state, estimate))
+    print(summary)
+
+
+if __name__ == "__main__":
+    main()
