@@ -102,7 +102,10 @@ def plan(out, pairs, jobs):
         rows.append((n, method, seed, state, estimate))
     summary = "%d runs: %d done, %d to resume, %d new" % (len(folders), counts["done"], counts["resume"],
                                                           counts["new"])
-    if counts["resume"] + counts["new"]:
+    timed = any(m not in unknown for m, _, f in folders if not is_done(f))
+    if counts["resume"] + counts["new"] and not timed:
+        summary += "; no time known yet (no finished run here of %s)" % ", ".join(sorted(unknown))
+    elif counts["resume"] + counts["new"]:
         summary += "; ~%s of run time left, ~%s of machine time with --jobs %d" % (hours(left_s),
                                                                                   hours(left_s / jobs), jobs)
         if unknown:

@@ -91,6 +91,8 @@ class MultiseedOrder(unittest.TestCase):
         started = re.findall(r"scripts/multiseed: (\S+) seed (\S+) -> ", out)
         self.assertEqual(started, [r[:2] for r in plan_rows(planned)])
         self.assertEqual([r[2] for r in plan_rows(planned)], ["new"] * 4)
+        self.assertIn("4 runs: 0 done, 0 to resume, 4 new; no time known yet (no finished run here of pebble, sac)",
+                      planned)
         self.assertEqual(started, [("sac", "1"), ("pebble", "1"), ("sac", "2"), ("pebble", "2")])
         code, out = multiseed(*(args + ["--plan"]))
         self.assertEqual([r[2] for r in plan_rows(out)], ["done"] * 4, out)
