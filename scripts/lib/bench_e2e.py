@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """End-to-end benchmark of one task (--task, default walker-walk), methods sac / pebble / surf, several seeds.
 
-walker-walk: 100 oracle queries (10 per round, every 20k steps), 500k steps, preset fast; Meta-world tasks (mw-...):
+walker-walk: 100 oracle queries (10 per round, every 20k steps), 500k steps, preset fast; cheetah-run (100 queries)
+and quadruped-walk (1000): their task blocks, 1M steps, preset fast, PPE's Table 1 beside them; Meta-world tasks (mw-...):
 the task's own block of launch/config/experiment.yaml (queries, rounds, steps, SAC 3x256), preset paper. Reports the
 true return and, for Meta-world, the success rate in % (mean +- sample std over seeds; --population-std for the
 reference's n-divided std) at every 100k steps and the wall time per run, next to the published figures.
@@ -42,6 +43,14 @@ PROTOCOL = {
                     "preset": "fast", "metric": "return",
                     "reference": {"pebble": (453.43, 159.43), "surf": (661.01, 91.72), "qpa": (796.08, 147.94),
                                   "ppe": (908.09, 55.30)}},
+    # Issue 18 item 6: the task blocks of experiment.yaml give cheetah-run 100 queries (10 every 20k steps) and
+    # quadruped-walk 1000 (100 every 30k), 1M steps; references: PPE Table 1 (re-runs of the official code).
+    "cheetah-run": {"preset": "fast", "metric": "return",
+                    "reference": {"pebble": (545.77, 130.00), "surf": (556.78, 59.32), "qpa": (578.89, 133.14),
+                                  "ppe": (644.91, 30.37)}},
+    "quadruped-walk": {"preset": "fast", "metric": "return",
+                       "reference": {"pebble": (364.46, 138.98), "surf": (554.20, 279.01), "qpa": (621.51, 259.35),
+                                     "ppe": (660.71, 179.67)}},
     "mw-window-open": {"metric": "success", "reference": {"pebble": (87.14, 17.08), "surf": (87.29, 26.99),
                                                           "qpa": (90.15, 20.09), "ppe": (100.0, 0.0)}},
     "mw-door-open": {"metric": "success", "reference": {"pebble": (72.42, 35.82), "surf": (91.47, 11.04),
@@ -228,7 +237,7 @@ def main():
     parser.add_argument("--out", help="campaign folder (default results/e2e for walker-walk, else results/e2e-<task>)")
     parser.add_argument("--methods", default="sac,pebble,surf")
     parser.add_argument("--seeds", default="1,2,3")
-    parser.add_argument("--preset", help="default: fast for walker-walk, paper for the others")
+    parser.add_argument("--preset", help="default: fast for walker-walk, cheetah-run and quadruped-walk, paper for the others")
     parser.add_argument("--population-std", action="store_true",
                         help="std over seeds divided by n (the reference's), not n-1")
     parser.add_argument("--json", help="write the figures as a JSON list of {name, value, unit}")
