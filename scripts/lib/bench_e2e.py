@@ -42,7 +42,9 @@ PROTOCOL = {
     "walker-walk": {"options": ["--budget", "100", "--per-round", "10", "--interval", "20000", "--steps", "500000"],
                     "preset": "fast", "metric": "return",
                     "reference": {"pebble": (453.43, 159.43), "surf": (661.01, 91.72), "qpa": (796.08, 147.94),
-                                  "ppe": (908.09, 55.30)}},
+                                  "ppe": (908.09, 55.30)},
+                    # Issue 18 item 5: the best preference method >= 910 at 500k over 5 seeds, and >= SURF + 250.
+                    "target": {"at_least": 910.0, "over": "surf", "margin": 250.0, "seeds": 5}},
     # Issue 18 item 6: the task blocks of experiment.yaml give cheetah-run 100 queries (10 every 20k steps) and
     # quadruped-walk 1000 (100 every 30k), 1M steps; references: PPE Table 1 (re-runs of the official code).
     "cheetah-run": {"preset": "fast", "metric": "return",
@@ -225,6 +227,32 @@ def round_accuracy_report(args, records):
     records.extend(round_records)
 
 
+def target_report(args, target, finals):
+    """The issue's target on the last step's mean return: the best method learning from preferences (not sac,
+    which has the true reward) against target["at_least"] and against target["over"] + target["margin"];
+    finals = {method: [final value per seed]}."""
+    learners = {m: v for m, v in finals.items() if m != "sac" and v}
+    if not learners:
+        return
+    best = max(learners, key=lambda m: np.mean(learners[m]))
+    mean, n = float(np.mean(learners[best])), len(learners[best])
+    base = finals.get(target["over"], [])
+    line = "\ntarget at %dk (issue 18): best learner %s %.0f over %d seed%s: >= %.0f %s" % (
+        args.steps[-1] // 1000, best, mean, n, "" if n == 1 else "s", target["at_least"],
+        "yes" if mean >= target["at_least"] else "no")
+    if best == target["over"]:
+        line += "; >= %s + %.0f no (the best is %s)" % (target["over"], target["margin"], best)
+    elif base:
+        bar = float(np.mean(base)) + target["margin"]
+        line += "; >= %s + %.0f = %.0f %s" % (target["over"], target["margin"], bar, "yes" if mean >= bar else "no")
+    short = [m for m in sorted(learners) if len(learners[m]) < target["seeds"]]
+    if short or not base:
+        line += " (not final: %s)" % "; ".join(
+            (["fewer than %d seeds of %s" % (target["seeds"], ", ".join(short))] if short else []) +
+            (["no %s run at %dk" % (target["over"], args.steps[-1] // 1000)] if not base else []))
+    print(line)
+
+
 def summarise(values, population):
     mean = float(np.mean(values))
     std = float(np.std(values, ddof=0 if population or len(values) < 2 else 1))
@@ -275,7 +303,7 @@ def main():
         elif status != 0:
             print("bench e2e: multiseed failed (exit %d); reporting what exists" % status, file=sys.stderr)
 
-    records = []
+    records, finals = [], {}
     std_name = "population std" if args.population_std else "sample std"
     columns = [("return", "mean_return", "return")] + \
         ([("success", "success_rate", "%")] if metric == "success" else [])
@@ -289,6 +317,8 @@ def main():
             cells = []
             for step in args.steps:
                 values = [float(row[column]) for r in runs for row in r if int(row["step"]) == step]
+                if values and step == args.steps[-1] and name == "return":
+                    finals[method] = values
                 if values:
                     mean, std = summarise(values, args.population_std)
                     cells.append("%.0f ± %.0f (%d)" % (mean, std, len(values)))
@@ -306,6 +336,8 @@ def main():
         print("\npublished at %dk (%s, re-runs of the official code, PPE NeurIPS 2025 Table 1, 5 seeds): " %
               (args.steps[-1] // 1000, "success %" if metric == "success" else "return") +
               ", ".join("%s %.0f ± %.0f" % (m, a, b) for m, (a, b) in reference.items()))
+    if protocol.get("target"):
+        target_report(args, protocol["target"], finals)
     progress_report(args)
     round_accuracy_report(args, records)
     reward_model_report(args, records)

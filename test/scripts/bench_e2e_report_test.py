@@ -1,0 +1,71 @@
+#!/usr/bin/python3
+"""scripts/bench e2e --report-only (scripts/lib/bench_e2e.py) on made-up campaign folders: the table's mean ± sample
+std and seed count per method and step, the JSON records, the published figures, and issue 18's target line (the
+best preference learner against 910 and against SURF + 250, marked not final below 5 seeds)."""
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+import unittest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
+BENCH = os.path.join(ROOT, "scripts", "bench")
+STEPS = [100000, 200000, 300000, 400000, 500000]
+
+
+class BenchE2eReport(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="bench_e2e_report_")
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def run_folder(self, method, seed, final, wall=1000.0):
+        """A finished run whose return rises linearly to `final` at 500k."""
+        folder = os.path.join(self.dir, "%s-s%d" % (method, seed))
+        os.makedirs(folder)
+        with open(os.path.join(folder, "eval.csv"), "w") as f:
+            f.write("step,mean_return,std_return,success_rate,total_feedback,labelled_feedback,wall_s\n")
+            for k, step in enumerate(STEPS, 1):
+                f.write("%d,%g,1,0,100,100,%g\n" % (step, final * k / len(STEPS), wall * k / len(STEPS)))
+
+    def report(self, methods, seeds="1,2"):
+        out_json = os.path.join(self.dir, "e2e.json")
+        p = subprocess.run([BENCH, "e2e", "--methods", methods, "--seeds", seeds, "--out", self.dir,
+                            "--report-only", "--json", out_json], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           text=True, timeout=300)
+        self.assertEqual(p.returncode, 0, p.stdout)
+        with open(out_json) as f:
+            return p.stdout, {r["name"]: r["value"] for r in json.load(f)}
+
+    def test_table_records_and_target(self):
+        for seed, (sac, surf, ppe) in enumerate([(960, 600, 920), (970, 700, 930)], 1):
+            self.run_folder("sac", seed, sac)
+            self.run_folder("surf", seed, surf, wall=2000)
+            self.run_folder("ppe", seed, ppe)
+        out, records = self.report("sac,surf,ppe")
+        # 100k: 184, 186 (a fifth of the finals); 500k: mean 925, sample std 7.07; 1000 s per run; 2 runs.
+        self.assertIn("| ppe | 185 ± 1 (2) | 370 ± 3 (2) | 555 ± 4 (2) | 740 ± 6 (2) | 925 ± 7 (2) | 1000 s | 2 |",
+                      out)
+        self.assertAlmostEqual(records["return/ppe/500000"], 925.0)
+        self.assertAlmostEqual(records["return_std/ppe/500000"], 7.0710678, places=4)
+        self.assertAlmostEqual(records["return/surf/100000"], 130.0)
+        self.assertAlmostEqual(records["wall_s/surf"], 2000.0)
+        self.assertIn("published at 500k (return, re-runs of the official code, PPE NeurIPS 2025 Table 1, 5 seeds): "
+                      "pebble 453 ± 159, surf 661 ± 92, qpa 796 ± 148, ppe 908 ± 55", out)
+        self.assertIn("target at 500k (issue 18): best learner ppe 925 over 2 seeds: >= 910 yes; >= surf + 250 = 900 "
+                      "yes (not final: fewer than 5 seeds of ppe, surf)", out)
+
+    def test_target_when_surf_is_the_best_learner(self):
+        for seed in range(1, 6):
+            self.run_folder("surf", seed, 500 + 10 * seed)
+            self.run_folder("pebble", seed, 400)
+        out, _ = self.report("pebble,surf", "1,2,3,4,5")
+        self.assertIn("target at 500k (issue 18): best learner surf 530 over 5 seeds: >= 910 no; >= surf + 250 no "
+                      "(the best is surf)\n", out)
+
+
+if __name__ == "__main__":
+    import rosunit
+    rosunit.unitrun("surf_integration_tests", "bench_e2e_report", BenchE2eReport)
