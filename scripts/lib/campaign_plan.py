@@ -2,8 +2,8 @@
 """The runs of a campaign in the order scripts/multiseed would go (its --plan), each as done, resume or new, with
 the run time each needs, and the campaign's time left.
 
-A run is done when its eval.csv exists and its run.log has the results line (multiseed's rule), resumable when it
-has config.yaml and a checkpoint, and new otherwise. The run time of a method is the mean final `wall_s` of this
+A run is done when its eval.csv exists and its run.log has the results line or it has an imported.md (multiseed's
+rule), resumable when it has config.yaml and a checkpoint, and new otherwise. The run time of a method is the mean final `wall_s` of this
 folder's finished runs of it (eval.csv; a resumed run's wall_s is its compute time), so it holds for runs made the
 same way (task, preset, --jobs) on the same machine; a resumable run needs that time times the fraction of its
 steps still to do. The campaign's time left is the sum over the runs left divided by --jobs: arithmetic on
@@ -31,6 +31,8 @@ def config_steps(folder):
 
 
 def is_done(folder):
+    if os.path.exists(os.path.join(folder, "imported.md")):  # taken over from an earlier campaign
+        return os.path.exists(os.path.join(folder, "eval.csv"))
     try:
         with open(os.path.join(folder, "run.log"), errors="replace") as f:
             logged = "RESULTS_DIR" in f.read()
@@ -73,6 +75,8 @@ def plan(out, pairs, jobs):
                                                        "" if len(walls.get(method, [])) == 1 else "s")
         if is_done(folder):
             state, wall = "done", final_wall(folder)
+            if os.path.exists(os.path.join(folder, "imported.md")):
+                state += " (imported, imported.md)"
             estimate = "took %s" % hours(wall) if wall is not None else ""
             counts["done"] += 1
         elif has_checkpoint(folder):

@@ -67,14 +67,16 @@ class MultiseedOrder(unittest.TestCase):
             ("pebble", "3", "new", "time unknown (no finished pebble run here)")])
         self.assertIn("6 runs: 2 done, 1 to resume, 3 new; ~45 min of run time left, ~22 min of machine time with "
                       "--jobs 2, not counting the runs of pebble", out)
-        # Once a pebble run has finished (in 1500 s), the resumable one needs 80 % of that.
+        # Once a pebble run has finished (in 1500 s; imported from an earlier campaign, so without run.log), the
+        # resumable one needs 80 % of that.
         self.write("pebble-s1/eval.csv", "step,mean_return,wall_s\n100000,2.0,1500\n")
-        self.write("pebble-s1/run.log", "RESULTS_DIR=x\n")
+        self.write("pebble-s1/imported.md", "from an earlier campaign\n")
         code, out = multiseed("--out", self.dir, "--methods", "sac,pebble", "--seeds", "1,2,3", "--order", "seeds",
                               "--plan")
         self.assertEqual(code, 0, out)
         self.assertEqual([r[:2] for r in plan_rows(out)], [("sac", "1"), ("pebble", "1"), ("sac", "2"),
                                                            ("pebble", "2"), ("sac", "3"), ("pebble", "3")])
+        self.assertEqual(plan_rows(out)[1][2:], ("done (imported, imported.md)", "took 25 min"))
         self.assertEqual(plan_rows(out)[3][3], "~20 min left (mean of 1 finished pebble run here)")
         self.assertIn("6 runs: 3 done, 1 to resume, 2 new; ~1.5 h of run time left, ~1.5 h of machine time with "
                       "--jobs 1\n", out)
@@ -84,18 +86,22 @@ class MultiseedOrder(unittest.TestCase):
     def test_runs_start_in_the_planned_order(self):
         args = ["--out", self.dir, "--methods", "sac,pebble", "--seeds", "1,2", "--order", "seeds",
                 "--preset", "smoke"]
+        # sac-s2 was imported from an earlier campaign: it counts as done and is not run again.
+        self.write("sac-s2/eval.csv", "step,mean_return,wall_s\n100000,2.0,1500\n")
+        self.write("sac-s2/imported.md", "from an earlier campaign\n")
         code, planned = multiseed(*(args + ["--plan"]))
         self.assertEqual(code, 0, planned)
+        self.assertEqual([r[2] for r in plan_rows(planned)], ["new", "new", "done (imported, imported.md)", "new"])
+        self.assertIn("4 runs: 1 done, 0 to resume, 3 new; ~25 min of run time left, ~25 min of machine time with "
+                      "--jobs 1, not counting the runs of pebble", planned)
         code, out = multiseed(*args)
         self.assertEqual(code, 0, out[-2000:])
+        self.assertIn("sac-s2 done already", out)
         started = re.findall(r"scripts/multiseed: (\S+) seed (\S+) -> ", out)
-        self.assertEqual(started, [r[:2] for r in plan_rows(planned)])
-        self.assertEqual([r[2] for r in plan_rows(planned)], ["new"] * 4)
-        self.assertIn("4 runs: 0 done, 0 to resume, 4 new; no time known yet (no finished run here of pebble, sac)",
-                      planned)
-        self.assertEqual(started, [("sac", "1"), ("pebble", "1"), ("sac", "2"), ("pebble", "2")])
+        self.assertEqual(started, [r[:2] for r in plan_rows(planned) if r[2] == "new"])
+        self.assertEqual(started, [("sac", "1"), ("pebble", "1"), ("pebble", "2")])
         code, out = multiseed(*(args + ["--plan"]))
-        self.assertEqual([r[2] for r in plan_rows(out)], ["done"] * 4, out)
+        self.assertEqual([r[2].split(" ")[0] for r in plan_rows(out)], ["done"] * 4, out)
 
     def test_bad_order_is_refused(self):
         code, out = multiseed("--out", self.dir, "--order", "random", "--plan")
