@@ -83,6 +83,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("scripts" "multiseed_order" "scripts-multiseed_order.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/multiseed_order_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-multiseed_order.xml"
     DEPENDENCIES surf_run)
+  # scripts/multiseed stopped by hand (Ctrl-C, SIGTERM; also through bench e2e): every run checkpoints once, none is left.
+  catkin_run_tests_target("scripts" "multiseed_stop" "scripts-multiseed_stop.xml"
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/multiseed_stop_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-multiseed_stop.xml"
+    DEPENDENCIES surf_run)
   # scripts/multiseed and scripts/run survive an in-place edit of their file while they run.
   catkin_run_tests_target("scripts" "script_edit" "scripts-script_edit.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/script_edit_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-script_edit.xml"

@@ -8,8 +8,10 @@ true return and, for Meta-world, the success rate in % (mean +- sample std over 
 reference's n-divided std) at every 100k steps and the wall time per run, next to the published figures.
 
 Runs go through scripts/multiseed into --out (default results/e2e); finished runs are kept, so an interrupted
-campaign continues where it stopped (an interrupted run resumes from its last checkpoint, every 20k steps; "wall per run" is then the compute time). This takes hours per run on
-a 2-core machine: start it in the background, e.g.
+campaign continues where it stopped (an interrupted run resumes from its last checkpoint, every 20k steps; "wall
+per run" is then the compute time). Ctrl-C, SIGTERM or SIGHUP stops the campaign politely (scripts/multiseed
+--help: each run saves a checkpoint and stops), then reports what exists and exits with 128 + the signal. This
+takes hours per run on a 2-core machine: start it in the background, e.g.
     nohup scripts/bench e2e --json results/e2e/e2e.json > results/e2e.log 2>&1 &
 --report-only summarises whatever runs exist without starting any, with a table of the runs in progress (their
 last progress line: step, ETA, and whether the log is still being written).
@@ -26,6 +28,7 @@ import csv
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -259,6 +262,25 @@ def summarise(values, population):
     return mean, std
 
 
+STOP_STATUSES = {130: "SIGINT", 143: "SIGTERM", 129: "SIGHUP"}  # multiseed's exit status after a stop request
+
+
+def run_campaign(cmd):
+    """Runs multiseed and waits for it to end. A stop request (Ctrl-C, SIGTERM, SIGHUP) is passed on to it rather
+    than ending this process, so multiseed can stop its runs politely and this still reports. multiseed has its
+    own process group, so a terminal's Ctrl-C or a signal to this one's group reaches it only this way, once (a
+    second request would make its runs quit at once)."""
+    child = subprocess.Popen(cmd, process_group=0)
+    handlers = {}
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        handlers[sig] = signal.signal(sig, lambda signum, frame: child.send_signal(signum))
+    try:
+        return child.wait()
+    finally:
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--task", default="walker-walk", help="any task of the yaml (default walker-walk)")
@@ -289,6 +311,7 @@ def main():
     args.steps = list(range(100000, total + 1, 100000 if total <= 1000000 else 200000))
     metric = protocol.get("metric", "success" if args.task.startswith("mw-") else "return")
 
+    status = 0
     if not args.report_only:
         cmd = [os.path.join(ROOT, "scripts", "multiseed"), "--out", args.out, "--methods", args.methods,
                "--seeds", args.seeds, "--table-steps", ",".join(map(str, args.steps)), "--task", args.task,
@@ -296,8 +319,11 @@ def main():
             (["--hours", args.hours] if args.hours else []) + \
             protocol.get("options", []) + passthrough
         print("+ " + " ".join(cmd), flush=True)
-        status = subprocess.call(cmd)
-        if status == 3:
+        status = run_campaign(cmd)
+        if status in STOP_STATUSES:
+            print("bench e2e: stopped by %s (re-run to resume); reporting what exists" % STOP_STATUSES[status],
+                  file=sys.stderr)
+        elif status == 3:
             print("bench e2e: stopped at the --hours deadline (re-run to resume); reporting what exists",
                   file=sys.stderr)
         elif status != 0:
@@ -345,7 +371,7 @@ def main():
         with open(args.json, "w") as f:
             json.dump(records, f, indent=1)
         print("bench e2e: wrote %s" % args.json)
-    return 0
+    return status if not args.report_only and status in STOP_STATUSES else 0
 
 
 if __name__ == "__main__":

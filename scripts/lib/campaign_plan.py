@@ -2,12 +2,11 @@
 """The runs of a campaign in the order scripts/multiseed would go (its --plan), each as done, resume or new, with
 the run time each needs, and the campaign's time left.
 
-A run is done when its eval.csv exists and its run.log has the results line or it has an imported.md (multiseed's
-rule), resumable when it has config.yaml and a checkpoint, and new otherwise. The run time of a method is the mean final `wall_s` of this
-folder's finished runs of it (eval.csv; a resumed run's wall_s is its compute time), so it holds for runs made the
-same way (task, preset, --jobs) on the same machine; a resumable run needs that time times the fraction of its
-steps still to do. The campaign's time left is the sum over the runs left divided by --jobs: arithmetic on
-measured times, not a measurement."""
+A run is done, resumable or new by run_state.py's rules, the ones multiseed runs by. The run time of a method is
+the mean final `wall_s` of this folder's finished runs of it (eval.csv; a resumed run's wall_s is its compute
+time), so it holds for runs made the same way (task, preset, --jobs) on the same machine; a resumable run needs
+that time times the fraction of its steps still to do. The campaign's time left is the sum over the runs left
+divided by --jobs: arithmetic on measured times, not a measurement."""
 import argparse
 import os
 import statistics
@@ -16,6 +15,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 from progress_report import hours, read_csv  # noqa: E402
+from run_state import has_checkpoint, is_done  # noqa: E402
 
 
 def config_steps(folder):
@@ -28,22 +28,6 @@ def config_steps(folder):
     except (OSError, ValueError):
         pass
     return None
-
-
-def is_done(folder):
-    if os.path.exists(os.path.join(folder, "imported.md")):  # taken over from an earlier campaign
-        return os.path.exists(os.path.join(folder, "eval.csv"))
-    try:
-        with open(os.path.join(folder, "run.log"), errors="replace") as f:
-            logged = "RESULTS_DIR" in f.read()
-    except OSError:
-        return False
-    return logged and os.path.exists(os.path.join(folder, "eval.csv"))
-
-
-def has_checkpoint(folder):
-    return os.path.exists(os.path.join(folder, "config.yaml")) and any(
-        os.path.exists(os.path.join(folder, c, "experiment.ckpt")) for c in ("checkpoint", "checkpoint.old"))
 
 
 def final_wall(folder):
