@@ -2,8 +2,8 @@
 """Learning curves of experiment runs (their eval.csv files).
 
 One run folder: its curve (mean +- std over the evaluation episodes). Several folders: grouped by method (read
-from each folder's config.yaml), mean +- std across the runs of a method at each evaluation step, plus a
-markdown table of the returns at chosen steps.
+from each folder's config.yaml), mean +- sample std (n - 1) across the runs of a method at each evaluation step,
+plus a markdown table of the returns at chosen steps (the figures scripts/bench e2e reports).
 """
 import argparse
 import csv
@@ -80,7 +80,7 @@ def main():
             common = sorted(set.intersection(*[set(r[2][0].tolist()) for r in runs]))
             per_run = np.array([[dict(zip(r[2][0], r[2][1]))[s] for s in common] for r in runs])
             per_run_success = np.array([[dict(zip(r[2][0], r[2][3]))[s] for s in common] for r in runs])
-            steps, mean, std = np.array(common), per_run.mean(axis=0), per_run.std(axis=0)
+            steps, mean, std = np.array(common), per_run.mean(axis=0), per_run.std(axis=0, ddof=1)
             success = per_run_success.mean(axis=0)
             success_std = per_run_success.std(axis=0, ddof=1)
             label = "%s (%d seeds)" % (method, len(runs))
@@ -112,8 +112,8 @@ def main():
     fig.tight_layout()
     fig.savefig(out)
     print("plot_runs: wrote %s" % out)
-    # Several runs of a method: mean ± std over the runs (sample std for the success rate); one run: the std
-    # of the return over its evaluation episodes. Meta-world: the success rate next to the return.
+    # Several runs of a method: mean ± sample std over the runs (before 2026-12-24 the return's was the population
+    # std, n-divided); one run: the std of the return over its evaluation episodes. Meta-world: the success rate next to the return.
     if table:
         with_success = success_ax is not None
         print("| method | step | return (mean ± std) |%s runs |" % (" success % |" if with_success else ""))

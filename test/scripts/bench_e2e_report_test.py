@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """scripts/bench e2e --report-only (scripts/lib/bench_e2e.py) on made-up campaign folders: the table's mean ± sample
 std and seed count per method and step, the JSON records, the published figures, and issue 18's target line (the
-best preference learner against 910 and against SURF + 250, marked not final below 5 seeds)."""
+best preference learner against 910 and against SURF + 250, marked not final below 5 seeds); and multiseed's
+table.md (plot_runs.py) with the same sample std."""
 import json
 import os
 import shutil
@@ -56,6 +57,19 @@ class BenchE2eReport(unittest.TestCase):
                       "pebble 453 ± 159, surf 661 ± 92, qpa 796 ± 148, ppe 908 ± 55", out)
         self.assertIn("target at 500k (issue 18): best learner ppe 925 over 2 seeds: >= 910 yes; >= surf + 250 = 900 "
                       "yes (not final: fewer than 5 seeds of ppe, surf)", out)
+
+    def test_multiseed_table_agrees_with_the_report(self):
+        # plot_runs.py writes multiseed's table.md: the same mean ± sample std as the report (925 ± 7.1 at 500k).
+        for seed, final in ((1, 920), (2, 930)):
+            self.run_folder("ppe", seed, final)
+            with open(os.path.join(self.dir, "ppe-s%d" % seed, "config.yaml"), "w") as f:
+                f.write("method: ppe\ntask: walker-walk\nseed: %d\npreset: fast\nfeedback: {budget: 100}\n" % seed)
+        p = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "scripts", "lib", "plot_runs.py"),
+                            os.path.join(self.dir, "ppe-s1"), os.path.join(self.dir, "ppe-s2"),
+                            "--out", os.path.join(self.dir, "curves.png"), "--table-steps", "500000"],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
+        self.assertEqual(p.returncode, 0, p.stdout)
+        self.assertIn("| ppe | 500000 | 925.0 ± 7.1 | 2 |", p.stdout)
 
     def test_target_when_surf_is_the_best_learner(self):
         for seed in range(1, 6):
