@@ -284,6 +284,8 @@ std::string RunRecorder::write_summary() {
   o.folder = options_.folder;
   o.steps = experiment_.step_count();
   o.wall_seconds = experiment_.wall_seconds();
+  o.resumed_at_step = start_step_;
+  o.process_seconds = o.wall_seconds - start_wall_;
   o.time = experiment_.time_split();
   o.asked = experiment_.total_feedback();
   o.labelled = experiment_.labelled_feedback();

@@ -46,17 +46,21 @@ std::string format_run_summary(const RunOutcome& o) {
   if (c.method != "sac")
     out << "feedback          " << o.asked << " queries asked of " << c.feedback.budget << ", " << o.labelled
         << " labelled, in " << o.rounds << " rounds\n";
+  // The split is this process's: a resumed run's earlier processes kept no split, so it covers the time since the
+  // resume, which the line says (before 2026-12-24 it was divided by the whole run's time, leaving "other" the rest).
   const TimeSplit& t = o.time;
-  const double other =
-      std::max(0.0, o.wall_seconds - t.simulation - t.agent_updates - t.feedback_rounds - t.evaluation);
-  out << "wall time         " << format_duration(o.wall_seconds) << ": simulation " << share(t.simulation, o.wall_seconds)
-      << ", agent updates " << share(t.agent_updates, o.wall_seconds);
+  const double whole = o.process_seconds;
+  const double other = std::max(0.0, whole - t.simulation - t.agent_updates - t.feedback_rounds - t.evaluation);
+  out << "wall time         " << format_duration(o.wall_seconds);
+  if (o.resumed_at_step > 0)
+    out << " in all; since the resume at step " << o.resumed_at_step << ", " << format_duration(whole);
+  out << ": simulation " << share(t.simulation, whole) << ", agent updates " << share(t.agent_updates, whole);
   if (c.method != "sac") {
     const double rest = std::max(0.0, t.feedback_rounds - o.reward_training_seconds - o.teacher_seconds);
-    out << ", reward learning " << share(o.reward_training_seconds, o.wall_seconds) << ", waiting for the teacher "
-        << share(o.teacher_seconds, o.wall_seconds) << ", queries and model scoring " << share(rest, o.wall_seconds);
+    out << ", reward learning " << share(o.reward_training_seconds, whole) << ", waiting for the teacher "
+        << share(o.teacher_seconds, whole) << ", queries and model scoring " << share(rest, whole);
   }
-  out << ", evaluation " << share(t.evaluation, o.wall_seconds) << ", other " << share(other, o.wall_seconds) << "\n";
+  out << ", evaluation " << share(t.evaluation, whole) << ", other " << share(other, whole) << "\n";
   out << "run folder        " << o.folder << "\n";
   out << "  plot            " << o.folder << "/learning_curve.png (redraw: /usr/bin/python3 scripts/lib/plot_runs.py "
       << o.folder << ")\n";

@@ -2,6 +2,7 @@
 // progress lines inside a feedback round, and the summary at the end (printed and in summary.txt).
 #include "surf/loop/run_eta.h"
 #include "surf/loop/run_recorder.h"
+#include "surf/loop/run_summary.h"
 
 #include <gtest/gtest.h>
 
@@ -155,6 +156,61 @@ TEST(RunProgress, ReportsInsideRoundsAndEndsWithASummary) {
   EXPECT_GT(t.feedback_rounds, 0.0);
   EXPECT_GT(t.evaluation, 0.0);
   EXPECT_LE(t.simulation + t.agent_updates + t.feedback_rounds + t.evaluation, experiment.wall_seconds() + 1e-6);
+  std::filesystem::remove_all(folder);
+}
+
+// A resumed run's time split covers its own process, and its summary says so (until 2026-12-24 the split was
+// divided by the whole run's wall time, so "other" took every earlier process's time and reward learning read 0).
+TEST(RunSummary, AResumedRunsSplitIsOfTheTimeSinceItsResume) {
+  RunOutcome o;
+  o.config = smoke("surf");
+  o.folder = "results/x";
+  o.steps = 500000;
+  o.wall_seconds = 2400;  // 40 min in all, of which this process's last 1000 s
+  o.resumed_at_step = 290097;
+  o.process_seconds = 1000;
+  o.time.simulation = 100;
+  o.time.agent_updates = 500;
+  o.time.feedback_rounds = 150;
+  o.reward_training_seconds = 100;
+  o.teacher_seconds = 20;
+  o.time.evaluation = 50;
+  const std::string summary = format_run_summary(o);
+  EXPECT_NE(summary.find("wall time         40m00s in all; since the resume at step 290097, 16m40s: simulation 1m40s "
+                         "(10 %), agent updates 8m20s (50 %), reward learning 1m40s (10 %), waiting for the teacher "
+                         "20s (2 %), queries and model scoring 30s (3 %), evaluation 50s (5 %), other 3m20s (20 %)\n"),
+            std::string::npos)
+      << summary;
+  // A run that was never resumed: one process, the same shares of its whole time.
+  o.resumed_at_step = 0;
+  o.wall_seconds = 1000;
+  EXPECT_NE(format_run_summary(o).find("wall time         16m40s: simulation 1m40s (10 %), agent updates"),
+            std::string::npos);
+}
+
+// The recorder fills those fields: a smoke run stopped at its checkpoint of step 1500 and resumed.
+TEST(RunProgress, AResumedRunsSummaryNamesTheStepOfItsResume) {
+  const std::string folder = ::testing::TempDir() + "/surf_run_summary_resume_test";
+  std::filesystem::remove_all(folder);
+  const ExperimentConfig c = smoke("surf", {"schedule.checkpoint_every=1500"});
+  std::ostringstream sink;
+  RunRecorderOptions options;
+  options.folder = folder;
+  options.progress = &sink;
+  options.progress_every_s = 0;
+  {
+    Experiment experiment(c);
+    RunRecorder recorder(experiment, options);
+    while (experiment.step_count() < 1600) experiment.step(&recorder);
+  }
+  Experiment experiment(c);
+  experiment.load_checkpoint(folder + "/checkpoint");
+  options.resume = true;
+  RunRecorder recorder(experiment, options);
+  experiment.run(&recorder);  // round 2 at step 2000 runs in this process
+  const std::string summary = recorder.write_summary();
+  EXPECT_NE(summary.find(" in all; since the resume at step 1500, "), std::string::npos) << summary;
+  EXPECT_GT(experiment.time_split().feedback_rounds, 0.0);
   std::filesystem::remove_all(folder);
 }
 

@@ -14,8 +14,10 @@ struct RunOutcome {
   ExperimentConfig config;
   std::string folder;
   int64_t steps = 0;
-  double wall_seconds = 0.0;  // this process's
-  TimeSplit time;
+  double wall_seconds = 0.0;  // the whole run's: a resumed run's counts the time up to its checkpoint too
+  int64_t resumed_at_step = 0;     // the step this process began at (0: not resumed)
+  double process_seconds = 0.0;    // this process's wall time, the whole of `time` and the two below
+  TimeSplit time;                  // this process's (not kept in checkpoints)
   // Of the feedback rounds' time (time.feedback_rounds): reward-model training and the teacher's answers, from the
   // learner's progress reports; the rest is query sampling, model scoring and messaging.
   double reward_training_seconds = 0.0, teacher_seconds = 0.0;
