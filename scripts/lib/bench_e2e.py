@@ -14,7 +14,8 @@ per run" is then the compute time). Ctrl-C, SIGTERM or SIGHUP stops the campaign
 takes hours per run on a 2-core machine: start it in the background, e.g.
     nohup scripts/bench e2e --json results/e2e/e2e.json > results/e2e.log 2>&1 &
 --report-only summarises whatever runs exist without starting any, with a table of the runs in progress (their
-last progress line: step, ETA, and whether the log is still being written).
+last progress line: step, ETA, and whether the log is still being written). Its tables count the runs in
+progress at the steps they have reached; --finished-only leaves them out (a mid-campaign report to commit).
 
 The report also scores each finished pebble / surf run's final reward model against the true reward
 (surf_score_reward, 5000 pairs of 50 steps): on the run's own last 100 training episodes (where its agent
@@ -36,6 +37,7 @@ import time
 import numpy as np
 
 import reward_accuracy
+import run_state
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # Per task: the campaign's fixed options (walker's are the yaml defaults written out, as earlier campaigns ran them),
@@ -80,6 +82,12 @@ def task_steps(task, preset, passthrough):
         if line.startswith("steps:"):
             return int(line.split()[1])
     sys.exit("bench e2e: could not resolve the steps of %s (%s): %s" % (task, " ".join(cmd), out.stderr.strip()))
+
+
+def counted(args, folder):
+    """Whether a run folder enters the tables: any folder that exists, or with --finished-only a finished one
+    (scripts/lib/run_state.py's done)."""
+    return os.path.isdir(folder) and (not args.finished_only or run_state.is_done(folder))
 
 
 def read_eval(folder):
@@ -209,11 +217,11 @@ def progress_report(args):
 
 def round_accuracy_report(args, records):
     """The reward model's accuracy after each feedback round (feedback.csv), per method over its seeds, finished
-    runs and runs in progress alike: how good a reward each method's agent had along the run. Plot in
+    runs and runs in progress alike (finished ones only with --finished-only): how good a reward each method's agent had along the run. Plot in
     <out>/reward_accuracy.png."""
     folders = [os.path.join(args.out, "%s-s%s" % (m, s)) for m in args.methods.split(",") if m != "sac"
                for s in args.seeds.split(",")]
-    groups = reward_accuracy.group_runs([f for f in folders if os.path.isdir(f)])
+    groups = reward_accuracy.group_runs([f for f in folders if counted(args, f)])
     if not groups:
         return
     lines, round_records = reward_accuracy.table(groups, reward_accuracy.default_label_points(groups))
@@ -300,6 +308,10 @@ def main():
                         help="scripts/multiseed --order: every seed of a method before the next (methods, default), "
                         "or seed 1 of every method first (seeds: a campaign stopped early has seeds of each method)")
     parser.add_argument("--report-only", action="store_true", help="do not run, only summarise existing runs")
+    parser.add_argument("--finished-only", action="store_true",
+                        help="leave the runs in progress out of the return, reward-accuracy and query tables (they "
+                        "keep their progress lines): a report to commit mid-campaign, whose columns then have the "
+                        "same runs all along")
     parser.add_argument("--score-episodes", help="episode store on which every final reward model is scored "
                         "(default for walker-walk: results/label_efficiency/walker_walk_episodes.ckpt.heldout if it "
                         "exists)")
@@ -331,6 +343,9 @@ def main():
 
     records, finals = [], {}
     std_name = "population std" if args.population_std else "sample std"
+    if args.finished_only:
+        print("\nfinished runs only (--finished-only; scripts/lib/run_state.py): runs in progress are left out of "
+              "the tables")
     columns = [("return", "mean_return", "return")] + \
         ([("success", "success_rate", "%")] if metric == "success" else [])
     for name, column, unit in columns:
@@ -338,7 +353,8 @@ def main():
         print("| method | " + " | ".join("%dk" % (s // 1000) for s in args.steps) + " | wall per run | runs |")
         print("|---|" + "---|" * (len(args.steps) + 2))
         for method in args.methods.split(","):
-            runs = [read_eval(os.path.join(args.out, "%s-s%s" % (method, seed))) for seed in args.seeds.split(",")]
+            folders = [os.path.join(args.out, "%s-s%s" % (method, seed)) for seed in args.seeds.split(",")]
+            runs = [read_eval(f) for f in folders if counted(args, f)]
             runs = [r for r in runs if r]
             cells = []
             for step in args.steps:

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """scripts/bench e2e --report-only (scripts/lib/bench_e2e.py) on made-up campaign folders: the table's mean ± sample
 std and seed count per method and step, the JSON records, the published figures, and issue 18's target line (the
-best preference learner against 910 and against SURF + 250, marked not final below 5 seeds); and multiseed's
+best preference learner against 910 and against SURF + 250, marked not final below 5 seeds); --finished-only,
+which leaves a run in progress out of the tables; and multiseed's
 table.md (plot_runs.py) with the same sample std."""
 import json
 import os
@@ -70,6 +71,41 @@ class BenchE2eReport(unittest.TestCase):
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
         self.assertEqual(p.returncode, 0, p.stdout)
         self.assertIn("| ppe | 500000 | 925.0 ± 7.1 | 2 |", p.stdout)
+
+    def test_finished_only_leaves_the_runs_in_progress_out(self):
+        # ppe s1 finished (run.log with its results line), ppe s2 in progress at 200k (run.log.tmp), with its
+        # feedback rounds; only --finished-only keeps s2 out of the return and accuracy tables.
+        for seed, final in ((1, 920), (2, 400)):
+            self.run_folder("ppe", seed, final)
+            folder = os.path.join(self.dir, "ppe-s%d" % seed)
+            with open(os.path.join(folder, "feedback.csv"), "w") as f:
+                f.write("round,step,labelled_feedback,model_accuracy_after\n")
+                for r in range(10):
+                    f.write("%d,%d,%d,%g\n" % (r, 10000 + 20000 * r, 10 * (r + 1), 0.6 if seed == 1 else 0.8))
+            if seed == 1:
+                with open(os.path.join(folder, "run.log"), "w") as f:
+                    f.write("RESULTS_DIR %s\n" % folder)
+            else:
+                with open(os.path.join(folder, "eval.csv")) as f:
+                    rows = f.readlines()[:3]  # header, 100k, 200k
+                with open(os.path.join(folder, "eval.csv"), "w") as f:
+                    f.writelines(rows)
+                with open(os.path.join(folder, "run.log.tmp"), "w") as f:
+                    f.write("[walker-walk ppe s2] step 200000/500000 (40.0%) train | 200 steps/s | ETA 25m00s\n")
+        out, records = self.report("ppe")
+        self.assertIn("| ppe | 132 ± 74 (2) | 264 ± 147 (2) | 552 ± 0 (1) |", out)
+        self.assertNotIn("finished runs only", out)
+        self.assertIn("| ppe s2 | 200000 / 500000 (40.0 %) | 25m00s | running |", out)
+        p = subprocess.run([BENCH, "e2e", "--methods", "ppe", "--seeds", "1,2", "--out", self.dir, "--report-only",
+                            "--finished-only"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           timeout=300)
+        self.assertEqual(p.returncode, 0, p.stdout)
+        self.assertIn("finished runs only (--finished-only", p.stdout)
+        self.assertIn("| ppe | 184 ± 0 (1) | 368 ± 0 (1) | 552 ± 0 (1) | 736 ± 0 (1) | 920 ± 0 (1) | 1000 s | 1 |",
+                      p.stdout)
+        self.assertIn("| ppe s2 | 200000 / 500000 (40.0 %) | 25m00s | running |", p.stdout)  # still listed
+        self.assertIn("0.600 ± 0.000 (1)", p.stdout)
+        self.assertNotIn("0.700", p.stdout)
 
     def test_target_when_surf_is_the_best_learner(self):
         for seed in range(1, 6):
