@@ -92,26 +92,34 @@ TEST(RunEta, PricesPixelSessionsByTheirIterations) {
   EXPECT_DOUBLE_EQ(small.rounds_left_seconds(600), 16.0);
 }
 
-// A run resumed after its first round prices the rounds to come from feedback.csv before it runs one itself.
-TEST(RunEta, AResumedRecorderReadsTheRoundsOfItsFeedbackCsv) {
-  const std::string folder = ::testing::TempDir() + "/surf_run_eta_resume_test";
+// A smoke SURF run in `folder` with checkpoints every 1500 steps, stopped at step 1600 (round 1 at 1000,
+// checkpoint at 1500). Returns the recorder options to resume it with; `rounds_measured`: its ETA's, at the stop.
+RunRecorderOptions run_and_stop_at_1600(const ExperimentConfig& c, const std::string& folder, std::ostream& sink,
+                                        bool* rounds_measured = nullptr) {
   std::filesystem::remove_all(folder);
-  const ExperimentConfig c = smoke("surf", {"schedule.checkpoint_every=1500"});
-  std::ostringstream sink;
   RunRecorderOptions options;
   options.folder = folder;
   options.progress = &sink;
   options.progress_every_s = 0;
-  {
-    Experiment experiment(c);
-    RunRecorder recorder(experiment, options);
-    while (experiment.step_count() < 1600) experiment.step(&recorder);  // round 1 at 1000, checkpoint at 1500
-    EXPECT_TRUE(recorder.eta().rounds_measured());
-  }
+  Experiment experiment(c);
+  RunRecorder recorder(experiment, options);
+  while (experiment.step_count() < 1600) experiment.step(&recorder);
+  if (rounds_measured) *rounds_measured = recorder.eta().rounds_measured();
+  options.resume = true;
+  return options;
+}
+
+// A run resumed after its first round prices the rounds to come from feedback.csv before it runs one itself.
+TEST(RunEta, AResumedRecorderReadsTheRoundsOfItsFeedbackCsv) {
+  const std::string folder = ::testing::TempDir() + "/surf_run_eta_resume_test";
+  const ExperimentConfig c = smoke("surf", {"schedule.checkpoint_every=1500"});
+  std::ostringstream sink;
+  bool measured = false;
+  RunRecorderOptions options = run_and_stop_at_1600(c, folder, sink, &measured);
+  EXPECT_TRUE(measured);
   Experiment experiment(c);
   experiment.load_checkpoint(folder + "/checkpoint");
   ASSERT_EQ(experiment.step_count(), 1500);
-  options.resume = true;
   RunRecorder recorder(experiment, options);
   EXPECT_TRUE(recorder.eta().rounds_measured());
   // With no round measured, round 2 would be left out: a finite estimate above the steps alone shows it counted.
@@ -191,21 +199,11 @@ TEST(RunSummary, AResumedRunsSplitIsOfTheTimeSinceItsResume) {
 // The recorder fills those fields: a smoke run stopped at its checkpoint of step 1500 and resumed.
 TEST(RunProgress, AResumedRunsSummaryNamesTheStepOfItsResume) {
   const std::string folder = ::testing::TempDir() + "/surf_run_summary_resume_test";
-  std::filesystem::remove_all(folder);
   const ExperimentConfig c = smoke("surf", {"schedule.checkpoint_every=1500"});
   std::ostringstream sink;
-  RunRecorderOptions options;
-  options.folder = folder;
-  options.progress = &sink;
-  options.progress_every_s = 0;
-  {
-    Experiment experiment(c);
-    RunRecorder recorder(experiment, options);
-    while (experiment.step_count() < 1600) experiment.step(&recorder);
-  }
+  const RunRecorderOptions options = run_and_stop_at_1600(c, folder, sink);
   Experiment experiment(c);
   experiment.load_checkpoint(folder + "/checkpoint");
-  options.resume = true;
   RunRecorder recorder(experiment, options);
   experiment.run(&recorder);  // round 2 at step 2000 runs in this process
   const std::string summary = recorder.write_summary();
