@@ -217,8 +217,8 @@ def progress_report(args):
 
 def round_accuracy_report(args, records):
     """The reward model's accuracy after each feedback round (feedback.csv), per method over its seeds, finished
-    runs and runs in progress alike (finished ones only with --finished-only): how good a reward each method's agent had along the run. Plot in
-    <out>/reward_accuracy.png."""
+    runs and runs in progress alike (finished ones only with --finished-only): how good a reward each method's
+    agent had along the run. Plot in <out>/reward_accuracy.png."""
     folders = [os.path.join(args.out, "%s-s%s" % (m, s)) for m in args.methods.split(",") if m != "sac"
                for s in args.seeds.split(",")]
     groups = reward_accuracy.group_runs([f for f in folders if counted(args, f)])
