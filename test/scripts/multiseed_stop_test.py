@@ -74,6 +74,8 @@ class MultiseedStop(unittest.TestCase):
         self.assertFalse(os.path.exists(os.path.join(folder, "run.log")), "a stopped run must not count as done")
         with open(os.path.join(folder, "run.log.tmp")) as f:
             self.assertEqual(f.read().count("surf_run: stopped by Terminated"), 1, "exactly one request reached it")
+        # bash's notice of a job killed by a signal: scripts/run must wait for surf_run and exit with its status.
+        self.assertNotIn("Terminated", [line.strip() for line in out.splitlines()], out[-3000:])
 
     def test_group_sigterm_with_a_deadline(self):
         p = self.start("--seeds", "1,2", "--hours", "1", *RUN)
