@@ -15,7 +15,7 @@ if(CATKIN_ENABLE_TESTING)
   # roscpp <-> rospy round trip of a query and a label (test/round_trip.test).
   add_rostest_gtest(surf_msgs_round_trip_test test/round_trip.test test/round_trip_test.cpp)
   target_compile_options(surf_msgs_round_trip_test PRIVATE -Wall -Wextra)
-  target_include_directories(surf_msgs_round_trip_test PRIVATE ${catkin_INCLUDE_DIRS})
+  target_include_directories(surf_msgs_round_trip_test PRIVATE include ${catkin_INCLUDE_DIRS})
   target_link_libraries(surf_msgs_round_trip_test ${catkin_LIBRARIES})
   add_dependencies(surf_msgs_round_trip_test ${PROJECT_NAME}_generate_messages_cpp)
 endif()

@@ -91,6 +91,13 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("scripts" "script_edit" "scripts-script_edit.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/script_edit_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-script_edit.xml"
     DEPENDENCIES surf_run)
+  # Every C++ rostest node, run by hand without a ROS master, fails at once (surf_msgs/rostest_main.h).
+  catkin_run_tests_target("scripts" "rostest_without_master" "scripts-rostest_without_master.xml"
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/rostest_without_master_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-rostest_without_master.xml"
+    DEPENDENCIES surf_integration_graph_run_test surf_integration_replay_test surf_integration_sim_matches_core_test
+                 surf_msgs_round_trip_test surf_reward_model_server_test surf_reward_train_offline_load_test
+                 surf_sim_node_test surf_sim_pixel_frames_test surf_sim_render_and_tf_test surf_teacher_scripted_test
+                 surf_teacher_scripted_fuzz_test surf_agent_experiment_driver_test)
   # scripts/lib/progress_report.py: where long runs stand, their rates and projections (issue 21 item 6).
   catkin_run_tests_target("scripts" "progress_report" "scripts-progress_report.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/progress_report_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-progress_report.xml")

@@ -8,6 +8,7 @@
 #include <surf_msgs/EvaluationResult.h>
 #include <surf_msgs/ExperimentStatus.h>
 #include <surf_msgs/FeedbackRoundResult.h>
+#include <surf_msgs/rostest_main.h>
 
 #include <filesystem>
 #include <fstream>
@@ -98,10 +99,4 @@ TEST(ExperimentDriver, SmokeRunEndsByItselfAndLeavesItsResults) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "experiment_driver_test");
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return surf_msgs::rostest_main(argc, argv, "experiment_driver_test", 1); }

@@ -3,6 +3,7 @@
 #include <ros/ros.h>
 #include <surf_msgs/PreferenceLabel.h>
 #include <surf_msgs/SegmentPairQuery.h>
+#include <surf_msgs/rostest_main.h>
 
 #include <map>
 
@@ -65,8 +66,4 @@ TEST(RoundTrip, RospyAnswersEveryQuery) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "round_trip_test");
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return surf_msgs::rostest_main(argc, argv, "round_trip_test"); }

@@ -4,6 +4,7 @@
 #include <ros/ros.h>
 #include <surf_msgs/LoadRewardModel.h>
 #include <surf_msgs/PredictReward.h>
+#include <surf_msgs/rostest_main.h>
 
 #include <cmath>
 #include <random>
@@ -87,8 +88,4 @@ TEST(RewardModelServer, ServesTheRunsRewardModel) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "reward_model_server_test");
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return surf_msgs::rostest_main(argc, argv, "reward_model_server_test"); }

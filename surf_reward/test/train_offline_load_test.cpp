@@ -4,6 +4,7 @@
 #include <ros/ros.h>
 #include <surf_msgs/LoadRewardModel.h>
 #include <surf_msgs/PredictReward.h>
+#include <surf_msgs/rostest_main.h>
 
 #include <filesystem>
 
@@ -62,8 +63,4 @@ TEST(TrainOfflineLoad, RewardModelServerLoadsTheOutputFolder) {
 }  // namespace
 }  // namespace surf_reward::test
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "train_offline_load_test");
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return surf_msgs::rostest_main(argc, argv, "train_offline_load_test"); }

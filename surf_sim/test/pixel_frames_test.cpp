@@ -5,6 +5,7 @@
 #include <ros/ros.h>
 #include <surf_msgs/EnvResetPixels.h>
 #include <surf_msgs/EnvStepPixels.h>
+#include <surf_msgs/rostest_main.h>
 
 #include <cmath>
 #include <string>
@@ -126,10 +127,4 @@ TEST(FrameConversion, RefusesFramesOfAnotherSizeOrEncoding) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "pixel_frames_test");
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return surf_msgs::rostest_main(argc, argv, "pixel_frames_test", 1); }

@@ -8,6 +8,7 @@
 #include <surf_msgs/EnvReset.h>
 #include <surf_msgs/EnvStep.h>
 #include <surf_msgs/RenderSegment.h>
+#include <surf_msgs/rostest_main.h>
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -313,10 +314,4 @@ TEST_F(SimRenderTf, SecondNodeWithoutFramesRendersOnlyItsTask) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "sim_render_tf_test");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return surf_msgs::rostest_main(argc, argv, "sim_render_tf_test", 2); }

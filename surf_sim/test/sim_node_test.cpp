@@ -5,6 +5,7 @@
 #include <surf_msgs/EnvInfo.h>
 #include <surf_msgs/EnvReset.h>
 #include <surf_msgs/EnvStep.h>
+#include <surf_msgs/rostest_main.h>
 
 #include <cmath>
 #include <limits>
@@ -112,10 +113,4 @@ TEST_F(SimNode, PublishesSimulatedClock) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "sim_node_test");
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return surf_msgs::rostest_main(argc, argv, "sim_node_test", 1); }

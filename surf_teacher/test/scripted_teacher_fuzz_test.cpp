@@ -4,6 +4,7 @@
 #include <ros/ros.h>
 #include <surf_msgs/QueryRound.h>
 #include <surf_msgs/SubmitLabels.h>
+#include <surf_msgs/rostest_main.h>
 
 #include <cmath>
 #include <limits>
@@ -89,10 +90,4 @@ TEST(ScriptedTeacherFuzz, SurvivesMalformedRoundsAndAnswersTheRealOne) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "scripted_teacher_fuzz_test");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return surf_msgs::rostest_main(argc, argv, "scripted_teacher_fuzz_test", 2); }

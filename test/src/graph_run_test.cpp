@@ -16,6 +16,7 @@
 #include <surf_msgs/RewardLearnerProgress.h>
 #include <surf_msgs/RewardLearnerStatus.h>
 #include <surf_msgs/Transition.h>
+#include <surf_msgs/rostest_main.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -352,10 +353,4 @@ TEST(GraphRun, EndsByItselfWithACompleteBagAndTheInProcessResult) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "graph_run_test");
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return surf_msgs::rostest_main(argc, argv, "graph_run_test", 1); }

@@ -7,6 +7,7 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <surf_msgs/Transition.h>
+#include <surf_msgs/rostest_main.h>
 
 #include "surf/loop/experiment_config.h"
 #include "surf/tasks/task.h"
@@ -162,8 +163,4 @@ TEST_F(Replay, ABagThatEndsEarlyKeepsTheRoundsItHad) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "replay_test");
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return surf_msgs::rostest_main(argc, argv, "replay_test"); }

@@ -4,6 +4,7 @@
 #include <ros/ros.h>
 #include <surf_msgs/EnvReset.h>
 #include <surf_msgs/EnvStep.h>
+#include <surf_msgs/rostest_main.h>
 
 #include <random>
 #include <vector>
@@ -63,8 +64,4 @@ TEST(SimMatchesCore, FullEpisodeIsBitIdentical) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "sim_matches_core_test");
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return surf_msgs::rostest_main(argc, argv, "sim_matches_core_test"); }
