@@ -78,7 +78,7 @@ if(CATKIN_ENABLE_TESTING)
   # scripts/bench e2e --report-only: the campaign table, JSON records and issue 18's target line.
   catkin_run_tests_target("scripts" "bench_e2e_report" "scripts-bench_e2e_report.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_e2e_report_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-bench_e2e_report.xml"
-    DEPENDENCIES surf_run)
+    DEPENDENCIES surf_run surf_score_reward)
   # scripts/multiseed --order and --plan: the runs of a campaign in method-major or seed-major order.
   catkin_run_tests_target("scripts" "multiseed_order" "scripts-multiseed_order.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/multiseed_order_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-multiseed_order.xml"

@@ -20,7 +20,9 @@ progress at the steps they have reached; --finished-only leaves them out (a mid-
 The report also scores each finished pebble / surf run's final reward model against the true reward
 (surf_score_reward, 5000 pairs of 50 steps): on the run's own last 100 training episodes (where its agent
 plateaued) and, with --score-episodes FILE (default: the label-efficiency benchmark's held-out episodes when they
-exist), on one episode set shared by all runs; and it tabulates and plots (<out>/reward_accuracy.png) each method's
+exist), on one episode set shared by all runs, and with --versus-run RUN on pairs that set the run's own last
+episodes against RUN's (does the model prefer the better run's behaviour? scripts/lib/reward_versus.py); and it
+tabulates and plots (<out>/reward_accuracy.png) each method's
 reward-model accuracy after its feedback rounds, at a quarter, half, three quarters and all of its labels
 (scripts/lib/reward_accuracy.py).
 """
@@ -37,6 +39,7 @@ import time
 import numpy as np
 
 import reward_accuracy
+import reward_versus
 import run_state
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -165,7 +168,7 @@ def reward_model_report(args, records):
         shared = default if os.path.exists(default) else ""
     shared = shared or ""
     print("\nfinal reward models against the true reward (surf_score_reward, 5000 pairs of 50 steps):")
-    print("| run | own last 100 episodes: accuracy / pearson | %s |" %
+    print("| run | own last episodes (its query pool: 100, or 10 for qpa / ppe): accuracy / pearson | %s |" %
           ("shared episodes (%s): accuracy / pearson" % os.path.basename(shared) if shared else "—"))
     print("|---|---|---|")
     own_by_method = {}
@@ -181,6 +184,14 @@ def reward_model_report(args, records):
                             "unit": "fraction"})
     for method, values in own_by_method.items():
         records.append({"name": "reward_acc_own/%s" % method, "value": float(np.mean(values)), "unit": "fraction"})
+    if args.versus_run:
+        versus = os.path.join(args.out, args.versus_run)
+        versus_rows = read_eval(versus)
+        if not versus_rows:
+            print("bench e2e: --versus-run %s: no eval.csv in %s" % (args.versus_run, versus), file=sys.stderr)
+            return
+        runs = [(m, s, f, float(read_eval(f)[-1]["mean_return"])) for m, s, f in finished]
+        reward_versus.report(runs, versus, float(versus_rows[-1]["mean_return"]), records)
 
 
 PROGRESS = re.compile(r"step (\d+)/(\d+) \(([\d.]+)%\).*\| ETA ([^|]+?)\s*(?:\||$)")
@@ -312,6 +323,9 @@ def main():
                         help="leave the runs in progress out of the return, reward-accuracy and query tables (they "
                         "keep their progress lines): a report to commit mid-campaign, whose columns then have the "
                         "same runs all along")
+    parser.add_argument("--versus-run", metavar="RUN",
+                        help="a run folder of --out (e.g. ppe-s1): also score each finished run's final reward model "
+                        "on pairs of its own last episodes against RUN's (scripts/lib/reward_versus.py)")
     parser.add_argument("--score-episodes", help="episode store on which every final reward model is scored "
                         "(default for walker-walk: results/label_efficiency/walker_walk_episodes.ckpt.heldout if it "
                         "exists)")

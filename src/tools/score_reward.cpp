@@ -1,5 +1,7 @@
 // surf_score_reward: how well trained reward models order segment pairs they were not trained on, against the
-// true reward. Every model is scored on the same pairs, so several runs' models can be compared.
+// true reward. Every model is scored on the same pairs, so several runs' models can be compared. With --versus,
+// each pair sets a segment of one episode set against one of another: does a model whose policy plateaued rate
+// a better policy's behaviour above its own (issue 18 item 5: reward-model gap or agent gap)?
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -31,13 +33,17 @@ same pairs.
   --segment H         steps per segment (default 50, what the teachers judge)
   --seed S            seed of the pair draw (default 1)
   --precision P       auto (each run's own setting) | fp32 | bf16 (default auto)
-  --json FILE         write [{name, value, unit}]: accuracy/<i>, return_pearson/<i> (i = 0-based --model order)
+  --versus FILE       another episode store (e.g. a better run's checkpoint/episodes.ckpt): each pair's first
+                      segment comes from --episodes and its second from FILE, and the table adds how often
+                      the model and the true reward prefer the FILE segment
+  --json FILE         write [{name, value, unit}]: accuracy/<i>, return_pearson/<i> (i = 0-based --model order),
+                      with --versus also prefers_versus/<i> and prefers_versus/true
   -h, --help
 )";
 
 struct Options {
   std::vector<std::string> models;
-  std::string episodes, json;
+  std::string episodes, versus, json;
   int pairs = 5000, segment = 50;
   uint64_t seed = 1;
   std::string precision = "auto";
@@ -69,6 +75,8 @@ Options parse(int argc, char** argv, bool& help) {
       o.models.push_back(value());
     } else if (arg == "--episodes") {
       o.episodes = value();
+    } else if (arg == "--versus") {
+      o.versus = value();
     } else if (arg == "--pairs") {
       o.pairs = positive(arg, value());
     } else if (arg == "--segment") {
@@ -88,6 +96,7 @@ Options parse(int argc, char** argv, bool& help) {
     surf::require(!o.models.empty(), "give at least one --model FOLDER");
     surf::require(!o.episodes.empty(), "give --episodes FILE");
     surf::require(std::filesystem::exists(o.episodes), "--episodes: no file '" + o.episodes + "'");
+    surf::require(o.versus.empty() || std::filesystem::exists(o.versus), "--versus: no file '" + o.versus + "'");
   }
   return o;
 }
@@ -120,18 +129,40 @@ int main(int argc, char** argv) {
     surf::reward::EpisodeStore episodes(spec.obs_dim, spec.action_dim);
     episodes.load(o.episodes);
     surf::Rng rng(o.seed);
-    const auto held_out = surf::reward::make_held_out_pairs(episodes, o.pairs, o.segment, rng);
-    std::printf("%s: %d episodes of %s; %d pairs of %d steps (seed %llu)\n", o.episodes.c_str(),
-                episodes.num_episodes(), models.front().task.c_str(), held_out.pairs.size(), o.segment,
+    const bool versus = !o.versus.empty();
+    surf::reward::EpisodeStore other(spec.obs_dim, spec.action_dim);
+    if (versus) other.load(o.versus);
+    const auto held_out = versus ? surf::reward::make_cross_pairs(episodes, other, o.pairs, o.segment, rng)
+                                 : surf::reward::make_held_out_pairs(episodes, o.pairs, o.segment, rng);
+    std::printf("%s: %d episodes of %s", o.episodes.c_str(), episodes.num_episodes(), models.front().task.c_str());
+    if (versus) std::printf(" versus %s: %d episodes", o.versus.c_str(), other.num_episodes());
+    std::printf("; %d pairs of %d steps (seed %llu)\n", held_out.pairs.size(), o.segment,
                 static_cast<unsigned long long>(o.seed));
-    std::printf("%-3s %-8s %9s %15s  %s\n", "i", "method", "accuracy", "return pearson", "model");
     std::vector<surf::bench::Record> records;
+    double true_second = 0;
+    if (versus) {
+      std::printf("%-3s %-8s %9s %15s %15s  %s\n", "i", "method", "accuracy", "return pearson", "prefers versus",
+                  "model");
+    } else {
+      std::printf("%-3s %-8s %9s %15s  %s\n", "i", "method", "accuracy", "return pearson", "model");
+    }
     for (size_t i = 0; i < models.size(); ++i) {
       const auto score = surf::reward::score_preferences(*models[i].ensemble, held_out);
-      std::printf("%-3zu %-8s %9.4f %15.4f  %s\n", i, models[i].method.c_str(), score.accuracy,
-                  score.return_pearson, o.models[i].c_str());
+      if (versus) {
+        std::printf("%-3zu %-8s %9.4f %15.4f %15.4f  %s\n", i, models[i].method.c_str(), score.accuracy,
+                    score.return_pearson, score.predicted_second, o.models[i].c_str());
+        records.push_back({"prefers_versus/" + std::to_string(i), score.predicted_second, "fraction"});
+      } else {
+        std::printf("%-3zu %-8s %9.4f %15.4f  %s\n", i, models[i].method.c_str(), score.accuracy,
+                    score.return_pearson, o.models[i].c_str());
+      }
       records.push_back({"accuracy/" + std::to_string(i), score.accuracy, "fraction"});
       records.push_back({"return_pearson/" + std::to_string(i), score.return_pearson, "correlation"});
+      true_second = score.true_second;
+    }
+    if (versus) {
+      std::printf("the true reward prefers the versus segment in %.4f of the pairs\n", true_second);
+      records.push_back({"prefers_versus/true", true_second, "fraction"});
     }
     if (!o.json.empty()) surf::bench::write_json(o.json, records);
   } catch (const std::exception& e) {

@@ -2,8 +2,8 @@
 """scripts/bench e2e --report-only (scripts/lib/bench_e2e.py) on made-up campaign folders: the table's mean ± sample
 std and seed count per method and step, the JSON records, the published figures, and issue 18's target line (the
 best preference learner against 910 and against SURF + 250, marked not final below 5 seeds); --finished-only,
-which leaves a run in progress out of the tables; and multiseed's
-table.md (plot_runs.py) with the same sample std."""
+which leaves a run in progress out of the tables; --versus-run, which scores real smoke runs' reward models against
+another run's episodes and keeps the scores; and multiseed's table.md (plot_runs.py) with the same sample std."""
 import json
 import os
 import shutil
@@ -24,9 +24,9 @@ class BenchE2eReport(unittest.TestCase):
         shutil.rmtree(self.dir, ignore_errors=True)
 
     def run_folder(self, method, seed, final, wall=1000.0):
-        """A finished run whose return rises linearly to `final` at 500k."""
+        """A finished run whose return rises linearly to `final` at 500k (its eval.csv, in a new or existing folder)."""
         folder = os.path.join(self.dir, "%s-s%d" % (method, seed))
-        os.makedirs(folder)
+        os.makedirs(folder, exist_ok=True)
         with open(os.path.join(folder, "eval.csv"), "w") as f:
             f.write("step,mean_return,std_return,success_rate,total_feedback,labelled_feedback,wall_s\n")
             for k, step in enumerate(STEPS, 1):
@@ -106,6 +106,45 @@ class BenchE2eReport(unittest.TestCase):
         self.assertIn("| ppe s2 | 200000 / 500000 (40.0 %) | 25m00s | running |", p.stdout)  # still listed
         self.assertIn("0.600 ± 0.000 (1)", p.stdout)
         self.assertNotIn("0.700", p.stdout)
+
+    def test_versus_run_scores_each_model_against_that_run(self):
+        # Two real smoke PEBBLE runs (a feedback round at step 1000, final checkpoints), their eval.csv then made
+        # up to 500k; --versus-run pebble-s2 scores s1's model on its own episodes against s2's.
+        for seed in (1, 2):
+            folder = os.path.join(self.dir, "pebble-s%d" % seed)
+            p = subprocess.run([os.path.join(ROOT, "scripts", "run"), "--preset", "smoke", "--method", "pebble",
+                                "--seed", str(seed), "--set", "steps=1500", "--out", folder],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
+            self.assertEqual(p.returncode, 0, p.stdout[-3000:])
+            self.run_folder("pebble", seed, 300 + 100 * seed)
+        tool = subprocess.run([os.path.join(ROOT, "devel", "lib", "surf_core", "surf_score_reward"), "--model",
+                               os.path.join(self.dir, "pebble-s1"), "--episodes",
+                               os.path.join(self.dir, "pebble-s1", "checkpoint", "episodes.ckpt"), "--versus",
+                               os.path.join(self.dir, "pebble-s2", "checkpoint", "episodes.ckpt")],
+                              stdout=subprocess.PIPE, text=True, check=True).stdout
+        accuracy, _, prefers = tool.splitlines()[2].split()[2:5]
+        truth = tool.splitlines()[3].split()[-4]
+        row = "| pebble s1 | 400 | %.3f | %.3f | %.3f |" % (float(prefers), float(truth), float(accuracy))
+
+        def versus_report():
+            out_json = os.path.join(self.dir, "e2e.json")
+            p = subprocess.run([BENCH, "e2e", "--methods", "pebble", "--seeds", "1,2", "--out", self.dir,
+                                "--report-only", "--versus-run", "pebble-s2", "--json", out_json],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
+            self.assertEqual(p.returncode, 0, p.stdout)
+            with open(out_json) as f:
+                return p.stdout, {r["name"]: r["value"] for r in json.load(f)}
+        out, records = versus_report()
+        self.assertIn("do the final reward models prefer pebble-s2's behaviour (return 500)", out)
+        self.assertIn(row, out)
+        self.assertNotIn("| pebble s2 |", out.split("do the final reward models")[1])  # not against itself
+        self.assertAlmostEqual(records["reward_prefers_versus/pebble/s1"], float(prefers), places=4)
+        # Kept in the run's reward_versus.csv: the same row once the checkpoints are gone.
+        self.assertTrue(os.path.exists(os.path.join(self.dir, "pebble-s1", "reward_versus.csv")))
+        for seed in (1, 2):
+            shutil.rmtree(os.path.join(self.dir, "pebble-s%d" % seed, "checkpoint"))
+        out, _ = versus_report()
+        self.assertIn(row, out)
 
     def test_target_when_surf_is_the_best_learner(self):
         for seed in range(1, 6):

@@ -21,9 +21,16 @@ struct HeldOutPairs {
 // exactly equal are redrawn (their order is undefined). Throws as sample_pairs does (no episode, too short).
 HeldOutPairs make_held_out_pairs(const EpisodeStore& episodes, int count, int length, Rng& rng);
 
+// Pairs whose first segment comes from `first` and second from `second` (two runs' episodes, say a plateaued
+// policy's and a better one's), ties redrawn as above. No origins: their episode numbers would name two stores.
+HeldOutPairs make_cross_pairs(const EpisodeStore& first, const EpisodeStore& second, int count, int length,
+                              Rng& rng);
+
 struct PreferenceScore {
   double accuracy = 0.0;      // fraction of pairs ordered as the true returns (a predicted tie counts as "first")
   double return_pearson = 0;  // Pearson correlation of predicted and true segment returns over both segments
+  double predicted_second = 0;  // fraction of pairs whose second segment the model rates higher
+  double true_second = 0;       // fraction whose second segment has the higher true return
   int pairs = 0;
 };
 
