@@ -7,15 +7,20 @@
 
 namespace surf::reward {
 
-HeldOutPairs make_held_out_pairs(const EpisodeStore& episodes, int count, int length, Rng& rng) {
-  require(count > 0, "held-out pairs: count must be positive");
+namespace {
+
+// Draws batches of pairs with `draw` until `count` pairs with unequal true returns are kept, in draw order.
+// `what` names the caller in errors.
+template <typename Draw>
+HeldOutPairs ordered_pairs(int count, int length, int feature_dim, const char* what, Draw draw) {
+  require(count > 0, str(what, ": count must be positive"));
   HeldOutPairs out;
-  out.pairs = SegmentPairs(0, length, episodes.feature_dim());
+  out.pairs = SegmentPairs(0, length, feature_dim);
   int draws = 0;
   while (out.pairs.size() < count) {
     // Only identical segments (or constant rewards) tie exactly; give up rather than loop for ever.
-    require(++draws <= 100, "held-out pairs: every drawn pair has equal true returns (constant rewards?)");
-    const SegmentPairs batch = episodes.sample_pairs(count, length, rng);
+    require(++draws <= 100, str(what, ": every drawn pair has equal true returns (constant rewards?)"));
+    const SegmentPairs batch = draw();
     std::vector<int> keep;
     for (int i = 0; i < batch.size() && out.pairs.size() + static_cast<int>(keep.size()) < count; ++i) {
       const double r0 = batch.reward_first.row(i).cast<double>().sum();
@@ -29,34 +34,27 @@ HeldOutPairs make_held_out_pairs(const EpisodeStore& episodes, int count, int le
   return out;
 }
 
+}  // namespace
+
+HeldOutPairs make_held_out_pairs(const EpisodeStore& episodes, int count, int length, Rng& rng) {
+  return ordered_pairs(count, length, episodes.feature_dim(), "held-out pairs",
+                       [&] { return episodes.sample_pairs(count, length, rng); });
+}
+
 HeldOutPairs make_cross_pairs(const EpisodeStore& first, const EpisodeStore& second, int count, int length,
                               Rng& rng) {
-  require(count > 0, "cross pairs: count must be positive");
   require(first.feature_dim() == second.feature_dim(),
           str("cross pairs: the episode stores' features differ (", first.feature_dim(), " and ",
               second.feature_dim(), " per step)"));
-  HeldOutPairs out;
-  out.pairs = SegmentPairs(0, length, first.feature_dim());
-  int draws = 0;
-  while (out.pairs.size() < count) {
-    require(++draws <= 100, "cross pairs: every drawn pair has equal true returns (constant rewards?)");
+  return ordered_pairs(count, length, first.feature_dim(), "cross pairs", [&] {
     // The first segment of pairs cut from each store: uniform over its episodes and start steps.
     SegmentPairs batch = first.sample_pairs(count, length, rng);
     const SegmentPairs other = second.sample_pairs(count, length, rng);
     batch.second = other.first;
     batch.reward_second = other.reward_first;
     batch.origins.clear();
-    std::vector<int> keep;
-    for (int i = 0; i < batch.size() && out.pairs.size() + static_cast<int>(keep.size()) < count; ++i) {
-      const double r0 = batch.reward_first.row(i).cast<double>().sum();
-      const double r1 = batch.reward_second.row(i).cast<double>().sum();
-      if (r0 == r1) continue;
-      keep.push_back(i);
-      out.second_better.push_back(r1 > r0 ? 1 : 0);
-    }
-    out.pairs.append(batch.select(keep));
-  }
-  return out;
+    return batch;
+  });
 }
 
 PreferenceScore score_preferences(RewardEnsemble& ensemble, const HeldOutPairs& held_out) {
