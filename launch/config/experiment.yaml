@@ -75,7 +75,7 @@ defaults:
     crops: 20                # data_aug_ratio
     schedule: false          # ceil(update * N_labelled / reward.batch) steps per round, stop at running accuracy
     update: 2000             # reward_update of the schedule (DMC)
-    stop_accuracy: 0.98      # early stop: running training accuracy of the round >= this
+    stop_accuracy: 0.98      # early stop: running training accuracy of the round >= this (0: none, all steps run)
     hybrid_replay: false     # while feedback < budget: floor(B(1-omega)) uniform + floor(B omega) of the last n episodes
     omega: 0.5               # her_ratio; n = min(feedback.pool, complete episodes)
   rune:                      # RUNE, Liang et al. ICLR 2022 (rll-research/rune)
@@ -146,6 +146,17 @@ methods:
     feedback: {pool: 10, sampler: uniform}
     reward: {ensemble: 1}
     qpa: {augmentation: true, schedule: true, hybrid_replay: true, omega: 0.5}
+    ppe: {morse: true, ext: true, mdq: true}
+  # QPA and PPE without the reward rounds' early stop (OURS, issue 18 item 5; docs/beyond_surf.md "Without the
+  # early stop"): each round runs all its ceil(qpa.update * N / reward.batch) steps. PEBBLE's learner, as qpa / ppe.
+  pebble_qpa_nostop:
+    feedback: {pool: 10, sampler: uniform}
+    reward: {ensemble: 1}
+    qpa: {augmentation: true, schedule: true, hybrid_replay: true, omega: 0.5, stop_accuracy: 0}
+  pebble_ppe_nostop:
+    feedback: {pool: 10, sampler: uniform}
+    reward: {ensemble: 1}
+    qpa: {augmentation: true, schedule: true, hybrid_replay: true, omega: 0.5, stop_accuracy: 0}
     ppe: {morse: true, ext: true, mdq: true}
   # SURF combinations (OURS, docs/beyond_surf.md "SURF combinations"): a preset named surf_<name> runs SURF's reward
   # learning (pseudo-labels, temporal crops, its ensemble and update count) with the options below; pebble_<name>

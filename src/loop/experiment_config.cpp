@@ -279,8 +279,8 @@ void ExperimentConfig::validate() const {
   require(qpa.crops > 0, "config: qpa.crops must be > 0");
   require(!qpa.augmentation || feedback.segment > 15,
           "config: qpa.augmentation needs feedback.segment > 15 (its crops are H-15 .. H-5 steps)");
-  require(qpa.update > 0 && qpa.stop_accuracy > 0 && qpa.stop_accuracy <= 1,
-          "config: qpa.update must be > 0 and qpa.stop_accuracy in (0, 1]");
+  require(qpa.update > 0 && qpa.stop_accuracy >= 0 && qpa.stop_accuracy <= 1,
+          "config: qpa.update must be > 0 and qpa.stop_accuracy in [0, 1] (0: no early stop)");
   require(qpa.omega > 0 && qpa.omega < 1, "config: qpa.omega must lie in (0, 1)");
   // SURF's TDA and QPA's augmentation both crop the labelled pairs: one of them, never both.
   require(!(qpa.augmentation && learner_method() == "surf" && surf.tda),

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <set>
 
+#include "surf/loop/algorithm_configs.h"
 #include "surf/loop/experiment.h"
 #include "surf/loop/preference_learner.h"
 #include "surf/reward/query_sampler.h"
@@ -57,6 +58,23 @@ TEST(BeyondSurfConfig, OptionsAreOffByDefaultAndQpaIsAPreset) {
   EXPECT_THROW(with_overrides(surf, {"method=qpa"}), std::invalid_argument);
   EXPECT_EQ(with_overrides(qpa20, {"feedback.pool=30"}).feedback.pool, 30);
   EXPECT_EQ(with_overrides(qpa20, {"method=surf", "surf.tda=false"}).method, "surf");
+}
+
+// pebble_qpa_nostop / pebble_ppe_nostop: qpa / ppe with the reward rounds' early stop off (qpa.stop_accuracy 0),
+// nothing else; the reward update they configure runs every planned step.
+TEST(BeyondSurfConfig, NoStopPresetsAreQpaAndPpeWithoutTheEarlyStop) {
+  for (const std::string base : {"qpa", "ppe"}) {
+    const ExperimentConfig nostop = smoke({"method=pebble_" + base + "_nostop"});
+    EXPECT_EQ(nostop.learner_method(), "pebble");
+    EXPECT_EQ(nostop.qpa.stop_accuracy, 0.0);
+    ExperimentConfig renamed = nostop;
+    renamed.method = base;
+    renamed.qpa.stop_accuracy = smoke({"method=" + base}).qpa.stop_accuracy;
+    EXPECT_EQ(renamed.to_yaml(), smoke({"method=" + base}).to_yaml()) << base << "_nostop is more than the stop";
+    EXPECT_EQ(surf_update_config(nostop, segment_geometry(nostop)).stop_accuracy, 0.0);
+  }
+  EXPECT_THROW(smoke({"method=qpa", "qpa.stop_accuracy=-0.1"}), std::invalid_argument);
+  EXPECT_THROW(smoke({"method=qpa", "qpa.stop_accuracy=1.5"}), std::invalid_argument);
 }
 
 // SURF combinations as presets (methods.surf_qpa, surf_ppe): the name says the learner, the values are the

@@ -181,6 +181,14 @@ TEST(QpaSchedule, StepsPerRoundAndEarlyStopOnTheRunningAccuracy) {
     EXPECT_GE(last_accuracy, 0.98);
     EXPECT_GE(stats.accuracy, 0.98);
   }
+  {  // stop_accuracy 0: no early stop, every planned step runs (methods pebble_qpa_nostop / pebble_ppe_nostop)
+    Rng init(1), train(2);
+    RewardEnsemble ensemble(one_member(), init);
+    u.iterations = -1;
+    u.stop_accuracy = 0.0;
+    u.progress = nullptr;
+    EXPECT_EQ(surf_update(ensemble, store, nullptr, u, train).steps, 625);
+  }
   // QPA's crops and TDA are one slot: both is an error.
   u.tda = true;
   u.crop = CropConfig{60, 50, 5};
