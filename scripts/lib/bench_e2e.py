@@ -18,12 +18,12 @@ last progress line: step, ETA, and whether the log is still being written). Its 
 progress at the steps they have reached; --finished-only leaves them out (a mid-campaign report to commit).
 
 The report also scores each finished pebble / surf run's final reward model against the true reward
-(surf_score_reward, 5000 pairs of 50 steps): on the run's own last 100 training episodes (where its agent
-plateaued) and, with --score-episodes FILE (default: the label-efficiency benchmark's held-out episodes when they
-exist), on one episode set shared by all runs, and with --versus-run RUN on pairs that set the run's own last
-episodes against RUN's (does the model prefer the better run's behaviour? scripts/lib/reward_versus.py); and it
-tabulates and plots (<out>/reward_accuracy.png) each method's
-reward-model accuracy after its feedback rounds, at a quarter, half, three quarters and all of its labels
+(surf_score_reward, 5000 pairs of 50 steps): on the run's own last training episodes (its query pool: 100, or 10
+for qpa / ppe; where its agent plateaued) and, with --score-episodes FILE (default: the label-efficiency
+benchmark's held-out episodes when they exist), on one episode set shared by all runs, and with --versus-run RUN
+on pairs that set the run's own last episodes against RUN's (does the model prefer the better run's behaviour?
+scripts/lib/reward_versus.py). It also tabulates and plots (<out>/reward_accuracy.png) each method's reward-model
+accuracy after its feedback rounds, at a quarter, half, three quarters and all of its labels
 (scripts/lib/reward_accuracy.py).
 """
 import argparse
