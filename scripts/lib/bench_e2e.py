@@ -16,6 +16,7 @@ takes hours per run on a 2-core machine: start it in the background, e.g.
 --report-only summarises whatever runs exist without starting any, with a table of the runs in progress (their
 last progress line: step, ETA, and whether the log is still being written). Its tables count the runs in
 progress at the steps they have reached; --finished-only leaves them out (a mid-campaign report to commit).
+Under the mean ± std table, each seed's return at the last step shows the spread behind it.
 
 The report also scores each finished pebble / surf run's final reward model against the true reward
 (surf_score_reward, 5000 pairs of 50 steps): on the run's own last training episodes (its query pool: 100, or 10
@@ -275,6 +276,21 @@ def target_report(args, target, finals):
     print(line)
 
 
+def seeds_report(args, per_seed):
+    """Each seed's return at the last step, per method: the spread behind a mean ± std (on walker some seeds find
+    the walk and others settle on a plateau, so the mean alone hides which). per_seed = {method: {seed: value}}."""
+    if not per_seed:
+        return
+    seeds = args.seeds.split(",")
+    print("\nreturn at %dk per seed (— : no finished run):" % (args.steps[-1] // 1000))
+    print("| method | " + " | ".join("s%s" % s for s in seeds) + " |")
+    print("|---|" + "---|" * len(seeds))
+    for method in args.methods.split(","):
+        if method in per_seed:
+            print("| %s | %s |" % (method, " | ".join("%.0f" % per_seed[method][s] if s in per_seed[method] else "—"
+                                                    for s in seeds)))
+
+
 def summarise(values, population):
     mean = float(np.mean(values))
     std = float(np.std(values, ddof=0 if population or len(values) < 2 else 1))
@@ -355,7 +371,7 @@ def main():
         elif status != 0:
             print("bench e2e: multiseed failed (exit %d); reporting what exists" % status, file=sys.stderr)
 
-    records, finals = [], {}
+    records, finals, per_seed = [], {}, {}
     std_name = "population std" if args.population_std else "sample std"
     if args.finished_only:
         print("\nfinished runs only (--finished-only; scripts/lib/run_state.py): runs in progress are left out of "
@@ -368,13 +384,17 @@ def main():
         print("|---|" + "---|" * (len(args.steps) + 2))
         for method in args.methods.split(","):
             folders = [os.path.join(args.out, "%s-s%s" % (method, seed)) for seed in args.seeds.split(",")]
+            counted_seeds = [seed for seed, f in zip(args.seeds.split(","), folders) if counted(args, f)]
             runs = [read_eval(f) for f in folders if counted(args, f)]
+            counted_seeds = [seed for seed, r in zip(counted_seeds, runs) if r]
             runs = [r for r in runs if r]
             cells = []
             for step in args.steps:
                 values = [float(row[column]) for r in runs for row in r if int(row["step"]) == step]
                 if values and step == args.steps[-1] and name == "return":
                     finals[method] = values
+                    per_seed[method] = {seed: float(row[column]) for seed, r in zip(counted_seeds, runs)
+                                        for row in r if int(row["step"]) == step}
                 if values:
                     mean, std = summarise(values, args.population_std)
                     cells.append("%.0f ± %.0f (%d)" % (mean, std, len(values)))
@@ -387,6 +407,7 @@ def main():
             if finished and name == "return":
                 records.append({"name": "wall_s/%s" % method, "value": float(np.mean(finished)), "unit": "s"})
             print("| %s | %s | %s | %d |" % (method, " | ".join(cells), wall, len(runs)))
+    seeds_report(args, per_seed)
     reference = protocol.get("reference")
     if reference:
         print("\npublished at %dk (%s, re-runs of the official code, PPE NeurIPS 2025 Table 1, 5 seeds): " %

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """scripts/bench e2e --report-only (scripts/lib/bench_e2e.py) on made-up campaign folders: the table's mean ± sample
-std and seed count per method and step, the JSON records, the published figures, and issue 18's target line (the
-best preference learner against 910 and against SURF + 250, marked not final below 5 seeds); --finished-only,
-which leaves a run in progress out of the tables; --versus-run, which scores real smoke runs' reward models against
-another run's episodes and keeps the scores; and multiseed's table.md (plot_runs.py) with the same sample std."""
+std and seed count per method and step, each seed's return at the last step, the JSON records, the published
+figures, and issue 18's target line (the best preference learner against 910 and against SURF + 250, marked not
+final below 5 seeds); --finished-only, which leaves a run in progress out of the tables; --versus-run, which scores
+real smoke runs' reward models against another run's episodes and keeps the scores; and multiseed's table.md
+(plot_runs.py) with the same sample std."""
 import json
 import os
 import shutil
@@ -58,6 +59,18 @@ class BenchE2eReport(unittest.TestCase):
                       "pebble 453 ± 159, surf 661 ± 92, qpa 796 ± 148, ppe 908 ± 55", out)
         self.assertIn("target at 500k (issue 18): best learner ppe 925 over 2 seeds: >= 910 yes; >= surf + 250 = 900 "
                       "yes (not final: fewer than 5 seeds of ppe, surf)", out)
+
+    def test_per_seed_table_at_the_last_step(self):
+        # Each seed's own 500k return under its seed's column; a seed without a run is a dash, a method without any
+        # run has no row.
+        self.run_folder("ppe", 1, 955)
+        self.run_folder("ppe", 3, 594)
+        self.run_folder("surf", 2, 661)
+        out, _ = self.report("ppe,surf,qpa", seeds="1,2,3")
+        self.assertIn("return at 500k per seed (— : no finished run):\n| method | s1 | s2 | s3 |\n|---|---|---|---|\n"
+                      "| ppe | 955 | — | 594 |\n| surf | — | 661 | — |\n", out)
+        section = out.split("return at 500k per seed")[1].split("\n\n")[0]
+        self.assertNotIn("| qpa |", section)
 
     def test_multiseed_table_agrees_with_the_report(self):
         # plot_runs.py writes multiseed's table.md: the same mean ± sample std as the report (925 ± 7.1 at 500k).
