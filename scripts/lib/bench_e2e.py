@@ -16,7 +16,8 @@ takes hours per run on a 2-core machine: start it in the background, e.g.
 --report-only summarises whatever runs exist without starting any, with a table of the runs in progress (their
 last progress line: step, ETA, and whether the log is still being written). Its tables count the runs in
 progress at the steps they have reached; --finished-only leaves them out (a mid-campaign report to commit).
-Under the mean ± std table, each seed's return at the last step shows the spread behind it.
+Under the mean ± std table, each seed's return at the last step shows the spread behind it; <out>/curves.png
+plots the same runs with the published figures beside them.
 
 The report also scores each finished pebble / surf run's final reward model against the true reward
 (surf_score_reward, 5000 pairs of 50 steps): on the run's own last training episodes (its query pool: 100, or 10
@@ -276,6 +277,30 @@ def target_report(args, target, finals):
     print(line)
 
 
+def curves_plot(args, metric, reference):
+    """<out>/curves.png: the learning curves of the runs the tables count (plot_runs.py, mean ± sample std over
+    seeds per method), with the published figures at the last step beside them (on the return axis only)."""
+    folders = [os.path.join(args.out, "%s-s%s" % (m, s))
+               for m in args.methods.split(",") for s in args.seeds.split(",")]
+    folders = [f for f in folders if counted(args, f) and os.path.isfile(os.path.join(f, "config.yaml"))
+               and (read_eval(f) or [])]
+    if not folders:
+        return
+    out = os.path.join(args.out, "curves.png")
+    cmd = [sys.executable, os.path.join(ROOT, "scripts", "lib", "plot_runs.py")] + folders + ["--out", out]
+    if reference and metric == "return":
+        cmd += ["--reference", ",".join("%s=%g:%g" % (m, a, b) for m, (a, b) in reference.items()),
+                "--reference-step", str(args.steps[-1]),
+                "--reference-label", "published at %dk (PPE Table 1, 5 seeds)" % (args.steps[-1] // 1000)]
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if p.returncode != 0:
+        print("curves: plot_runs.py failed (exit %d): %s" % (p.returncode, p.stdout.strip()), file=sys.stderr)
+        return
+    print("\ncurves: %s (%d run%s%s)" % (out, len(folders), "" if len(folders) == 1 else "s",
+                                         ", the published figures at %dk beside them" % (args.steps[-1] // 1000)
+                                         if reference and metric == "return" else ""))
+
+
 def seeds_report(args, per_seed):
     """Each seed's return at the last step, per method: the spread behind a mean ± std (on walker some seeds find
     the walk and others settle on a plateau, so the mean alone hides which). per_seed = {method: {seed: value}}."""
@@ -415,6 +440,7 @@ def main():
               ", ".join("%s %.0f ± %.0f" % (m, a, b) for m, (a, b) in reference.items()))
     if protocol.get("target"):
         target_report(args, protocol["target"], finals)
+    curves_plot(args, metric, reference)
     progress_report(args)
     round_accuracy_report(args, records)
     reward_model_report(args, records)

@@ -2,9 +2,9 @@
 """scripts/bench e2e --report-only (scripts/lib/bench_e2e.py) on made-up campaign folders: the table's mean ± sample
 std and seed count per method and step, each seed's return at the last step, the JSON records, the published
 figures, and issue 18's target line (the best preference learner against 910 and against SURF + 250, marked not
-final below 5 seeds); --finished-only, which leaves a run in progress out of the tables; --versus-run, which scores
-real smoke runs' reward models against another run's episodes and keeps the scores; and multiseed's table.md
-(plot_runs.py) with the same sample std."""
+final below 5 seeds); curves.png with the published figures beside the curves; --finished-only, which leaves a run
+in progress out of the tables; --versus-run, which scores real smoke runs' reward models against another run's
+episodes and keeps the scores; and multiseed's table.md (plot_runs.py) with the same sample std."""
 import json
 import os
 import shutil
@@ -84,6 +84,39 @@ class BenchE2eReport(unittest.TestCase):
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
         self.assertEqual(p.returncode, 0, p.stdout)
         self.assertIn("| ppe | 500000 | 925.0 ± 7.1 | 2 |", p.stdout)
+
+    def test_curves_with_the_published_figures(self):
+        # The report draws curves.png from the runs its tables count, with the published figures at 500k; ppe s2
+        # is in progress (run.log.tmp), so --finished-only plots one run of two.
+        for seed, final in ((1, 920), (2, 930)):
+            self.run_folder("ppe", seed, final)
+            folder = os.path.join(self.dir, "ppe-s%d" % seed)
+            with open(os.path.join(folder, "config.yaml"), "w") as f:
+                f.write("method: ppe\ntask: walker-walk\nseed: %d\npreset: fast\nfeedback: {budget: 100}\n" % seed)
+            with open(os.path.join(folder, "run.log" if seed == 1 else "run.log.tmp"), "w") as f:
+                f.write("RESULTS_DIR %s\n" % folder)
+        curves = os.path.join(self.dir, "curves.png")
+        out, _ = self.report("ppe")
+        self.assertIn("curves: %s (2 runs, the published figures at 500k beside them)" % curves, out)
+        with open(curves, "rb") as f:
+            self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+        os.remove(curves)
+        p = subprocess.run([BENCH, "e2e", "--methods", "ppe", "--seeds", "1,2", "--out", self.dir, "--report-only",
+                            "--finished-only"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           timeout=300)
+        self.assertIn("curves: %s (1 run, the published figures at 500k beside them)" % curves, p.stdout)
+        self.assertTrue(os.path.exists(curves))
+        # plot_runs.py itself: which figures it drew, where, and a method without a curve; a malformed one refused.
+        plot = [os.path.join(ROOT, "scripts", "lib", "plot_runs.py"), os.path.join(self.dir, "ppe-s1"),
+                os.path.join(self.dir, "ppe-s2"), "--out", curves]
+        p = subprocess.run(plot + ["--reference", "ppe=908.09:55.3,qpa=796:148"], stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True, timeout=120)
+        self.assertEqual(p.returncode, 0, p.stdout)
+        self.assertIn("published figures at step 500000: ppe 908.09 ± 55.3, qpa 796 ± 148 (no curve)", p.stdout)
+        p = subprocess.run(plot + ["--reference", "ppe=908"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           text=True, timeout=120)
+        self.assertNotEqual(p.returncode, 0)
+        self.assertIn("--reference wants method=mean:std[,...], got 'ppe=908'", p.stdout)
 
     def test_finished_only_leaves_the_runs_in_progress_out(self):
         # ppe s1 finished (run.log with its results line), ppe s2 in progress at 200k (run.log.tmp), with its
