@@ -409,16 +409,15 @@ def main():
         print("|---|" + "---|" * (len(args.steps) + 2))
         for method in args.methods.split(","):
             folders = [os.path.join(args.out, "%s-s%s" % (method, seed)) for seed in args.seeds.split(",")]
-            counted_seeds = [seed for seed, f in zip(args.seeds.split(","), folders) if counted(args, f)]
-            runs = [read_eval(f) for f in folders if counted(args, f)]
-            counted_seeds = [seed for seed, r in zip(counted_seeds, runs) if r]
-            runs = [r for r in runs if r]
+            seeded = [(seed, read_eval(f)) for seed, f in zip(args.seeds.split(","), folders) if counted(args, f)]
+            seeded = [(seed, r) for seed, r in seeded if r]
+            runs = [r for _, r in seeded]
             cells = []
             for step in args.steps:
                 values = [float(row[column]) for r in runs for row in r if int(row["step"]) == step]
                 if values and step == args.steps[-1] and name == "return":
                     finals[method] = values
-                    per_seed[method] = {seed: float(row[column]) for seed, r in zip(counted_seeds, runs)
+                    per_seed[method] = {seed: float(row[column]) for seed, r in seeded
                                         for row in r if int(row["step"]) == step}
                 if values:
                     mean, std = summarise(values, args.population_std)
