@@ -15,7 +15,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 from progress_report import hours, read_csv  # noqa: E402
-from run_state import has_checkpoint, is_done  # noqa: E402
+from run_state import has_checkpoint, is_done, is_locked  # noqa: E402
 
 
 def config_steps(folder):
@@ -43,6 +43,17 @@ def last_eval_step(folder):
     return int(float(rows[-1]["step"])) if rows else 0
 
 
+def running_note(folder):
+    """A run going now in another multiseed holds its folder's lock; one started otherwise (by hand, or by a
+    multiseed from before the lock) shows only by its fresh log."""
+    if is_locked(folder):
+        return "; running now (another process holds its lock)"
+    log = os.path.join(folder, "run.log.tmp")
+    if os.path.exists(log) and os.path.getmtime(log) > time.time() - 120:
+        return "; running now? (its run.log.tmp changed in the last 2 minutes)"
+    return ""
+
+
 def plan(out, pairs, jobs):
     """Rows (n, method, seed, state, estimate) and the closing summary line."""
     folders = [(m, s, os.path.join(out, "%s-s%s" % (m, s))) for m, s in pairs]
@@ -67,10 +78,7 @@ def plan(out, pairs, jobs):
             counts["resume"] += 1
             step, steps = last_eval_step(folder), config_steps(folder)
             state = "resume" + (" (last evaluation at step %d of %s)" % (step, steps or "?") if step else "")
-            log = os.path.join(folder, "run.log.tmp")
-            # A run going now (in another multiseed) also has a checkpoint: say so when its log is fresh.
-            if os.path.exists(log) and os.path.getmtime(log) > time.time() - 120:
-                state += "; running now? (its run.log.tmp changed in the last 2 minutes)"
+            state += running_note(folder)
             if mean is not None and steps:
                 need = mean * max(0.0, 1.0 - step / float(steps))
                 left_s += need
@@ -80,7 +88,7 @@ def plan(out, pairs, jobs):
                 estimate = "time unknown (no finished %s run here)" % method
         else:
             counts["new"] += 1
-            state = "new"
+            state = "new" + running_note(folder)
             if mean is not None:
                 left_s += mean
                 estimate = "~%s (%s)" % (hours(mean), basis)

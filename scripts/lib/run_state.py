@@ -37,6 +37,19 @@ def state(folder):
     return "resume" if has_checkpoint(folder) else "new"
 
 
+def is_locked(folder):
+    """Whether a process holds an flock on the folder, as scripts/multiseed does while it runs the run: read from
+    /proc/locks (the folder's device and inode), without touching the lock."""
+    try:
+        st = os.stat(folder)
+        with open("/proc/locks") as f:
+            lines = f.read().splitlines()
+    except OSError:
+        return False
+    key = "%02x:%02x:%d" % (os.major(st.st_dev), os.minor(st.st_dev), st.st_ino)
+    return any(len(p) > 5 and p[1] == "FLOCK" and p[5] == key for p in (line.split() for line in lines))
+
+
 def main(argv):
     if not argv or argv[0] in ("-h", "--help"):
         print(__doc__)

@@ -2,7 +2,8 @@
 """Two processes on one scripts/multiseed folder: a multiseed holds a lock (flock) on each run's folder while it
 runs it, so a second multiseed skips that run without touching its folder (no wipe, no second resume, no write
 to its log), runs the others, names what it skipped and exits with 3; once the lock is free (the kernel
-releases it however its holder ends), the same command runs the skipped run."""
+releases it however its holder ends), the same command runs the skipped run. --plan names a locked run as running
+now."""
 import os
 import shutil
 import signal
@@ -55,6 +56,10 @@ class MultiseedLock(unittest.TestCase):
                 if subprocess.run(["flock", "-n", s1, "true"]).returncode != 0:
                     break
                 time.sleep(0.05)
+            code, out = multiseed("--out", self.dir, "--seeds", "1,2", "--plan", *SHORT)  # starts nothing
+            self.assertEqual(code, 0, out)
+            self.assertIn("sac              seed 1    new; running now (another process holds its lock)", out)
+            self.assertNotIn("seed 2    new; running", out)
             code, out = multiseed("--out", self.dir, "--seeds", "1,2", *SHORT)
             self.assertEqual(code, 3, out[-2000:])
             self.assertIn("sac seed 1: %s is in use by another process, which holds a lock on it (fuser -v %s lists "
