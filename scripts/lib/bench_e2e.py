@@ -245,6 +245,15 @@ def round_accuracy_report(args, records):
     if queries:
         print("\nthe rounds' queries (feedback.csv query_*: mean over a run's rounds; mean ± sample std over seeds):")
         print("\n".join(queries))
+        finals = {}
+        for method, runs in groups.items():
+            for name, _ in runs:
+                rows = read_eval(os.path.join(args.out, name)) or []
+                if rows and int(rows[-1]["step"]) == args.steps[-1]:
+                    finals[name] = float(rows[-1]["mean_return"])
+        print("\nthe rounds' queries per run (mean over its rounds), beside its return at %dk:" %
+              (args.steps[-1] // 1000))
+        print("\n".join(reward_accuracy.query_runs_table(groups, finals)))
     out = os.path.join(args.out, "reward_accuracy.png")
     reward_accuracy.plot(groups, out, "%s: reward-model accuracy over the feedback rounds" % args.task)
     print("plot: %s" % out)

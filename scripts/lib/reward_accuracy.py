@@ -136,6 +136,30 @@ def query_table(groups):
             "segment age (episodes) | policy's states to the nearest label (std units) |", "|---|---|---|---|---|"] + lines
 
 
+def query_runs_table(groups, finals=None):
+    """Markdown lines: per run (method, then its runs in order), the two query columns that speak to a label's
+    worth, each averaged over the run's rounds, and with finals = {run name: value} the run's final return
+    beside them; [] when no run has the columns. On walker the runs that found the walk asked queries with the
+    larger true-reward gaps (docs/results/e2e-walker-beyond/), which a method's mean hides."""
+    lines = []
+    for method in sorted(groups):
+        for name, rows in groups[method]:
+            cells = []
+            for column in ("query_reward_gap", "query_model_accuracy"):
+                values = [row[column] for row in rows if column in row and not np.isnan(row[column])]
+                cells.append("%.3f" % float(np.mean(values)) if values else "—")
+            if all(c == "—" for c in cells):
+                continue
+            if finals is not None:
+                cells.append("%.0f" % finals[name] if name in finals else "—")
+            lines.append("| %s | %s |" % (name, " | ".join(cells)))
+    if not lines:
+        return []
+    head = "| run | true reward gap per step | model accuracy on the queries, before the update |"
+    return [head + (" return at the end |" if finals is not None else ""),
+            "|---|---|---|" + ("---|" if finals is not None else "")] + lines
+
+
 def plot(groups, out, title):
     import matplotlib
     matplotlib.use("Agg")
@@ -187,6 +211,8 @@ def main():
     if queries:
         print("\nthe rounds' queries (mean over a run's rounds; mean ± sample std over runs):")
         print("\n".join(queries))
+        print("\nper run (mean over its rounds):")
+        print("\n".join(query_runs_table(groups)))
     if args.out:
         plot(groups, args.out, args.title)
         print("reward_accuracy: wrote %s" % args.out)

@@ -2,9 +2,10 @@
 """scripts/bench e2e --report-only (scripts/lib/bench_e2e.py) on made-up campaign folders: the table's mean ± sample
 std and seed count per method and step, each seed's return at the last step, the JSON records, the published
 figures, and issue 18's target line (the best preference learner against 910 and against SURF + 250, marked not
-final below 5 seeds); curves.png with the published figures beside the curves; --finished-only, which leaves a run
-in progress out of the tables; --versus-run, which scores real smoke runs' reward models against another run's
-episodes and keeps the scores; and multiseed's table.md (plot_runs.py) with the same sample std."""
+final below 5 seeds); curves.png with the published figures beside the curves; each run's query quality beside
+its return; --finished-only, which leaves a run in progress out of the tables; --versus-run, which scores real
+smoke runs' reward models against another run's episodes and keeps the scores; and multiseed's table.md
+(plot_runs.py) with the same sample std."""
 import json
 import os
 import shutil
@@ -71,6 +72,22 @@ class BenchE2eReport(unittest.TestCase):
                       "| ppe | 955 | — | 594 |\n| surf | — | 661 | — |\n", out)
         section = out.split("return at 500k per seed")[1].split("\n\n")[0]
         self.assertNotIn("| qpa |", section)
+
+    def test_query_quality_per_run_beside_its_return(self):
+        # Each run's query means over its rounds (seed 1: gaps 0.1 and 0.3, seed 2: 0.05 twice) beside its 500k
+        # return: the spread the method's mean ± std hides.
+        for seed, final, gaps in ((1, 955, (0.1, 0.3)), (2, 674, (0.05, 0.05))):
+            self.run_folder("ppe", seed, final)
+            folder = os.path.join(self.dir, "ppe-s%d" % seed)
+            with open(os.path.join(folder, "feedback.csv"), "w") as f:
+                f.write("round,step,labelled_feedback,model_accuracy_after,query_model_accuracy,query_reward_gap\n")
+                for r, gap in enumerate(gaps):
+                    f.write("%d,%d,%d,0.7,%g,%g\n" % (r, 10000 + 20000 * r, 10 * (r + 1), 0.6 + 0.1 * seed, gap))
+        out, _ = self.report("ppe")
+        self.assertIn("the rounds' queries per run (mean over its rounds), beside its return at 500k:\n"
+                      "| run | true reward gap per step | model accuracy on the queries, before the update | return "
+                      "at the end |\n|---|---|---|---|\n| ppe-s1 | 0.200 | 0.700 | 955 |\n"
+                      "| ppe-s2 | 0.050 | 0.800 | 674 |\n", out)
 
     def test_multiseed_table_agrees_with_the_report(self):
         # plot_runs.py writes multiseed's table.md: the same mean ± sample std as the report (925 ± 7.1 at 500k).

@@ -84,6 +84,11 @@ class RewardAccuracy(unittest.TestCase):
         # ages: run 1 mean 1.0, run 2 mean 1.0 (the NaN round left out) -> 1.000 ± 0.000 over 2 runs.
         self.assertIn("| qpa | 0.500 ± 0.000 (2) | 0.250 ± 0.000 (2) | 1.000 ± 0.000 (2) | — |", out)
         self.assertNotIn("| pebble | —", out, "a run without the columns has no query row")
+        # Per run: each run's own means (gap 0.25, accuracy 0.5), the run without the columns left out.
+        self.assertIn("per run (mean over its rounds):\n| run | true reward gap per step | model accuracy on the "
+                      "queries, before the update |\n|---|---|---|\n| qpa-s1 | 0.250 | 0.500 |\n"
+                      "| qpa-s2 | 0.250 | 0.500 |\n", out)
+        self.assertNotIn("| pebble-s1 |", out)
 
     def test_old_files_are_skipped_and_nothing_left_is_an_error(self):
         old = os.path.join(self.dir, "pebble-s1-feedback.csv")
