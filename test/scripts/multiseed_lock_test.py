@@ -25,15 +25,10 @@ def multiseed(*args):
     return p.returncode, p.stdout.replace("\r", "\n")
 
 
-def snapshot(folder):
-    """Every file of the folder with its size and modification time."""
-    out = {}
-    for base, _, files in os.walk(folder):
-        for name in files:
-            path = os.path.join(base, name)
-            st = os.stat(path)
-            out[path] = (st.st_size, st.st_mtime_ns)
-    return out
+def sizes(folder):
+    """Every file of the folder with its size."""
+    return {os.path.join(base, name): os.path.getsize(os.path.join(base, name))
+            for base, _, files in os.walk(folder) for name in files}
 
 
 class MultiseedLock(unittest.TestCase):
@@ -92,7 +87,7 @@ class MultiseedLock(unittest.TestCase):
                     break
                 time.sleep(0.1)
             self.assertNotEqual(subprocess.run(["flock", "-n", s1, "true"]).returncode, 0, "the run is not locked")
-            before = snapshot(s1)
+            before = sizes(s1)
             with open(log) as f:
                 log_before = f.read()
             # Another campaign with the same run: a new start would wipe the folder, a resume would append to it.
@@ -100,7 +95,7 @@ class MultiseedLock(unittest.TestCase):
             self.assertEqual(code, 3, out[-2000:])
             self.assertIn("sac seed 1: %s is in use by another process" % s1, out)
             self.assertTrue(os.path.exists(s1))
-            for path, (size, _) in before.items():  # nothing of the first run's was removed or cut
+            for path, size in before.items():  # nothing of the first run's was removed or cut
                 self.assertTrue(os.path.exists(path), path)
                 self.assertGreaterEqual(os.path.getsize(path), size, path)
             with open(log) as f:
