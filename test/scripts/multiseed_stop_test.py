@@ -4,8 +4,9 @@ in its timeout's own process group), SIGINT as a terminal's Ctrl-C sends it with
 multiseed alone all reach every running surf_run exactly once. Each saves a checkpoint after its step and exits;
 multiseed waits for them, starts no more runs, reports them as stopped (not failed) and exits with 128 + the
 signal; no surf_run of the campaign is left running. The same holds through scripts/bench e2e, which then
-reports what exists. A run whose surf_run is stopped from outside counts as stopped, and no further run starts
-(exit status 3)."""
+reports what exists. A second request during a long step (a reward round) ends surf_run at once; the run counts
+as stopped. A run whose surf_run is stopped from outside counts as stopped, and no further run starts (exit
+status 3)."""
 import os
 import shutil
 import signal
@@ -111,6 +112,38 @@ class MultiseedStop(unittest.TestCase):
         self.assertEqual(code, 143, out[-3000:])
         self.assert_stopped_with_checkpoint(1, out)
         self.assertEqual(surf_runs_of(self.dir), [])
+
+    def test_a_second_request_during_a_reward_round(self):
+        # A round of SURF reward training far longer than the test: the first request waits for it, the second
+        # must end surf_run at once. timeout passes on only its first signal, so multiseed sends the second to
+        # the run's process group. The run counts as stopped (its last periodic checkpoint stands), not failed.
+        p = self.start("--seeds", "1", "--hours", "1", "--methods", "surf", "--preset", "smoke",
+                       "--set", "steps=200000", "--set", "schedule.checkpoint_every=500",
+                       "--set", "reward.surf_update=1000000")
+        log = os.path.join(self.dir, "surf-s1", "run.log.tmp")
+
+        def logged(text):
+            try:
+                with open(log) as f:
+                    return text in f.read()
+            except OSError:
+                return False
+        self.wait_until(lambda: logged("training the reward model"), "the first reward round starts")
+        os.kill(p.pid, signal.SIGTERM)
+        self.wait_until(lambda: logged("stopping after the current step"), "surf_run has the first request", 60)
+        time.sleep(2)
+        self.assertEqual(len(surf_runs_of(self.dir)), 1, "the round goes on after one request")
+        os.kill(p.pid, signal.SIGTERM)
+        out, _ = p.communicate(timeout=60)
+        out = out.replace("\r", "\n")
+        self.assertEqual(p.returncode, 143, out[-3000:])
+        self.assertIn("SIGTERM again: passing it on", out)
+        self.assertIn("surf seed 1 quit at once on a second SIGTERM (no checkpoint at the stop; re-run to resume "
+                      "from its last checkpoint)", out)
+        self.assertNotIn("FAILED", out)
+        self.assertIn("1 run(s) stopped or not started by SIGTERM: surf seed 1", out)
+        self.assertTrue(os.path.exists(os.path.join(self.dir, "surf-s1", "checkpoint", "experiment.ckpt")))
+        self.assertEqual(surf_runs_of(self.dir), [], "surf_run outlived the second request")
 
     def test_a_run_stopped_from_outside(self):
         p = self.start("--seeds", "1,2", *RUN)
