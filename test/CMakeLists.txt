@@ -91,6 +91,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("scripts" "multiseed_lock" "scripts-multiseed_lock.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/multiseed_lock_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-multiseed_lock.xml"
     DEPENDENCIES surf_run)
+  # surf_run locks its run folder: a resume or new run into a folder another process holds refuses, untouched.
+  catkin_run_tests_target("scripts" "run_lock" "scripts-run_lock.xml"
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/run_lock_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-run_lock.xml"
+    DEPENDENCIES surf_run)
   # scripts/multiseed and scripts/run survive an in-place edit of their file while they run.
   catkin_run_tests_target("scripts" "script_edit" "scripts-script_edit.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/script_edit_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-script_edit.xml"

@@ -79,6 +79,7 @@ RunRecorder::RunRecorder(Experiment& experiment, RunRecorderOptions options)
 void RunRecorder::open_new() {
   if (options_.record_data) require_data_log_supported();  // e.g. a pixel run, before anything is written
   fs::create_directories(options_.folder);
+  lock_ = std::make_unique<FolderLock>(options_.folder);
   if (fs::exists(options_.folder + "/eval.csv"))
     throw std::runtime_error(str("results folder ", options_.folder, " already holds a run (eval.csv); choose another"));
   if (options_.record_data) open_data_log();
@@ -100,6 +101,7 @@ void RunRecorder::open_new() {
 void RunRecorder::open_resumed() {
   require(fs::exists(options_.folder + "/config.yaml"),
           str("cannot resume ", options_.folder, ": no config.yaml (not a run folder)"));
+  lock_ = std::make_unique<FolderLock>(options_.folder);
   const auto note = parse_note(experiment_.checkpoint_note());
   resume_data_log(note);  // first: a refused log leaves the CSV files as they are
   for (size_t f = 0; f < std::size(kCsvFiles); ++f) {

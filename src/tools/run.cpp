@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "surf/common/folder_lock.h"
 #include "surf/common/stop_request.h"
 #include "surf/loop/config_flags.h"
 #include "surf/loop/experiment.h"
@@ -83,6 +84,7 @@ int resume_run(const std::string& folder, const std::string& commit, double prog
   const std::string config_file = folder + "/config.yaml";
   if (!std::filesystem::exists(config_file))
     throw std::runtime_error("cannot resume " + folder + ": no config.yaml (not a run folder)");
+  const surf::FolderLock lock(folder);  // before reading the checkpoint another process may be writing
   const surf::ExperimentConfig config = surf::load_resolved_config(config_file);
   const std::string started_with = recorded_commit(config_file);
   if (commit != "unknown" && commit != started_with)

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "surf/common/folder_lock.h"
 #include "surf/loop/experiment.h"
 #include "surf/loop/run_data_log.h"
 #include "surf/loop/run_eta.h"
@@ -37,7 +38,8 @@ struct RunRecorderOptions {
 
 class RunRecorder : public ExperimentObserver {
  public:
-  // Creates the folder and writes config.yaml; throws std::runtime_error if the folder holds a previous run.
+  // Creates the folder, locks it (FolderLock) and writes config.yaml; throws std::runtime_error if the folder
+  // holds a previous run, FolderInUse if another process holds its lock.
   // In resume mode, throws if the folder lacks config.yaml or a CSV file shorter than the checkpoint says.
   // wall_s columns count the run's time up to the checkpoint plus the time since the resume (the time lost
   // after the last checkpoint and while the run was down is not counted).
@@ -78,6 +80,8 @@ class RunRecorder : public ExperimentObserver {
 
   Experiment& experiment_;
   RunRecorderOptions options_;
+  // Held for the recorder's life: no other process writes (or resumes) this run meanwhile (FolderInUse).
+  std::unique_ptr<FolderLock> lock_;
   std::ofstream eval_, train_, feedback_;
   std::unique_ptr<RunDataLogWriter> data_;  // null unless record_data
   double last_progress_ = -1e9;
