@@ -45,6 +45,8 @@ learning_curve.png. Defaults come from launch/config/experiment.yaml.
 A run checkpoints every schedule.checkpoint_every steps and right after each feedback round (0: only at the end).
 Ctrl-C or SIGTERM stops the run after the current step (a feedback round in progress ends first) with a
 checkpoint there (exit status 130 / 143); --resume continues from that step. A second signal quits at once.
+The run holds a lock on its folder (flock) while it runs: a resume or new run into a folder another process
+holds (a campaign's run, the same resume typed twice) stops at once (exit status 1) and changes nothing there.
 )";
 
 // Steps to the end and writes the final checkpoint, or, on SIGINT / SIGTERM, stops at the next step boundary
