@@ -29,7 +29,7 @@ defaults:
     budget: 100              # max_feedback: total queries asked over the run
     per_round: 10            # reward_batch: queries per feedback round (M); the last round is truncated to the budget
     interval: 20000          # num_interact: steps between feedback rounds (first round at seed_steps + unsup_steps)
-    sampler: disagreement    # uniform|disagreement|entropy|kcenter|kcenter_disagreement|kcenter_entropy (first round: uniform)
+    sampler: disagreement    # uniform|disagreement|entropy|kcenter|kcenter_disagreement|kcenter_entropy|gap (first round: uniform; gap, ours: largest predicted return difference)
     oversampling: 10         # large_batch: candidates per query for the non-uniform samplers
     pool: 100                # query pool: the last N complete episodes (max_reward_buffer_size; QPA: 10 on DMC)
     segment: 50              # steps the teacher judges (size_segment)
@@ -158,6 +158,12 @@ methods:
     reward: {ensemble: 1}
     qpa: {augmentation: true, schedule: true, hybrid_replay: true, omega: 0.5, stop_accuracy: 0}
     ppe: {morse: true, ext: true, mdq: true}
+  # QPA asking the pairs its reward model tells apart most clearly (OURS, issue 18 item 5; docs/beyond_surf.md
+  # "Queries with larger gaps"): feedback.sampler gap from the second round on. PEBBLE's learner, as qpa.
+  pebble_qpa_gap:
+    feedback: {pool: 10, sampler: gap}
+    reward: {ensemble: 1}
+    qpa: {augmentation: true, schedule: true, hybrid_replay: true, omega: 0.5}
   # SURF combinations (OURS, docs/beyond_surf.md "SURF combinations"): a preset named surf_<name> runs SURF's reward
   # learning (pseudo-labels, temporal crops, its ensemble and update count) with the options below; pebble_<name>
   # would run PEBBLE's. QPA's augmentation is not among them: it crops as SURF's TDA does (refused together).

@@ -14,7 +14,8 @@ const std::vector<ConfigFlag>& config_flags() {
        "walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run|mw-window-open|mw-door-open|"
        "mw-button-press|mw-drawer-open|mw-sweep-into|mw-hammer"},
       {"--method", "method", "method",
-       "sac (true reward) | pebble | surf | qpa | ppe | surf_qpa | surf_ppe | pebble_qpa_nostop | pebble_ppe_nostop "
+       "sac (true reward) | pebble | surf | qpa | ppe | surf_qpa | surf_ppe | pebble_qpa_nostop | pebble_ppe_nostop | "
+       "pebble_qpa_gap "
        "(presets: the yaml's methods table)"},
       {"--budget", "budget", "feedback.budget", "total queries over the run"},
       {"--per-round", "per_round", "feedback.per_round", "queries per feedback round"},

@@ -249,7 +249,7 @@ void ExperimentConfig::validate() const {
   require_known_method(method);
   require_one_of("precision", precision, {"auto", "fp32", "bf16"});
   require_one_of("feedback.sampler", feedback.sampler,
-                 {"uniform", "disagreement", "entropy", "kcenter", "kcenter_disagreement", "kcenter_entropy"});
+                 {"uniform", "disagreement", "entropy", "kcenter", "kcenter_disagreement", "kcenter_entropy", "gap"});
   require_one_of("feedback.teacher", feedback.teacher, {"oracle", "noisy", "myopic", "mistake", "skip", "equal"});
   require_one_of("surf.augmentation", surf.augmentation, {"none", "ras", "gaussian"});
   require(steps > 0, "config: steps must be > 0");

@@ -14,19 +14,21 @@ namespace surf::reward {
 
 namespace {
 // In the reference's feed_type order: the index is also accepted as a name (0..5).
-constexpr EnumTable<QueryScheme, 6> kSchemes = {{{QueryScheme::kUniform, "uniform"},
+constexpr EnumTable<QueryScheme, 7> kSchemes = {{{QueryScheme::kUniform, "uniform"},
                                                  {QueryScheme::kDisagreement, "disagreement"},
                                                  {QueryScheme::kEntropy, "entropy"},
                                                  {QueryScheme::kKCenter, "kcenter"},
                                                  {QueryScheme::kKCenterDisagreement, "kcenter_disagreement"},
-                                                 {QueryScheme::kKCenterEntropy, "kcenter_entropy"}}};
+                                                 {QueryScheme::kKCenterEntropy, "kcenter_entropy"},
+                                                 {QueryScheme::kGap, "gap"}}};
+constexpr size_t kReferenceSchemes = 6;  // feed_type 0..5; gap is ours
 }  // namespace
 
 QueryScheme parse_query_scheme(const std::string& text) {
   for (size_t i = 0; i < kSchemes.size(); ++i)
-    if (text == kSchemes[i].second || text == std::to_string(i)) return kSchemes[i].first;
+    if (text == kSchemes[i].second || (i < kReferenceSchemes && text == std::to_string(i))) return kSchemes[i].first;
   throw std::invalid_argument("unknown query scheme '" + text + "' (" + enum_names(kSchemes) + "|0.." +
-                              std::to_string(kSchemes.size() - 1) + ")");
+                              std::to_string(kReferenceSchemes - 1) + ")");
 }
 
 std::string to_string(QueryScheme scheme) { return enum_name(kSchemes, scheme); }
@@ -80,6 +82,11 @@ Eigen::VectorXd entropy_scores(const MemberReturns& first, const MemberReturns& 
   return out;
 }
 
+Eigen::VectorXd gap_scores(const MemberReturns& first, const MemberReturns& second) {
+  check_returns(first, second);
+  return (first.colwise().mean() - second.colwise().mean()).cwiseAbs().transpose();
+}
+
 std::vector<int> top_k(const Eigen::VectorXd& scores, int k) {
   require(k >= 0 && k <= scores.size(), str("top_k: k = ", k, " with ", scores.size(), " scores"));
   std::vector<int> order(scores.size());
@@ -125,14 +132,15 @@ std::vector<int> k_center_greedy(const Matrix& candidates, const Matrix& existin
 std::vector<int> select_queries(const SelectionInput& input, int num_candidates) {
   const int m = input.num_queries;
   require(m >= 0 && m <= num_candidates, str("select_queries: ", m, " queries from ", num_candidates, " candidates"));
-  auto scores = [&](bool entropy) {
+  auto scores = [&](QueryScheme score) {
     require(input.returns_first && input.returns_second,
             str("select_queries: scheme ", to_string(input.scheme), " needs the members' returns"));
     require(input.returns_first->cols() == num_candidates,
             str("select_queries: returns for ", input.returns_first->cols(), " pairs, ", num_candidates,
                 " candidates"));
-    return entropy ? entropy_scores(*input.returns_first, *input.returns_second)
-                   : disagreement_scores(*input.returns_first, *input.returns_second);
+    if (score == QueryScheme::kGap) return gap_scores(*input.returns_first, *input.returns_second);
+    return score == QueryScheme::kEntropy ? entropy_scores(*input.returns_first, *input.returns_second)
+                                          : disagreement_scores(*input.returns_first, *input.returns_second);
   };
   auto k_center_on = [&](const std::vector<int>& pool) {
     require(input.candidate_features && input.labelled_features,
@@ -152,15 +160,17 @@ std::vector<int> select_queries(const SelectionInput& input, int num_candidates)
     case QueryScheme::kUniform:
       return std::vector<int>(all.begin(), all.begin() + m);
     case QueryScheme::kDisagreement:
-      return top_k(scores(false), m);
     case QueryScheme::kEntropy:
-      return top_k(scores(true), m);
+    case QueryScheme::kGap:
+      return top_k(scores(input.scheme), m);
     case QueryScheme::kKCenter:
       return k_center_on(all);
     case QueryScheme::kKCenterDisagreement:
     case QueryScheme::kKCenterEntropy: {
       const int half = std::max(m, num_candidates / 2);
-      return k_center_on(top_k(scores(input.scheme == QueryScheme::kKCenterEntropy), half));
+      return k_center_on(top_k(
+          scores(input.scheme == QueryScheme::kKCenterEntropy ? QueryScheme::kEntropy : QueryScheme::kDisagreement),
+          half));
     }
   }
   throw std::invalid_argument("select_queries: unknown scheme");

@@ -77,6 +77,20 @@ TEST(BeyondSurfConfig, NoStopPresetsAreQpaAndPpeWithoutTheEarlyStop) {
   EXPECT_THROW(smoke({"method=qpa", "qpa.stop_accuracy=1.5"}), std::invalid_argument);
 }
 
+// pebble_qpa_gap: qpa asking the largest predicted gaps (feedback.sampler gap), nothing else; one member is enough.
+TEST(BeyondSurfConfig, GapPresetIsQpaWithTheGapSampler) {
+  const ExperimentConfig gap = smoke({"method=pebble_qpa_gap"});
+  EXPECT_EQ(gap.learner_method(), "pebble");
+  EXPECT_EQ(gap.feedback.sampler, "gap");
+  EXPECT_EQ(gap.reward.ensemble, 1);
+  ExperimentConfig renamed = gap;
+  renamed.method = "qpa";
+  renamed.feedback.sampler = "uniform";
+  EXPECT_EQ(renamed.to_yaml(), smoke({"method=qpa"}).to_yaml()) << "pebble_qpa_gap is more than the sampler";
+  EXPECT_NO_THROW(smoke({"method=pebble", "feedback.sampler=gap", "reward.ensemble=1"}));
+  EXPECT_THROW(smoke({"method=pebble", "feedback.sampler=disagreement", "reward.ensemble=1"}), std::invalid_argument);
+}
+
 // SURF combinations as presets (methods.surf_qpa, surf_ppe): the name says the learner, the values are the
 // documented options on method surf, and a run of the preset is the run of those options.
 TEST(BeyondSurfConfig, SurfCombinationPresetsAreSurfWithTheirOptions) {

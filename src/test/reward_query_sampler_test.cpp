@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 namespace surf::reward {
 namespace {
 
@@ -46,6 +48,36 @@ TEST(QuerySampler, FirstRoundIsUniformAndLaterRoundsPickTopDisagreement) {
   const std::vector<int> top = top_k(disagreement_scores(r0, r1), 6);
   EXPECT_EQ(picked.first, pool.select(top).first);
   EXPECT_EQ(picked.reward_second, pool.select(top).reward_second);
+}
+
+TEST(QuerySampler, GapPicksTheLargestPredictedDifferencesWithOneMember) {
+  const EpisodeStore episodes = episodes_for_test();
+  RewardEnsembleConfig one = config_for_test();
+  one.members = 1;  // QPA's E = 1, where disagreement cannot score
+  Rng init(1);
+  RewardEnsemble ensemble(one, init);
+  PairStore labelled(20, 4, 100, true);
+  QuerySamplingConfig config;
+  config.segment_length = 20;
+  config.scheme = QueryScheme::kGap;
+  Rng c(7), d(7);
+  SegmentPairs picked = sample_queries(episodes, ensemble, labelled, config, 6, false, c);
+  SegmentPairs pool = episodes.sample_pairs(60, 20, d);
+  MemberReturns r0, r1;
+  ensemble.segment_returns(pool, r0, r1);
+  ASSERT_EQ(r0.rows(), 1);
+  const Eigen::VectorXd gaps = gap_scores(r0, r1);
+  const std::vector<int> top = top_k(gaps, 6);
+  EXPECT_EQ(picked.first, pool.select(top).first);
+  // Every picked pair's predicted gap is at least every unpicked one's.
+  double smallest_picked = 1e300, largest_left = -1;
+  for (int i = 0; i < 60; ++i) {
+    const bool in = std::find(top.begin(), top.end(), i) != top.end();
+    if (in) smallest_picked = std::min(smallest_picked, gaps(i));
+    else largest_left = std::max(largest_left, gaps(i));
+  }
+  EXPECT_GE(smallest_picked, largest_left);
+  EXPECT_GT(gaps.maxCoeff(), 0.0);
 }
 
 TEST(QuerySampler, KCenterUsesLabelledPairs) {

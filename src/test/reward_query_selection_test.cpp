@@ -37,6 +37,22 @@ TEST(QueryScores, EntropyIsMeanBinaryEntropy) {
   EXPECT_TRUE(h.allFinite());
 }
 
+TEST(QueryScores, GapIsTheDifferenceOfTheMembersMeanReturns) {
+  // 2 members x 3 pairs: the members' spread does not count, only the mean returns' difference.
+  MemberReturns r0(2, 3), r1(2, 3);
+  r0 << 3, -2, 0.5, 1, 2, 0.5;
+  r1 << 0, 0, 4, 0, 0, 0;
+  const Eigen::VectorXd g = gap_scores(r0, r1);
+  EXPECT_NEAR(g(0), 2.0, 1e-12);  // |2 - 0|
+  EXPECT_NEAR(g(1), 0.0, 1e-12);  // members disagree (-2 vs 2), the mean says equal
+  EXPECT_NEAR(g(2), 1.5, 1e-12);  // |0.5 - 2|: the second segment better counts as well
+  MemberReturns one0(1, 2), one1(1, 2);  // one member (QPA's E = 1)
+  one0 << 1, -3;
+  one1 << 0, 0;
+  EXPECT_NEAR(gap_scores(one0, one1)(1), 3.0, 1e-12);
+  EXPECT_THROW(gap_scores(r0, one1), std::invalid_argument);
+}
+
 TEST(QueryScores, TopKAndBadInput) {
   Eigen::VectorXd s(5);
   s << 0.1, 0.9, 0.5, 0.9, 0.0;
@@ -70,6 +86,9 @@ TEST(SelectQueries, SchemesAndCandidateCounts) {
   EXPECT_EQ(parse_query_scheme("kcenter_entropy"), QueryScheme::kKCenterEntropy);
   EXPECT_EQ(to_string(parse_query_scheme("kcenter")), "kcenter");
   EXPECT_THROW(parse_query_scheme("best"), std::invalid_argument);
+  EXPECT_EQ(parse_query_scheme("gap"), QueryScheme::kGap);
+  EXPECT_THROW(parse_query_scheme("6"), std::invalid_argument) << "gap has no reference feed_type number";
+  EXPECT_EQ(candidate_count(QueryScheme::kGap, 10), 100);
 
   // 4 candidates, 3 members: pair 2 disagrees most, then pair 0.
   MemberReturns r0(3, 4), r1 = MemberReturns::Zero(3, 4);
@@ -85,6 +104,9 @@ TEST(SelectQueries, SchemesAndCandidateCounts) {
   in.scheme = QueryScheme::kEntropy;
   // Entropy is largest for returns closest to equal: pair 1 (0 vs 0) then pair 3 (0.1 vs 0).
   EXPECT_EQ(select_queries(in, 4), (std::vector<int>{1, 3}));
+  // Gap: the members' mean returns differ only for pair 3 (0.1); the ties (0) go to the lower index.
+  in.scheme = QueryScheme::kGap;
+  EXPECT_EQ(select_queries(in, 4), (std::vector<int>{3, 0}));
 
   // k-center + disagreement: top half by disagreement = {2, 0}, then k-center among them.
   Matrix features(4, 1), labelled(1, 1);

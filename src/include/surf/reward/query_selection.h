@@ -19,10 +19,13 @@ enum class QueryScheme {
   kKCenter = 3,
   kKCenterDisagreement = 4,
   kKCenterEntropy = 5,
+  // Ours, not B-Pref's: the pairs whose predicted returns differ most (issue 18 item 5: the walker runs that
+  // learnt to walk had asked queries with larger true-reward gaps; this asks for them on purpose).
+  kGap = 6,
 };
 
-// "uniform" | "disagreement" | "entropy" | "kcenter" | "kcenter_disagreement" | "kcenter_entropy", or the
-// reference's feed_type number "0".."5".
+// "uniform" | "disagreement" | "entropy" | "kcenter" | "kcenter_disagreement" | "kcenter_entropy" | "gap", or
+// the reference's feed_type number "0".."5" (gap has no number: it is not one of the reference's).
 QueryScheme parse_query_scheme(const std::string& text);
 std::string to_string(QueryScheme scheme);
 
@@ -38,6 +41,9 @@ Eigen::MatrixXd first_preferred_probability(const MemberReturns& first, const Me
 Eigen::VectorXd disagreement_scores(const MemberReturns& first, const MemberReturns& second);
 // Mean over members of the binary entropy -sum p log p of the pair's preference distribution, per pair.
 Eigen::VectorXd entropy_scores(const MemberReturns& first, const MemberReturns& second);
+// |mean over members of R0 - mean over members of R1| per pair: how clearly the model tells the pair apart
+// (works with one member, unlike disagreement).
+Eigen::VectorXd gap_scores(const MemberReturns& first, const MemberReturns& second);
 
 // Indices of the k largest scores, largest first (ties: lower index first).
 std::vector<int> top_k(const Eigen::VectorXd& scores, int k);
