@@ -12,7 +12,7 @@
 -->
 <launch>
   <arg name="task" default="" doc="walker-stand|walker-walk|walker-run|cheetah-run|quadruped-walk|quadruped-run|mw-window-open|mw-door-open|mw-button-press|mw-drawer-open|mw-sweep-into|mw-hammer (yaml: walker-walk)" />
-  <arg name="method" default="" doc="sac (true reward) | pebble | surf | qpa | ppe | surf_qpa | surf_ppe | pebble_qpa_nostop | pebble_ppe_nostop (presets of options; any methods.surf_NAME / pebble_NAME of the yaml; docs/beyond_surf.md, docs/ppe.md; the graph refuses ppe.ext) (yaml: surf)" />
+  <arg name="method" default="" doc="sac (true reward) | pebble | surf | qpa | ppe | surf_qpa | surf_ppe | pebble_qpa_nostop | pebble_ppe_nostop | pebble_qpa_gap (presets of options; any methods.surf_NAME / pebble_NAME of the yaml; docs/beyond_surf.md, docs/ppe.md; the graph refuses ppe.ext) (yaml: surf)" />
   <arg name="budget" default="" doc="total queries over the run (yaml: 100; quadruped 1000)" />
   <arg name="per_round" default="" doc="queries per feedback round (yaml: 10; quadruped 100)" />
   <arg name="steps" default="" doc="environment steps (yaml: 500000; cheetah, quadruped 1000000)" />

@@ -148,6 +148,9 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
   if (config.pixels_run()) frame_pub_ = nh.advertise<surf_msgs::PixelFrame>("/surf/frames", 100);
   const bool record = required_param<bool>(p, "record_bag");
   std::filesystem::create_directories(options.folder);
+  // Another agent on the same folder (the same resume launched twice) stops here, before a bag or a checkpoint
+  // read: FolderInUse names the folder.
+  folder_lock_ = std::make_unique<surf::FolderLock>(options.folder);
   if (record) {
     // One writer, in this thread: this node's messages are written as they are published (nothing can be
     // dropped), the other nodes' topics through subscriptions with deep queues (their rates are low; the

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "surf/common/folder_lock.h"
 #include "surf/loop/experiment.h"
 #include "surf/loop/run_recorder.h"
 #include "pixel_label_exchange.h"
@@ -47,6 +48,9 @@ class ExperimentDriver : public surf::ExperimentObserver {
   // the episode's reset frame before its first transition, then the frame after the step.
   void publish_frames(const surf::TransitionRecord& t, const surf::PixelEnv& env);
 
+  // The run folder's lock (surf/common/folder_lock.h), taken before anything is written there; declared first,
+  // so it goes last.
+  std::unique_ptr<surf::FolderLock> folder_lock_;
   std::unique_ptr<surf::Experiment> experiment_;
   std::unique_ptr<surf::RunRecorder> recorder_;
   std::unique_ptr<rosbag::Bag> bag_;      // run.bag: this node's messages and (graph) the other nodes' topics
