@@ -9,6 +9,8 @@ test/launch/fault_injection_graph.launch, compared with the same run in one proc
   new sim_node into its last state); agent_node is restarted by this test with ~resume (as a user would with
   `rosrun surf_agent agent_node __name:=agent_node _resume:=<run>`), and continues from its checkpoint.
 - One run whose whole launch gets SIGTERM at a seeded step, resumed with `experiment.launch resume:=<run>`.
+- In the agent_node run, a second agent_node resuming the same folder while the restarted one runs stops at once
+  on the folder's lock (exit 2, "... is in use by another process"), and the run still ends as the reference's.
 
 Parameters: ~method (default surf; test/launch/fault_injection_ppe.test runs ppe, EXT through the graph) and
 ~faults (default all: sim_node agent_node reward_node scripted_teacher launch).
@@ -180,6 +182,19 @@ class FaultInjection(unittest.TestCase):
         return self.start(["rosrun", "surf_agent", "agent_node", "__name:=agent_node", "_resume:=" + folder],
                           "%s_resumed_%d.log" % (run, k))
 
+    def intruder_refuses(self, folder, run):
+        """A second agent_node resuming the same run folder while the first runs stops at once on the folder's
+        lock (surf/common/folder_lock.h), before any bag or checkpoint read; the run then ends as the reference's,
+        so it disturbed nothing."""
+        log = "%s_intruder.log" % run
+        rospy.set_param("/agent_intruder", rospy.get_param("/agent_node"))  # the same settings under its own name
+        intruder = self.start(["rosrun", "surf_agent", "agent_node", "__name:=agent_intruder", "_resume:=" + folder],
+                              log)
+        self.assertEqual(intruder.wait(60), 2, "a second agent on the run's folder did not stop")
+        with open(os.path.join(self.home, log)) as f:
+            self.assertIn("%s is in use by another process" % folder, f.read())
+        self.assertFalse(any(n.startswith("run.resumed-") and n.endswith(".bag.active") for n in os.listdir(folder)))
+
     def wait_back(self, node, old):
         end = time.time() + 60
         while time.time() < end and self.pid(node) in (None, old):
@@ -208,6 +223,8 @@ class FaultInjection(unittest.TestCase):
                     type(self).status = None
                 agent = self.restart_agent(folder, run, k)
             self.wait_back(node, old)
+            if name == "agent_node" and k == 0:
+                self.intruder_refuses(folder, run)
         old = self.pid(node)
         with self.lock:
             type(self).armed = old
