@@ -64,6 +64,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("scripts" "fresh_shell" "scripts-fresh_shell.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/fresh_shell_test.py ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-fresh_shell.xml"
     DEPENDENCIES surf_run)
+  # scripts/experiment's exit status: 0 finished, the agent's code when it failed, 1 on Ctrl-C (roslaunch gives 0).
+  catkin_run_tests_target("scripts" "experiment_exit" "scripts-experiment_exit.xml"
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/experiment_exit_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-experiment_exit.xml"
+    DEPENDENCIES agent_node reward_node sim_node scripted_teacher_node)
   # surf_run's polite stop on SIGINT / SIGTERM: a checkpoint at the step, a resume equal to the whole run.
   catkin_run_tests_target("scripts" "run_interrupt" "scripts-run_interrupt.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/run_interrupt_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-run_interrupt.xml"

@@ -13,6 +13,13 @@ int main(int argc, char** argv) {
     surf_agent::ExperimentDriver driver(nh, private_nh);
     return driver.run();
   } catch (const std::exception& e) {
+    // Ctrl-C reaches every node of the launch at once: a call to a node that stopped first fails mid-step. That is
+    // an interruption (exit 1, as the driver's own), not an error; no checkpoint of a half-done step is written.
+    if (!ros::ok()) {
+      ROS_WARN("agent_node: shut down mid-step (%s); no checkpoint at the stop, a resume starts from the last one",
+               e.what());
+      return 1;
+    }
     ROS_FATAL("agent_node: %s", e.what());
     return 2;
   }
