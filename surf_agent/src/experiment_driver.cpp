@@ -19,6 +19,7 @@
 #include <topic_tools/shape_shifter.h>
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <set>
 
@@ -85,6 +86,27 @@ std::string resume_folder(const std::string& resume, const std::string& results_
   return folder;
 }
 
+// A new run's folder that the driver's constructor creates is removed again when the constructor fails after it (a
+// setting refused late, no simulator): a refused start leaves nothing behind. `close` first lets go of what the
+// driver holds open in it (the bag, the lock).
+class NewFolderGuard {
+ public:
+  NewFolderGuard(const std::string& folder, bool new_run, std::function<void()> close)
+      : folder_(folder), armed_(new_run && !std::filesystem::exists(folder)), close_(std::move(close)) {}
+  ~NewFolderGuard() {
+    if (!armed_) return;
+    close_();
+    std::error_code ignored;
+    std::filesystem::remove_all(folder_, ignored);
+  }
+  void keep() { armed_ = false; }
+
+ private:
+  std::string folder_;
+  bool armed_;
+  std::function<void()> close_;
+};
+
 }  // namespace
 
 ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
@@ -147,6 +169,12 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
   transition_pub_ = nh.advertise<surf_msgs::Transition>("/surf/transitions", 2000);
   if (config.pixels_run()) frame_pub_ = nh.advertise<surf_msgs::PixelFrame>("/surf/frames", 100);
   const bool record = required_param<bool>(p, "record_bag");
+  NewFolderGuard new_folder(options.folder, !resuming_, [this] {
+    record_subs_.clear();
+    bag_.reset();
+    recorder_.reset();
+    folder_lock_.reset();
+  });
   std::filesystem::create_directories(options.folder);
   // Another agent on the same folder (the same resume launched twice) stops here, before a bag or a checkpoint
   // read: FolderInUse names the folder.
@@ -252,6 +280,7 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
              teacher.c_str(), o.queries_topic.c_str(), o.submit_service.c_str());
   }
   recorder_ = std::make_unique<surf::RunRecorder>(*experiment_, options);
+  new_folder.keep();
 }
 
 ExperimentDriver::~ExperimentDriver() {

@@ -1,7 +1,12 @@
 #!/usr/bin/python3
 """scripts/experiment's exit status says how the run ended, though roslaunch itself exits 0 when its required
 agent_node dies on an error: 0 and the run's summary last for a finished run; the agent's exit code (2) and a
-line saying the run failed for a refused one; 1 and the resume:= command of the run folder for a launch stopped
+line saying the run failed for a refused one, which leaves no run folder behind; 1 and the resume:= command of
+the run folder for a launch stopped with Ctrl-C (SIGINT to the whole process group, as a terminal sends it),
+where agent_node itself must exit 1 (interrupted), not 2, although the nodes it calls stop at the same moment.
+--no-setup: the workspace is built."""scripts/experiment's exit status says how the run ended, though roslaunch itself exits 0 when its required
+agent_node dies on an error: 0 and the run's summary last for a finished run; the agent's exit code (2) and a
+line saying the run failed for a refused one, which leaves no run folder behind; 1 and the resume:= command of the run folder for a launch stopped
 with Ctrl-C (SIGINT to the whole process group, as a terminal sends it), where agent_node itself must exit 1
 (interrupted), not 2, although the nodes it calls stop at the same moment. --no-setup: the workspace is built."""
 import os
@@ -62,6 +67,14 @@ class ExperimentExit(unittest.TestCase):
         self.assertIn("agent_node: cannot resume %s" % missing, out)
         self.assertIn("scripts/experiment: the run failed: agent_node exited with 2", out)
         self.assertNotIn("resume:=" + missing + " continues", out)
+
+    def test_a_run_refused_after_its_folder_was_made_leaves_none(self):
+        # ~feedback is checked after the run folder and its bag exist (the simulator must answer first).
+        code, out = self.finish(self.start("preset:=smoke", "feedback:=bogus"))
+        self.assertEqual(code, 2, out[-3000:])
+        self.assertIn("~feedback must be sync or async, got 'bogus'", out)
+        left = os.listdir(self.results) if os.path.isdir(self.results) else []
+        self.assertEqual(left, [], "a refused new run left its folder behind")
 
     def test_ctrl_c_exits_1_and_names_the_run_folder(self):
         p = self.start("method:=pebble", "preset:=smoke", "steps:=200000")
