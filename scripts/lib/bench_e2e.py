@@ -365,6 +365,9 @@ def main():
                         "shared-machine figures")
     parser.add_argument("--hours", help="stop the campaign politely after this many hours (scripts/multiseed "
                         "--hours: the running runs checkpoint, re-running resumes them), then report")
+    parser.add_argument("--fit", action="store_true",
+                        help="with --hours: start only the runs whose estimated run time fits before the deadline "
+                        "(scripts/multiseed --fit), for a session whose machine may be fresh next time")
     parser.add_argument("--order", choices=["methods", "seeds"], default="methods",
                         help="scripts/multiseed --order: every seed of a method before the next (methods, default), "
                         "or seed 1 of every method first (seeds: a campaign stopped early has seeds of each method)")
@@ -392,7 +395,7 @@ def main():
         cmd = [os.path.join(ROOT, "scripts", "multiseed"), "--out", args.out, "--methods", args.methods,
                "--seeds", args.seeds, "--table-steps", ",".join(map(str, args.steps)), "--task", args.task,
                "--preset", args.preset, "--jobs", str(args.jobs), "--order", args.order] + \
-            (["--hours", args.hours] if args.hours else []) + \
+            (["--hours", args.hours] if args.hours else []) + (["--fit"] if args.fit else []) + \
             protocol.get("options", []) + passthrough
         print("+ " + " ".join(cmd), flush=True)
         status = run_campaign(cmd)

@@ -54,15 +54,38 @@ def running_note(folder):
     return ""
 
 
-def plan(out, pairs, jobs):
-    """Rows (n, method, seed, state, estimate) and the closing summary line."""
-    folders = [(m, s, os.path.join(out, "%s-s%s" % (m, s))) for m, s in pairs]
-    walls = {}  # method -> final wall_s of its finished runs here
+def method_walls(out):
+    """method -> the final wall_s of its finished runs in the campaign folder."""
+    walls = {}
     for name in sorted(os.listdir(out)) if os.path.isdir(out) else []:
         folder = os.path.join(out, name)
         method = name.rsplit("-s", 1)[0]
         if "-s" in name and is_done(folder) and final_wall(folder) is not None:
             walls.setdefault(method, []).append(final_wall(folder))
+    return walls
+
+
+def run_time_needed(out, method, seed, walls=None):
+    """The run time [s] (method, seed) still needs by the rules above: 0 when done, the method's mean times the
+    fraction of steps left for a resumable run, the mean for a new one; None when no finished run of the method
+    is here to time it by (or a resumable run's steps are unknown)."""
+    folder = os.path.join(out, "%s-s%s" % (method, seed))
+    if is_done(folder):
+        return 0.0
+    walls = method_walls(out) if walls is None else walls
+    if method not in walls:
+        return None
+    mean = statistics.mean(walls[method])
+    if has_checkpoint(folder):
+        steps = config_steps(folder)
+        return mean * max(0.0, 1.0 - last_eval_step(folder) / float(steps)) if steps else None
+    return mean
+
+
+def plan(out, pairs, jobs):
+    """Rows (n, method, seed, state, estimate) and the closing summary line."""
+    folders = [(m, s, os.path.join(out, "%s-s%s" % (m, s))) for m, s in pairs]
+    walls = method_walls(out)
     rows, left_s, counts, unknown = [], 0.0, {"done": 0, "resume": 0, "new": 0}, set()
     for n, (method, seed, folder) in enumerate(folders, 1):
         mean = statistics.mean(walls[method]) if method in walls else None
@@ -79,8 +102,8 @@ def plan(out, pairs, jobs):
             step, steps = last_eval_step(folder), config_steps(folder)
             state = "resume" + (" (last evaluation at step %d of %s)" % (step, steps or "?") if step else "")
             state += running_note(folder)
-            if mean is not None and steps:
-                need = mean * max(0.0, 1.0 - step / float(steps))
+            need = run_time_needed(out, method, seed, walls)
+            if need is not None:
                 left_s += need
                 estimate = "~%s left (%s)" % (hours(need), basis)
             else:
@@ -114,6 +137,9 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", required=True, help="the campaign folder")
     parser.add_argument("--jobs", type=int, default=1, help="runs at once (multiseed --jobs)")
+    parser.add_argument("--need", action="store_true",
+                        help="print only the run time (whole seconds) each run still needs, or 'unknown' (no "
+                             "finished run of its method here), one per line: scripts/multiseed --fit")
     parser.add_argument("pairs", nargs="+", metavar="METHOD:SEED", help="the runs, in their order")
     args = parser.parse_args()
     if args.jobs < 1:
@@ -124,6 +150,12 @@ def main():
         if not sep or not method or not seed:
             parser.error("expected METHOD:SEED, got %r" % p)
         pairs.append((method, seed))
+    if args.need:
+        walls = method_walls(args.out)
+        for method, seed in pairs:
+            need = run_time_needed(args.out, method, seed, walls)
+            print("unknown" if need is None else "%d" % round(need))
+        return
     rows, summary = plan(args.out, pairs, args.jobs)
     for n, method, seed, state, estimate in rows:
         print("%3d  %-16s seed %-4s %s   %s" % (n, method, seed, state, estimate))

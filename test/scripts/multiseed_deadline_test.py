@@ -3,7 +3,8 @@
 SIGTERM, saves a checkpoint after its step and exits, the runs not yet started are held back, the exit status
 is 3 ("stopped, resumable"), and the run's log stays run.log.tmp, so re-running the same command without --hours
 resumes it to its end (status 0, run.log with both parts); --status reports a stopped run without starting
-anything. Bad --hours values are refused."""
+anything. Bad --hours values are refused. --fit starts only the runs whose estimated time fits before the
+deadline."""
 import os
 import shutil
 import subprocess
@@ -67,6 +68,26 @@ class MultiseedDeadline(unittest.TestCase):
         code, out = multiseed("--out", self.dir, "--seeds", "1", *RUN)
         self.assertEqual(code, 0)
         self.assertIn("done already", out)
+
+    def test_fit_starts_only_the_runs_that_fit_before_the_deadline(self):
+        # A finished sac run of 2 h here times sac; pebble has no finished run here, so its time is unknown.
+        done = os.path.join(self.dir, "sac-s1")
+        os.makedirs(done)
+        with open(os.path.join(done, "eval.csv"), "w") as f:
+            f.write("step,return_mean,wall_s\n1000,1.0,7200\n")
+        with open(os.path.join(done, "run.log"), "w") as f:
+            f.write("RESULTS_DIR=%s\n" % done)
+        code, out = multiseed("--out", self.dir, "--methods", "sac,pebble", "--seeds", "2", "--hours", "0.5",
+                              "--fit", "--preset", "smoke", "--set", "steps=1200")
+        self.assertEqual(code, 3, out[-2000:])
+        self.assertRegex(out, r"sac seed 2 not started \(--fit: needs ~120 min, (29|30) min left before the deadline\)")
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "sac-s2")), "a run held back by --fit leaves no folder")
+        self.assertIn("pebble seed 2 finished", out)
+        self.assertTrue(os.path.exists(os.path.join(self.dir, "pebble-s2", "run.log")))
+        # Without a deadline --fit has nothing to fit in.
+        code, out = multiseed("--out", self.dir, "--seeds", "2", "--fit", *RUN)
+        self.assertEqual(code, 2, out)
+        self.assertIn("--fit needs --hours", out)
 
     def test_status_of_an_empty_folder(self):
         code, out = multiseed("--out", self.dir, "--status")
