@@ -254,6 +254,10 @@ def round_accuracy_report(args, records):
         print("\nthe rounds' queries per run (mean over its rounds), beside its return at %dk:" %
               (args.steps[-1] // 1000))
         print("\n".join(reward_accuracy.query_runs_table(groups, finals)))
+        gap_png = os.path.join(args.out, "query_gap.png")
+        if reward_accuracy.gap_plot(groups, finals, gap_png, "%s: the queries' true reward gap and the final "
+                                    "return, per run" % args.task):
+            print("plot: %s (each run's return at %dk against its queries' gap)" % (gap_png, args.steps[-1] // 1000))
     out = os.path.join(args.out, "reward_accuracy.png")
     reward_accuracy.plot(groups, out, "%s: reward-model accuracy over the feedback rounds" % args.task)
     print("plot: %s" % out)

@@ -188,6 +188,48 @@ def plot(groups, out, title):
     plt.close(fig)
 
 
+def gap_points(groups, finals):
+    """{method: [(run, mean true reward gap of its queries over its rounds, final return)]} for the runs with both."""
+    points = {}
+    for method in sorted(groups):
+        for name, rows in groups[method]:
+            gaps = [row["query_reward_gap"] for row in rows
+                    if "query_reward_gap" in row and not np.isnan(row["query_reward_gap"])]
+            if gaps and name in finals:
+                points.setdefault(method, []).append((name, float(np.mean(gaps)), finals[name]))
+    return points
+
+
+def gap_plot(groups, finals, out, title):
+    """Each run's final return against its queries' mean true reward gap per step, one marker per method and the
+    seed beside it: where the walk-or-plateau split of a campaign lines up with what its labels could tell.
+    Returns the number of runs drawn (0: nothing written)."""
+    points = gap_points(groups, finals)
+    if not points:
+        return 0
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
+    markers = "osD^vP*Xh<>"
+    for i, method in enumerate(sorted(points)):
+        runs = points[method]
+        ax.scatter([g for _, g, _ in runs], [r for _, _, r in runs], marker=markers[i % len(markers)], s=40,
+                   label="%s (%d run%s)" % (method, len(runs), "s" * (len(runs) > 1)))
+        for name, gap, ret in runs:
+            ax.annotate(name.rsplit("-", 1)[-1], (gap, ret), textcoords="offset points", xytext=(4, 3), fontsize=7)
+    ax.set_xlabel("true reward gap per step of the run's queries (mean over its rounds)")
+    ax.set_ylabel("return at the end of the run")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out)
+    plt.close(fig)
+    return sum(len(v) for v in points.values())
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("runs", nargs="+", metavar="RUN", help="run folders or <method>-s<seed>-feedback.csv files")

@@ -88,6 +88,10 @@ class BenchE2eReport(unittest.TestCase):
                       "| run | true reward gap per step | model accuracy on the queries, before the update | return "
                       "at the end |\n|---|---|---|---|\n| ppe-s1 | 0.200 | 0.700 | 955 |\n"
                       "| ppe-s2 | 0.050 | 0.800 | 674 |\n", out)
+        # The same two runs as points: query_gap.png, return against the queries' gap.
+        self.assertIn("plot: %s (each run's return at 500k against its queries' gap)" %
+                      os.path.join(self.dir, "query_gap.png"), out)
+        self.assertGreater(os.path.getsize(os.path.join(self.dir, "query_gap.png")), 1000)
 
     def test_multiseed_table_agrees_with_the_report(self):
         # plot_runs.py writes multiseed's table.md: the same mean ± sample std as the report (925 ± 7.1 at 500k).
