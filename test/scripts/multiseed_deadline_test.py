@@ -89,6 +89,23 @@ class MultiseedDeadline(unittest.TestCase):
         self.assertEqual(code, 2, out)
         self.assertIn("--fit needs --hours", out)
 
+    def test_a_log_appended_to_keeps_what_was_in_it(self):
+        # `multiseed ... >> log` (a queue's log): the run's output must be appended too, not written over the file
+        # from its start (a reopened /dev/stdout truncated it).
+        log = os.path.join(self.dir, "queue.log")
+        with open(log, "w") as f:
+            f.write("an earlier line of the queue\n")
+        p = subprocess.run(["bash", "-c", '"$0" "$@" >> "%s" 2>&1' % log, MULTISEED, "--out", self.dir,
+                            "--seeds", "1", "--methods", "sac", "--preset", "smoke", "--set", "steps=1200"],
+                           timeout=600)
+        self.assertEqual(p.returncode, 0)
+        with open(log) as f:
+            text = f.read()
+        self.assertTrue(text.startswith("an earlier line of the queue\n"), text[:500])
+        self.assertIn("scripts/multiseed: sac seed 1 -> ", text)
+        self.assertIn("surf_run: done in", text)
+        self.assertIn("scripts/multiseed: sac seed 1 finished", text)
+
     def test_status_of_an_empty_folder(self):
         code, out = multiseed("--out", self.dir, "--status")
         self.assertEqual(code, 2)
