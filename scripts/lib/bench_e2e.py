@@ -186,14 +186,16 @@ def reward_model_report(args, records):
                             "unit": "fraction"})
     for method, values in own_by_method.items():
         records.append({"name": "reward_acc_own/%s" % method, "value": float(np.mean(values)), "unit": "fraction"})
-    if args.versus_run:
-        versus = os.path.join(args.out, args.versus_run)
+    for versus_run in args.versus_run or []:
+        versus = os.path.join(args.out, versus_run)
         versus_rows = read_eval(versus)
         if not versus_rows:
-            print("bench e2e: --versus-run %s: no eval.csv in %s" % (args.versus_run, versus), file=sys.stderr)
-            return
+            print("bench e2e: --versus-run %s: no eval.csv in %s" % (versus_run, versus), file=sys.stderr)
+            continue
         runs = [(m, s, f, float(read_eval(f)[-1]["mean_return"])) for m, s, f in finished]
-        reward_versus.report(runs, versus, float(versus_rows[-1]["mean_return"]), records)
+        # The first versus run's records keep their names; a further one's name it.
+        tag = "" if versus_run == args.versus_run[0] else versus_run
+        reward_versus.report(runs, versus, float(versus_rows[-1]["mean_return"]), records, tag=tag)
 
 
 PROGRESS = re.compile(r"step (\d+)/(\d+) \(([\d.]+)%\).*\| ETA ([^|]+?)\s*(?:\||$)")
@@ -380,9 +382,9 @@ def main():
                         help="leave the runs in progress out of the return, reward-accuracy and query tables (they "
                         "keep their progress lines): a report to commit mid-campaign, whose columns then have the "
                         "same runs all along")
-    parser.add_argument("--versus-run", metavar="RUN",
+    parser.add_argument("--versus-run", metavar="RUN", action="append",
                         help="a run folder of --out (e.g. ppe-s1): also score each finished run's final reward model "
-                        "on pairs of its own last episodes against RUN's (scripts/lib/reward_versus.py)")
+                        "on pairs of its own last episodes against RUN's (scripts/lib/reward_versus.py); repeatable, a table per RUN")
     parser.add_argument("--score-episodes", help="episode store on which every final reward model is scored "
                         "(default for walker-walk: results/label_efficiency/walker_walk_episodes.ckpt.heldout if it "
                         "exists)")

@@ -68,8 +68,9 @@ def score_once(folder, versus_folder, exe=EXE):
     return result
 
 
-def report(runs, versus_folder, versus_return, records, exe=EXE):
-    """Prints the table for `runs` [(method, seed, folder, final return)] against versus_folder; appends records."""
+def report(runs, versus_folder, versus_return, records, exe=EXE, tag=""):
+    """Prints the table for `runs` [(method, seed, folder, final return)] against versus_folder; appends records
+    (reward_prefers_versus/[<tag>/]<method>/s<seed>)."""
     name = os.path.basename(os.path.normpath(versus_folder))
     print("\ndo the final reward models prefer %s's behaviour (return %.0f) to their own run's? (surf_score_reward "
           "--versus: 5000 pairs of 50 steps, one segment from the run's own last episodes, one from %s's):" %
@@ -84,7 +85,8 @@ def report(runs, versus_folder, versus_return, records, exe=EXE):
         cells = ["%.3f" % result[2], "%.3f" % result[3], "%.3f" % result[0]] if result else ["—"] * 3
         print("| %s s%s | %.0f | %s |" % (method, seed, final, " | ".join(cells)))
         if result:
-            records.append({"name": "reward_prefers_versus/%s/s%s" % (method, seed), "value": result[2],
+            records.append({"name": "reward_prefers_versus/%s%s/s%s" % (tag + "/" if tag else "", method, seed),
+                            "value": result[2],
                             "unit": "fraction"})
     print("(below 0.5 where the true reward is near 1: the model rates its own run's plateau higher, so the policy "
           "sits at its learned reward's optimum)")

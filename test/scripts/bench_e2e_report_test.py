@@ -193,10 +193,10 @@ class BenchE2eReport(unittest.TestCase):
         truth = tool.splitlines()[3].split()[-4]
         row = "| pebble s1 | 400 | %.3f | %.3f | %.3f |" % (float(prefers), float(truth), float(accuracy))
 
-        def versus_report():
+        def versus_report(*more):
             out_json = os.path.join(self.dir, "e2e.json")
             p = subprocess.run([BENCH, "e2e", "--methods", "pebble", "--seeds", "1,2", "--out", self.dir,
-                                "--report-only", "--versus-run", "pebble-s2", "--json", out_json],
+                                "--report-only", "--versus-run", "pebble-s2", "--json", out_json] + list(more),
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
             self.assertEqual(p.returncode, 0, p.stdout)
             with open(out_json) as f:
@@ -205,6 +205,13 @@ class BenchE2eReport(unittest.TestCase):
         self.assertIn("do the final reward models prefer pebble-s2's behaviour (return 500)", out)
         self.assertIn(row, out)
         self.assertNotIn("| pebble s2 |", out.split("do the final reward models")[1])  # not against itself
+        self.assertAlmostEqual(records["reward_prefers_versus/pebble/s1"], float(prefers), places=4)
+        # A second --versus-run: a table of its own (s2's model against s1's episodes), records named by it.
+        out, records = versus_report("--versus-run", "pebble-s1")
+        self.assertIn(row, out)
+        second = out.split("do the final reward models prefer pebble-s1's behaviour (return 400)")[1]
+        self.assertIn("| pebble s2 | 500 |", second)
+        self.assertIn("reward_prefers_versus/pebble-s1/pebble/s2", records)
         self.assertAlmostEqual(records["reward_prefers_versus/pebble/s1"], float(prefers), places=4)
         # Kept in the run's reward_versus.csv: the same row once the checkpoints are gone.
         self.assertTrue(os.path.exists(os.path.join(self.dir, "pebble-s1", "reward_versus.csv")))
