@@ -4,11 +4,7 @@ agent_node dies on an error: 0 and the run's summary last for a finished run; th
 line saying the run failed for a refused one, which leaves no run folder behind; 1 and the resume:= command of
 the run folder for a launch stopped with Ctrl-C (SIGINT to the whole process group, as a terminal sends it),
 where agent_node itself must exit 1 (interrupted), not 2, although the nodes it calls stop at the same moment.
---no-setup: the workspace is built."""scripts/experiment's exit status says how the run ended, though roslaunch itself exits 0 when its required
-agent_node dies on an error: 0 and the run's summary last for a finished run; the agent's exit code (2) and a
-line saying the run failed for a refused one, which leaves no run folder behind; 1 and the resume:= command of the run folder for a launch stopped
-with Ctrl-C (SIGINT to the whole process group, as a terminal sends it), where agent_node itself must exit 1
-(interrupted), not 2, although the nodes it calls stop at the same moment. --no-setup: the workspace is built."""
+--no-setup: the workspace is built."""
 import os
 import re
 import shutil
