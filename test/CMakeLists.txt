@@ -68,6 +68,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("scripts" "experiment_exit" "scripts-experiment_exit.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/experiment_exit_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-experiment_exit.xml"
     DEPENDENCIES agent_node reward_node sim_node scripted_teacher_node)
+  # train_offline --checkpoint: an in-process run's checkpoint trains the model its data log trains.
+  catkin_run_tests_target("scripts" "train_offline_checkpoint" "scripts-train_offline_checkpoint.xml"
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/train_offline_checkpoint_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-train_offline_checkpoint.xml"
+    DEPENDENCIES surf_run train_offline)
   # surf_run's polite stop on SIGINT / SIGTERM: a checkpoint at the step, a resume equal to the whole run.
   catkin_run_tests_target("scripts" "run_interrupt" "scripts-run_interrupt.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/run_interrupt_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-run_interrupt.xml"

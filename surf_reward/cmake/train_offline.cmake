@@ -3,7 +3,8 @@
 # The bag reader, the HDF5 dataset reader / writer (issue 20, docs/datasets.md) and the trainer, shared by the
 # tools and their tests. HDF5: Debian's libhdf5-dev (C API).
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(surf_reward_offline src/bag_dataset.cpp src/bag_dataset_build.cpp src/offline_trainer.cpp
+add_library(surf_reward_offline src/bag_dataset.cpp src/bag_dataset_build.cpp src/bag_dataset_checkpoint.cpp
+            src/offline_trainer.cpp
             src/h5_io.cpp src/dataset_h5.cpp src/dataset_h5_write.cpp src/dataset_h5_read.cpp src/run_data_folder.cpp)
 target_compile_options(surf_reward_offline PRIVATE -Wall -Wextra)
 target_include_directories(surf_reward_offline PUBLIC src include ${catkin_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})

@@ -59,6 +59,11 @@ class BagDataset {
   static BagDataset read(const std::vector<std::string>& bags, const BagDatasetOptions& options = {});
   // The same from runs read elsewhere (read_recorded_runs, or an exported dataset file: dataset_h5.h).
   static BagDataset from_runs(const RecordedRuns& runs);
+  // The same from an in-process run's checkpoint (bag_dataset_checkpoint.cpp): the learner's labelled pairs and
+  // its episode store (the run's last feedback.pool episodes), no bag or data log needed. Throws
+  // std::runtime_error naming the file for a folder without config.yaml or a checkpoint, a run without a
+  // preference learner here (sac, a graph run), or a damaged file.
+  static BagDataset from_checkpoint(const std::string& run_folder);
 
   // The resolved configuration of the first bag's run (task, method, seed, reward / surf settings).
   const surf::ExperimentConfig& config() const { return config_; }

@@ -16,7 +16,7 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: train_offline --bag FILE [--bag FILE ...] | --dataset FILE.h5 | --run DIR\n"
+    "usage: train_offline --bag FILE [--bag FILE ...] | --dataset FILE.h5 | --run DIR | --checkpoint DIR\n"
     "                     --method surf|pebble|supervised|qpa\n"
     "                     --out DIR\n"
     "                     [--folds K] [--seed N] [--precision auto|fp32|bf16] [--set key=value ...]\n"
@@ -25,6 +25,8 @@ constexpr const char* kUsage =
     "                    several bags of one task are combined\n"
     "  --dataset FILE    instead of bags: an HDF5 file written by export_dataset (docs/datasets.md)\n"
     "  --run DIR         instead of bags: the data log DIR/data/ of an in-process run (surf_run --record-data)\n"
+    "  --checkpoint DIR  instead of bags: an in-process run folder's checkpoint: the learner's labelled pairs and\n"
+    "                    its episode store (the last feedback.pool episodes), for runs without a bag or data log\n"
     "  --method M        surf (SSL + TDA as configured), pebble (epochs, early stop),\n"
     "                    supervised (labels only, judged window, SURF's step schedule),\n"
     "                    qpa (QPA's crops and schedule, ensemble 1; the shipped qpa preset on other runs)\n"
@@ -42,7 +44,7 @@ struct UsageError : std::runtime_error {
 
 struct Arguments {
   std::vector<std::string> bags, overrides;
-  std::string method, out, precision, dataset, run;
+  std::string method, out, precision, dataset, run, checkpoint;
   std::optional<uint64_t> seed;
   int folds = 5, agreement_pairs = 1000;
   bool quiet = false, help = false;
@@ -76,6 +78,8 @@ Arguments parse_arguments(int argc, char** argv) {
       a.dataset = value;
     else if (flag == "--run")
       a.run = value;
+    else if (flag == "--checkpoint")
+      a.checkpoint = value;
     else if (flag == "--method")
       a.method = value;
     else if (flag == "--out")
@@ -94,9 +98,10 @@ Arguments parse_arguments(int argc, char** argv) {
       throw UsageError("unknown option " + flag);
   }
   if (a.help) return a;
-  const int sources = int(!a.bags.empty()) + int(!a.dataset.empty()) + int(!a.run.empty());
-  if (sources == 0) throw UsageError("at least one --bag is required (or a --dataset, or a --run)");
-  if (sources > 1) throw UsageError("give one of --bag, --dataset and --run, not both");
+  const int sources =
+      int(!a.bags.empty()) + int(!a.dataset.empty()) + int(!a.run.empty()) + int(!a.checkpoint.empty());
+  if (sources == 0) throw UsageError("at least one --bag is required (or a --dataset, a --run or a --checkpoint)");
+  if (sources > 1) throw UsageError("give one of --bag, --dataset, --run and --checkpoint, not several");
   if (a.method.empty()) throw UsageError("--method is required");
   if (a.out.empty()) throw UsageError("--out is required");
   if (a.folds == 1) throw UsageError("--folds must be 0 (none) or >= 2");
@@ -125,6 +130,7 @@ int main(int argc, char** argv) {
     OfflineTrainer::check_output_folder(args.out);
     const BagDataset data = !args.dataset.empty() ? BagDataset::from_runs(read_dataset_h5(args.dataset))
                             : !args.run.empty()   ? BagDataset::from_runs(read_run_data_folder(args.run))
+                            : !args.checkpoint.empty() ? BagDataset::from_checkpoint(args.checkpoint)
                                                   : BagDataset::read(args.bags, BagDatasetOptions{!args.quiet, 2.0});
     std::printf("%s", data.summary().c_str());
     surf::ExperimentConfig config;
@@ -140,6 +146,7 @@ int main(int argc, char** argv) {
     const OfflineReport report = trainer.run();
     const std::vector<std::string> sources = !args.dataset.empty() ? std::vector<std::string>{args.dataset}
                                              : !args.run.empty()   ? std::vector<std::string>{args.run}
+                                             : !args.checkpoint.empty() ? std::vector<std::string>{args.checkpoint}
                                                                    : args.bags;
     trainer.write(args.out, report, sources);
     std::printf(
