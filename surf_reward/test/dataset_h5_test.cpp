@@ -227,7 +227,7 @@ TEST_F(DatasetH5, TrainOfflineFromTheFileWritesTheBagsModel) {
                     "/both --method surf",
                 text, dir_ + "/both.log"),
             2);
-  EXPECT_NE(text.find("not both"), std::string::npos) << text;
+  EXPECT_NE(text.find("not several"), std::string::npos) << text;
 }
 
 TEST_F(DatasetH5, SimulatorStatesRoundTrip) {
