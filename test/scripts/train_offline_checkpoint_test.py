@@ -3,7 +3,7 @@
 episode store), for runs made without a bag or a data log, as the e2e campaigns' are. On a smoke SURF run that
 also kept its data log (--record-data; 3 episodes, so the store holds every episode the log has), it trains the
 very model --run DIR trains: reward.ckpt byte for byte, the same held-out accuracies and agreement. A QPA run
-trains with --method qpa. A sac run, a folder that is no run and two sources at once are refused by name."""
+trains with --method qpa. A sac run, a folder that is no run, a damaged store and two sources at once are refused by name."""
 import json
 import os
 import shutil
@@ -79,6 +79,17 @@ class TrainOfflineCheckpoint(unittest.TestCase):
         code, out = sh(TRAIN, "--checkpoint", empty, "--method", "pebble", "--out", os.path.join(self.dir, "y"))
         self.assertEqual(code, 1, out)
         self.assertIn("no config.yaml in %s (not a run folder)" % empty, out)
+        # A damaged store: its copy of a pebble run, cut in half.
+        pebble = self.smoke_run("pebble", "pebble", "--set", "steps=1200")
+        damaged = os.path.join(self.dir, "damaged")
+        shutil.copytree(pebble, damaged)
+        store = os.path.join(damaged, "checkpoint", "labelled_pairs.ckpt")
+        with open(store, "r+b") as f:
+            f.truncate(os.path.getsize(store) // 2)
+        code, out = sh(TRAIN, "--checkpoint", damaged, "--method", "pebble", "--out", os.path.join(self.dir, "w"))
+        self.assertEqual(code, 1, out)
+        self.assertIn(store, out)
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "w", "checkpoint")))
         code, out = sh(TRAIN, "--checkpoint", sac, "--run", sac, "--method", "pebble", "--out",
                        os.path.join(self.dir, "z"))
         self.assertEqual(code, 2, out)
