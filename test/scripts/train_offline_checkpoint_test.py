@@ -3,7 +3,8 @@
 episode store), for runs made without a bag or a data log, as the e2e campaigns' are. On a smoke SURF run that
 also kept its data log (--record-data; 3 episodes, so the store holds every episode the log has), it trains the
 very model --run DIR trains: reward.ckpt byte for byte, the same held-out accuracies and agreement. A QPA run
-trains with --method qpa. A sac run, a folder that is no run, a damaged store and two sources at once are refused by name."""
+trains with --method qpa. A sac run, a folder that is no run, a damaged store and two sources at once are
+refused by name."""
 import json
 import os
 import shutil
