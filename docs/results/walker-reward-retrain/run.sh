@@ -6,6 +6,7 @@
 #   RUN      a finished campaign run folder with its checkpoint (e.g. docs/results/e2e-walker-beyond/qpa-s5)
 #   WALKING  a run that walks, with its checkpoint (its last episodes are the versus segments)
 #   OUT      the folder for the models, train_offline's output and scores.txt
+# FOLDS (environment, default 5): train_offline --folds; 0 skips the held-out accuracy (SURF's rounds are long).
 set -euo pipefail
 main() {
   local run="$1" walking="$2" out="$3" root
@@ -23,8 +24,7 @@ main() {
       "pebble_epochs|--method pebble --set reward.ensemble=3") ;;
     surf*) variants=(
       "recorded|--method surf"
-      "supervised|--method supervised"
-      "surf_update4x|--method surf --set reward.surf_update=4000") ;;
+      "supervised|--method supervised") ;;
     *) echo "run.sh: $run is a $method run: no variants for it" >&2; return 2 ;;
   esac
   local models=() v name args
@@ -33,7 +33,7 @@ main() {
     if [ ! -f "$out/$name/checkpoint/reward.ckpt" ]; then
       rm -rf "$out/$name"
       # shellcheck disable=SC2086
-      "$train" --checkpoint "$run" $args --out "$out/$name" --quiet > "$out/$name.log" 2>&1
+      "$train" --checkpoint "$run" $args --folds "${FOLDS:-5}" --out "$out/$name" --quiet > "$out/$name.log" 2>&1
     fi
     models+=(--model "$out/$name")
     echo "$name: $args" >> "$out/variants.txt.tmp"
