@@ -91,8 +91,8 @@ std::string resume_folder(const std::string& resume, const std::string& results_
 // driver holds open in it (the bag, the lock).
 class NewFolderGuard {
  public:
-  NewFolderGuard(const std::string& folder, bool new_run, std::function<void()> close)
-      : folder_(folder), armed_(new_run && !std::filesystem::exists(folder)), close_(std::move(close)) {}
+  NewFolderGuard(const std::string& folder, bool made_here, std::function<void()> close)
+      : folder_(folder), armed_(made_here), close_(std::move(close)) {}
   ~NewFolderGuard() {
     if (!armed_) return;
     close_();
@@ -169,16 +169,18 @@ ExperimentDriver::ExperimentDriver(ros::NodeHandle& nh, ros::NodeHandle& p) {
   transition_pub_ = nh.advertise<surf_msgs::Transition>("/surf/transitions", 2000);
   if (config.pixels_run()) frame_pub_ = nh.advertise<surf_msgs::PixelFrame>("/surf/frames", 100);
   const bool record = required_param<bool>(p, "record_bag");
-  NewFolderGuard new_folder(options.folder, !resuming_, [this] {
+  const bool new_folder_made = !resuming_ && !std::filesystem::exists(options.folder);
+  std::filesystem::create_directories(options.folder);
+  // Another agent on the same folder (the same resume launched twice) stops here, before a bag or a checkpoint
+  // read: FolderInUse names the folder.
+  folder_lock_ = std::make_unique<surf::FolderLock>(options.folder);
+  // Only once the lock is ours: a second start into the same new folder must not remove the first one's.
+  NewFolderGuard new_folder(options.folder, new_folder_made, [this] {
     record_subs_.clear();
     bag_.reset();
     recorder_.reset();
     folder_lock_.reset();
   });
-  std::filesystem::create_directories(options.folder);
-  // Another agent on the same folder (the same resume launched twice) stops here, before a bag or a checkpoint
-  // read: FolderInUse names the folder.
-  folder_lock_ = std::make_unique<surf::FolderLock>(options.folder);
   if (record) {
     // One writer, in this thread: this node's messages are written as they are published (nothing can be
     // dropped), the other nodes' topics through subscriptions with deep queues (their rates are low; the
