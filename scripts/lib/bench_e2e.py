@@ -26,7 +26,9 @@ benchmark's held-out episodes when they exist), on one episode set shared by all
 on pairs that set the run's own last episodes against RUN's (does the model prefer the better run's behaviour?
 scripts/lib/reward_versus.py). It also tabulates and plots (<out>/reward_accuracy.png) each method's reward-model
 accuracy after its feedback rounds, at a quarter, half, three quarters and all of its labels
-(scripts/lib/reward_accuracy.py).
+(scripts/lib/reward_accuracy.py). For walker-walk it tabulates and plots each finished run's state coverage
+(<out>/state_coverage.png and state_coverage_by_step.png: the torso heights and speeds its policy visited and its
+labels showed, scripts/lib/state_coverage.py), measured once from the run's checkpoint and kept in the run folder.
 """
 import argparse
 import csv
@@ -43,6 +45,7 @@ import numpy as np
 import reward_accuracy
 import reward_versus
 import run_state
+import state_coverage
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # Per task: the campaign's fixed options (walker's are the yaml defaults written out, as earlier campaigns ran them),
@@ -196,6 +199,33 @@ def reward_model_report(args, records):
         # The first versus run's records keep their names; a further one's name it.
         tag = "" if versus_run == args.versus_run[0] else versus_run
         reward_versus.report(runs, versus, float(versus_rows[-1]["mean_return"]), records, tag=tag)
+
+
+def state_coverage_report(args):
+    """Each finished run's state coverage (scripts/lib/state_coverage.py), measured from its checkpoint the first
+    time and kept in the run folder; runs finished on another machine have none unless they were measured there."""
+    if args.task not in state_coverage.TASKS:
+        return
+    runs, finals = [], {}
+    for method in args.methods.split(","):
+        for seed in args.seeds.split(","):
+            name = "%s-s%s" % (method, seed)
+            folder = os.path.join(args.out, name)
+            rows = read_eval(folder)
+            if not rows or int(rows[-1]["step"]) != args.steps[-1] or not run_state.is_done(folder):
+                continue
+            if state_coverage.measure_once(folder):
+                runs.append(("%s s%s" % (method, seed), folder))
+                finals["%s s%s" % (method, seed)] = float(rows[-1]["mean_return"])
+    if not runs:
+        return
+    print("\nstate coverage of the finished runs (surf_state_coverage on each run's replay and labelled pairs; "
+          "share of states standing, torso height >= 1.2 / walking, also rootx speed >= 1 m/s; the rounds' "
+          "window runs from the first round's step to the last's):")
+    print("\n".join(state_coverage.table(runs, finals)))
+    png = os.path.join(args.out, "state_coverage.png")
+    if state_coverage.plot(runs, finals, png, "%s: state coverage per run" % args.task):
+        print("plots: %s, %s" % (png, png[:-4] + "_by_step.png"))
 
 
 PROGRESS = re.compile(r"step (\d+)/(\d+) \(([\d.]+)%\).*\| ETA ([^|]+?)\s*(?:\||$)")
@@ -461,6 +491,7 @@ def main():
     progress_report(args)
     round_accuracy_report(args, records)
     reward_model_report(args, records)
+    state_coverage_report(args)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(records, f, indent=1)
