@@ -72,6 +72,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("scripts" "train_offline_checkpoint" "scripts-train_offline_checkpoint.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/train_offline_checkpoint_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-train_offline_checkpoint.xml"
     DEPENDENCIES surf_run train_offline)
+  # surf_state_coverage and scripts/lib/state_coverage.py: a run's visited and labelled states (issue 18 item 5).
+  catkin_run_tests_target("scripts" "state_coverage" "scripts-state_coverage.xml"
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/state_coverage_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-state_coverage.xml"
+    DEPENDENCIES surf_run surf_state_coverage)
   # surf_run's polite stop on SIGINT / SIGTERM: a checkpoint at the step, a resume equal to the whole run.
   catkin_run_tests_target("scripts" "run_interrupt" "scripts-run_interrupt.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/run_interrupt_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-run_interrupt.xml"
