@@ -28,7 +28,9 @@ scripts/lib/reward_versus.py). It also tabulates and plots (<out>/reward_accurac
 accuracy after its feedback rounds, at a quarter, half, three quarters and all of its labels
 (scripts/lib/reward_accuracy.py). For walker-walk it tabulates and plots each finished run's state coverage
 (<out>/state_coverage.png and state_coverage_by_step.png: the torso heights and speeds its policy visited and its
-labels showed, scripts/lib/state_coverage.py), measured once from the run's checkpoint and kept in the run folder.
+labels showed, scripts/lib/state_coverage.py), measured once from the run's checkpoint and kept in the run folder,
+and each finished preference run's final return beside the best episode its last round could show
+(<out>/pool_best.png, scripts/lib/query_pool_best.py).
 """
 import argparse
 import csv
@@ -44,6 +46,7 @@ import numpy as np
 
 import reward_accuracy
 import reward_versus
+import query_pool_best
 import run_state
 import state_coverage
 
@@ -199,6 +202,30 @@ def reward_model_report(args, records):
         # The first versus run's records keep their names; a further one's name it.
         tag = "" if versus_run == args.versus_run[0] else versus_run
         reward_versus.report(runs, versus, float(versus_rows[-1]["mean_return"]), records, tag=tag)
+
+
+def pool_best_report(args):
+    """Each finished preference run's final return beside the best training episode of the 10k steps before its
+    last round (scripts/lib/query_pool_best.py), with a plot (<out>/pool_best.png)."""
+    runs, finals = [], {}
+    for method in [m for m in args.methods.split(",") if m != "sac"]:
+        for seed in args.seeds.split(","):
+            folder = os.path.join(args.out, "%s-s%s" % (method, seed))
+            rows = read_eval(folder)
+            if rows and int(rows[-1]["step"]) == args.steps[-1] and run_state.is_done(folder):
+                runs.append(("%s s%s" % (method, seed), folder))
+                finals["%s s%s" % (method, seed)] = float(rows[-1]["mean_return"])
+    lines = query_pool_best.table(runs, finals)
+    if not lines:
+        return
+    print("\nthe best behaviour the last round could show (highest true return among the training episodes of "
+          "the 10k steps before it: QPA / PPE's whole query pool) beside the final return, finished runs with a "
+          "train.csv:")
+    print("\n".join(lines))
+    png = os.path.join(args.out, "pool_best.png")
+    if query_pool_best.plot(runs, finals, png, "%s: final return against the best episode before the last "
+                            "round" % args.task):
+        print("plot: %s" % png)
 
 
 def state_coverage_report(args):
@@ -491,6 +518,7 @@ def main():
     progress_report(args)
     round_accuracy_report(args, records)
     reward_model_report(args, records)
+    pool_best_report(args)
     state_coverage_report(args)
     if args.json:
         with open(args.json, "w") as f:
