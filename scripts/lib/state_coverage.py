@@ -1,6 +1,7 @@
 """Where a run's policy went in state space and where its labels were (issue 18 item 5: the policy's state
 coverage). surf_state_coverage counts the states of a run's checkpoint (replay.ckpt: every state visited, row i =
-step i; labelled_pairs.ckpt: the judged steps of every labelled pair, in the window of the round that asked it)
+step i; labelled_pairs.ckpt, of checkpoint/ or a graph run's reward_node/: the judged steps of every labelled
+pair, in the window of the round that asked it)
 in a histogram of two observation coordinates. For walker-walk these are the torso height (obs `height`, exact)
 and the rootx joint's speed (`velocity:1`, a close proxy of the torso subtree velocity the reward reads):
 "standing" is height >= 1.2 (the stand term's bound, full marks above it), "walking" is standing and moving at
@@ -71,8 +72,8 @@ def measure_once(folder, exe=EXE):
     if spec is None or not os.path.exists(checkpoint) or not os.path.exists(exe):
         return False
     if not _tool(folder, spec, hist + ".part", spec["x_range"], spec["y_range"], spec["x_bins"], spec["y_bins"],
-                 None if os.path.exists(os.path.join(folder, "checkpoint", "labelled_pairs.ckpt"))
-                 else schedule_phases(folder), exe=exe):
+                 None if any(os.path.exists(os.path.join(folder, d, "labelled_pairs.ckpt"))
+                             for d in ("checkpoint", "reward_node")) else schedule_phases(folder), exe=exe):
         return False
     # Two bins per axis split exactly at the region bounds (values beyond a range count in its end bins).
     steps = int(float(read_histogram(hist + ".part")["windows"][-1][1]))

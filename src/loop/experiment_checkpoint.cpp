@@ -105,6 +105,14 @@ std::string Experiment::checkpoint_location(const std::string& folder) {
                                " missing: the run never saved one, ", "or the folder is not a checkpoint)"));
 }
 
+std::string Experiment::learner_state_location(const std::string& run_folder) {
+  const std::string checkpoint = checkpoint_location(run_folder + "/checkpoint");
+  if (fs::exists(fs::path(checkpoint) / "labelled_pairs.ckpt")) return checkpoint;
+  const std::string graph = run_folder + "/reward_node";
+  if (fs::exists(fs::path(graph) / "labelled_pairs.ckpt")) return graph;
+  return "";
+}
+
 void Experiment::save_checkpoint(const std::string& folder, const std::string& note) const {
   require(!folder.empty(), "save_checkpoint: empty folder");
   // Always written aside and swapped in, so a crash mid-save leaves the last complete checkpoint (a learner in

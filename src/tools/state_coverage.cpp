@@ -31,11 +31,12 @@ using surf::str;
 
 const char* kUsage = R"(usage: surf_state_coverage --run FOLDER --x COORD --y COORD --out FILE.csv [options]
 
-Counts the states of an in-process run's checkpoint in a 2-D histogram of two observation coordinates:
-every state in checkpoint/replay.ckpt (the agent's whole history, row i = environment step i), split into
-step windows, and every judged step of the labelled segment pairs in checkpoint/labelled_pairs.ckpt, each
-pair in the window of the round that asked it (rounds from the run's feedback.csv). Values outside a range
-are counted in its first or last bin.
+Counts the states of a run's checkpoint in a 2-D histogram of two observation coordinates: every state in
+checkpoint/replay.ckpt (the agent's whole history, row i = environment step i), split into step windows, and
+every judged step of the labelled segment pairs in labelled_pairs.ckpt (checkpoint/, or reward_node/ for a
+graph run), each pair in the window of the round that asked it (rounds from the run's feedback.csv). Values
+outside a range are counted in its first or last bin. Checkpoints are not committed: measure a run on the
+machine that made it.
 
   --run FOLDER        a run folder (config.yaml, feedback.csv, checkpoint/); sac runs have no labels, so
                       only the replay rows are written
@@ -276,9 +277,7 @@ int run(const Options& o) {
   const surf::ExperimentConfig config = surf::load_resolved_config(config_file);
   const std::string checkpoint = surf::Experiment::checkpoint_location(o.run + "/checkpoint");
   const std::string replay_file = checkpoint + "/replay.ckpt";
-  require(fs::exists(replay_file), str("no replay.ckpt in ", checkpoint, " (a graph run keeps it in agent_node/; ",
-                                       "checkpoints are not committed, so finished runs from another machine ",
-                                       "have none)"));
+  require(fs::exists(replay_file), str("no replay.ckpt in ", checkpoint));
   const surf::TaskSpec spec = surf::make_task(config.task)->spec();
   Axis x{coordinate(spec, o.x), 0, 0, o.x_bins}, y{coordinate(spec, o.y), 0, 0, o.y_bins};
   std::tie(x.lo, x.hi) = range("--x-range", o.x_range);
@@ -290,7 +289,8 @@ int run(const Options& o) {
           str(replay_file, " has wrapped (next write ", replay.next_index(), "): its rows are not steps 0, 1, ..."));
   const int64_t steps = replay.size();
 
-  const bool labelled = fs::exists(checkpoint + "/labelled_pairs.ckpt");
+  const std::string learner = surf::Experiment::learner_state_location(o.run);  // checkpoint/ or reward_node/
+  const bool labelled = !learner.empty();
   std::vector<std::pair<int64_t, int64_t>> asked;
   if (labelled) asked = rounds(o.run + "/feedback.csv");
   std::vector<int64_t> windows = o.windows;
@@ -320,11 +320,11 @@ int run(const Options& o) {
     const surf::SegmentGeometry geometry = surf::segment_geometry(config);
     const int feature_dim = spec.obs_dim + spec.action_dim;
     surf::reward::PairStore pairs(geometry.stored_steps(), feature_dim, 500000, true);
-    pairs.load(checkpoint + "/labelled_pairs.ckpt");
+    pairs.load(learner + "/labelled_pairs.ckpt");
     int64_t in_rounds = 0;
     for (const auto& r : asked) in_rounds += r.second;
     require(pairs.total_added() == pairs.size() && pairs.size() == in_rounds,
-            str(checkpoint, "/labelled_pairs.ckpt holds ", pairs.size(), " pairs (", pairs.total_added(),
+            str(learner, "/labelled_pairs.ckpt holds ", pairs.size(), " pairs (", pairs.total_added(),
                 " added), feedback.csv's rounds labelled ", in_rounds, ": the pairs cannot be matched to rounds"));
     int64_t pair = 0;
     for (const auto& [step, count] : asked) {

@@ -1,5 +1,6 @@
-// BagDataset from an in-process run's checkpoint (train_offline --checkpoint): the learner's labelled pairs and
-// its episode store, for runs made without a bag or a data log (scripts/run and the e2e campaigns).
+// BagDataset from a run's learner state (train_offline --checkpoint): the learner's labelled pairs and its episode
+// store, for runs made without a bag or a data log (scripts/run and the e2e campaigns): an in-process run's
+// checkpoint/, or a graph run's reward_node/ (Experiment::learner_state_location).
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -51,11 +52,11 @@ BagDataset BagDataset::from_checkpoint(const std::string& run_folder) {
   const std::string config_file = run_folder + "/config.yaml";
   require(fs::exists(config_file), str("no config.yaml in ", run_folder, " (not a run folder)"));
   const surf::ExperimentConfig config = surf::load_resolved_config(config_file);
-  const std::string checkpoint = surf::Experiment::checkpoint_location(run_folder + "/checkpoint");
+  const std::string checkpoint = surf::Experiment::learner_state_location(run_folder);
+  require(!checkpoint.empty(),
+          str("no labelled_pairs.ckpt in ", run_folder, "/checkpoint or ", run_folder, "/reward_node: a ",
+              config.method, " run without a preference learner (sac), or one whose first round never completed"));
   const std::string labelled_file = checkpoint + "/labelled_pairs.ckpt";
-  require(fs::exists(labelled_file),
-          str("no labelled_pairs.ckpt in ", checkpoint, ": a ", config.method, " run without a preference learner "
-              "here (sac), or a graph run, whose learner keeps its state in reward_node/ (use --bag run.bag)"));
   const auto spec = surf::make_task(config.task)->spec();
   const int obs_dim = spec.obs_dim, action_dim = spec.action_dim;
   const surf::SegmentGeometry geometry = surf::segment_geometry(config);
@@ -85,7 +86,8 @@ BagDataset BagDataset::from_checkpoint(const std::string& run_folder) {
   for (int e = 0; e < data.episodes_.num_episodes(); ++e) data.counts_.transitions += data.episodes_.episode_length(e);
   data.source_kind_ = "checkpoint";
   std::ostringstream line;
-  line << "  " << checkpoint << ": " << labelled.size() << " labelled pairs (the learner's store at the checkpoint), "
+  line << "  " << checkpoint << ": " << labelled.size() << " labelled pairs (the learner's store at the "
+       << (checkpoint == run_folder + "/reward_node" ? "reward node's last round" : "checkpoint") << "), "
        << data.episodes_.num_episodes() << " episodes (its episode store: the run's last " << config.feedback.pool
        << " at most)";
   data.bag_lines_.push_back(line.str());

@@ -110,6 +110,22 @@ class StateCoverage(unittest.TestCase):
                                             os.path.join(self.dir, "coverage.png"), "smoke"))
         self.assertTrue(os.path.exists(os.path.join(self.dir, "coverage_by_step.png")))
 
+    def test_a_graph_runs_labels_are_read_from_reward_node(self):
+        # A graph run keeps its learner's files in <run>/reward_node/ (rostest graph_ppe: equal to the in-process
+        # run's); the same store moved there gives the same counts.
+        code, text, out = self.tool("--x", "height", "--y", "velocity:1")
+        self.assertEqual(code, 0, text)
+        direct = open(out).read()
+        graph = os.path.join(self.dir, "graph_layout")
+        shutil.copytree(self.surf, graph)
+        os.makedirs(os.path.join(graph, "reward_node"))
+        os.rename(os.path.join(graph, "checkpoint", "labelled_pairs.ckpt"),
+                  os.path.join(graph, "reward_node", "labelled_pairs.ckpt"))
+        code, text, out = self.tool("--x", "height", "--y", "velocity:1", run=graph)
+        self.assertEqual(code, 0, text)
+        self.assertIn("20 labelled pairs in 2 rounds", text)
+        self.assertEqual(open(out).read(), direct)
+
     def test_refusals(self):
         cases = [
             (("--x", "orientations", "--y", "height"), 1, "block orientations of walker-walk has 14 values: give "

@@ -3,8 +3,8 @@
 episode store), for runs made without a bag or a data log, as the e2e campaigns' are. On a smoke SURF run that
 also kept its data log (--record-data; 3 episodes, so the store holds every episode the log has), it trains the
 very model --run DIR trains: reward.ckpt byte for byte, the same held-out accuracies and agreement. A QPA run
-trains with --method qpa. A sac run, a folder that is no run, a damaged store and two sources at once are
-refused by name."""
+trains with --method qpa. A graph run's learner state is read from its reward_node/ folder. A sac run, a
+folder that is no run, a damaged store and two sources at once are refused by name."""
 import json
 import os
 import shutil
@@ -60,6 +60,26 @@ class TrainOfflineCheckpoint(unittest.TestCase):
             self.assertEqual(a.read(), b.read(), "the two sources trained different models")
         self.assertEqual(figures(from_log), figures(from_checkpoint))
 
+    def test_a_graph_runs_learner_state_in_reward_node(self):
+        # A graph run's agent checkpoint has no learner files: reward_node keeps them in <run>/reward_node/ after
+        # every round (rostest graph_ppe checks they equal the in-process run's). The same files moved there
+        # train the same model, and the source line says where they came from.
+        run = self.smoke_run("surf_graph_layout", "surf")
+        direct = os.path.join(self.dir, "direct")
+        code, out = sh(TRAIN, "--checkpoint", run, "--method", "surf", "--out", direct, "--quiet")
+        self.assertEqual(code, 0, out[-3000:])
+        os.makedirs(os.path.join(run, "reward_node"))
+        for name in ("labelled_pairs.ckpt", "unlabelled_pairs.ckpt", "episodes.ckpt"):
+            os.rename(os.path.join(run, "checkpoint", name), os.path.join(run, "reward_node", name))
+        moved = os.path.join(self.dir, "moved")
+        code, out = sh(TRAIN, "--checkpoint", run, "--method", "surf", "--out", moved, "--quiet")
+        self.assertEqual(code, 0, out[-3000:])
+        self.assertIn("%s/reward_node: 20 labelled pairs (the learner's store at the reward node's last round)" % run,
+                      out)
+        with open(os.path.join(direct, "checkpoint", "reward.ckpt"), "rb") as a, \
+                open(os.path.join(moved, "checkpoint", "reward.ckpt"), "rb") as b:
+            self.assertEqual(a.read(), b.read())
+
     def test_a_qpa_run(self):
         run = self.smoke_run("qpa", "qpa")
         out_folder = os.path.join(self.dir, "qpa_offline")
@@ -74,7 +94,7 @@ class TrainOfflineCheckpoint(unittest.TestCase):
         sac = self.smoke_run("sac", "sac", "--set", "steps=1200")
         code, out = sh(TRAIN, "--checkpoint", sac, "--method", "pebble", "--out", os.path.join(self.dir, "x"))
         self.assertEqual(code, 1, out)
-        self.assertIn("no labelled_pairs.ckpt in %s/checkpoint: a sac run" % sac, out)
+        self.assertIn("no labelled_pairs.ckpt in %s/checkpoint or %s/reward_node: a sac run" % (sac, sac), out)
         empty = os.path.join(self.dir, "empty")
         os.makedirs(empty)
         code, out = sh(TRAIN, "--checkpoint", empty, "--method", "pebble", "--out", os.path.join(self.dir, "y"))

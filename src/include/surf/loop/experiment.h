@@ -168,6 +168,11 @@ class Experiment {
   // The folder a checkpoint saved to `folder` is in now: `folder`, or `folder`.old when a save was killed
   // between its renames; throws if neither holds a complete checkpoint.
   static std::string checkpoint_location(const std::string& folder);
+  // Where a finished or stopped run keeps its preference learner's state (labelled_pairs.ckpt, episodes.ckpt,
+  // ...): the checkpoint of an in-process run, or <run>/reward_node/ of a graph run (reward_node saves there
+  // after every round, agent_node's checkpoint has none). "" when neither has a labelled_pairs.ckpt (a sac run,
+  // or no round completed yet); throws like checkpoint_location when the run folder has no checkpoint at all.
+  static std::string learner_state_location(const std::string& run_folder);
   // Files of the caller's in every checkpoint: `write` is called with the folder being saved, before the
   // manifest lists its files, so they are swapped in with the rest and their sizes checked on load (agent_node
   // saves a pixel run's PixelQueryStates this way).
