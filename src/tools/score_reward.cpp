@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bench/bench_report.h"
+#include "cli.h"
 #include "surf/common/check.h"
 #include "surf/loop/reward_model_folder.h"
 #include "surf/reward/episode_store.h"
@@ -49,18 +50,6 @@ struct Options {
   std::string precision = "auto";
 };
 
-int positive(const std::string& flag, const std::string& text) {
-  size_t used = 0;
-  long value = 0;
-  try {
-    value = std::stol(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  surf::require(used == text.size() && value > 0, surf::str(flag, ": '", text, "' is not a positive integer"));
-  return static_cast<int>(value);
-}
-
 Options parse(int argc, char** argv, bool& help) {
   Options o;
   for (int i = 1; i < argc; ++i) {
@@ -78,11 +67,11 @@ Options parse(int argc, char** argv, bool& help) {
     } else if (arg == "--versus") {
       o.versus = value();
     } else if (arg == "--pairs") {
-      o.pairs = positive(arg, value());
+      o.pairs = surf::cli::positive_int(arg, value());
     } else if (arg == "--segment") {
-      o.segment = positive(arg, value());
+      o.segment = surf::cli::positive_int(arg, value());
     } else if (arg == "--seed") {
-      o.seed = static_cast<uint64_t>(positive(arg, value()));
+      o.seed = static_cast<uint64_t>(surf::cli::positive_int(arg, value()));
     } else if (arg == "--precision") {
       o.precision = value();
       surf::nn::parse_precision(o.precision);  // validates
@@ -101,73 +90,60 @@ Options parse(int argc, char** argv, bool& help) {
   return o;
 }
 
+int run(const Options& o) {
+  const auto precision = surf::nn::parse_precision(o.precision);
+  std::vector<surf::LoadedRewardModel> models;
+  for (const auto& folder : o.models) {
+    models.push_back(surf::load_reward_model_folder(folder, precision));
+    surf::require(models.back().task == models.front().task,
+                  surf::str(folder, ": task ", models.back().task, ", the first model's is ",
+                            models.front().task, " (all models must be of one task)"));
+  }
+  const auto spec = surf::make_task(models.front().task)->spec();
+  surf::reward::EpisodeStore episodes(spec.obs_dim, spec.action_dim);
+  episodes.load(o.episodes);
+  surf::Rng rng(o.seed);
+  const bool versus = !o.versus.empty();
+  surf::reward::EpisodeStore other(spec.obs_dim, spec.action_dim);
+  if (versus) other.load(o.versus);
+  const auto held_out = versus ? surf::reward::make_cross_pairs(episodes, other, o.pairs, o.segment, rng)
+                               : surf::reward::make_held_out_pairs(episodes, o.pairs, o.segment, rng);
+  std::printf("%s: %d episodes of %s", o.episodes.c_str(), episodes.num_episodes(), models.front().task.c_str());
+  if (versus) std::printf(" versus %s: %d episodes", o.versus.c_str(), other.num_episodes());
+  std::printf("; %d pairs of %d steps (seed %llu)\n", held_out.pairs.size(), o.segment,
+              static_cast<unsigned long long>(o.seed));
+  std::vector<surf::bench::Record> records;
+  double true_second = 0;
+  if (versus) {
+    std::printf("%-3s %-8s %9s %15s %15s  %s\n", "i", "method", "accuracy", "return pearson", "prefers versus",
+                "model");
+  } else {
+    std::printf("%-3s %-8s %9s %15s  %s\n", "i", "method", "accuracy", "return pearson", "model");
+  }
+  for (size_t i = 0; i < models.size(); ++i) {
+    const auto score = surf::reward::score_preferences(*models[i].ensemble, held_out);
+    if (versus) {
+      std::printf("%-3zu %-8s %9.4f %15.4f %15.4f  %s\n", i, models[i].method.c_str(), score.accuracy,
+                  score.return_pearson, score.predicted_second, o.models[i].c_str());
+      records.push_back({"prefers_versus/" + std::to_string(i), score.predicted_second, "fraction"});
+    } else {
+      std::printf("%-3zu %-8s %9.4f %15.4f  %s\n", i, models[i].method.c_str(), score.accuracy,
+                  score.return_pearson, o.models[i].c_str());
+    }
+    records.push_back({"accuracy/" + std::to_string(i), score.accuracy, "fraction"});
+    records.push_back({"return_pearson/" + std::to_string(i), score.return_pearson, "correlation"});
+    true_second = score.true_second;
+  }
+  if (versus) {
+    std::printf("the true reward prefers the versus segment in %.4f of the pairs\n", true_second);
+    records.push_back({"prefers_versus/true", true_second, "fraction"});
+  }
+  if (!o.json.empty()) surf::bench::write_json(o.json, records);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  Options o;
-  try {
-    bool help = false;
-    o = parse(argc, argv, help);
-    if (help) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "surf_score_reward: %s\n%s", e.what(), kUsage);
-    return 2;
-  }
-  try {
-    const auto precision = surf::nn::parse_precision(o.precision);
-    std::vector<surf::LoadedRewardModel> models;
-    for (const auto& folder : o.models) {
-      models.push_back(surf::load_reward_model_folder(folder, precision));
-      surf::require(models.back().task == models.front().task,
-                    surf::str(folder, ": task ", models.back().task, ", the first model's is ",
-                              models.front().task, " (all models must be of one task)"));
-    }
-    const auto spec = surf::make_task(models.front().task)->spec();
-    surf::reward::EpisodeStore episodes(spec.obs_dim, spec.action_dim);
-    episodes.load(o.episodes);
-    surf::Rng rng(o.seed);
-    const bool versus = !o.versus.empty();
-    surf::reward::EpisodeStore other(spec.obs_dim, spec.action_dim);
-    if (versus) other.load(o.versus);
-    const auto held_out = versus ? surf::reward::make_cross_pairs(episodes, other, o.pairs, o.segment, rng)
-                                 : surf::reward::make_held_out_pairs(episodes, o.pairs, o.segment, rng);
-    std::printf("%s: %d episodes of %s", o.episodes.c_str(), episodes.num_episodes(), models.front().task.c_str());
-    if (versus) std::printf(" versus %s: %d episodes", o.versus.c_str(), other.num_episodes());
-    std::printf("; %d pairs of %d steps (seed %llu)\n", held_out.pairs.size(), o.segment,
-                static_cast<unsigned long long>(o.seed));
-    std::vector<surf::bench::Record> records;
-    double true_second = 0;
-    if (versus) {
-      std::printf("%-3s %-8s %9s %15s %15s  %s\n", "i", "method", "accuracy", "return pearson", "prefers versus",
-                  "model");
-    } else {
-      std::printf("%-3s %-8s %9s %15s  %s\n", "i", "method", "accuracy", "return pearson", "model");
-    }
-    for (size_t i = 0; i < models.size(); ++i) {
-      const auto score = surf::reward::score_preferences(*models[i].ensemble, held_out);
-      if (versus) {
-        std::printf("%-3zu %-8s %9.4f %15.4f %15.4f  %s\n", i, models[i].method.c_str(), score.accuracy,
-                    score.return_pearson, score.predicted_second, o.models[i].c_str());
-        records.push_back({"prefers_versus/" + std::to_string(i), score.predicted_second, "fraction"});
-      } else {
-        std::printf("%-3zu %-8s %9.4f %15.4f  %s\n", i, models[i].method.c_str(), score.accuracy,
-                    score.return_pearson, o.models[i].c_str());
-      }
-      records.push_back({"accuracy/" + std::to_string(i), score.accuracy, "fraction"});
-      records.push_back({"return_pearson/" + std::to_string(i), score.return_pearson, "correlation"});
-      true_second = score.true_second;
-    }
-    if (versus) {
-      std::printf("the true reward prefers the versus segment in %.4f of the pairs\n", true_second);
-      records.push_back({"prefers_versus/true", true_second, "fraction"});
-    }
-    if (!o.json.empty()) surf::bench::write_json(o.json, records);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "surf_score_reward: error: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  return surf::cli::main_with_usage("surf_score_reward", kUsage, argc, argv, parse, run);
 }

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.h"
 #include "surf/common/check.h"
 #include "surf/loop/algorithm_configs.h"
 #include "surf/loop/experiment.h"
@@ -77,18 +78,6 @@ struct Options {
   std::vector<int64_t> windows;
 };
 
-int positive(const std::string& flag, const std::string& text) {
-  size_t used = 0;
-  long value = 0;
-  try {
-    value = std::stol(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  require(used == text.size() && value > 0, str(flag, ": '", text, "' is not a positive integer"));
-  return static_cast<int>(value);
-}
-
 std::pair<double, double> range(const std::string& flag, const std::string& text) {
   const size_t colon = text.find(':');
   double lo = 0, hi = 0;
@@ -149,9 +138,9 @@ Options parse(int argc, char** argv, bool& help) {
     } else if (arg == "--y-range") {
       o.y_range = value();
     } else if (arg == "--x-bins") {
-      o.x_bins = positive(arg, value());
+      o.x_bins = surf::cli::positive_int(arg, value());
     } else if (arg == "--y-bins") {
-      o.y_bins = positive(arg, value());
+      o.y_bins = surf::cli::positive_int(arg, value());
     } else if (arg == "--windows") {
       o.windows = step_list(value());
     } else {
@@ -351,22 +340,5 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Options o;
-  try {
-    bool help = false;
-    o = parse(argc, argv, help);
-    if (help) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "surf_state_coverage: %s\n%s", e.what(), kUsage);
-    return 2;
-  }
-  try {
-    return run(o);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "surf_state_coverage: error: %s\n", e.what());
-    return 1;
-  }
+  return surf::cli::main_with_usage("surf_state_coverage", kUsage, argc, argv, parse, run);
 }
