@@ -8,7 +8,7 @@
   <arg name="pool" default="0" doc="feedback.pool set by `set`: the test checks every query comes from the latest `pool` complete episodes (0: no check)" />
   <arg name="screenshot" default="false" doc="the test saves the GUI with its clips at the first query and checks the clips show a scene" />
   <arg name="render_size" default="96" doc="the GUI's clip renders (px)" />
-  <arg name="folder" value="$(env ROS_HOME)/graph_test" />
+  <arg name="folder" value="$(optenv ROS_HOME /tmp)/graph_test" />
   <arg name="run" value="$(anon human)" />
   <include file="$(dirname)/../../launch/experiment.launch">
     <arg name="preset" value="smoke" />

@@ -297,7 +297,7 @@ class FuzzGraph(unittest.TestCase):
             self.assertTrue(any(m.version >= 1 for m in state["models"]), "no trained model after the round")
 
         # reward_model_server: a folder made from this run's trained model, then malformed loads and predictions.
-        model_dir = os.path.join(os.environ["ROS_HOME"], "graph_fuzz_model_%d" % os.getpid())
+        model_dir = os.path.join(os.environ.get("ROS_HOME", "/tmp"), "graph_fuzz_model_%d" % os.getpid())
         os.makedirs(os.path.join(model_dir, "checkpoint"), exist_ok=True)
         deadline = rospy.Time.now() + rospy.Duration(30)
         while not os.path.exists(os.path.join(run_folder, "reward_node", "reward.ckpt")) and \
