@@ -20,6 +20,7 @@
 #include "surf/loop/algorithm_configs.h"
 #include "surf/loop/experiment.h"
 #include "surf/loop/experiment_config.h"
+#include "surf/loop/feedback_rounds.h"
 #include "surf/reward/pair_store.h"
 #include "surf/rl/replay_buffer.h"
 #include "surf/tasks/task.h"
@@ -180,33 +181,6 @@ Coordinate coordinate(const surf::TaskSpec& spec, const std::string& text) {
   return {text, block.offset + index};
 }
 
-// (step of the round, pairs labelled in it) from feedback.csv, in file order.
-std::vector<std::pair<int64_t, int64_t>> rounds(const std::string& file) {
-  std::ifstream in(file);
-  require(in.good(), str("no ", file, " (the run's feedback rounds)"));
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream h(line);
-  for (std::string c; std::getline(h, c, ',');) header.push_back(c);
-  const auto find = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    require(it != header.end(), str(file, ": no column '", name, "'"));
-    return static_cast<size_t>(it - header.begin());
-  };
-  const size_t step_col = find("step"), labelled_col = find("labelled");
-  std::vector<std::pair<int64_t, int64_t>> out;
-  for (int row = 2; std::getline(in, line); ++row) {
-    std::vector<std::string> cells;
-    std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) cells.push_back(c);
-    require(cells.size() == header.size(), str(file, " line ", row, ": ", cells.size(), " cells, header has ",
-                                               header.size()));
-    out.emplace_back(std::stoll(cells[step_col]), std::stoll(cells[labelled_col]));
-  }
-  return out;
-}
-
 class Histograms {
  public:
   Histograms(Axis x, Axis y, std::vector<int64_t> windows) : x_(std::move(x)), y_(std::move(y)), w_(std::move(windows)) {}
@@ -280,14 +254,14 @@ int run(const Options& o) {
 
   const std::string learner = surf::Experiment::learner_state_location(o.run);  // checkpoint/ or reward_node/
   const bool labelled = !learner.empty();
-  std::vector<std::pair<int64_t, int64_t>> asked;
-  if (labelled) asked = rounds(o.run + "/feedback.csv");
+  std::vector<surf::FeedbackRoundRow> asked;
+  if (labelled) asked = surf::read_feedback_rounds(o.run + "/feedback.csv");
   std::vector<int64_t> windows = o.windows;
   if (windows.empty()) {
     windows = {0};
     if (!asked.empty()) {
-      windows.push_back(asked.front().first);
-      windows.push_back(asked.back().first + 1);
+      windows.push_back(asked.front().step);
+      windows.push_back(asked.back().step + 1);
     }
     windows.push_back(std::max<int64_t>(steps, windows.back() + 1));
   }
@@ -310,22 +284,16 @@ int run(const Options& o) {
     const int feature_dim = spec.obs_dim + spec.action_dim;
     surf::reward::PairStore pairs(geometry.stored_steps(), feature_dim, 500000, true);
     pairs.load(learner + "/labelled_pairs.ckpt");
-    int64_t in_rounds = 0;
-    for (const auto& r : asked) in_rounds += r.second;
-    require(pairs.total_added() == pairs.size() && pairs.size() == in_rounds,
-            str(learner, "/labelled_pairs.ckpt holds ", pairs.size(), " pairs (", pairs.total_added(),
-                " added), feedback.csv's rounds labelled ", in_rounds, ": the pairs cannot be matched to rounds"));
-    int64_t pair = 0;
-    for (const auto& [step, count] : asked) {
-      const int w = histograms.window(step);
-      for (int64_t k = 0; k < count; ++k, ++pair) {
-        if (w < 0) continue;
-        for (int which = 0; which < 2; ++which) {
-          const float* seg = pairs.segment(pair, which);
-          for (int t = geometry.label_start(); t < geometry.label_start() + geometry.label_steps; ++t) {
-            const float* state = seg + int64_t(t) * feature_dim;
-            histograms.add("labelled", w, state[x.coordinate.column], state[y.coordinate.column]);
-          }
+    const std::vector<int> round_of =
+        surf::round_of_each_pair(asked, pairs.size(), pairs.total_added(), learner + "/labelled_pairs.ckpt");
+    for (int64_t pair = 0; pair < pairs.size(); ++pair) {
+      const int w = histograms.window(asked[round_of[pair]].step);
+      if (w < 0) continue;
+      for (int which = 0; which < 2; ++which) {
+        const float* seg = pairs.segment(pair, which);
+        for (int t = geometry.label_start(); t < geometry.label_start() + geometry.label_steps; ++t) {
+          const float* state = seg + int64_t(t) * feature_dim;
+          histograms.add("labelled", w, state[x.coordinate.column], state[y.coordinate.column]);
         }
       }
     }

@@ -50,6 +50,13 @@ struct BagDatasetCounts {
   int incomplete_episodes = 0;  // episodes with missing steps or no end (e.g. cut by the recording); dropped
 };
 
+// One source of BagDataset::from_checkpoints: a run folder and the feedback rounds (indices into its
+// feedback.csv) whose labelled pairs to take; none = every pair.
+struct CheckpointSource {
+  std::string run_folder;
+  std::vector<int> rounds;
+};
+
 class BagDataset {
  public:
   // Reads every bag. Bags of the same run (same /surf/config text) are merged; bags of different runs must be
@@ -59,11 +66,13 @@ class BagDataset {
   static BagDataset read(const std::vector<std::string>& bags, const BagDatasetOptions& options = {});
   // The same from runs read elsewhere (read_recorded_runs, or an exported dataset file: dataset_h5.h).
   static BagDataset from_runs(const RecordedRuns& runs);
-  // The same from an in-process run's checkpoint (bag_dataset_checkpoint.cpp): the learner's labelled pairs and
-  // its episode store (the run's last feedback.pool episodes), no bag or data log needed. Throws
-  // std::runtime_error naming the file for a folder without config.yaml or a checkpoint, a run without a
-  // preference learner here (sac, a graph run), or a damaged file.
-  static BagDataset from_checkpoint(const std::string& run_folder);
+  // The same from runs' learner states (bag_dataset_checkpoint.cpp; an in-process run's checkpoint/, a graph
+  // run's reward_node/): the labelled pairs of every source (of its `rounds`, by feedback.csv, or all), in
+  // source order, and the first source's configuration and episode store (its last feedback.pool episodes); no
+  // bag or data log needed. Throws std::runtime_error naming the file for a folder without config.yaml or a
+  // checkpoint, a run without a preference learner (sac), sources of different tasks or segment shapes, a
+  // round the run did not have, or a damaged file.
+  static BagDataset from_checkpoints(const std::vector<CheckpointSource>& sources);
 
   // The resolved configuration of the first bag's run (task, method, seed, reward / surf settings).
   const surf::ExperimentConfig& config() const { return config_; }

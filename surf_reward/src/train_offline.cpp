@@ -1,9 +1,12 @@
 // train_offline: trains a reward model from recorded bags (no master), reports k-fold held-out label accuracy
 // and agreement with true returns, and writes a folder that reward_model_server / agent_node load.
 // Exit codes: 0 done, 1 error (data, training, output), 2 bad usage.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -15,8 +18,11 @@
 
 namespace {
 
+using surf_reward::CheckpointSource;
+
 constexpr const char* kUsage =
-    "usage: train_offline --bag FILE [--bag FILE ...] | --dataset FILE.h5 | --run DIR | --checkpoint DIR\n"
+    "usage: train_offline --bag FILE [--bag FILE ...] | --dataset FILE.h5 | --run DIR\n"
+    "                     | --checkpoint DIR[@ROUNDS] [--checkpoint DIR[@ROUNDS] ...]\n"
     "                     --method surf|pebble|supervised|qpa\n"
     "                     --out DIR\n"
     "                     [--folds K] [--seed N] [--precision auto|fp32|bf16] [--set key=value ...]\n"
@@ -27,7 +33,10 @@ constexpr const char* kUsage =
     "  --run DIR         instead of bags: the data log DIR/data/ of an in-process run (surf_run --record-data)\n"
     "  --checkpoint DIR  instead of bags: a run folder's learner state: the labelled pairs and the episode store\n"
     "                    (the last feedback.pool episodes) of an in-process run's checkpoint/ or a graph run's\n"
-    "                    reward_node/ (saved after every round), for runs without a bag or data log\n"
+    "                    reward_node/ (saved after every round), for runs without a bag or data log;\n"
+    "                    @ROUNDS takes only the pairs of those rounds (feedback.csv's 0-based round numbers:\n"
+    "                    4, 0-8, 0-3,9); several runs' labels train together, with the first's configuration\n"
+    "                    and episode store\n"
     "  --method M        surf (SSL + TDA as configured), pebble (epochs, early stop),\n"
     "                    supervised (labels only, judged window, SURF's step schedule),\n"
     "                    qpa (QPA's crops and schedule, ensemble 1; the shipped qpa preset on other runs)\n"
@@ -45,7 +54,8 @@ struct UsageError : std::runtime_error {
 
 struct Arguments {
   std::vector<std::string> bags, overrides;
-  std::string method, out, precision, dataset, run, checkpoint;
+  std::string method, out, precision, dataset, run;
+  std::vector<CheckpointSource> checkpoints;
   std::optional<uint64_t> seed;
   int folds = 5, agreement_pairs = 1000;
   bool quiet = false, help = false;
@@ -57,6 +67,37 @@ long long parse_integer(const std::string& flag, const std::string& text, long l
   if (text.empty() || *end != '\0' || v < lo)
     throw UsageError(flag + " needs an integer >= " + std::to_string(lo) + ", got '" + text + "'");
   return v;
+}
+
+// "DIR" or "DIR@ROUNDS" (ROUNDS: comma-separated round numbers or ranges A-B). A DIR that exists with the
+// '@' in its name is taken whole.
+CheckpointSource parse_checkpoint_source(const std::string& text) {
+  const size_t at = text.rfind('@');
+  if (at == std::string::npos || std::filesystem::is_directory(text)) return {text, {}};
+  CheckpointSource source{text.substr(0, at), {}};
+  std::stringstream list(text.substr(at + 1));
+  for (std::string item; std::getline(list, item, ',');) {
+    const size_t dash = item.find('-');
+    const long long lo = parse_integer("--checkpoint " + text + ": round", item.substr(0, dash), 0);
+    const long long hi = dash == std::string::npos ? lo
+                                                   : parse_integer("--checkpoint " + text + ": round", item.substr(dash + 1), lo);
+    for (long long r = lo; r <= hi; ++r)
+      if (std::find(source.rounds.begin(), source.rounds.end(), r) == source.rounds.end())
+        source.rounds.push_back(static_cast<int>(r));
+  }
+  if (source.rounds.empty()) throw UsageError("--checkpoint " + text + ": no round after '@'");
+  return source;
+}
+
+// The sources as train_offline.json names them.
+std::vector<std::string> checkpoint_names(const std::vector<CheckpointSource>& sources) {
+  std::vector<std::string> names;
+  for (const auto& s : sources) {
+    std::string name = s.run_folder;
+    for (size_t k = 0; k < s.rounds.size(); ++k) name += (k ? "," : "@") + std::to_string(s.rounds[k]);
+    names.push_back(name);
+  }
+  return names;
 }
 
 Arguments parse_arguments(int argc, char** argv) {
@@ -80,7 +121,7 @@ Arguments parse_arguments(int argc, char** argv) {
     else if (flag == "--run")
       a.run = value;
     else if (flag == "--checkpoint")
-      a.checkpoint = value;
+      a.checkpoints.push_back(parse_checkpoint_source(value));
     else if (flag == "--method")
       a.method = value;
     else if (flag == "--out")
@@ -100,7 +141,7 @@ Arguments parse_arguments(int argc, char** argv) {
   }
   if (a.help) return a;
   const int sources =
-      int(!a.bags.empty()) + int(!a.dataset.empty()) + int(!a.run.empty()) + int(!a.checkpoint.empty());
+      int(!a.bags.empty()) + int(!a.dataset.empty()) + int(!a.run.empty()) + int(!a.checkpoints.empty());
   if (sources == 0) throw UsageError("at least one --bag is required (or a --dataset, a --run or a --checkpoint)");
   if (sources > 1) throw UsageError("give one of --bag, --dataset, --run and --checkpoint, not several");
   if (a.method.empty()) throw UsageError("--method is required");
@@ -131,7 +172,7 @@ int main(int argc, char** argv) {
     OfflineTrainer::check_output_folder(args.out);
     const BagDataset data = !args.dataset.empty() ? BagDataset::from_runs(read_dataset_h5(args.dataset))
                             : !args.run.empty()   ? BagDataset::from_runs(read_run_data_folder(args.run))
-                            : !args.checkpoint.empty() ? BagDataset::from_checkpoint(args.checkpoint)
+                            : !args.checkpoints.empty() ? BagDataset::from_checkpoints(args.checkpoints)
                                                   : BagDataset::read(args.bags, BagDatasetOptions{!args.quiet, 2.0});
     std::printf("%s", data.summary().c_str());
     surf::ExperimentConfig config;
@@ -147,7 +188,7 @@ int main(int argc, char** argv) {
     const OfflineReport report = trainer.run();
     const std::vector<std::string> sources = !args.dataset.empty() ? std::vector<std::string>{args.dataset}
                                              : !args.run.empty()   ? std::vector<std::string>{args.run}
-                                             : !args.checkpoint.empty() ? std::vector<std::string>{args.checkpoint}
+                                             : !args.checkpoints.empty() ? checkpoint_names(args.checkpoints)
                                                                    : args.bags;
     trainer.write(args.out, report, sources);
     std::printf(

@@ -3,7 +3,8 @@
 episode store), for runs made without a bag or a data log, as the e2e campaigns' are. On a smoke SURF run that
 also kept its data log (--record-data; 3 episodes, so the store holds every episode the log has), it trains the
 very model --run DIR trains: reward.ckpt byte for byte, the same held-out accuracies and agreement. A QPA run
-trains with --method qpa. A graph run's learner state is read from its reward_node/ folder. A sac run, a
+trains with --method qpa. A graph run's learner state is read from its reward_node/ folder. DIR@ROUNDS takes
+some rounds' pairs, and several sources train together (rounds 0 and 1 as two sources = the whole store). A sac run, a
 folder that is no run, a damaged store and two sources at once are refused by name."""
 import json
 import os
@@ -79,6 +80,39 @@ class TrainOfflineCheckpoint(unittest.TestCase):
         with open(os.path.join(direct, "checkpoint", "reward.ckpt"), "rb") as a, \
                 open(os.path.join(moved, "checkpoint", "reward.ckpt"), "rb") as b:
             self.assertEqual(a.read(), b.read())
+
+    def test_rounds_and_several_runs(self):
+        # Round 0's pairs then round 1's, as two sources, are the whole store in its order: the same model.
+        run = self.smoke_run("surf_rounds", "surf")
+        whole, split = os.path.join(self.dir, "whole"), os.path.join(self.dir, "split")
+        code, out = sh(TRAIN, "--checkpoint", run, "--method", "surf", "--out", whole, "--quiet")
+        self.assertEqual(code, 0, out[-3000:])
+        code, out = sh(TRAIN, "--checkpoint", run + "@0", "--checkpoint", run + "@1", "--method", "surf", "--out",
+                       split, "--quiet")
+        self.assertEqual(code, 0, out[-3000:])
+        self.assertIn("checkpoint: 10 labelled pairs of rounds 0 (the learner's store at the checkpoint), 3 episodes",
+                      out)
+        self.assertIn("checkpoint: 10 labelled pairs of rounds 1 (the learner's store at the checkpoint)\n", out)
+        with open(os.path.join(whole, "checkpoint", "reward.ckpt"), "rb") as a, \
+                open(os.path.join(split, "checkpoint", "reward.ckpt"), "rb") as b:
+            self.assertEqual(a.read(), b.read(), "rounds 0 and 1 as two sources differ from the whole store")
+        one = os.path.join(self.dir, "one_round")
+        code, out = sh(TRAIN, "--checkpoint", run + "@1", "--method", "surf", "--out", one, "--quiet", "--folds", "0")
+        self.assertEqual(code, 0, out[-3000:])
+        self.assertIn("10 labelled pairs of rounds 1", out)
+        # Refusals: a round the run did not have, a bad list, a run of another segment shape.
+        code, out = sh(TRAIN, "--checkpoint", run + "@5", "--method", "surf", "--out", os.path.join(self.dir, "r5"))
+        self.assertEqual(code, 1, out)
+        self.assertIn("%s: no round 5 (its feedback.csv has rounds 0..1)" % run, out)
+        code, out = sh(TRAIN, "--checkpoint", run + "@1-x", "--method", "surf", "--out", os.path.join(self.dir, "rx"))
+        self.assertEqual(code, 2, out)
+        self.assertIn("round needs an integer >= 1, got 'x'", out)
+        pebble = self.smoke_run("pebble_rounds", "pebble")
+        code, out = sh(TRAIN, "--checkpoint", run, "--checkpoint", pebble, "--method", "surf", "--out",
+                       os.path.join(self.dir, "mixed"))
+        self.assertEqual(code, 1, out)
+        self.assertIn("%s: segments of 50 stored steps, the first source's have 60" % pebble, out)
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "mixed", "checkpoint")))
 
     def test_a_qpa_run(self):
         run = self.smoke_run("qpa", "qpa")
