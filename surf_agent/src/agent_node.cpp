@@ -1,8 +1,10 @@
 // agent_node: the SAC agent of the split graph (schedule, SAC, replay buffer, evaluation) with sim_node as its
 // simulator and reward_node as its reward learner; the launch ends when it does (required="true").
 #include <ros/ros.h>
+#include <surf_msgs/node_support.h>
 
 #include <exception>
+#include <string>
 
 #include "experiment_driver.h"
 
@@ -16,8 +18,8 @@ int main(int argc, char** argv) {
     // Ctrl-C reaches every node of the launch at once: a call to a node that stopped first fails mid-step. That is
     // an interruption (exit 1, as the driver's own), not an error; no checkpoint of a half-done step is written.
     if (!ros::ok()) {
-      ROS_WARN("agent_node: shut down mid-step (%s); no checkpoint at the stop, a resume starts from the last one",
-               e.what());
+      surf_msgs::warn_even_at_shutdown(std::string("agent_node: shut down mid-step (") + e.what() +
+                                       "); no checkpoint at the stop, a resume starts from the last one");
       return 1;
     }
     ROS_FATAL("agent_node: %s", e.what());

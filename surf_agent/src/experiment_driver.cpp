@@ -331,11 +331,13 @@ int ExperimentDriver::run() {
     ros::spinOnce();
   }
   if (!experiment_->finished()) {
-    ROS_WARN("agent: interrupted at step %ld; saving a checkpoint", static_cast<long>(experiment_->step_count()));
+    surf_msgs::warn_even_at_shutdown(surf::str("agent: interrupted at step ", experiment_->step_count(),
+                                               "; saving a checkpoint"));
     try {
       recorder_->checkpoint();
     } catch (const std::exception& e) {  // e.g. reward_node already gone: its steps could not be sent
-      ROS_WARN("agent: no checkpoint at the interruption (%s); a resume starts from the last one", e.what());
+      surf_msgs::warn_even_at_shutdown(surf::str("agent: no checkpoint at the interruption (", e.what(),
+                                                 "); a resume starts from the last one"));
     }
     publish_status(false);
     return 1;

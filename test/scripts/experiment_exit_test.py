@@ -89,6 +89,9 @@ class ExperimentExit(unittest.TestCase):
         code, out = self.finish(p, 120)
         self.assertEqual(code, 1, out[-3000:])
         self.assertIn("resume:=%s continues it from its last checkpoint" % folder, out)
+        # The agent says how it stopped, although rosconsole prints nothing once roscpp shuts down.
+        self.assertRegex(out, r"\[ WARN\] \[[\d.]+\]: agent(_node: shut down mid-step|: interrupted at step \d+)",
+                         out[-3000:])
         logs = [os.path.join(r, f) for r, _, files in os.walk(os.path.join(self.env["ROS_HOME"], "log"))
                 for f in files if f.startswith("roslaunch-")]
         text = "".join(open(f, errors="replace").read() for f in logs)

@@ -7,6 +7,7 @@
 #include <std_msgs/String.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -64,6 +65,18 @@ inline std::string wait_for_run_config(ros::NodeHandle& nh, const std::string& t
     throw std::runtime_error(node + ": no configuration on " + topic + " (is agent_node running? for a replay: " +
                              "is rosbag play running?)");
   return text;
+}
+
+// A warning that must reach the screen also while roscpp shuts down (Ctrl-C): rosconsole prints nothing then
+// (measured: a ROS_WARN after the SIGINT was lost, a plain stderr line was not), so it goes to stderr directly,
+// formatted like rosconsole's.
+inline void warn_even_at_shutdown(const std::string& text) {
+  if (ros::ok()) {
+    ROS_WARN("%s", text.c_str());
+    return;
+  }
+  std::fprintf(stderr, "[ WARN] [%.9f]: %s\n", ros::WallTime::now().toSec(), text.c_str());
+  std::fflush(stderr);
 }
 
 }  // namespace surf_msgs
