@@ -26,11 +26,8 @@ benchmark's held-out episodes when they exist), on one episode set shared by all
 on pairs that set the run's own last episodes against RUN's (does the model prefer the better run's behaviour?
 scripts/lib/reward_versus.py). It also tabulates and plots (<out>/reward_accuracy.png) each method's reward-model
 accuracy after its feedback rounds, at a quarter, half, three quarters and all of its labels
-(scripts/lib/reward_accuracy.py). For walker-walk it tabulates and plots each finished run's state coverage
-(<out>/state_coverage.png and state_coverage_by_step.png: the torso heights and speeds its policy visited and its
-labels showed, scripts/lib/state_coverage.py), measured once from the run's checkpoint and kept in the run folder,
-and each finished preference run's final return beside the best episode its last round could show
-(<out>/pool_best.png, scripts/lib/query_pool_best.py).
+(scripts/lib/reward_accuracy.py), each run's final return beside the best episode its last round could show
+(pool_best.png) and, for walker-walk, its state coverage (state_coverage.png): see diagnostics_report.
 """
 import argparse
 import csv
@@ -204,55 +201,29 @@ def reward_model_report(args, records):
         reward_versus.report(runs, versus, float(versus_rows[-1]["mean_return"]), records, tag=tag)
 
 
-def pool_best_report(args):
-    """Each finished preference run's final return beside the best training episode of the 10k steps before its
-    last round (scripts/lib/query_pool_best.py), with a plot (<out>/pool_best.png)."""
-    runs, finals = [], {}
-    for method in [m for m in args.methods.split(",") if m != "sac"]:
+def finished_runs(args, sac=True):
+    """({"<method> s<seed>": folder}, {name: final return}) of the runs finished at the last step, in order."""
+    runs, finals = {}, {}
+    for method in [m for m in args.methods.split(",") if sac or m != "sac"]:
         for seed in args.seeds.split(","):
             folder = os.path.join(args.out, "%s-s%s" % (method, seed))
             rows = read_eval(folder)
             if rows and int(rows[-1]["step"]) == args.steps[-1] and run_state.is_done(folder):
-                runs.append(("%s s%s" % (method, seed), folder))
+                runs["%s s%s" % (method, seed)] = folder
                 finals["%s s%s" % (method, seed)] = float(rows[-1]["mean_return"])
-    lines = query_pool_best.table(runs, finals)
-    if not lines:
-        return
-    print("\nthe best behaviour the last round could show (highest true return among the training episodes of "
-          "the 10k steps before it: QPA / PPE's whole query pool) beside the final return, finished runs with a "
-          "train.csv:")
-    print("\n".join(lines))
-    png = os.path.join(args.out, "pool_best.png")
-    if query_pool_best.plot(runs, finals, png, "%s: final return against the best episode before the last "
-                            "round" % args.task):
-        print("plot: %s" % png)
+    return runs, finals
 
 
-def state_coverage_report(args):
-    """Each finished run's state coverage (scripts/lib/state_coverage.py), measured from its checkpoint the first
-    time and kept in the run folder; runs finished on another machine have none unless they were measured there."""
-    if args.task not in state_coverage.TASKS:
-        return
-    runs, finals = [], {}
-    for method in args.methods.split(","):
-        for seed in args.seeds.split(","):
-            name = "%s-s%s" % (method, seed)
-            folder = os.path.join(args.out, name)
-            rows = read_eval(folder)
-            if not rows or int(rows[-1]["step"]) != args.steps[-1] or not run_state.is_done(folder):
-                continue
-            if state_coverage.measure_once(folder):
-                runs.append(("%s s%s" % (method, seed), folder))
-                finals["%s s%s" % (method, seed)] = float(rows[-1]["mean_return"])
-    if not runs:
-        return
-    print("\nstate coverage of the finished runs (surf_state_coverage on each run's replay and labelled pairs; "
-          "share of states standing, torso height >= 1.2 / walking, also rootx speed >= 1 m/s; the rounds' "
-          "window runs from the first round's step to the last's):")
-    print("\n".join(state_coverage.table(runs, finals)))
-    png = os.path.join(args.out, "state_coverage.png")
-    if state_coverage.plot(runs, finals, png, "%s: state coverage per run" % args.task):
-        print("plots: %s, %s" % (png, png[:-4] + "_by_step.png"))
+def diagnostics_report(args):
+    """The best episode each finished preference run's last round could show beside its final return
+    (<out>/pool_best.png), and for tasks it knows, each finished run's state coverage (<out>/state_coverage.png),
+    measured from its checkpoint once and kept in the run folder."""
+    runs, finals = finished_runs(args, sac=False)
+    query_pool_best.report(list(runs.items()), finals, os.path.join(args.out, "pool_best.png"), args.task)
+    if args.task in state_coverage.TASKS:
+        runs, finals = finished_runs(args)
+        measured = [(name, folder) for name, folder in runs.items() if state_coverage.measure_once(folder)]
+        state_coverage.report(measured, finals, os.path.join(args.out, "state_coverage.png"), args.task)
 
 
 PROGRESS = re.compile(r"step (\d+)/(\d+) \(([\d.]+)%\).*\| ETA ([^|]+?)\s*(?:\||$)")
@@ -518,8 +489,7 @@ def main():
     progress_report(args)
     round_accuracy_report(args, records)
     reward_model_report(args, records)
-    pool_best_report(args)
-    state_coverage_report(args)
+    diagnostics_report(args)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(records, f, indent=1)

@@ -88,3 +88,16 @@ def plot(runs, finals, out, title, window=WINDOW):
     fig.savefig(out)
     plt.close(fig)
     return len(pts)
+
+
+def report(runs, finals, png, task, window=WINDOW):
+    """Prints the table of the e2e report and draws `png`; nothing when no run has the files."""
+    lines = table(runs, finals, window)
+    if not lines:
+        return
+    print("\nthe best behaviour the last round could show (highest true return among the training episodes of "
+          "the %dk steps before it: QPA / PPE's whole query pool) beside the final return, finished runs with a "
+          "train.csv:" % (window // 1000))
+    print("\n".join(lines))
+    if plot(runs, finals, png, "%s: final return against the best episode before the last round" % task, window):
+        print("plot: %s" % png)

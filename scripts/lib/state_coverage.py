@@ -245,3 +245,15 @@ def plot(runs, finals, out, title):
     fig.savefig(out[:-4] + "_by_step.png", dpi=90)
     plt.close(fig)
     return True
+
+
+def report(runs, finals, png, task):
+    """Prints the table of the e2e report and draws `png` and its _by_step twin; nothing without runs."""
+    if not runs:
+        return
+    print("\nstate coverage of the finished runs (surf_state_coverage on each run's replay and labelled pairs; "
+          "share of states standing, torso height >= 1.2 / walking, also rootx speed >= 1 m/s; the rounds' "
+          "window runs from the first round's step to the last's):")
+    print("\n".join(table(runs, finals)))
+    if plot(runs, finals, png, "%s: state coverage per run" % task):
+        print("plots: %s, %s" % (png, png[:-4] + "_by_step.png"))
