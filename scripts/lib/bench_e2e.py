@@ -215,9 +215,8 @@ def finished_runs(args, sac=True):
 
 
 def diagnostics_report(args):
-    """The best episode each finished preference run's last round could show beside its final return
-    (<out>/pool_best.png), and for tasks it knows, each finished run's state coverage (<out>/state_coverage.png),
-    measured from its checkpoint once and kept in the run folder."""
+    """Finished runs' final return beside the best episode their last round could show (<out>/pool_best.png), and
+    for known tasks their state coverage (<out>/state_coverage.png; measured once, kept in the run folder)."""
     runs, finals = finished_runs(args, sac=False)
     query_pool_best.report(list(runs.items()), finals, os.path.join(args.out, "pool_best.png"), args.task)
     if args.task in state_coverage.TASKS:
