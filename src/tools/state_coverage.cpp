@@ -183,7 +183,8 @@ Coordinate coordinate(const surf::TaskSpec& spec, const std::string& text) {
 
 class Histograms {
  public:
-  Histograms(Axis x, Axis y, std::vector<int64_t> windows) : x_(std::move(x)), y_(std::move(y)), w_(std::move(windows)) {}
+  Histograms(Axis x, Axis y, std::vector<int64_t> windows)
+      : x_(std::move(x)), y_(std::move(y)), w_(std::move(windows)) {}
 
   // The window holding `step`, or -1 outside them all.
   int window(int64_t step) const {

@@ -106,14 +106,15 @@ BagDataset BagDataset::from_checkpoints(const std::vector<CheckpointSource>& sou
       for (size_t k = 0; k < sources[s].rounds.size(); ++k) list << (k ? "," : "") << sources[s].rounds[k];
       which = " of rounds " + list.str();
     }
-    require(!chosen.empty(), str(labelled_file, " holds no labelled pair", sources[s].rounds.empty() ? "" : " of those rounds",
-                                 ": nothing to train on"));
+    require(!chosen.empty(), str(labelled_file, " holds no labelled pair",
+                                 sources[s].rounds.empty() ? "" : " of those rounds", ": nothing to train on"));
     const surf::reward::SegmentPairs pairs = labelled.get(chosen);
     if (s == 0) data.pairs_ = pairs; else data.pairs_.append(pairs);
     for (int label : labelled.labels(chosen)) data.preferences_.push_back(surf::teacher::preference_from_label(label));
     total += static_cast<int64_t>(chosen.size());
     std::ostringstream line;
-    line << "  " << checkpoint << ": " << chosen.size() << " labelled pairs" << which << " (the learner's store at the "
+    line << "  " << checkpoint << ": " << chosen.size() << " labelled pairs" << which
+         << " (the learner's store at the "
          << (checkpoint == run_folder + "/reward_node" ? "reward node's last round" : "checkpoint") << ")";
     if (s == 0)
       line << ", " << data.episodes_.num_episodes() << " episodes (its episode store: the run's last "

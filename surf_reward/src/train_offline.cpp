@@ -78,9 +78,9 @@ CheckpointSource parse_checkpoint_source(const std::string& text) {
   std::stringstream list(text.substr(at + 1));
   for (std::string item; std::getline(list, item, ',');) {
     const size_t dash = item.find('-');
-    const long long lo = parse_integer("--checkpoint " + text + ": round", item.substr(0, dash), 0);
-    const long long hi = dash == std::string::npos ? lo
-                                                   : parse_integer("--checkpoint " + text + ": round", item.substr(dash + 1), lo);
+    const std::string what = "--checkpoint " + text + ": round";
+    const long long lo = parse_integer(what, item.substr(0, dash), 0);
+    const long long hi = dash == std::string::npos ? lo : parse_integer(what, item.substr(dash + 1), lo);
     for (long long r = lo; r <= hi; ++r)
       if (std::find(source.rounds.begin(), source.rounds.end(), r) == source.rounds.end())
         source.rounds.push_back(static_cast<int>(r));
