@@ -79,6 +79,9 @@ if(CATKIN_ENABLE_TESTING)
   # scripts/lib/query_pool_best.py: the best episode a round could show, beside the final return (issue 18 item 5).
   catkin_run_tests_target("scripts" "query_pool_best" "scripts-query_pool_best.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/query_pool_best_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-query_pool_best.xml")
+  # Every launch / rostest file is well-formed XML (a malformed one only shows as a missing result).
+  catkin_run_tests_target("scripts" "launch_xml" "scripts-launch_xml.xml"
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/launch_xml_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-launch_xml.xml")
   # surf_run's polite stop on SIGINT / SIGTERM: a checkpoint at the step, a resume equal to the whole run.
   catkin_run_tests_target("scripts" "run_interrupt" "scripts-run_interrupt.xml"
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/scripts/run_interrupt_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-run_interrupt.xml"
