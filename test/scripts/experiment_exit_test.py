@@ -9,20 +9,18 @@ import os
 import re
 import shutil
 import signal
-import socket
 import subprocess
+import sys
 import tempfile
 import time
 import unittest
 
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))  # port_util, beside this script
+from port_util import unused_port  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
 EXPERIMENT = os.path.join(ROOT, "scripts", "experiment")
 
-
-def unused_port():
-    with socket.socket() as s:
-        s.bind(("localhost", 0))
-        return s.getsockname()[1]
 
 
 class ExperimentExit(unittest.TestCase):

@@ -6,9 +6,12 @@ run by hand with no ROS master, fails at once with exit status 2 and says how to
 import glob
 import os
 import re
-import socket
 import subprocess
+import sys
 import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))  # port_util, beside this script
+from port_util import unused_port  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
 DEVEL_LIB = os.path.join(ROOT, "devel", "lib")
@@ -28,11 +31,6 @@ def rostest_binaries():
                 found.add((pkg.group(1), kind.group(1)))
     return sorted(found)
 
-
-def unused_port():
-    with socket.socket() as s:
-        s.bind(("localhost", 0))
-        return s.getsockname()[1]
 
 
 class RostestWithoutMaster(unittest.TestCase):
