@@ -57,6 +57,9 @@ defaults:
     entropy_k: 5             # PEBBLE state-entropy k-NN (topK)
     entropy_std_quirk: true  # reference's running-mean bug in the intrinsic-reward normalisation
     label_margin: 0.0        # soft-label margin m: targets one-hot*(1-2m)+m (reference label_margin, default 0)
+    skip_zero_gradient_rows: false  # speed, ours: SURF's update (and QPA's schedule) back-propagates only the
+                             # steps with a nonzero gradient (inside a crop, of a confident pair); same maths, other
+                             # summation order, so other bits: off keeps runs byte-identical (docs/reward.md)
 
   surf:
     ssl: true                # semi-supervised pseudo-labels

@@ -57,18 +57,51 @@ void fill_store(PairStore& store, int n, Rng& rng) {
   }
 }
 
+// The pseudo-label threshold at which `fraction` of the (member, pair) pseudo-labels of the first 1024 pairs
+// of `store` are confident for this ensemble (centre windows of `length` steps from `offset`): the quantile
+// of max(p, 1 - p).
+double tau_for_confident_fraction(RewardEnsemble& ensemble, const PairStore& store, int length, int offset,
+                                  double fraction) {
+  const int s = store.length(), d = store.feature_dim();
+  const int64_t n = std::min<int64_t>(store.size(), 1024);
+  Matrix segments[2] = {Matrix(n * s, d), Matrix(n * s, d)};
+  for (int which = 0; which < 2; ++which)
+    for (int64_t i = 0; i < n; ++i)
+      std::copy_n(store.segment(i, which), int64_t(s) * d, segments[which].data() + i * s * d);
+  std::vector<double> confidence;
+  for (int m = 0; m < ensemble.size(); ++m) {
+    const Matrix out0 = ensemble.member(m).predict(segments[0]),
+                 out1 = ensemble.member(m).predict(segments[1]);
+    for (int64_t i = 0; i < n; ++i) {
+      double gap = 0;
+      for (int k = offset; k < offset + length; ++k)
+        gap += double(out1(i * s + k, 0)) - double(out0(i * s + k, 0));
+      confidence.push_back(1.0 / (1.0 + std::exp(-std::abs(gap))));
+    }
+  }
+  std::sort(confidence.begin(), confidence.end());
+  return confidence[static_cast<size_t>((1.0 - fraction) * double(confidence.size()))];
+}
+
 void usage() {
   std::printf(
       "usage: surf_bench_reward [--json FILE] [--quick]\n"
-      "  Times one SURF reward step (100 labelled + 512 unlabelled pairs of 60 steps, mu 4, 3 members 3x256,\n"
-      "  obs 24 + action 6) and one PEBBLE epoch (1000 labelled pairs of 50 steps, batch 128) in fp32 and bf16\n"
+      "  Times one SURF reward step (100 labelled + 512 unlabelled pairs of 60 steps, mu 4, 3 members "
+      "3x256,\n"
+      "  obs 24 + action 6) and one PEBBLE epoch (1000 labelled pairs of 50 steps, batch 128) in fp32 and "
+      "bf16\n"
       "  (medians), and the k-NN state-entropy reward (batch 1024 x buffer 10000, obs 24 and 78).\n"
-      "  With the matmul peak of the same run (4096^3), the FLOP each executes and its fraction of that peak.\n"
+      "  With the matmul peak of the same run (4096^3), the FLOP each executes and its fraction of that "
+      "peak.\n"
       "  --json writes [{name, value, unit}]: surf_step_s/{fp32,bf16} (every unlabelled pair trained),\n"
       "  surf_step_gflop, surf_step_peak_fraction/{fp32,bf16}, pebble_epoch_gflop,\n"
       "  pebble_epoch_peak_fraction/{fp32,bf16}, matmul_peak_gflops/{fp32,bf16},\n"
-      "  surf_step_no_confident_s/{fp32,bf16} (compact path, no pair above tau), pebble_epoch_s/{fp32,bf16},\n"
-      "  state_entropy_s/{24,78}.\n");
+      "  surf_step_no_confident_s/{fp32,bf16} (compact path, no pair above tau), "
+      "pebble_epoch_s/{fp32,bf16},\n"
+      "  surf_step_{all_confident,confident_84}_s/{fp32,bf16} (the full path, every pair or 84 % of them\n"
+      "  confident), the same _skip_zero_rows_s with reward.skip_zero_gradient_rows (alternated with them) "
+      "and\n"
+      "  their ratio _skip_zero_rows_speedup, state_entropy_s/{24,78}.\n");
 }
 
 // FLOP one training pass (forward + parameter-only backward, as the updates run it) executes over blocks of
@@ -142,6 +175,36 @@ int main(int argc, char** argv) {
         median_time(2, reps, [&] { surf_update(ensemble, labelled, &unlabelled, surf, rng); });
     std::printf("  SURF step, no confident pair (compact path) %-5s %8.3f s\n", name.c_str(), compact_s);
     records.push_back({"surf_step_no_confident_s/" + name, compact_s, "s"});
+    // reward.skip_zero_gradient_rows against the same step without it, alternated call by call so both see
+    // the same load; the full unlabelled path, at tau 0.5 (every pair confident: only the steps outside the
+    // crops are skipped, the least the option saves) and at the tau that leaves 84 % of this model's pairs
+    // confident (the late rounds of the walker campaign's SURF runs, feedback.csv).
+    surf.skip_unconfident_pairs = false;
+    for (const double confident : {1.0, 0.84}) {
+      surf.tau = confident == 1.0 ? 0.5 : tau_for_confident_fraction(ensemble, unlabelled, 50, 5, confident);
+      std::vector<double> plain, skipping;
+      for (int r = -1; r < reps; ++r) {
+        for (bool skip : {false, true}) {
+          surf.skip_zero_gradient_rows = skip;
+          const double start = now_s();
+          surf_update(ensemble, labelled, &unlabelled, surf, rng);
+          if (r >= 0) (skip ? skipping : plain).push_back(now_s() - start);  // r = -1: warm-up
+        }
+      }
+      std::sort(plain.begin(), plain.end());
+      std::sort(skipping.begin(), skipping.end());
+      const double plain_s = plain[plain.size() / 2], skipping_s = skipping[skipping.size() / 2];
+      const std::string tag = confident == 1.0 ? "all_confident" : "confident_84";
+      std::printf(
+          "  SURF step, %s (tau %.4f), skipping zero-gradient rows %-5s %8.3f s against %.3f s: %.2fx\n",
+          tag.c_str(), surf.tau, name.c_str(), skipping_s, plain_s, plain_s / skipping_s);
+      records.push_back({"surf_step_" + tag + "_s/" + name, plain_s, "s"});
+      records.push_back({"surf_step_" + tag + "_skip_zero_rows_s/" + name, skipping_s, "s"});
+      records.push_back(
+          {"surf_step_" + tag + "_skip_zero_rows_speedup/" + name, plain_s / skipping_s, "ratio"});
+    }
+    surf.skip_zero_gradient_rows = false;
+    surf.tau = SurfUpdateConfig{}.tau;
 
     PairStore pebble_store(50, obs_dim + action_dim, 2000, true);
     fill_store(pebble_store, 1000, rng);

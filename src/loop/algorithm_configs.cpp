@@ -91,6 +91,7 @@ reward::SurfUpdateConfig surf_update_config(const ExperimentConfig& c, const Seg
   if (c.surf.augmentation == "ras") u.augmentation.kind = reward::StateAugmentation::kRandomAmplitudeScaling;
   if (c.surf.augmentation == "gaussian") u.augmentation.kind = reward::StateAugmentation::kGaussianNoise;
   u.label_margin = c.reward.label_margin;
+  u.skip_zero_gradient_rows = c.reward.skip_zero_gradient_rows;
   if (c.learner_method() != "surf") {  // QPA's schedule on PEBBLE: the walk without SURF's parts
     u.ssl = u.tda = false;
     u.crop.crop_range = 0;

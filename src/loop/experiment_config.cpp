@@ -174,6 +174,7 @@ ExperimentConfig read_config(const YAML::Node& given) {
   c.reward.entropy_k = r.get<int>("reward.entropy_k");
   c.reward.entropy_std_quirk = r.get<bool>("reward.entropy_std_quirk");
   c.reward.label_margin = r.get_or<double>("reward.label_margin", 0.0);
+  c.reward.skip_zero_gradient_rows = r.get_or<bool>("reward.skip_zero_gradient_rows", false);  // added later
 
   c.surf.ssl = r.get<bool>("surf.ssl");
   c.surf.tda = r.get<bool>("surf.tda");

@@ -58,7 +58,9 @@ std::string ExperimentConfig::to_yaml() const {
   out << YAML::Key << "surf_update" << YAML::Value << reward.surf_update;
   out << YAML::Key << "entropy_k" << YAML::Value << reward.entropy_k;
   out << YAML::Key << "entropy_std_quirk" << YAML::Value << reward.entropy_std_quirk;
-  out << YAML::Key << "label_margin" << YAML::Value << reward.label_margin << YAML::EndMap;
+  out << YAML::Key << "label_margin" << YAML::Value << reward.label_margin;
+  out << YAML::Key << "skip_zero_gradient_rows" << YAML::Value << reward.skip_zero_gradient_rows
+      << YAML::EndMap;
   out << YAML::Key << "surf" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "ssl" << YAML::Value << surf.ssl << YAML::Key << "tda" << YAML::Value << surf.tda;
   out << YAML::Key << "threshold" << YAML::Value << surf.threshold << YAML::Key << "mu" << YAML::Value << surf.mu;

@@ -52,10 +52,8 @@ void activation_derivative_row(Activation activation, const float* __restrict y,
 // One pass per row (kept in L1): dz = g * activation'(y) from the activation's output y (fp32 `y`, or the
 // bf16 `y_bf16` when non-null), the bias gradient accumulated from dz, and the bf16 copy of dz when `dz_bf16`
 // is non-null.
-void activation_backward(Activation activation, const Matrix& y, const uint16_t* y_bf16, const Matrix& g,
-                         Matrix& dz, float* bias_grad, uint16_t* dz_bf16) {
-  const int64_t rows = g.rows(), cols = g.cols();
-  dz.resize(rows, cols);
+void activation_backward(Activation activation, const float* y, const uint16_t* y_bf16, const float* g,
+                         int64_t rows, int64_t cols, float* dz, float* bias_grad, uint16_t* dz_bf16) {
   Eigen::RowVectorXf y_row(y_bf16 ? cols : 0);
   for (int64_t r = 0; r < rows; ++r) {
     if (y_bf16) {
@@ -65,9 +63,9 @@ void activation_backward(Activation activation, const Matrix& y, const uint16_t*
         std::memcpy(&y_row[c], &bits, sizeof(bits));
       }
     }
-    const float* yr = y_bf16 ? y_row.data() : y.row(r).data();
-    float* dzr = dz.row(r).data();
-    activation_derivative_row(activation, yr, g.row(r).data(), dzr, cols);
+    const float* yr = y_bf16 ? y_row.data() : y + r * cols;
+    float* dzr = dz + r * cols;
+    activation_derivative_row(activation, yr, g + r * cols, dzr, cols);
     if (bias_grad) {
       for (int64_t c = 0; c < cols; ++c) bias_grad[c] += dzr[c];
     }

@@ -8,9 +8,10 @@
 
 namespace surf::nn::detail {
 
-// From the activation's output y (fp32 `y`, or the bf16 `y_bf16` when non-null): dz (resized to g's shape), the
-// bias gradient accumulated into `bias_grad` when non-null, the bf16 copy of dz into `dz_bf16` when non-null.
-void activation_backward(Activation activation, const Matrix& y, const uint16_t* y_bf16, const Matrix& g,
-                         Matrix& dz, float* bias_grad, uint16_t* dz_bf16);
+// Over the first `rows` rows of row-major [rows, cols] arrays: from the activation's output y (fp32 `y`, or
+// the bf16 `y_bf16` when non-null), dz = g * activation'(y), the bias gradient accumulated into `bias_grad`
+// when non-null, the bf16 copy of dz into `dz_bf16` when non-null.
+void activation_backward(Activation activation, const float* y, const uint16_t* y_bf16, const float* g,
+                         int64_t rows, int64_t cols, float* dz, float* bias_grad, uint16_t* dz_bf16);
 
 }  // namespace surf::nn::detail

@@ -48,6 +48,9 @@ struct Mlp::Impl {
     Matrix dz;              // dL/d(pre-activation) [batch, out]
     Bf16Buffer dz_bf16;
     Matrix grad_input;  // dL/d(input of this layer) [batch, in]
+    // backward_params_skipping_zero_rows: the weight- and input-gradient products of fewer rows, by row
+    // count.
+    std::map<int64_t, std::pair<Gemm, Gemm>> subset_gemms;
   };
   struct Workspace {
     int64_t batch = 0;
@@ -60,6 +63,7 @@ struct Mlp::Impl {
   int thread_cap = 0;  // 0 = global setting
   std::vector<Layer> layers;
   std::map<int64_t, std::unique_ptr<Workspace>> train_cache, predict_cache;
+  Matrix subset_grad;  // backward_params_skipping_zero_rows: the kept rows of grad_output
   Workspace* last_forward = nullptr;
   Matrix empty;
 
@@ -164,6 +168,108 @@ struct Mlp::Impl {
     }
   }
 
+  // The checks of backward(); returns the workspace of the last forward().
+  Workspace& checked_backward_input(const Matrix& grad_output) {
+    require(last_forward != nullptr, "Mlp backward: no forward pass to differentiate (call forward first)");
+    require(grad_output.rows() == last_forward->batch && grad_output.cols() == spec.output_dim,
+            str("Mlp backward: grad_output is ", grad_output.rows(), "x", grad_output.cols(), ", expected ",
+                last_forward->batch, "x", spec.output_dim));
+    require(grad_output.allFinite(), "Mlp backward: grad_output contains NaN or infinite values");
+    return *last_forward;
+  }
+
+  // Moves `rows` (ascending) of the activations backward() reads (each layer's input, the last layer's
+  // output) to the first rows of the same buffers, in place (row rows[k] >= k, so no source row is
+  // overwritten before it is read), and zeroes rows [rows.size(), padded).
+  void compact_rows(Workspace& work, const std::vector<int64_t>& rows, int64_t padded) {
+    const int64_t kept = static_cast<int64_t>(rows.size());
+    auto compact = [&](auto* data, int64_t width) {
+      for (int64_t k = 0; k < kept; ++k) {
+        const int64_t from = rows[static_cast<size_t>(k)];
+        if (from != k) std::memmove(data + k * width, data + from * width, sizeof(*data) * width);
+      }
+      std::memset(static_cast<void*>(data + kept * width), 0, sizeof(*data) * (padded - kept) * width);
+    };
+    if (bf16()) {
+      for (size_t i = 0; i < layers.size(); ++i) compact(work.layers[i].input_bf16.data(), layers[i].in);
+    } else {
+      compact(work.input.data(), spec.input_dim);
+      for (size_t i = 0; i + 1 < layers.size(); ++i) compact(work.layers[i].output.data(), layers[i].out);
+    }
+    compact(work.layers.back().output.data(), layers.back().out);
+  }
+
+  // The backward pass over the first `rows` rows of the activations cached in `work` (backward() documents
+  // it); rows < work.batch runs products of that many rows (the buffers keep their size).
+  void run_backward(Workspace& work, const Matrix& grad_output, int64_t rows, GradMode mode,
+                    PairRunner* runner) {
+    const bool want_params = mode != GradMode::kInputOnly;
+    const float* g = grad_output.data();
+    for (int i = static_cast<int>(layers.size()) - 1; i >= 0; --i) {
+      Layer& layer = layers[i];
+      LayerWork& lw = work.layers[i];
+      if (bf16()) lw.dz_bf16.resize(work.batch * layer.out);
+      lw.dz.resize(work.batch, layer.out);
+      const bool bf16_output = bf16() && i + 1 < static_cast<int>(layers.size());
+      detail::activation_backward(
+          layer.activation, lw.output.data(), bf16_output ? work.layers[i + 1].input_bf16.data() : nullptr, g,
+          rows, layer.out, lw.dz.data(), want_params ? layer.bias.mutable_grad().data() : nullptr,
+          bf16() ? lw.dz_bf16.data() : nullptr);
+      const void* dz = bf16() ? static_cast<const void*>(lw.dz_bf16.data()) : lw.dz.data();
+      const bool want_input = i > 0 || mode != GradMode::kParamsOnly;
+      const bool narrow = layer.out <= kNarrowLayer;
+      Gemm& grad_weight_gemm = rows == work.batch ? lw.grad_weight_gemm : lw.subset_gemms[rows].first;
+      Gemm& grad_input_gemm = rows == work.batch ? lw.grad_input_gemm : lw.subset_gemms[rows].second;
+      if (want_params && !grad_weight_gemm.valid()) {
+        GemmDesc d;  // dW[out, in] += dz^T[out, rows] * x[rows, in]
+        d.m = layer.out;
+        d.n = layer.in;
+        d.k = rows;
+        d.trans_a = true;
+        d.type = dtype();
+        d.max_threads = thread_cap;
+        d.accumulate = true;
+        grad_weight_gemm = Gemm(d);
+      }
+      if (want_input && !narrow && !grad_input_gemm.valid()) {
+        GemmDesc d;  // dx[rows, in] = dz[rows, out] * W[out, in]
+        d.m = rows;
+        d.n = layer.in;
+        d.k = layer.out;
+        d.type = dtype();
+        d.max_threads = thread_cap;
+        grad_input_gemm = Gemm(d);
+      }
+      if (want_input) lw.grad_input.resize(work.batch, layer.in);
+      auto weight_gradient = [&] {
+        const void* x = bf16() ? static_cast<const void*>(lw.input_bf16.data())
+                               : (i == 0 ? work.input.data() : work.layers[i - 1].output.data());
+        grad_weight_gemm.run(dz, x, nullptr, layer.weight.mutable_grad().data());
+      };
+      auto input_gradient = [&] {
+        if (!narrow) {
+          grad_input_gemm.run(dz, weight_data(layer), nullptr, lw.grad_input.data());
+          return;
+        }
+        const Matrix& w = layer.weight.value();  // fp32 master weights, also in bf16 mode
+        for (int64_t r = 0; r < rows; ++r) {
+          auto out = lw.grad_input.row(r);
+          out = lw.dz(r, 0) * w.row(0);
+          for (int k = 1; k < layer.out; ++k) out += lw.dz(r, k) * w.row(k);
+        }
+      };
+      // The two products read the same dz and write different outputs: independent.
+      if (want_params && want_input && runner) {
+        runner->run_pair(JobRef::to(weight_gradient), JobRef::to(input_gradient));
+      } else {
+        if (want_params) weight_gradient();
+        if (want_input) input_gradient();
+      }
+      if (!want_input) break;
+      g = lw.grad_input.data();
+    }
+  }
+
   void check_input(const Matrix& input, const char* what) const {
     require(input.rows() > 0, str("Mlp ", what, ": empty batch"));
     require(input.cols() == spec.input_dim,
@@ -238,75 +344,36 @@ Matrix Mlp::predict(const Matrix& input) {
 
 const Matrix& Mlp::backward(const Matrix& grad_output, GradMode mode, PairRunner* runner) {
   Impl& im = *impl_;
-  require(im.last_forward != nullptr, "Mlp backward: no forward pass to differentiate (call forward first)");
-  Impl::Workspace& work = *im.last_forward;
-  require(grad_output.rows() == work.batch && grad_output.cols() == im.spec.output_dim,
-          str("Mlp backward: grad_output is ", grad_output.rows(), "x", grad_output.cols(), ", expected ",
-              work.batch, "x", im.spec.output_dim));
-  require(grad_output.allFinite(), "Mlp backward: grad_output contains NaN or infinite values");
-  const bool want_params = mode != GradMode::kInputOnly;
-  const Matrix* g = &grad_output;
-  for (int i = static_cast<int>(im.layers.size()) - 1; i >= 0; --i) {
-    Impl::Layer& layer = im.layers[i];
-    Impl::LayerWork& lw = work.layers[i];
-    if (im.bf16()) lw.dz_bf16.resize(work.batch * layer.out);
-    const bool bf16_output = im.bf16() && i + 1 < static_cast<int>(im.layers.size());
-    detail::activation_backward(
-        layer.activation, lw.output, bf16_output ? work.layers[i + 1].input_bf16.data() : nullptr, *g, lw.dz,
-        want_params ? layer.bias.mutable_grad().data() : nullptr, im.bf16() ? lw.dz_bf16.data() : nullptr);
-    const void* dz = im.bf16() ? static_cast<const void*>(lw.dz_bf16.data()) : lw.dz.data();
-    const bool want_input = i > 0 || mode != GradMode::kParamsOnly;
-    const bool narrow = layer.out <= kNarrowLayer;
-    if (want_params && !lw.grad_weight_gemm.valid()) {
-      GemmDesc d;  // dW[out, in] += dz^T[out, batch] * x[batch, in]
-      d.m = layer.out;
-      d.n = layer.in;
-      d.k = work.batch;
-      d.trans_a = true;
-      d.type = im.dtype();
-      d.max_threads = im.thread_cap;
-      d.accumulate = true;
-      lw.grad_weight_gemm = Gemm(d);
-    }
-    if (want_input && !narrow && !lw.grad_input_gemm.valid()) {
-      GemmDesc d;  // dx[batch, in] = dz[batch, out] * W[out, in]
-      d.m = work.batch;
-      d.n = layer.in;
-      d.k = layer.out;
-      d.type = im.dtype();
-      d.max_threads = im.thread_cap;
-      lw.grad_input_gemm = Gemm(d);
-    }
-    if (want_input) lw.grad_input.resize(work.batch, layer.in);
-    auto weight_gradient = [&] {
-      const void* x = im.bf16() ? static_cast<const void*>(lw.input_bf16.data())
-                                : (i == 0 ? work.input.data() : work.layers[i - 1].output.data());
-      lw.grad_weight_gemm.run(dz, x, nullptr, layer.weight.mutable_grad().data());
-    };
-    auto input_gradient = [&] {
-      if (!narrow) {
-        lw.grad_input_gemm.run(dz, im.weight_data(layer), nullptr, lw.grad_input.data());
-        return;
-      }
-      const Matrix& w = layer.weight.value();  // fp32 master weights, also in bf16 mode
-      for (int64_t r = 0; r < work.batch; ++r) {
-        auto out = lw.grad_input.row(r);
-        out = lw.dz(r, 0) * w.row(0);
-        for (int k = 1; k < layer.out; ++k) out += lw.dz(r, k) * w.row(k);
-      }
-    };
-    // The two products read the same dz and write different outputs: independent.
-    if (want_params && want_input && runner) {
-      runner->run_pair(JobRef::to(weight_gradient), JobRef::to(input_gradient));
-    } else {
-      if (want_params) weight_gradient();
-      if (want_input) input_gradient();
-    }
-    if (!want_input) break;
-    g = &lw.grad_input;
-  }
+  Impl::Workspace& work = im.checked_backward_input(grad_output);
+  im.run_backward(work, grad_output, work.batch, mode, runner);
   if (mode == GradMode::kParamsOnly) return im.empty;
   return work.layers[0].grad_input;
+}
+
+void Mlp::backward_params_skipping_zero_rows(const Matrix& grad_output) {
+  Impl& im = *impl_;
+  Impl::Workspace& work = im.checked_backward_input(grad_output);
+  std::vector<int64_t> rows;
+  rows.reserve(static_cast<size_t>(work.batch));
+  for (int64_t r = 0; r < work.batch; ++r)
+    if ((grad_output.row(r).array() != 0.0f).any()) rows.push_back(r);
+  const int64_t kept = static_cast<int64_t>(rows.size());
+  if (kept == 0) return;  // every parameter gradient of this pass is exactly zero
+  // Nearly every row kept: moving the rows would cost more than the products save.
+  if (kept * 10 > work.batch * 9) {
+    im.run_backward(work, grad_output, work.batch, GradMode::kParamsOnly, nullptr);
+    return;
+  }
+  // Row counts rounded up to a 1/16 step of their power of two, so the products of few shapes are built; the
+  // padding rows carry zero gradient.
+  int64_t step = 256;
+  while (step * 32 <= kept) step *= 2;
+  const int64_t padded = std::min(work.batch, (kept + step - 1) / step * step);
+  im.subset_grad.setZero(padded, im.spec.output_dim);
+  for (int64_t k = 0; k < kept; ++k) im.subset_grad.row(k) = grad_output.row(rows[static_cast<size_t>(k)]);
+  im.compact_rows(work, rows, padded);
+  im.last_forward = nullptr;  // the cache no longer holds that forward's rows in place
+  im.run_backward(work, im.subset_grad, padded, GradMode::kParamsOnly, nullptr);
 }
 
 void Mlp::zero_grad() {

@@ -171,6 +171,12 @@ RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelle
   const int64_t iterations =
       config.iterations > 0 ? config.iterations : surf_iterations(config.reward_update, n_l, config.batch_size);
   const bool augment = config.augmentation.kind != StateAugmentation::kNone;
+  auto backward = [&config](nn::Mlp& net, const Matrix& grad) {
+    if (config.skip_zero_gradient_rows)
+      net.backward_params_skipping_zero_rows(grad);
+    else
+      net.backward(grad, nn::GradMode::kParamsOnly);
+  };
 
   auto new_perms = [&](int64_t n) {
     std::vector<std::vector<int64_t>> perms;
@@ -208,7 +214,7 @@ RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelle
         correct += loss.correct;
         seen += int64_t(count_l) * config.qpa.crops;
         loss_l_sum += loss.loss;
-        net.backward(lab.grad, nn::GradMode::kParamsOnly);
+        backward(net, lab.grad);
       } else {
         const CropMasks masks_l = config.tda ? sample_crop_masks(count_l, config.crop, rng) : centre_l;
         const Matrix& out = net.forward(lab.input);
@@ -218,7 +224,7 @@ RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelle
         seen += count_l;
         loss_l_sum += loss.loss;
         scatter(loss, 1.0, &masks_l, lab);
-        net.backward(lab.grad, nn::GradMode::kParamsOnly);
+        backward(net, lab.grad);
       }
       if (!ssl) continue;
       // Unlabelled batch: pseudo-labels from the member's own centre-window returns (no gradient), loss on the
@@ -260,7 +266,7 @@ RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelle
         const PreferenceLoss loss = preference_loss(r0, r1, kept_labels);
         loss_u_sum += loss.loss * share;
         scatter(loss, config.lambda * share, &kept_masks, compact_block);
-        net.backward(compact_block.grad, nn::GradMode::kParamsOnly);
+        backward(net, compact_block.grad);
         continue;
       }
       const Matrix& out = net.forward(unl.input);
@@ -275,7 +281,7 @@ RewardUpdateStats surf_update(RewardEnsemble& ensemble, const PairStore& labelle
       unlabelled_seen += count_u;
       loss_u_sum += loss.loss;
       scatter(loss, config.lambda, &masks_u, unl);
-      net.backward(unl.grad, nn::GradMode::kParamsOnly);
+      backward(net, unl.grad);
     }
     ensemble.optimizer().step();
     ++stats.steps;

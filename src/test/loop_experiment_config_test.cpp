@@ -1,6 +1,8 @@
 // The shipped experiment.yaml resolves for every task and preset; overrides, typos and bad values are handled.
 #include "surf/loop/experiment_config.h"
 
+#include "surf/loop/algorithm_configs.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -143,6 +145,28 @@ TEST(ExperimentConfig, ResolvedYamlRoundTrips) {
     out << "# resolved\ncommit: abc123\n" << text;
   }
   EXPECT_EQ(load_resolved_config(path).to_yaml(), text);
+  std::remove(path.c_str());
+}
+
+TEST(ExperimentConfig, SkipZeroGradientRowsIsAnOffByDefaultSpeedOption) {
+  // reward.skip_zero_gradient_rows (ours): off in the shipped yaml, on by override, carried to SURF's update
+  // and to the resolved yaml; a resolved configuration written before the key existed reads as off.
+  const auto off = load_experiment_config(kShipped, "fast", {"method=surf"});
+  EXPECT_FALSE(off.reward.skip_zero_gradient_rows);
+  EXPECT_FALSE(surf_update_config(off, segment_geometry(off)).skip_zero_gradient_rows);
+  const auto on = with_overrides(off, {"reward.skip_zero_gradient_rows=true"});
+  EXPECT_TRUE(surf_update_config(on, segment_geometry(on)).skip_zero_gradient_rows);
+  EXPECT_NE(on.to_yaml().find("skip_zero_gradient_rows: true"), std::string::npos);
+  std::string old_text = off.to_yaml();
+  const std::string key = "  skip_zero_gradient_rows: false\n";
+  ASSERT_NE(old_text.find(key), std::string::npos);
+  old_text.erase(old_text.find(key), key.size());
+  const std::string path = testing::TempDir() + "/before_skip_rows.yaml";
+  {
+    std::ofstream out(path);
+    out << "commit: abc123\n" << old_text;
+  }
+  EXPECT_EQ(load_resolved_config(path).to_yaml(), off.to_yaml());
   std::remove(path.c_str());
 }
 

@@ -177,6 +177,109 @@ TEST(MlpTest, BackwardAccumulatesAndModesAgree) {
   EXPECT_EQ(net.parameters()[0]->grad().norm(), 0.0f);  // kInputOnly leaves parameter gradients alone
 }
 
+// Zeroes the rows r of `w` with keep(r) false.
+template <class Keep>
+Matrix with_zero_rows(Matrix w, Keep keep) {
+  for (int64_t r = 0; r < w.rows(); ++r)
+    if (!keep(r)) w.row(r).setZero();
+  return w;
+}
+
+TEST(MlpTest, SkippingZeroRowsMatchesFiniteDifferences) {
+  // The parameter gradients of L = sum(output .* w) with 2 of every 3 rows of w zero, against the double
+  // reference's central differences (the same check as check_gradients, parameters only).
+  for (Activation hidden : kAllHidden) {
+    SCOPED_TRACE(to_string(hidden));
+    Rng rng(43);
+    Mlp net(make_spec(hidden, Activation::kTanh), rng, Precision::kFp32);
+    const int batch = 30;
+    const Matrix x = random_matrix(batch, 7, rng);
+    const Matrix w = with_zero_rows(random_matrix(batch, 3, rng), [](int64_t r) { return r % 3 == 1; });
+    net.zero_grad();
+    net.forward(x);
+    net.backward_params_skipping_zero_rows(w);
+    Reference ref(net);
+    const MatrixD xd = x.cast<double>(), wd = w.cast<double>();
+    const double h = 1e-6;
+    auto params = net.parameters();
+    for (size_t p = 0; p < params.size(); ++p) {
+      MatrixD numeric(params[p]->grad().rows(), params[p]->grad().cols());
+      for (int i = 0; i < numeric.size(); ++i) {
+        const double saved = ref.params[p].data()[i];
+        ref.params[p].data()[i] = saved + h;
+        const double up = ref.loss(xd, wd);
+        ref.params[p].data()[i] = saved - h;
+        const double down = ref.loss(xd, wd);
+        ref.params[p].data()[i] = saved;
+        numeric.data()[i] = (up - down) / (2 * h);
+      }
+      const double scale = std::max(1e-3, numeric.cwiseAbs().maxCoeff());
+      EXPECT_LT((params[p]->grad().cast<double>() - numeric).cwiseAbs().maxCoeff() / scale, 1e-4)
+          << params[p]->name();
+    }
+  }
+}
+
+TEST(MlpTest, SkippingZeroRowsEqualsTheFullBackward) {
+  // At a size where the products run on oneDNN, in both precisions: the same parameter gradients as
+  // backward(kParamsOnly) up to the summation order; several kept fractions (several subset shapes), each
+  // accumulated twice; then > 90 % kept (bitwise the full backward) and nothing kept (no change).
+  for (Precision precision : {Precision::kFp32, Precision::kBf16}) {
+    if (precision == Precision::kBf16 && !cpu_supports_bf16()) continue;
+    SCOPED_TRACE(to_string(precision));
+    MlpSpec spec = make_spec(Activation::kRelu, Activation::kIdentity);
+    spec.input_dim = 30;
+    spec.hidden = {64, 64};
+    spec.output_dim = 1;
+    Rng rng(8);
+    Mlp full(spec, rng, precision);
+    Mlp skipping(full);
+    const int batch = 3000;
+    const Matrix x = random_matrix(batch, 30, rng);
+    const double tolerance = precision == Precision::kFp32 ? 1e-5 : 1e-3;
+    for (int every : {2, 3, 7}) {
+      SCOPED_TRACE(every);
+      const Matrix w =
+          with_zero_rows(random_matrix(batch, 1, rng), [every](int64_t r) { return r % every == 0; });
+      full.zero_grad();
+      skipping.zero_grad();
+      for (int repeat = 0; repeat < 2; ++repeat) {
+        full.forward(x);
+        full.backward(w, GradMode::kParamsOnly);
+        skipping.forward(x);
+        skipping.backward_params_skipping_zero_rows(w);
+      }
+      for (size_t i = 0; i < full.parameters().size(); ++i) {
+        const Matrix& a = full.parameters()[i]->grad();
+        const Matrix& b = skipping.parameters()[i]->grad();
+        EXPECT_GT(a.norm(), 0.0f);
+        EXPECT_LT((a - b).cwiseAbs().maxCoeff() / a.cwiseAbs().maxCoeff(), tolerance) << "parameter " << i;
+      }
+    }
+    const Matrix nearly_all =
+        with_zero_rows(random_matrix(batch, 1, rng), [](int64_t r) { return r % 20 != 0; });
+    full.zero_grad();
+    skipping.zero_grad();
+    full.forward(x);
+    full.backward(nearly_all, GradMode::kParamsOnly);
+    skipping.forward(x);
+    skipping.backward_params_skipping_zero_rows(nearly_all);
+    for (size_t i = 0; i < full.parameters().size(); ++i)
+      EXPECT_EQ(full.parameters()[i]->grad(), skipping.parameters()[i]->grad()) << "parameter " << i;
+    skipping.forward(x);
+    skipping.backward_params_skipping_zero_rows(Matrix::Zero(batch, 1));
+    for (size_t i = 0; i < full.parameters().size(); ++i)
+      EXPECT_EQ(full.parameters()[i]->grad(), skipping.parameters()[i]->grad()) << "parameter " << i;
+    EXPECT_THROW(skipping.backward_params_skipping_zero_rows(Matrix::Zero(batch - 1, 1)),
+                 std::invalid_argument);
+    // A pass that skipped rows spends the forward's cache (its rows were moved): another backward is refused.
+    skipping.forward(x);
+    skipping.backward_params_skipping_zero_rows(
+        with_zero_rows(Matrix::Ones(batch, 1), [](int64_t r) { return r < 10; }));
+    EXPECT_THROW(skipping.backward(Matrix::Ones(batch, 1)), std::invalid_argument);
+  }
+}
+
 // Runs the second job on a new thread while the first runs here, and counts the calls.
 class ThreadPairRunner : public PairRunner {
  public:

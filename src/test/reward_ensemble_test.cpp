@@ -262,6 +262,51 @@ TEST(RewardEnsemble, SkippingUnconfidentPairsGivesTheSameModel) {
   EXPECT_LT((predictions[0] - predictions[1]).cwiseAbs().maxCoeff(), 1e-3f);
 }
 
+TEST(RewardEnsemble, SkippingZeroGradientRowsGivesTheSameModel) {
+  // reward.skip_zero_gradient_rows: the backward passes over the rows with a nonzero gradient only (crops,
+  // confident pairs) train the same model as the full passes, up to the order of the gradient sums (here fp32
+  // differs in the last bits, bf16 not at all); on both unlabelled paths (compact and full), in both
+  // precisions.
+  EpisodeStore episodes = synthetic_episodes(8, 100, 21);
+  Rng data(4);
+  teacher::ScriptedTeacher oracle(judge_whole(60));
+  PairStore labelled(60, kObs + kAct, 1000, true), unlabelled(60, kObs + kAct, 1000, false);
+  SegmentPairs pairs = episodes.sample_pairs(30, 60, data);
+  labelled.add_labelled(pairs, oracle.label(pairs.reward_first, pairs.reward_second, data));
+  unlabelled.add(episodes.sample_pairs(200, 60, data));
+  const Matrix x = Matrix::Random(64, kObs + kAct);
+  for (nn::Precision precision : {nn::Precision::kFp32, nn::Precision::kBf16}) {
+    if (precision == nn::Precision::kBf16 && !nn::cpu_supports_bf16()) continue;
+    for (bool skip_unconfident : {true, false}) {
+      SCOPED_TRACE(std::string(nn::to_string(precision)) + (skip_unconfident ? " compact" : " full"));
+      std::vector<Eigen::VectorXf> predictions;
+      std::vector<RewardUpdateStats> all_stats;
+      for (bool skip_rows : {false, true}) {
+        Rng rng(77);
+        RewardEnsembleConfig ensemble_config = small_config({64, 64});
+        ensemble_config.precision = precision;
+        RewardEnsemble ensemble(ensemble_config, rng);
+        SurfUpdateConfig config;
+        config.mu = 1;
+        config.tau = 0.9;
+        config.iterations = 30;
+        config.skip_unconfident_pairs = skip_unconfident;
+        config.skip_zero_gradient_rows = skip_rows;
+        all_stats.push_back(surf_update(ensemble, labelled, &unlabelled, config, rng));
+        predictions.push_back(ensemble.predict(x));
+      }
+      EXPECT_GT(all_stats[0].confident_fraction, 0.05);
+      EXPECT_LT(all_stats[0].confident_fraction, 0.95);
+      EXPECT_NEAR(all_stats[0].confident_fraction, all_stats[1].confident_fraction, 1e-2);
+      EXPECT_NEAR(all_stats[0].labelled_loss, all_stats[1].labelled_loss, 1e-3);
+      const float scale = predictions[0].cwiseAbs().maxCoeff();
+      EXPECT_GT(scale, 0.0f);
+      EXPECT_LT((predictions[0] - predictions[1]).cwiseAbs().maxCoeff() / scale,
+                precision == nn::Precision::kFp32 ? 1e-3f : 2e-2f);
+    }
+  }
+}
+
 TEST(RewardEnsemble, Bf16PrecisionTrainsToo) {
   if (!nn::cpu_supports_bf16()) GTEST_SKIP() << "no bf16 on this CPU";
   EpisodeStore episodes = synthetic_episodes(20, 120, 15);

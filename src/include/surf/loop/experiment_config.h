@@ -46,6 +46,7 @@ struct RewardSettings {
   int entropy_k = 0;
   bool entropy_std_quirk = true;
   double label_margin = 0;  // soft targets one-hot*(1-2m)+m (reference label_margin)
+  bool skip_zero_gradient_rows = false;  // speed, ours: SurfUpdateConfig::skip_zero_gradient_rows
 };
 
 struct SurfSettings {

@@ -81,6 +81,13 @@ class Mlp {
   // With `runner`, each layer's weight-gradient and input-gradient products run through it (side by side on
   // two threads; same results): for nets whose products run on one thread.
   const Matrix& backward(const Matrix& grad_output, GradMode mode = GradMode::kAll, PairRunner* runner = nullptr);
+  // backward(grad_output, kParamsOnly) over only the rows whose output gradient is not all zero (the others
+  // add exactly zero to every parameter gradient): their cached activations are moved to the front of the
+  // forward's buffers (no new memory) and the products run on that many rows. The same gradients up to the
+  // order of the weight-gradient sums (the products' reduction length changes), so not always bitwise equal
+  // to backward(); it is backward() when over 90 % of the rows are kept. Afterwards the forward's cache is
+  // spent: the next backward needs a new forward().
+  void backward_params_skipping_zero_rows(const Matrix& grad_output);
   // Inference forward into `output`; uses its own workspace, so the training cache is untouched.
   void predict(const Matrix& input, Matrix& output);
   Matrix predict(const Matrix& input);
