@@ -69,18 +69,10 @@ MlpSpec make_spec(Activation hidden, Activation output, Init init = Init::kOrtho
   return spec;
 }
 
-// Checks every parameter gradient entry and the input gradient against central differences of the double
-// reference (h = 1e-6), with tolerance rel_tol relative to the gradient's overall scale.
-void check_gradients(Precision precision, Activation hidden, Activation output, double rel_tol) {
-  Rng rng(42);
-  Mlp net(make_spec(hidden, output), rng, precision);
-  const int batch = 9;
-  const Matrix x = random_matrix(batch, 7, rng);
-  const Matrix w = random_matrix(batch, 3, rng);
-  net.zero_grad();
-  net.forward(x);
-  const Matrix input_grad = net.backward(w, GradMode::kAll);
-
+// Checks every parameter gradient of `net` (after its backward of L = sum(output .* w) on x) against central
+// differences of the double reference (h = 1e-6), relative to each gradient's overall scale.
+void check_parameter_gradients(Mlp& net, const Matrix& x, const Matrix& w, double rel_tol,
+                               const std::string& what) {
   Reference ref(net);
   const MatrixD xd = x.cast<double>(), wd = w.cast<double>();
   const double h = 1e-6;
@@ -99,8 +91,26 @@ void check_gradients(Precision precision, Activation hidden, Activation output, 
     }
     const double scale = std::max(1e-3, numeric.cwiseAbs().maxCoeff());
     const double error = (analytic.cast<double>() - numeric).cwiseAbs().maxCoeff();
-    EXPECT_LT(error / scale, rel_tol) << params[p]->name() << " " << to_string(precision);
+    EXPECT_LT(error / scale, rel_tol) << params[p]->name() << " " << what;
   }
+}
+
+// Checks every parameter gradient entry and the input gradient against central differences of the double
+// reference (h = 1e-6), with tolerance rel_tol relative to the gradient's overall scale.
+void check_gradients(Precision precision, Activation hidden, Activation output, double rel_tol) {
+  Rng rng(42);
+  Mlp net(make_spec(hidden, output), rng, precision);
+  const int batch = 9;
+  const Matrix x = random_matrix(batch, 7, rng);
+  const Matrix w = random_matrix(batch, 3, rng);
+  net.zero_grad();
+  net.forward(x);
+  const Matrix input_grad = net.backward(w, GradMode::kAll);
+
+  check_parameter_gradients(net, x, w, rel_tol, to_string(precision));
+  Reference ref(net);
+  const MatrixD xd = x.cast<double>(), wd = w.cast<double>();
+  const double h = 1e-6;
   MatrixD numeric_input(batch, 7);
   MatrixD xp = xd;
   for (int i = 0; i < xp.size(); ++i) {
@@ -198,25 +208,7 @@ TEST(MlpTest, SkippingZeroRowsMatchesFiniteDifferences) {
     net.zero_grad();
     net.forward(x);
     net.backward_params_skipping_zero_rows(w);
-    Reference ref(net);
-    const MatrixD xd = x.cast<double>(), wd = w.cast<double>();
-    const double h = 1e-6;
-    auto params = net.parameters();
-    for (size_t p = 0; p < params.size(); ++p) {
-      MatrixD numeric(params[p]->grad().rows(), params[p]->grad().cols());
-      for (int i = 0; i < numeric.size(); ++i) {
-        const double saved = ref.params[p].data()[i];
-        ref.params[p].data()[i] = saved + h;
-        const double up = ref.loss(xd, wd);
-        ref.params[p].data()[i] = saved - h;
-        const double down = ref.loss(xd, wd);
-        ref.params[p].data()[i] = saved;
-        numeric.data()[i] = (up - down) / (2 * h);
-      }
-      const double scale = std::max(1e-3, numeric.cwiseAbs().maxCoeff());
-      EXPECT_LT((params[p]->grad().cast<double>() - numeric).cwiseAbs().maxCoeff() / scale, 1e-4)
-          << params[p]->name();
-    }
+    check_parameter_gradients(net, x, w, 1e-4, "skipping zero rows");
   }
 }
 

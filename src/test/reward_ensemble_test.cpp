@@ -233,28 +233,45 @@ TEST(RewardEnsemble, SameSeedSameModelAndSaveLoadResumesExactly) {
   delete c;
 }
 
-TEST(RewardEnsemble, SkippingUnconfidentPairsGivesTheSameModel) {
-  EpisodeStore episodes = synthetic_episodes(8, 100, 21);
-  Rng data(4);
-  teacher::ScriptedTeacher oracle(judge_whole(60));  // whole 60-step segments
-  PairStore labelled(60, kObs + kAct, 1000, true), unlabelled(60, kObs + kAct, 1000, false);
-  SegmentPairs pairs = episodes.sample_pairs(30, 60, data);
-  labelled.add_labelled(pairs, oracle.label(pairs.reward_first, pairs.reward_second, data));
-  unlabelled.add(episodes.sample_pairs(200, 60, data));
-  Matrix x = Matrix::Random(64, kObs + kAct);
-  std::vector<Eigen::VectorXf> predictions;
-  std::vector<RewardUpdateStats> all_stats;
-  for (bool skip : {true, false}) {
+// 30 oracle-labelled and 200 unlabelled pairs of whole 60-step segments of a synthetic reward: the stores of
+// the tests that compare two update paths.
+struct SmallSurfData {
+  PairStore labelled{60, kObs + kAct, 1000, true}, unlabelled{60, kObs + kAct, 1000, false};
+  SmallSurfData() {
+    EpisodeStore episodes = synthetic_episodes(8, 100, 21);
+    Rng data(4);
+    teacher::ScriptedTeacher oracle(judge_whole(60));
+    SegmentPairs pairs = episodes.sample_pairs(30, 60, data);
+    labelled.add_labelled(pairs, oracle.label(pairs.reward_first, pairs.reward_second, data));
+    unlabelled.add(episodes.sample_pairs(200, 60, data));
+  }
+  // 30 SURF iterations (mu 1, tau 0.9: some pairs confident, some not, so both unlabelled paths run) of a
+  // fresh seed-77 ensemble; its predictions on x.
+  RewardUpdateStats train(nn::Precision precision, bool skip_unconfident, bool skip_zero_rows,
+                          const Matrix& x, std::vector<Eigen::VectorXf>& predictions) {
     Rng rng(77);
-    RewardEnsemble ensemble(small_config({64, 64}), rng);
+    RewardEnsembleConfig ensemble_config = small_config({64, 64});
+    ensemble_config.precision = precision;
+    RewardEnsemble ensemble(ensemble_config, rng);
     SurfUpdateConfig config;
     config.mu = 1;
-    config.tau = 0.9;  // some pairs confident, some not, so both paths are exercised
+    config.tau = 0.9;
     config.iterations = 30;
-    config.skip_unconfident_pairs = skip;
-    all_stats.push_back(surf_update(ensemble, labelled, &unlabelled, config, rng));
+    config.skip_unconfident_pairs = skip_unconfident;
+    config.skip_zero_gradient_rows = skip_zero_rows;
+    const RewardUpdateStats stats = surf_update(ensemble, labelled, &unlabelled, config, rng);
     predictions.push_back(ensemble.predict(x));
+    return stats;
   }
+};
+
+TEST(RewardEnsemble, SkippingUnconfidentPairsGivesTheSameModel) {
+  SmallSurfData d;
+  const Matrix x = Matrix::Random(64, kObs + kAct);
+  std::vector<Eigen::VectorXf> predictions;
+  std::vector<RewardUpdateStats> all_stats;
+  for (bool skip : {true, false})
+    all_stats.push_back(d.train(nn::Precision::kFp32, skip, false, x, predictions));
   EXPECT_GT(all_stats[0].confident_fraction, 0.05);
   EXPECT_LT(all_stats[0].confident_fraction, 0.95);
   EXPECT_NEAR(all_stats[0].confident_fraction, all_stats[1].confident_fraction, 1e-3);
@@ -267,13 +284,7 @@ TEST(RewardEnsemble, SkippingZeroGradientRowsGivesTheSameModel) {
   // confident pairs) train the same model as the full passes, up to the order of the gradient sums (here fp32
   // differs in the last bits, bf16 not at all); on both unlabelled paths (compact and full), in both
   // precisions.
-  EpisodeStore episodes = synthetic_episodes(8, 100, 21);
-  Rng data(4);
-  teacher::ScriptedTeacher oracle(judge_whole(60));
-  PairStore labelled(60, kObs + kAct, 1000, true), unlabelled(60, kObs + kAct, 1000, false);
-  SegmentPairs pairs = episodes.sample_pairs(30, 60, data);
-  labelled.add_labelled(pairs, oracle.label(pairs.reward_first, pairs.reward_second, data));
-  unlabelled.add(episodes.sample_pairs(200, 60, data));
+  SmallSurfData d;
   const Matrix x = Matrix::Random(64, kObs + kAct);
   for (nn::Precision precision : {nn::Precision::kFp32, nn::Precision::kBf16}) {
     if (precision == nn::Precision::kBf16 && !nn::cpu_supports_bf16()) continue;
@@ -281,20 +292,8 @@ TEST(RewardEnsemble, SkippingZeroGradientRowsGivesTheSameModel) {
       SCOPED_TRACE(std::string(nn::to_string(precision)) + (skip_unconfident ? " compact" : " full"));
       std::vector<Eigen::VectorXf> predictions;
       std::vector<RewardUpdateStats> all_stats;
-      for (bool skip_rows : {false, true}) {
-        Rng rng(77);
-        RewardEnsembleConfig ensemble_config = small_config({64, 64});
-        ensemble_config.precision = precision;
-        RewardEnsemble ensemble(ensemble_config, rng);
-        SurfUpdateConfig config;
-        config.mu = 1;
-        config.tau = 0.9;
-        config.iterations = 30;
-        config.skip_unconfident_pairs = skip_unconfident;
-        config.skip_zero_gradient_rows = skip_rows;
-        all_stats.push_back(surf_update(ensemble, labelled, &unlabelled, config, rng));
-        predictions.push_back(ensemble.predict(x));
-      }
+      for (bool skip_rows : {false, true})
+        all_stats.push_back(d.train(precision, skip_unconfident, skip_rows, x, predictions));
       EXPECT_GT(all_stats[0].confident_fraction, 0.05);
       EXPECT_LT(all_stats[0].confident_fraction, 0.95);
       EXPECT_NEAR(all_stats[0].confident_fraction, all_stats[1].confident_fraction, 1e-2);
