@@ -43,6 +43,7 @@ import numpy as np
 
 import reward_accuracy
 import reward_versus
+import campaign_target
 import query_pool_best
 import run_state
 import state_coverage
@@ -293,32 +294,6 @@ def round_accuracy_report(args, records):
     records.extend(round_records)
 
 
-def target_report(args, target, finals):
-    """The issue's target on the last step's mean return: the best method learning from preferences (not sac,
-    which has the true reward) against target["at_least"] and against target["over"] + target["margin"];
-    finals = {method: [final value per seed]}."""
-    learners = {m: v for m, v in finals.items() if m != "sac" and v}
-    if not learners:
-        return
-    best = max(learners, key=lambda m: np.mean(learners[m]))
-    mean, n = float(np.mean(learners[best])), len(learners[best])
-    base = finals.get(target["over"], [])
-    line = "\ntarget at %dk (issue 18): best learner %s %.0f over %d seed%s: >= %.0f %s" % (
-        args.steps[-1] // 1000, best, mean, n, "" if n == 1 else "s", target["at_least"],
-        "yes" if mean >= target["at_least"] else "no")
-    if best == target["over"]:
-        line += "; >= %s + %.0f no (the best is %s)" % (target["over"], target["margin"], best)
-    elif base:
-        bar = float(np.mean(base)) + target["margin"]
-        line += "; >= %s + %.0f = %.0f %s" % (target["over"], target["margin"], bar, "yes" if mean >= bar else "no")
-    short = [m for m in sorted(learners) if len(learners[m]) < target["seeds"]]
-    if short or not base:
-        line += " (not final: %s)" % "; ".join(
-            (["fewer than %d seeds of %s" % (target["seeds"], ", ".join(short))] if short else []) +
-            (["no %s run at %dk" % (target["over"], args.steps[-1] // 1000)] if not base else []))
-    print(line)
-
-
 def curves_plot(args, metric, reference):
     """<out>/curves.png: the learning curves of the runs the tables count (plot_runs.py, mean ± sample std over
     seeds per method), with the published figures at the last step beside them (on the return axis only)."""
@@ -483,7 +458,7 @@ def main():
               (args.steps[-1] // 1000, "success %" if metric == "success" else "return") +
               ", ".join("%s %.0f ± %.0f" % (m, a, b) for m, (a, b) in reference.items()))
     if protocol.get("target"):
-        target_report(args, protocol["target"], finals)
+        campaign_target.report(args.steps[-1], protocol["target"], finals)
     curves_plot(args, metric, reference)
     progress_report(args)
     round_accuracy_report(args, records)

@@ -229,6 +229,17 @@ class BenchE2eReport(unittest.TestCase):
                       "(the best is surf)\n", out)
 
 
+    def test_target_is_judged_over_the_methods_with_all_their_seeds(self):
+        # Five seeds of surf and ppe, two of a method with a higher mean: the verdict is ppe's, the other named.
+        for seed in range(1, 6):
+            self.run_folder("surf", seed, 500)
+            self.run_folder("ppe", seed, 700 + 10 * seed)
+        for seed in (1, 2):
+            self.run_folder("qpa", seed, 900)
+        out, _ = self.report("surf,ppe,qpa", "1,2,3,4,5")
+        self.assertIn("target at 500k (issue 18): best learner ppe 730 over 5 seeds: >= 910 no; >= surf + 250 = 750 "
+                      "no (final over the methods with 5 seeds; not counted, fewer seeds: qpa 900 over 2)\n", out)
+
 if __name__ == "__main__":
     import rosunit
     rosunit.unitrun("surf_integration_tests", "bench_e2e_report", BenchE2eReport)
