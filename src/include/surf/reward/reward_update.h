@@ -69,7 +69,7 @@ struct SurfUpdateConfig {
   // were confident at a member's previous iteration, pseudo-label with an inference pass and run the
   // training pass on the confident pairs only. Off: one training pass over the whole unlabelled batch.
   bool skip_unconfident_pairs = true;
-  // Speed, ours (the yaml's surf.skip_zero_gradient_rows, off by default): each backward pass runs over the
+  // Speed, ours (the yaml's reward.skip_zero_gradient_rows, off by default): each backward pass runs over the
   // rows with a nonzero output gradient only (steps outside the temporal crops, unconfident pairs, padding;
   // Mlp::backward_params_skipping_zero_rows). Same mathematics, but the weight-gradient sums run in another
   // order, so the bits differ from the default's.
